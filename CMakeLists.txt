@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.20)
+project(panservo VERSION 0.1.0 LANGUAGES CXX)
+
+option(PANSERVO_CORE_ONLY "Build only the controller core (for the robot's computer)" OFF)
+option(PANSERVO_WITH_RENDER "Build the OpenGL/EGL renderer and headless mode" ON)
+option(PANSERVO_WITH_GUI "Build the GLFW + Dear ImGui desktop GUI" ON)
+option(PANSERVO_WITH_TESTS "Build tests and benchmarks" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings on and clean, for every target of this project.
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(core)
+if(PANSERVO_CORE_ONLY)
+  return()
+endif()
+
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(app/lib)
+add_subdirectory(plugins)
+if(PANSERVO_WITH_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()
+add_subdirectory(app)
+
+if(PANSERVO_WITH_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,40 @@
+// Robot back-ends found by name at run time. Each plugin fills the registry with a static
+// BackendRegistrar; scenes and the CLI pick one with a string ("ideal", "box2d",
+// "serial:/dev/ttyUSB0@115200").
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "panservo/core/backend.hpp"
+
+namespace panservo {
+
+struct Scene;
+
+struct BackendInstance {
+  std::unique_ptr<RobotBackend> backend;
+  double control_dt = 0;  // controller period for this back-end [s]
+};
+
+// Makes a back-end for a scene; `arg` is what followed "name:" in the spec (may be empty).
+using BackendFactory = BackendInstance (*)(const Scene& scene, std::string_view arg);
+
+struct BackendInfo {
+  std::string name, help;
+  BackendFactory make;
+};
+
+struct BackendRegistrar {
+  BackendRegistrar(std::string name, std::string help, BackendFactory make);
+};
+
+const BackendInfo* find_backend(std::string_view name);
+// "box2d, ideal" for messages.
+std::string backend_names();
+// Makes the back-end `spec` names, or the scene's sim.plant when spec is empty. Throws
+// std::runtime_error naming the spec when it is unknown.
+BackendInstance make_backend(const Scene& scene, std::string_view spec = {});
+
+}  // namespace panservo

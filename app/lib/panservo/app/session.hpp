@@ -1,0 +1,43 @@
+// One scene made runnable: its back-end, controller and runner, wired together.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+#include "panservo/app/registry.hpp"
+#include "panservo/app/scene.hpp"
+#include "panservo/core/runner.hpp"
+
+namespace panservo {
+
+class Session {
+ public:
+  // `backend_spec` overrides the scene's sim.plant (e.g. "serial:/dev/ttyUSB0@115200").
+  explicit Session(const Scene& scene, std::string_view backend_spec = {});
+
+  const Scene& scene() const { return scene_; }
+  RobotBackend& backend() { return *backend_.backend; }
+  Controller& controller() { return controller_; }
+  Runner& runner() { return runner_; }
+  double control_dt() const { return backend_.control_dt; }
+  // Control ticks in sim.duration.
+  std::int64_t total_ticks() const { return ticks_; }
+
+  // Runs to sim.duration and samples the last instant.
+  void run_to_end();
+
+ private:
+  Scene scene_;
+  BackendInstance backend_;
+  Controller controller_;
+  std::int64_t ticks_;
+  Runner runner_;
+};
+
+// Final camera error: |p - p*| [m] and |alpha - alpha*| [rad].
+struct GoalError {
+  double position = 0, alpha = 0;
+};
+GoalError goal_error(const Scene& s, const BodyState& x);
+
+}  // namespace panservo

@@ -1,0 +1,52 @@
+#include "panservo/app/registry.hpp"
+
+#include <map>
+#include <stdexcept>
+
+#include "panservo/app/scene.hpp"
+#include "panservo/core/plant.hpp"
+
+namespace panservo {
+
+namespace {
+
+std::map<std::string, BackendInfo, std::less<>>& registry() {
+  static std::map<std::string, BackendInfo, std::less<>> r = {
+      {"ideal",
+       {"ideal", "the model of eqs. 1-4 integrated with RK4 at sim.dt",
+        [](const Scene& s, std::string_view) {
+          return BackendInstance{std::make_unique<IdealPlant>(s.sensor, s.initial), s.sim.dt};
+        }}}};
+  return r;
+}
+
+}  // namespace
+
+BackendRegistrar::BackendRegistrar(std::string name, std::string help, BackendFactory make) {
+  registry()[name] = {name, std::move(help), make};
+}
+
+const BackendInfo* find_backend(std::string_view name) {
+  const auto it = registry().find(name);
+  return it == registry().end() ? nullptr : &it->second;
+}
+
+std::string backend_names() {
+  std::string out;
+  for (const auto& [name, info] : registry()) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+BackendInstance make_backend(const Scene& scene, std::string_view spec) {
+  if (spec.empty()) spec = scene.sim.plant;
+  const auto colon = spec.find(':');
+  const std::string_view name = spec.substr(0, colon);
+  const std::string_view arg = colon == std::string_view::npos ? "" : spec.substr(colon + 1);
+  const BackendInfo* info = find_backend(name);
+  if (!info)
+    throw std::runtime_error("unknown robot back-end '" + std::string(name) +
+                             "'; known: " + backend_names());
+  return info->make(scene, arg);
+}
+
+}  // namespace panservo

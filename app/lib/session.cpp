@@ -1,0 +1,40 @@
+#include "panservo/app/session.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace panservo {
+
+namespace {
+
+int stride_of(const Scene& s, double control_dt) {
+  const double n = s.sim.sample_every / control_dt;
+  if (n < 1 - 1e-9 || std::abs(n - std::round(n)) > 1e-6) {
+    std::ostringstream os;
+    os << "must be a whole multiple of the controller period " << control_dt << " s";
+    s.fail("sim.sample_every", s.find("sim.sample_every"), os.str());
+  }
+  return static_cast<int>(std::round(n));
+}
+
+}  // namespace
+
+Session::Session(const Scene& scene, std::string_view backend_spec)
+    : scene_(scene),
+      backend_(make_backend(scene_, backend_spec)),
+      controller_(make_controller(scene_)),
+      ticks_(std::llround(scene_.sim.duration / backend_.control_dt)),
+      runner_(*backend_.backend, controller_, backend_.control_dt,
+              stride_of(scene_, backend_.control_dt)) {}
+
+void Session::run_to_end() {
+  for (std::int64_t i = runner_.stats().ticks; i < ticks_; ++i) runner_.step();
+  runner_.finish();
+}
+
+GoalError goal_error(const Scene& s, const BodyState& x) {
+  const Vec3 z = x.z(), z0 = s.nf.z_goal;
+  return {(z - z0).head<2>().norm(), std::abs(wrap_angle(z[2] - z0[2]))};
+}
+
+}  // namespace panservo

@@ -1,0 +1,62 @@
+// panservo: the visual servo controller of a legged robot with a panning camera.
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "command.hpp"
+#include "panservo/app/scene.hpp"
+
+namespace panservo {
+
+namespace {
+
+struct Entry {
+  const char* name;
+  const char* help;
+  Subcommand::Setup setup;
+};
+std::vector<Entry>& commands() {
+  static std::vector<Entry> list;
+  return list;
+}
+
+}  // namespace
+
+Subcommand::Subcommand(const char* name, const char* help, Setup setup) {
+  commands().push_back({name, help, std::move(setup)});
+}
+
+}  // namespace panservo
+
+int main(int argc, char** argv) {
+  using namespace panservo;
+  CLI::App app{
+      "panservo: tune, render and run the visual servo controller of a legged robot with a "
+      "panning camera.\nWith no subcommand it runs `sim` on the default scene."};
+  app.require_subcommand(0, 1);
+  std::vector<std::pair<CLI::App*, std::function<int()>>> runs;
+  for (const auto& c : commands()) {
+    CLI::App* sub = app.add_subcommand(c.name, c.help);
+    runs.emplace_back(sub, c.setup(*sub));
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitUsage;
+  }
+  try {
+    for (auto& [sub, run] : runs)
+      if (sub->parsed()) return run();
+    // No subcommand: the main job on the default scene.
+    for (auto& [sub, run] : runs)
+      if (sub->get_name() == "sim") return run();
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "panservo: %s\n", e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "panservo: error: %s\n", e.what());
+    return kExitRuntime;
+  }
+  return kExitOk;
+}

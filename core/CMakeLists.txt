@@ -1,0 +1,12 @@
+# The controller and its model. Eigen only: no GL, Box2D, OpenCV, threads or I/O.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_library(panservo_core STATIC
+  src/sensor.cpp
+  src/nav.cpp
+  src/controller.cpp
+  src/plant.cpp
+  src/runner.cpp)
+target_include_directories(panservo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(panservo_core PUBLIC Eigen3::Eigen)
+set_target_properties(panservo_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

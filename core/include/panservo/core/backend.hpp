@@ -1,0 +1,41 @@
+// The seam between the controller and a robot: anything that takes commands and gives
+// measurements (the ideal plant here; Box2D, the serial robot and a replay in plugins/).
+#pragma once
+
+#include "panservo/core/types.hpp"
+
+namespace panservo {
+
+// Gives the command for a measurement; back-ends that integrate the controller inside their
+// step (the ideal plant's RK4 stages) call it. It must not change the controller's state.
+class CommandSource {
+ public:
+  virtual Command command(const Measurement& m) = 0;
+
+ protected:
+  ~CommandSource() = default;
+};
+
+class RobotBackend {
+ public:
+  virtual ~RobotBackend() = default;
+
+  virtual const char* name() const = 0;
+  // The measurement at the back-end's current time.
+  virtual Measurement measure() = 0;
+  // Applies u (held for dt, or re-evaluated through `stages` where the back-end integrates
+  // the closed loop itself) and advances time by dt.
+  virtual void advance(double dt, const Command& u, CommandSource* stages) = 0;
+  // Best known state: exact for simulations, an estimate for a real robot.
+  virtual BodyState state() const = 0;
+  virtual double time() const = 0;
+  // Restarts at t = 0 from `start`.
+  virtual void reset(const BodyState& start) = 0;
+
+  // Extra trace columns this back-end adds (slip, slab positions, link statistics).
+  virtual int extra_count() const { return 0; }
+  virtual const char* extra_name(int /*i*/) const { return ""; }
+  virtual void extras(double* /*out*/) const {}
+};
+
+}  // namespace panservo

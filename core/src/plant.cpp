@@ -1,0 +1,55 @@
+#include "panservo/core/plant.hpp"
+
+#include <cmath>
+
+namespace panservo {
+
+namespace {
+
+BodyState axpy(const BodyState& x, double a, const BodyState& k) {
+  return {x.p1 + a * k.p1,       x.p2 + a * k.p2, x.theta + a * k.theta,
+          x.alpha + a * k.alpha, x.u1 + a * k.u1, x.alphadot + a * k.alphadot};
+}
+
+}  // namespace
+
+BodyState plant_rates(const BodyState& x, const Command& u) {
+  const double v1 = u.brake ? -x.u1 / kBrakeTau : u.v1;
+  const double v3 = u.brake ? -x.alphadot / kBrakeTau : u.v3;
+  // (p1dot, p2dot, thetadot, alphadot, u1dot, alphaddot), eqs. 1-4.
+  return {x.u1 * std::cos(x.theta), x.u1 * std::sin(x.theta), u.u2, x.alphadot, v1, v3};
+}
+
+Measurement measure_state(const SensorModel& m, const BodyState& x, double t) {
+  const Vec3 z = x.z();
+  Measurement meas;
+  meas.t = t;
+  meas.y = c(m, z);
+  meas.ydot = Dc(m, z) * x.zdot();
+  meas.theta = x.theta;
+  meas.valid = in_visible_set(m, z);
+  return meas;
+}
+
+IdealPlant::IdealPlant(const SensorModel& sensor, const BodyState& start)
+    : sensor_(sensor), x_(start) {}
+
+void IdealPlant::advance(double dt, const Command& u, CommandSource* stages) {
+  auto cmd = [&](const BodyState& x, double t) {
+    return stages ? stages->command(measure_state(sensor_, x, t)) : u;
+  };
+  const BodyState k1 = plant_rates(x_, u);
+  const BodyState x2 = axpy(x_, dt / 2, k1);
+  const BodyState k2 = plant_rates(x2, cmd(x2, t_ + dt / 2));
+  const BodyState x3 = axpy(x_, dt / 2, k2);
+  const BodyState k3 = plant_rates(x3, cmd(x3, t_ + dt / 2));
+  const BodyState x4 = axpy(x_, dt, k3);
+  const BodyState k4 = plant_rates(x4, cmd(x4, t_ + dt));
+  BodyState x = axpy(x_, dt / 6, k1);
+  x = axpy(x, dt / 3, k2);
+  x = axpy(x, dt / 3, k3);
+  x_ = axpy(x, dt / 6, k4);
+  t_ += dt;
+}
+
+}  // namespace panservo

@@ -1,0 +1,72 @@
+#include "panservo/core/runner.hpp"
+
+#include <algorithm>
+
+namespace panservo {
+
+void Trace::on_sample(const Sample& s) {
+  if (buf_.empty()) return;
+  if (size_ < buf_.size()) {
+    buf_[(head_ + size_++) % buf_.size()] = s;
+  } else {
+    buf_[head_] = s;
+    head_ = (head_ + 1) % buf_.size();
+  }
+}
+
+Runner::Runner(RobotBackend& backend, Controller& controller, double dt, int sample_stride)
+    : backend_(backend), controller_(controller), dt_(dt), stride_(std::max(1, sample_stride)) {}
+
+void Runner::add_sink(SampleSink* s) {
+  if (n_sinks_ < static_cast<int>(sinks_.size())) sinks_[n_sinks_++] = s;
+}
+
+void Runner::evaluate_now() {
+  const Measurement m = backend_.measure();
+  last_.t = backend_.time();
+  last_.x = backend_.state();
+  last_.y = m.y;
+  last_.valid = m.valid;
+  last_.out = controller_.evaluate(m);
+  backend_.extras(last_.extra.data());
+
+  const bool ok = last_.out.status == Status::ok;
+  if (ok) {
+    stats_.max_phi = std::max(stats_.max_phi, last_.out.phi);
+    if (have_prev_) stats_.max_eta_increase = std::max(stats_.max_eta_increase, last_.out.eta - eta_prev_);
+    eta_prev_ = last_.out.eta;
+  } else {
+    ++stats_.invalid_ticks;
+  }
+  if (prev_valid_ && !ok) ++stats_.landmark_lost;
+  have_prev_ = ok;
+  prev_valid_ = ok;
+}
+
+void Runner::emit() {
+  if (stats_.ticks % stride_ != 0) return;
+  for (int i = 0; i < n_sinks_; ++i) sinks_[i]->on_sample(last_);
+}
+
+void Runner::step() {
+  evaluate_now();
+  controller_.commit(last_.out);
+  emit();
+  backend_.advance(dt_, last_.out.cmd, this);
+  ++stats_.ticks;
+}
+
+void Runner::finish() {
+  evaluate_now();
+  emit();
+}
+
+void Runner::reset(const BodyState& start) {
+  backend_.reset(start);
+  controller_.reset();
+  stats_ = {};
+  have_prev_ = false;
+  prev_valid_ = true;
+}
+
+}  // namespace panservo
