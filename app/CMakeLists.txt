@@ -1,6 +1,21 @@
-# The panservo executable. Each subcommand is one cmd_*.cpp that registers itself.
-add_executable(panservo
-  main.cpp
-  cmd_sim.cpp)
+# The panservo executable. Each subcommand is one cmd_*.cpp that registers itself; the
+# optional ones are built when their library is.
+add_executable(panservo main.cpp cmd_sim.cpp)
 target_link_libraries(panservo PRIVATE panservo_app panservo_plugins CLI11::CLI11)
 set_target_properties(panservo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(TARGET panservo_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_render.cpp)
+  target_sources(panservo PRIVATE cmd_render.cpp)
+  target_link_libraries(panservo PRIVATE panservo_render)
+endif()
+if(TARGET panservo_plugin_serial)
+  foreach(f cmd_link.cpp cmd_emulate.cpp)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+      target_sources(panservo PRIVATE ${f})
+    endif()
+  endforeach()
+  target_link_libraries(panservo PRIVATE panservo_plugin_serial)
+endif()
+if(PANSERVO_WITH_GUI AND TARGET panservo_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gui/CMakeLists.txt)
+  add_subdirectory(gui)
+endif()

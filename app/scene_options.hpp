@@ -13,6 +13,7 @@ namespace panservo {
 struct SceneOptions {
   std::string path;  // empty: the embedded default scene
   std::vector<std::string> overrides;
+  long long seed = -1;  // --seed: the same as --set sim.seed=N
 
   void add_to(CLI::App& sub) {
     sub.add_option("--scene", path, "Scene file (TOML, docs/scenes.md); default: the built-in "
@@ -22,10 +23,15 @@ struct SceneOptions {
                    "Override a scene key, e.g. --set controller.k0=4 --set nf.kind=kr; "
                    "validated like the file")
         ->type_name("KEY=VALUE");
+    sub.add_option("--seed", seed, "Seed of the scene's random disturbances and noise "
+                                   "(sim.seed); same scene and seed, same trace bytes")
+        ->check(CLI::NonNegativeNumber);
   }
   Scene load() const {
-    return path.empty() ? parse_scene(default_scene_text(), "<default scene>", overrides)
-                        : load_scene_file(path, overrides);
+    std::vector<std::string> all = overrides;
+    if (seed >= 0) all.push_back("sim.seed=" + std::to_string(seed));
+    return path.empty() ? parse_scene(default_scene_text(), "<default scene>", all)
+                        : load_scene_file(path, all);
   }
 };
 

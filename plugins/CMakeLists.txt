@@ -1,3 +1,16 @@
-# Robot back-ends. Each lives in its own folder as an OBJECT library (so its static
-# BackendRegistrar is linked in) and is added to panservo_plugins with one line here.
+# Robot back-ends, one folder each. A plugin folder defines a STATIC library and calls
+# panservo_add_plugin(<target>); its static BackendRegistrar is kept by whole-archive linking.
+option(PANSERVO_WITH_BOX2D "Build the Box2D robot back-end" ON)
+option(PANSERVO_WITH_SERIAL "Build the serial-link robot back-end" ON)
+
 add_library(panservo_plugins INTERFACE)
+function(panservo_add_plugin target)
+  target_link_libraries(panservo_plugins INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${target}>")
+endfunction()
+
+if(PANSERVO_WITH_BOX2D AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/box2d/CMakeLists.txt)
+  add_subdirectory(box2d)
+endif()
+if(PANSERVO_WITH_SERIAL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/serial/CMakeLists.txt)
+  add_subdirectory(serial)
+endif()

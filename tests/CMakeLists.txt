@@ -1,2 +1,19 @@
+# Tests (ctest) and benchmarks. Each part's tests live in their own folder.
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+# panservo_test(<name> <sources...> LIBS <libs...>): one GoogleTest binary, its tests in ctest.
+function(panservo_test name)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE PANSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             PANSERVO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+foreach(part core app box2d render serial gui)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()

@@ -38,6 +38,7 @@ std::map<std::string, KeyType, std::less<>>& schema() {
       {"sim.dt", KeyType::number},
       {"sim.duration", KeyType::number},
       {"sim.sample_every", KeyType::number},
+      {"sim.seed", KeyType::integer},
   };
   return keys;
 }
@@ -197,6 +198,10 @@ void read(Scene& s) {
   s.sim.dt = s.number("sim.dt", 0.002, 0.0, 1.0, true);
   s.sim.duration = s.positive("sim.duration", 20.0);
   s.sim.sample_every = s.positive("sim.sample_every", 0.01);
+  if (const toml::node* seed = s.find("sim.seed")) {
+    if (seed->value_or(std::int64_t{-1}) < 0) s.fail("sim.seed", seed, "must be >= 0");
+    s.sim.seed = static_cast<std::uint64_t>(seed->value_or(std::int64_t{0}));
+  }
 
   if (!in_visible_set(s.sensor, s.nf.z_goal))
     s.fail("goal.p", s.find("goal.p"), "the goal is " + why_not_visible(s.sensor, s.nf.z_goal));
@@ -218,18 +223,18 @@ const toml::node* Scene::find(std::string_view key) const {
 }
 
 void Scene::fail(std::string_view key, const toml::node* node, std::string_view why) const {
+  std::string from;  // the --set that gave this key, if one did
+  for (const std::string& ov : overrides)
+    if (ov.size() > key.size() && ov.compare(0, key.size(), key) == 0 && ov[key.size()] == '=')
+      from = ov;
   std::ostringstream os;
-  if (node && node->source().begin.line > 0) {
-    os << source << ":" << node->source().begin.line << ": " << key << " = " << show(*node);
-  } else if (node) {
-    // Not in the file: it came from a --set override.
-    std::string from;
-    for (const std::string& ov : overrides)
-      if (ov.compare(0, key.size() + 1, std::string(key) + "=") == 0) from = ov;
-    os << (from.empty() ? source : "--set " + from) << ": " << key << " = " << show(*node);
-  } else {
+  if (!from.empty())
+    os << "--set " << from << ": " << key;
+  else if (node && node->source().begin.line > 0)
+    os << source << ":" << node->source().begin.line << ": " << key;
+  else
     os << source << ": " << key;
-  }
+  if (node) os << " = " << show(*node);
   os << ": " << why;
   throw SceneError(os.str());
 }

@@ -35,6 +35,7 @@ struct SimSettings {
   double dt = 0.002;           // integration step of the ideal plant [s]
   double duration = 20.0;      // [s]
   double sample_every = 0.01;  // trace row period [s]
+  std::uint64_t seed = 0;      // random disturbances and sensor noise
 };
 
 struct Scene {

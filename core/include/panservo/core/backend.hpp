@@ -36,6 +36,11 @@ class RobotBackend {
   virtual int extra_count() const { return 0; }
   virtual const char* extra_name(int /*i*/) const { return ""; }
   virtual void extras(double* /*out*/) const {}
+
+  // Poses (x, y, angle) of the world's moving bodies other than the robot, e.g. the loose
+  // slabs of a Box2D scene in the order the scene lists them; for the views.
+  virtual int movable_count() const { return 0; }
+  virtual Vec3 movable_pose(int /*i*/) const { return Vec3::Zero(); }
 };
 
 }  // namespace panservo

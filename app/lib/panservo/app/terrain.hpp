@@ -1,0 +1,41 @@
+// The ground and the things on it, as a scene describes them ([[terrain.patch]],
+// [[terrain.slab]], [[obstacle]]; docs/scenes.md). Read once, validated, shared by the Box2D
+// back-end and the views.
+#pragma once
+
+#include <vector>
+
+#include "panservo/core/types.hpp"
+
+namespace panservo {
+
+struct Scene;
+
+struct TerrainPatch {
+  std::vector<Vec2> polygon;  // convex, counter-clockwise [m]
+  double friction = 0.8;      // mu against the robot's feet
+};
+
+// A loose sheet lying on the ground: a body of its own the robot can push.
+struct TerrainSlab {
+  std::vector<Vec2> polygon;     // convex, counter-clockwise, in world at t = 0 [m]
+  double friction = 0.8;         // mu between the robot and the slab
+  double ground_friction = 0.1;  // mu between the slab and the ground
+  double mass = 2.0;             // [kg]
+};
+
+struct Obstacle {
+  std::vector<Vec2> polygon;  // convex, counter-clockwise [m]
+};
+
+struct Terrain {
+  double default_friction = 0.8;  // mu where no patch lies
+  std::vector<TerrainPatch> patches;
+  std::vector<TerrainSlab> slabs;
+  std::vector<Obstacle> obstacles;
+};
+
+// Reads and validates the terrain of a scene; throws SceneError naming file, line and key.
+Terrain read_terrain(const Scene& s);
+
+}  // namespace panservo

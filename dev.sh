@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# panservo's two set-up commands (README):
+#   ./dev.sh run [ARGS...]   install what is missing, build, run the main job (ARGS go to panservo)
+#   ./dev.sh test            install what is missing, build, run the whole test suite
+set -euo pipefail
+cd "$(dirname "$0")"
+
+PACKAGES=(
+  cmake g++ make pkg-config
+  libeigen3-dev libtomlplusplus-dev libcli11-dev
+  libgtest-dev libbenchmark-dev
+  libbox2d-dev
+  libimgui-dev libstb-dev libglfw3-dev libegl-dev libegl1-mesa-dev libgl-dev libgl1-mesa-dri
+  libopencv-dev libspng-dev fonts-dejavu-core
+  xvfb xauth socat
+)
+
+install_missing() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  local sudo=()
+  [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+  echo "dev.sh: installing ${missing[*]}" >&2
+  "${sudo[@]}" apt-get update -qq
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build() {
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build build -j"${JOBS:-2}"
+}
+
+case "${1:-}" in
+  run)
+    install_missing
+    build
+    shift
+    exec build/panservo "$@"
+    ;;
+  test)
+    install_missing
+    build
+    ctest --test-dir build --output-on-failure -j"${JOBS:-2}"
+    ;;
+  *)
+    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test" >&2
+    exit 2
+    ;;
+esac
