@@ -1,8 +1,8 @@
 // Subcommands of the panservo executable register themselves here.
 #pragma once
 
-#include <functional>
 #include <CLI/CLI.hpp>
+#include <functional>
 
 namespace panservo {
 

@@ -16,15 +16,17 @@ struct SceneOptions {
   long long seed = -1;  // --seed: the same as --set sim.seed=N
 
   void add_to(CLI::App& sub) {
-    sub.add_option("--scene", path, "Scene file (TOML, docs/scenes.md); default: the built-in "
-                                    "assets/scenes/default.toml")
+    sub.add_option("--scene", path,
+                   "Scene file (TOML, docs/scenes.md); default: the built-in "
+                   "assets/scenes/default.toml")
         ->check(CLI::ExistingFile);
     sub.add_option("--set", overrides,
                    "Override a scene key, e.g. --set controller.k0=4 --set nf.kind=kr; "
                    "validated like the file")
         ->type_name("KEY=VALUE");
-    sub.add_option("--seed", seed, "Seed of the scene's random disturbances and noise "
-                                   "(sim.seed); same scene and seed, same trace bytes")
+    sub.add_option("--seed", seed,
+                   "Seed of the scene's random disturbances and noise "
+                   "(sim.seed); same scene and seed, same trace bytes")
         ->check(CLI::NonNegativeNumber);
   }
   Scene load() const {

@@ -45,38 +45,62 @@ std::map<std::string, KeyType, std::less<>>& schema() {
 
 const char* type_name(KeyType t) {
   switch (t) {
-    case KeyType::number: return "a number";
-    case KeyType::integer: return "an integer";
-    case KeyType::string: return "a string";
-    case KeyType::boolean: return "true or false";
-    case KeyType::array: return "an array";
-    case KeyType::table_array: return "an array of tables";
+    case KeyType::number:
+      return "a number";
+    case KeyType::integer:
+      return "an integer";
+    case KeyType::string:
+      return "a string";
+    case KeyType::boolean:
+      return "true or false";
+    case KeyType::array:
+      return "an array";
+    case KeyType::table_array:
+      return "an array of tables";
   }
   return "?";
 }
 
 bool has_type(const toml::node& n, KeyType t) {
   switch (t) {
-    case KeyType::number: return n.is_number();
-    case KeyType::integer: return n.is_integer();
-    case KeyType::string: return n.is_string();
-    case KeyType::boolean: return n.is_boolean();
-    case KeyType::array: return n.is_array();
-    case KeyType::table_array: return n.is_array_of_tables();
+    case KeyType::number:
+      return n.is_number();
+    case KeyType::integer:
+      return n.is_integer();
+    case KeyType::string:
+      return n.is_string();
+    case KeyType::boolean:
+      return n.is_boolean();
+    case KeyType::array:
+      return n.is_array();
+    case KeyType::table_array:
+      return n.is_array_of_tables();
   }
   return false;
 }
 
+// A value as the user wrote it (shortest round-trip form for floats).
 std::string show(const toml::node& n) {
+  if (const auto* a = n.as_array()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + show((*a)[i]);
+    return out + "]";
+  }
   std::ostringstream os;
-  n.visit([&](const auto& v) { os << v; });
+  if (n.is_floating_point()) {
+    os.precision(15);
+    os << n.value_or(0.0);
+  } else {
+    n.visit([&](const auto& v) { os << v; });
+  }
   return os.str();
 }
 
 // Refuses any key the schema does not list, or a value of the wrong type.
 void check_keys(const Scene& s, const toml::table& t, const std::string& prefix) {
   for (const auto& [k, node] : t) {
-    const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string path =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     const auto it = schema().find(path);
     if (it != schema().end()) {
       if (!has_type(node, it->second))
@@ -189,12 +213,17 @@ void read(Scene& s) {
   c.gains.kd = s.positive("controller.kd", 2.0);
 
   const Vec2 p0 = point(s, "initial.p");
-  s.initial = {p0[0], p0[1], required(s, "initial.theta"), required(s, "initial.alpha"),
-               s.number("initial.u1", 0.0), s.number("initial.alphadot", 0.0)};
+  s.initial = {p0[0],
+               p0[1],
+               required(s, "initial.theta"),
+               required(s, "initial.alpha"),
+               s.number("initial.u1", 0.0),
+               s.number("initial.alphadot", 0.0)};
 
   const toml::node* plant = s.find("sim.plant");
   s.sim.plant = plant ? plant->value_or(std::string()) : "ideal";
-  if (!find_backend(s.sim.plant)) s.fail("sim.plant", plant, "unknown plant; known: " + backend_names());
+  if (!find_backend(s.sim.plant))
+    s.fail("sim.plant", plant, "unknown plant; known: " + backend_names());
   s.sim.dt = s.number("sim.dt", 0.002, 0.0, 1.0, true);
   s.sim.duration = s.positive("sim.duration", 20.0);
   s.sim.sample_every = s.positive("sim.sample_every", 0.01);

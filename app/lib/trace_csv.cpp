@@ -43,8 +43,8 @@ void CsvTraceWriter::on_sample(const Sample& s) {
   const bool ok = o.status == Status::ok;
   const double na = std::nan("");
   std::fprintf(f_, "%.10g", s.t);
-  for (double v : {s.x.p1, s.x.p2, s.x.theta, s.x.alpha, s.x.u1, s.x.alphadot, s.y[0], s.y[1],
-                   s.y[2]})
+  for (double v :
+       {s.x.p1, s.x.p2, s.x.theta, s.x.alpha, s.x.u1, s.x.alphadot, s.y[0], s.y[1], s.y[2]})
     put(f_, v);
   // Controller quantities exist only where the controller had a usable measurement.
   for (double v : {o.phi, o.eta0, o.eta1, o.eta}) put(f_, ok ? v : na);

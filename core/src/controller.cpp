@@ -6,7 +6,9 @@ namespace panservo {
 
 namespace {
 
-bool finite(const Vec3& v) { return v.allFinite(); }
+bool finite(const Vec3& v) {
+  return v.allFinite();
+}
 
 ControllerOutput safe(Status why) {
   ControllerOutput o;
@@ -41,9 +43,9 @@ ControllerOutput Controller::evaluate_task(const Vec3& z, const Vec3& zdot, doub
   o.zdot = zdot;
   o.phi = nav.phi;
   o.beta = nav.beta;
-  o.f = -nav.grad;               // f = -grad_z phi_z
-  const Mat3 Df = -nav.hess;     // Df = -Hessian of phi_z
-  const Vec3 fdot = Df * zdot;   // fdot = Df zdot
+  o.f = -nav.grad;              // f = -grad_z phi_z
+  const Mat3 Df = -nav.hess;    // Df = -Hessian of phi_z
+  const Vec3 fdot = Df * zdot;  // fdot = Df zdot
   o.e = zdot - o.f;
 
   // Eq. 5 on Pf = (f1, f2), with angle(Pf) lifted to the branch nearest the last one.
@@ -72,7 +74,7 @@ ControllerOutput Controller::evaluate_task(const Vec3& z, const Vec3& zdot, doub
   }
 
   const Vec3 d = config_.graph_error == GraphError::feedforward
-                     ? Vec3(fdot + o.f - k.k1 * o.e)   // eq. 9, -Dphi = f
+                     ? Vec3(fdot + o.f - k.k1 * o.e)    // eq. 9, -Dphi = f
                      : Vec3(k.kp * o.f - k.kd * zdot);  // Section III-B
   const double ct = std::cos(theta), st = std::sin(theta);
   o.cmd = {ct * d[0] + st * d[1], d[2], u2, false};  // eq. 10

@@ -43,43 +43,45 @@ double phi_z_value(const SensorModel& m, const NfParams& nf, const Vec3& z) {
 }
 
 double estimate_upsilon2(const SensorModel& m, const NfParams& nf) {
-  auto pf2 = [&](const Vec3& z) {
-    const NfEval e = phi_z(m, nf, z);
+  // |Pf| peaks in the thin layer along the faces of I nearest the goal, and its supremum is
+  // reached on those faces. So search in image space, where V is the simplex I, through the
+  // gaps g = (1 + y1, y2 - y1, y3 - y2) (the fourth, 1 - y3, is 2 - sum g): a grid of
+  // geometrically spaced gaps from 1e-6 to 2 on each axis, refined by pattern search in
+  // log(g) from the best grid points.
+  auto pf2 = [&](const Vec3& lg) {
+    const Vec3 g = lg.array().exp();
+    if (g.sum() >= 2.0 - 1e-6) return -1.0;
+    const Vec3 y(-1 + g[0], -1 + g[0] + g[1], -1 + g[0] + g[1] + g[2]);
+    const NfEval e = phi_z(m, nf, c_inv(m, y));
     return e.inside ? e.grad.head<2>().squaredNorm() : -1.0;
   };
-  // Grid over a box that holds the part of V where |Pf| is not negligible: |p| up to
-  // R = max(8 h, 2 |p*| + 2 h) behind the beacon line, pan within +-3 pi / 4.
-  const double R = std::max(8.0 * m.h, 2.0 * nf.z_goal.head<2>().norm() + 2.0 * m.h);
   constexpr int n = 40;
-  const Vec3 lo(-R, -R, -0.75 * kPi), hi(R, 0.0, 0.75 * kPi);
-  const Vec3 step = (hi - lo) / n;
+  const double lo = std::log(1e-6), hi = std::log(2.0), step = (hi - lo) / (n - 1);
   std::vector<std::pair<double, Vec3>> best;
-  for (int i = 0; i <= n; ++i)
+  for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      for (int k = 0; k <= n; ++k) {
-        const Vec3 z = lo + Vec3(i * step[0], j * step[1], k * step[2]);
-        const double v = pf2(z);
-        if (v > 0) best.emplace_back(v, z);
+      for (int k = 0; k < n; ++k) {
+        const Vec3 lg(lo + i * step, lo + j * step, lo + k * step);
+        const double v = pf2(lg);
+        if (v > 0) best.emplace_back(v, lg);
       }
   const std::size_t keep = std::min<std::size_t>(8, best.size());
   std::partial_sort(best.begin(), best.begin() + keep, best.end(),
                     [](const auto& a, const auto& b) { return a.first > b.first; });
   double top = 0;
-  // Pattern search from the best grid points, halving the step down to 1e-6 of a cell.
   for (std::size_t s = 0; s < keep; ++s) {
-    Vec3 z = best[s].second;
+    Vec3 lg = best[s].second;
     double v = best[s].first;
-    Vec3 h = step;
-    while (h[0] > 1e-6 * step[0]) {
+    for (double h = step; h > 1e-4 * step;) {
       bool moved = false;
       for (int d = 0; d < 3; ++d)
         for (double sign : {-1.0, 1.0}) {
-          Vec3 t = z;
-          t[d] += sign * h[d];
+          Vec3 t = lg;
+          t[d] = std::max(lo, t[d] + sign * h);
           const double vt = pf2(t);
           if (vt > v) {
             v = vt;
-            z = t;
+            lg = t;
             moved = true;
           }
         }

@@ -33,7 +33,8 @@ void Runner::evaluate_now() {
   const bool ok = last_.out.status == Status::ok;
   if (ok) {
     stats_.max_phi = std::max(stats_.max_phi, last_.out.phi);
-    if (have_prev_) stats_.max_eta_increase = std::max(stats_.max_eta_increase, last_.out.eta - eta_prev_);
+    if (have_prev_)
+      stats_.max_eta_increase = std::max(stats_.max_eta_increase, last_.out.eta - eta_prev_);
     eta_prev_ = last_.out.eta;
   } else {
     ++stats_.invalid_ticks;

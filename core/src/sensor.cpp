@@ -10,14 +10,20 @@ double wrap_angle(double a) {
   return w;
 }
 
-Vec3 BodyState::zdot() const { return {u1 * std::cos(theta), u1 * std::sin(theta), alphadot}; }
+Vec3 BodyState::zdot() const {
+  return {u1 * std::cos(theta), u1 * std::sin(theta), alphadot};
+}
 
 const char* to_string(Status s) {
   switch (s) {
-    case Status::ok: return "ok";
-    case Status::invalid_measurement: return "invalid_measurement";
-    case Status::non_finite: return "non_finite";
-    case Status::outside_visible: return "outside_visible";
+    case Status::ok:
+      return "ok";
+    case Status::invalid_measurement:
+      return "invalid_measurement";
+    case Status::non_finite:
+      return "non_finite";
+    case Status::outside_visible:
+      return "outside_visible";
   }
   return "unknown";
 }
@@ -66,6 +72,8 @@ Vec3 c_inv(const SensorModel& m, const Vec3& y_in) {
   return {p[0], p[1], -std::atan2(v[1], v[0])};
 }
 
-Mat3 J(const SensorModel& m, const Vec3& y) { return Dc(m, c_inv(m, y)).inverse(); }
+Mat3 J(const SensorModel& m, const Vec3& y) {
+  return Dc(m, c_inv(m, y)).inverse();
+}
 
 }  // namespace panservo

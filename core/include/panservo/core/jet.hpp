@@ -30,15 +30,33 @@ inline Jet chain(const Jet& a, double f, double df, double d2f) {
   return {f, df * a.g, df * a.H + d2f * (a.g * a.g.transpose())};
 }
 
-inline Jet operator+(const Jet& a, const Jet& b) { return {a.v + b.v, a.g + b.g, a.H + b.H}; }
-inline Jet operator-(const Jet& a, const Jet& b) { return {a.v - b.v, a.g - b.g, a.H - b.H}; }
-inline Jet operator-(const Jet& a) { return {-a.v, -a.g, -a.H}; }
-inline Jet operator+(const Jet& a, double b) { return {a.v + b, a.g, a.H}; }
-inline Jet operator+(double a, const Jet& b) { return b + a; }
-inline Jet operator-(const Jet& a, double b) { return {a.v - b, a.g, a.H}; }
-inline Jet operator-(double a, const Jet& b) { return {a - b.v, -b.g, -b.H}; }
-inline Jet operator*(const Jet& a, double b) { return {a.v * b, a.g * b, a.H * b}; }
-inline Jet operator*(double a, const Jet& b) { return b * a; }
+inline Jet operator+(const Jet& a, const Jet& b) {
+  return {a.v + b.v, a.g + b.g, a.H + b.H};
+}
+inline Jet operator-(const Jet& a, const Jet& b) {
+  return {a.v - b.v, a.g - b.g, a.H - b.H};
+}
+inline Jet operator-(const Jet& a) {
+  return {-a.v, -a.g, -a.H};
+}
+inline Jet operator+(const Jet& a, double b) {
+  return {a.v + b, a.g, a.H};
+}
+inline Jet operator+(double a, const Jet& b) {
+  return b + a;
+}
+inline Jet operator-(const Jet& a, double b) {
+  return {a.v - b, a.g, a.H};
+}
+inline Jet operator-(double a, const Jet& b) {
+  return {a - b.v, -b.g, -b.H};
+}
+inline Jet operator*(const Jet& a, double b) {
+  return {a.v * b, a.g * b, a.H * b};
+}
+inline Jet operator*(double a, const Jet& b) {
+  return b * a;
+}
 inline Jet operator*(const Jet& a, const Jet& b) {
   const Mat3 gg = a.g * b.g.transpose();
   return {a.v * b.v, a.v * b.g + b.v * a.g, a.v * b.H + b.v * a.H + gg + gg.transpose()};
@@ -47,9 +65,15 @@ inline Jet inverse(const Jet& b) {
   const double r = 1.0 / b.v;
   return chain(b, r, -r * r, 2 * r * r * r);
 }
-inline Jet operator/(const Jet& a, const Jet& b) { return a * inverse(b); }
-inline Jet operator/(const Jet& a, double b) { return a * (1.0 / b); }
-inline Jet operator/(double a, const Jet& b) { return a * inverse(b); }
+inline Jet operator/(const Jet& a, const Jet& b) {
+  return a * inverse(b);
+}
+inline Jet operator/(const Jet& a, double b) {
+  return a * (1.0 / b);
+}
+inline Jet operator/(double a, const Jet& b) {
+  return a * inverse(b);
+}
 
 inline Jet sin(const Jet& a) {
   const double s = std::sin(a.v);
@@ -64,7 +88,11 @@ inline Jet pow(const Jet& a, double e) {
   return chain(a, std::pow(a.v, e), e * std::pow(a.v, e - 1), e * (e - 1) * std::pow(a.v, e - 2));
 }
 
-inline double value_of(double x) { return x; }
-inline double value_of(const Jet& x) { return x.v; }
+inline double value_of(double x) {
+  return x;
+}
+inline double value_of(const Jet& x) {
+  return x.v;
+}
 
 }  // namespace panservo

@@ -15,14 +15,16 @@ enum class NfKind : std::uint8_t {
 
 struct NfParams {
   NfKind kind = NfKind::eq18;
-  double eps = 0.1;           // eq. 18
-  double k = 2.0;             // eq. 17
-  double alpha_weight = 1.0;  // w_alpha in gamma
+  double eps = 0.1;             // eq. 18
+  double k = 2.0;               // eq. 17
+  double alpha_weight = 1.0;    // w_alpha in gamma
   Vec3 z_goal{0.0, -2.0, 0.0};  // z0 = (p1*, p2*, alpha*)
 };
 
 // sigma(x) = x / (1 + x).
-inline double sigma(double x) { return x / (1 + x); }
+inline double sigma(double x) {
+  return x / (1 + x);
+}
 inline Jet sigma(const Jet& x) {
   const double r = 1.0 / (1.0 + x.v);
   return chain(x, x.v * r, r * r, -2 * r * r * r);
@@ -42,7 +44,9 @@ T gamma(const NfParams& nf, const T& p1, const T& p2, const T& alpha) {
 }
 
 // x^e for x >= 0, e >= 1, with the derivatives' limits at x = 0.
-inline double pow_nonneg(double x, double e) { return std::pow(x, e); }
+inline double pow_nonneg(double x, double e) {
+  return std::pow(x, e);
+}
 inline Jet pow_nonneg(const Jet& x, double e) {
   if (x.v > 0) return pow(x, e);
   if (e == 1) return x;

@@ -30,11 +30,11 @@ struct BodyState {
 
 // What a robot back-end measures at one instant.
 struct Measurement {
-  double t = 0;        // time of the measurement [s]
+  double t = 0;              // time of the measurement [s]
   Vec3 y = Vec3::Zero();     // image coordinates of the three features
   Vec3 ydot = Vec3::Zero();  // their rates [1/s]
-  double theta = 0;    // body heading from the robot's own sensor [rad]
-  bool valid = false;  // false when the landmark was not seen
+  double theta = 0;          // body heading from the robot's own sensor [rad]
+  bool valid = false;        // false when the landmark was not seen
 };
 
 // Controller output. When `brake` is set the back-end brings u1 and alphadot to zero with its

@@ -1,0 +1,10 @@
+panservo_test(test_core
+  test_sensor.cpp
+  test_nav.cpp
+  test_controller.cpp
+  test_closed_loop.cpp
+  LIBS panservo_core)
+
+find_package(benchmark REQUIRED)
+add_executable(bench_core bench_core.cpp)
+target_link_libraries(bench_core PRIVATE panservo_core benchmark::benchmark)
