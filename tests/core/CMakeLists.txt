@@ -8,3 +8,7 @@ panservo_test(test_core
 find_package(benchmark REQUIRED)
 add_executable(bench_core bench_core.cpp)
 target_link_libraries(bench_core PRIVATE panservo_core benchmark::benchmark)
+
+# Measurement behind docs/controller.md's table (not a test).
+add_executable(stall_table stall_table.cpp)
+target_link_libraries(stall_table PRIVATE panservo_core)
