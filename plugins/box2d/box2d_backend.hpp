@@ -1,0 +1,149 @@
+// The Box2D robot back-end (docs/box2d.md): the legged robot seen from above, on ground with
+// patches of different friction, loose slabs that shift under it, obstacles, random and
+// scripted pushes, and a camera that samples, delays and blurs the sensor map of eq. 15.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "panservo/app/terrain.hpp"
+#include "panservo/core/backend.hpp"
+#include "panservo/core/plant.hpp"
+#include "panservo/core/sensor.hpp"
+#include "rng.hpp"
+
+class b2World;
+class b2Body;
+class b2FrictionJoint;
+
+namespace panservo {
+
+struct Scene;
+
+inline constexpr double kGravity = 9.81;  // g [m/s^2], for the normal load m g
+
+struct RobotParams {
+  double length = 0.50;           // body box along the heading [m]
+  double width = 0.40;            // body box across it [m]
+  double mass = 8.5;              // body [kg]
+  double camera_mass = 0.3;       // pan camera [kg], a disc on the pan axis
+  double camera_radius = 0.05;    // its radius [m]: inertia 1/2 m r^2
+  double max_drive_force = 40.0;  // fore-aft motor force limit [N]
+  double max_yaw_torque = 40.0;   // yaw motor torque limit [N m]
+  double yaw_lever = 0.32;        // traction's yaw torque limit is mu m g times this [m]
+  double max_pan_torque = 0.5;    // pan motor torque limit [N m]
+  double brake_tau = kBrakeTau;   // time constant of the safe command's brake [s]
+};
+
+struct CameraParams {
+  double rate_hz = 30.0;    // frame rate; frames are held between captures (zero-order hold)
+  double latency = 0.0;     // from capture to the controller [s]
+  double noise = 0.0;       // standard deviation of each y_i [image units]
+  double ydot_noise = 0.0;  // standard deviation of each ydot_i [1/s]
+  double gyro_drift = 0.0;  // heading sensor drift [rad/s]: theta_measured = theta + drift t
+};
+
+// A scripted shove: `force` (world frame) and `torque` on the body during [t, t + duration).
+struct Push {
+  double t = 0, duration = 0;
+  Vec2 force = Vec2::Zero();  // [N]
+  double torque = 0;          // [N m]
+};
+
+// Random force and torque on the body: each component an Ornstein-Uhlenbeck process with
+// stationary standard deviation *_std and correlation time tau.
+struct RandomDisturbance {
+  double force_std = 0;   // [N], per world axis
+  double torque_std = 0;  // [N m]
+  double tau = 0.5;       // [s]
+};
+
+struct Box2dConfig {
+  SensorModel sensor;
+  BodyState start;
+  RobotParams robot;
+  CameraParams camera;
+  RandomDisturbance random;
+  std::vector<Push> pushes;
+  Terrain terrain;
+  double physics_hz = 1000;  // sim.physics_hz
+  double rate_hz = 100;      // controller.rate_hz
+  std::uint64_t seed = 0;
+};
+
+// Reads and validates every key the back-end uses; throws SceneError naming file, line, key.
+Box2dConfig read_box2d_config(const Scene& s);
+
+class Box2dBackend final : public RobotBackend {
+ public:
+  explicit Box2dBackend(const Box2dConfig& cfg);
+  ~Box2dBackend() override;
+  Box2dBackend(const Box2dBackend&) = delete;
+  Box2dBackend& operator=(const Box2dBackend&) = delete;
+
+  const char* name() const override { return "box2d"; }
+  Measurement measure() override;
+  // Steps physics at physics_hz for dt with u held; `stages` is not used.
+  void advance(double dt, const Command& u, CommandSource* stages) override;
+  BodyState state() const override;
+  double time() const override { return static_cast<double>(steps_) / cfg_.physics_hz; }
+  void reset(const BodyState& start) override;
+
+  int extra_count() const override;
+  const char* extra_name(int i) const override;
+  void extras(double* out) const override;
+
+  // Slab i's pose (x, y, angle): its polygon as the scene gives it, rotated by angle about
+  // the world origin and then moved by (x, y). (0, 0, 0) at t = 0.
+  int movable_count() const override { return static_cast<int>(slabs_.size()); }
+  Vec3 movable_pose(int i) const override;
+
+  const Box2dConfig& config() const { return cfg_; }
+  // Index of the slab under the robot's centre, or -1.
+  int slab_under_robot() const;
+
+ private:
+  struct Frame {
+    double t = 0;  // capture time
+    Vec3 y = Vec3::Zero(), ydot = Vec3::Zero();
+    bool valid = false;
+  };
+  struct Slab {
+    b2Body* body = nullptr;
+    b2FrictionJoint* ground = nullptr;
+    double mass = 0, inertia = 0, friction = 0, ground_friction = 0, radius = 0;
+  };
+
+  void build_world(const BodyState& start);
+  void physics_step(const Command& u);
+  Frame capture();
+  void deliver_frames();
+  double friction_under(int slab) const;
+
+  Box2dConfig cfg_;
+  std::unique_ptr<b2World> world_;
+  b2Body* body_ = nullptr;
+  b2Body* camera_ = nullptr;
+  std::vector<Slab> slabs_;
+  double m_body_ = 0, m_cam_ = 0, i_body_ = 0, i_cam_ = 0;
+
+  std::int64_t steps_ = 0;
+  std::int64_t frames_ = 0;   // frames captured so far (frame k is due at k / rate_hz)
+  std::vector<Frame> queue_;  // frames captured but not yet delivered (ring buffer)
+  std::size_t q_head_ = 0, q_size_ = 0;
+  Frame current_;  // the newest delivered frame: what the controller sees
+
+  double u1_ref_ = 0;        // the legs' fore-aft speed reference, integrates v1 (eq. 1)
+  double alphadot_ref_ = 0;  // the pan loop's reference, integrates v3 (eq. 2)
+  Vec2 ou_force_ = Vec2::Zero();
+  double ou_torque_ = 0;
+  Rng disturbance_rng_, noise_rng_;
+
+  // For the extras: the last step's contact and disturbance.
+  double last_mu_ = 0, last_slip_ = 0;
+  Vec2 last_disturbance_ = Vec2::Zero();
+  double last_disturbance_torque_ = 0;
+};
+
+}  // namespace panservo
