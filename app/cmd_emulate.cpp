@@ -1,0 +1,229 @@
+// panservo emulate: the robot's side of the serial link, with a simulated robot in real time
+// standing in for the hardware (docs/link.md). The protocol side is panservo_robot_link, the
+// library a robot's own program would use; the plant comes from the scene's sim.plant.
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "command.hpp"
+#include "panservo/app/registry.hpp"
+#include "panservo/serial/posix_serial.hpp"
+#include "panservo/serial/robot_link.hpp"
+#include "scene_options.hpp"
+
+namespace panservo {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) {
+  g_stop = 1;
+}
+
+struct EmulateOptions {
+  std::string port;
+  long baud = 115200;
+  bool onboard = false;
+  double rate = 0;  // 0: the scene's link.rate, else 200 Hz
+  double duration = 0;
+  double watchdog = 0;  // 0: the scene's link.watchdog, else 0.2 s
+  std::string trace;
+};
+
+class PortSink final : public serial::ByteSink {
+ public:
+  explicit PortSink(serial::PosixSerial& p) : p_(p) {}
+  void write(const std::uint8_t* d, std::size_t n) override {
+    if (p_.is_open()) p_.write(d, n);
+  }
+
+ private:
+  serial::PosixSerial& p_;
+};
+
+void say(const char* fmt, double t, const std::string& what) {
+  std::printf(fmt, t, what.c_str());
+  std::fflush(stdout);
+}
+
+int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
+  const Scene scene = so.load();
+  const std::string plant_name = scene.sim.plant.substr(0, scene.sim.plant.find(':'));
+  if (plant_name == "serial" || plant_name == "replay")
+    throw std::runtime_error("emulate needs a simulated plant; the scene's sim.plant is '" +
+                             scene.sim.plant + "'");
+  BackendInstance plant = make_backend(scene);
+  Controller controller = make_controller(scene);
+
+  const double rate = o.rate > 0 ? o.rate : scene.positive("link.rate", 200.0);
+  const double watchdog = o.watchdog > 0 ? o.watchdog : scene.positive("link.watchdog", 0.2);
+  if (!serial::baud_supported(o.baud))
+    throw std::runtime_error("--baud " + std::to_string(o.baud) + " is not a supported rate");
+  serial::PosixSerial port(o.port, o.baud);
+  if (!port.open()) throw std::runtime_error(port.error());
+  PortSink sink(port);
+
+  serial::RobotLinkConfig cfg;
+  cfg.watchdog = watchdog;
+  cfg.period = 1.0 / rate;
+  cfg.onboard = o.onboard;
+  const auto tel_every = scene.find("link.telemetry_every");
+  cfg.telemetry_every = tel_every ? static_cast<int>(tel_every->value_or(std::int64_t{4}))
+                                  : std::max(1, static_cast<int>(std::lround(rate / 50.0)));
+  if (cfg.telemetry_every < 1) scene.fail("link.telemetry_every", tel_every, "must be >= 1");
+  serial::RobotLink link(cfg, sink, &controller);
+
+  std::FILE* tf = nullptr;
+  if (!o.trace.empty()) {
+    tf = std::fopen(o.trace.c_str(), "w");
+    if (!tf) throw std::runtime_error(o.trace + ": cannot write the trace");
+    std::fputs("t,p1,p2,theta,alpha,u1,alphadot,v1,v3,u2,brake,estop,watchdog,session,valid\n", tf);
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto now = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+
+  std::printf("emulate: %s robot on %s, %.0f Hz, watchdog %.0f ms, %s control\n",
+              plant.backend->name(), port.describe().c_str(), rate, watchdog * 1e3,
+              o.onboard ? "onboard" : "host");
+  std::fflush(stdout);
+
+  RobotBackend& robot = *plant.backend;
+  const double dt = plant.control_dt, period = 1.0 / rate;
+  double next_step = 0, next_pub = 0, next_row = 0, last_flush = 0, last_reopen = 0;
+  double prev_theta = robot.state().theta, prev_t = 0;
+  Command applied = Controller::safe_command();
+  std::uint8_t buf[512];
+  while (!g_stop && (o.duration <= 0 || now() < o.duration)) {
+    double t = now();
+    if (!port.is_open() && t - last_reopen > 0.2) {
+      last_reopen = t;
+      if (port.open()) say("emulate: t=%.3f port %s open again\n", t, port.describe());
+    }
+    const double wake = std::min(next_step, next_pub);
+    const int ms = std::max(0, static_cast<int>(std::ceil((wake - t) * 1e3)));
+    if (port.is_open()) {
+      const long n = port.read(buf, sizeof buf, ms);
+      if (n > 0) link.receive(buf, static_cast<std::size_t>(n), now());
+      if (n < 0) say("emulate: t=%.3f port failed: %s; retrying\n", now(), port.error());
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::max(ms, 1)));
+    }
+    t = now();
+    if (t - next_step > 0.25) next_step = t;  // fell far behind (suspended): do not race
+    while (next_step <= t) {
+      applied = link.command(next_step);
+      robot.advance(dt, applied, nullptr);
+      next_step += dt;
+    }
+    if (next_pub <= t) {
+      Measurement m = robot.measure();
+      m.t = t;
+      const BodyState x = robot.state();
+      const double thetadot = t > prev_t ? (x.theta - prev_theta) / (t - prev_t) : 0.0;
+      prev_theta = x.theta;
+      prev_t = t;
+      applied = link.control(m, thetadot, x, t);
+      next_pub += period;
+      if (t - next_pub > 0.25) next_pub = t + period;
+    }
+    link.poll(t);
+    const unsigned ev = link.take_events();
+    using E = serial::RobotEvent;
+    auto has = [ev](E e) { return (ev & static_cast<unsigned>(e)) != 0; };
+    if (has(E::session_opened)) say("emulate: t=%.3f host session opened%s\n", t, "");
+    if (has(E::session_closed)) say("emulate: t=%.3f host session closed (host silent)%s\n", t, "");
+    if (has(E::watchdog))
+      say("emulate: t=%.3f watchdog: no valid command for %s, braking to a stop\n", t,
+          std::to_string(static_cast<int>(watchdog * 1e3)) + " ms");
+    if (has(E::estop_engaged)) {
+      const auto r = link.last_estop_reason();
+      say("emulate: t=%.3f ESTOP engaged (%s)\n", t,
+          r == wire::EstopReason::link_lost   ? "host lost the link"
+          : r == wire::EstopReason::host_exit ? "host exit"
+                                              : "operator");
+    }
+    if (has(E::estop_released)) say("emulate: t=%.3f ESTOP released%s\n", t, "");
+    if (has(E::schema_mismatch))
+      say("emulate: t=%.3f refused a host HELLO of another protocol or schema%s\n", t, "");
+    if (has(E::params)) {
+      const Gains& g = link.params().gains;
+      char b[160];
+      std::snprintf(b, sizeof b, "k0=%g k1=%g eps_angle=%g kp=%g kd=%g", g.k0, g.k1, g.eps_angle,
+                    g.kp, g.kd);
+      say("emulate: t=%.3f PARAMS accepted: %s\n", t, b);
+    }
+    if (tf && t >= next_row) {
+      const BodyState x = robot.state();
+      std::fprintf(
+          tf, "%.6f,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d,%d,%d\n", t,
+          x.p1, x.p2, x.theta, x.alpha, x.u1, x.alphadot, applied.v1, applied.v3, applied.u2,
+          applied.brake ? 1 : 0, link.estopped() ? 1 : 0, link.braking_for_watchdog() ? 1 : 0,
+          link.host_session() ? 1 : 0, robot.measure().valid ? 1 : 0);
+      next_row = t + 0.01;
+      if (t - last_flush >= 0.05) {
+        std::fflush(tf);
+        last_flush = t;
+      }
+    }
+  }
+  if (tf) std::fclose(tf);
+  const serial::RobotLinkStats& st = link.stats();
+  const BodyState x = robot.state();
+  std::printf(
+      "emulate: done at t=%.3f | commands %llu (stale %llu) | measurements %llu | telemetry %llu "
+      "| watchdog trips %llu | estops %llu | params %llu | crc errors %llu | final p=(%.4f, "
+      "%.4f) alpha %.4f u1 %.4f\n",
+      now(), static_cast<unsigned long long>(st.commands),
+      static_cast<unsigned long long>(st.stale_commands),
+      static_cast<unsigned long long>(st.measurements),
+      static_cast<unsigned long long>(st.telemetry),
+      static_cast<unsigned long long>(st.watchdog_trips),
+      static_cast<unsigned long long>(st.estops),
+      static_cast<unsigned long long>(st.params_accepted),
+      static_cast<unsigned long long>(st.parser.crc_errors), x.p1, x.p2, x.alpha, x.u1);
+  return kExitOk;
+}
+
+const Subcommand emulate_command(
+    "emulate",
+    "Be the robot on a serial port: a simulated robot in real time speaking the link protocol "
+    "(docs/link.md)",
+    [](CLI::App& sub) {
+      auto so = std::make_shared<SceneOptions>();
+      auto o = std::make_shared<EmulateOptions>();
+      sub.add_option("--port", o->port, "Serial device to serve, e.g. /dev/ttyUSB0 or /dev/pts/3")
+          ->required()
+          ->type_name("PATH");
+      sub.add_option("--baud", o->baud, "Baud rate (default 115200)");
+      so->add_to(sub);
+      sub.add_flag("--onboard", o->onboard,
+                   "Run the controller on the robot side; send TELEMETRY, accept PARAMS");
+      sub.add_option("--rate", o->rate, "Measurement rate [Hz] (default: link.rate or 200)")
+          ->check(CLI::PositiveNumber);
+      sub.add_option("--duration", o->duration,
+                     "Stop after this many seconds (default: run "
+                     "until SIGINT/SIGTERM)")
+          ->check(CLI::NonNegativeNumber);
+      sub.add_option("--watchdog", o->watchdog,
+                     "Brake when no valid command came for this long [s] (default: "
+                     "link.watchdog or 0.2)")
+          ->check(CLI::PositiveNumber);
+      sub.add_option("--trace", o->trace, "Write the robot's true state as CSV (docs/link.md)")
+          ->type_name("OUT.csv");
+      return [=] { return run_emulate(*so, *o); };
+    });
+
+}  // namespace
+
+}  // namespace panservo

@@ -1,0 +1,171 @@
+// panservo link: the host side of the serial link with no display (docs/link.md). Runs the
+// controller on the robot's measurements in wall-clock time and writes the trace as it goes
+// (the columns of `panservo sim` plus the link statistics).
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "panservo/app/session.hpp"
+#include "panservo/app/trace_csv.hpp"
+#include "panservo/serial/serial_backend.hpp"
+#include "scene_options.hpp"
+
+namespace panservo {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) {
+  g_stop = 1;
+}
+
+// The trace is flushed this often at least (wall time), so a crash loses at most this much.
+constexpr int kFlushMs = 50;
+
+struct ParamChange {
+  double at = 0;
+  std::string key;
+  double value = 0;
+};
+
+ParamChange parse_param_at(const std::string& s) {
+  // T:KEY=VALUE
+  const auto colon = s.find(':'), eq = s.find('=');
+  ParamChange p;
+  try {
+    if (colon == std::string::npos || eq == std::string::npos || eq < colon)
+      throw std::invalid_argument("form");
+    std::size_t used = 0;
+    p.at = std::stod(s.substr(0, colon), &used);
+    if (used != colon) throw std::invalid_argument("time");
+    p.key = s.substr(colon + 1, eq - colon - 1);
+    const std::string v = s.substr(eq + 1);
+    p.value = std::stod(v, &used);
+    if (used != v.size()) throw std::invalid_argument("value");
+  } catch (const std::exception&) {
+    throw CLI::ValidationError("--param-at", "'" + s + "': expected T:KEY=VALUE, e.g. 2.5:k1=3");
+  }
+  for (const char* k : {"k0", "k1", "eps_angle", "kp", "kd"})
+    if (p.key == k) {
+      if (!(p.value > 0))
+        throw CLI::ValidationError("--param-at", "'" + s + "': gains must be positive");
+      return p;
+    }
+  throw CLI::ValidationError(
+      "--param-at", "'" + s + "': unknown gain '" + p.key + "' (k0, k1, eps_angle, kp, kd)");
+}
+
+void apply(Gains& g, const ParamChange& p) {
+  if (p.key == "k0") g.k0 = p.value;
+  if (p.key == "k1") g.k1 = p.value;
+  if (p.key == "eps_angle") g.eps_angle = p.value;
+  if (p.key == "kp") g.kp = p.value;
+  if (p.key == "kd") g.kd = p.value;
+}
+
+int run_link(const SceneOptions& so, const std::string& robot, double duration,
+             const std::string& trace_path, const std::vector<ParamChange>& changes) {
+  if (robot.rfind("serial:", 0) != 0)
+    throw std::runtime_error(
+        "--robot " + robot +
+        ": link drives a robot over a serial line: --robot serial:PATH[@BAUD]");
+  Scene scene = so.load();
+  scene.sim.duration = duration;
+  Session session(scene, robot);
+  auto* link = dynamic_cast<serial::SerialBackend*>(&session.backend());
+  if (!link) throw std::runtime_error("--robot " + robot + " is not a serial back-end");
+  std::unique_ptr<CsvTraceWriter> csv;
+  if (!trace_path.empty()) {
+    csv = std::make_unique<CsvTraceWriter>(trace_path, session.backend(), kFlushMs);
+    session.runner().add_sink(csv.get());
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  auto print_log = [&] {
+    for (const std::string& line : link->take_log()) std::printf("link: %s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  Runner& r = session.runner();
+  r.reset(scene.initial);
+  std::vector<bool> done(changes.size(), false);
+  while (!g_stop && r.time() < duration) {
+    r.step();
+    for (std::size_t i = 0; i < changes.size(); ++i) {
+      if (done[i] || r.time() < changes[i].at) continue;
+      done[i] = true;
+      ControllerConfig c = session.controller().config();
+      apply(c.gains, changes[i]);
+      // The host's own controller takes the gains at once (it drives in host mode and
+      // monitors in onboard mode); PARAMS gives them to the robot.
+      session.controller().set_config(c);
+      link->push_params(c);
+      std::printf("link: t=%.3f PARAMS %s=%g sent\n", r.time(), changes[i].key.c_str(),
+                  changes[i].value);
+    }
+    print_log();
+  }
+  r.finish();
+  link->send_brake();
+  print_log();
+  if (csv) csv->flush();
+
+  const serial::LinkStats st = link->stats();
+  const GoalError err = goal_error(scene, r.last().x);
+  std::printf(
+      "link %s: %.2f s | %s in control | link lost %d | %.0f measurements/s, %.0f commands/s | "
+      "rtt %.2f ms | command latency p99 %.0f us | crc errors %llu, dropped seq %llu | params "
+      "acked %d | camera error %.4f m, %.4f rad (estimated)\n",
+      robot.c_str(), r.time(), serial::to_string(st.side), st.link_lost, st.meas_rate_hz,
+      st.cmd_rate_hz, st.rtt_ms, st.cmd_latency_p99_us,
+      static_cast<unsigned long long>(st.crc_errors),
+      static_cast<unsigned long long>(st.dropped_seq), st.params_acked, err.position, err.alpha);
+  return kExitOk;
+}
+
+const Subcommand link_command(
+    "link",
+    "Drive a robot over a serial line with no display; write the trace with link statistics",
+    [](CLI::App& sub) {
+      auto so = std::make_shared<SceneOptions>();
+      auto robot = std::make_shared<std::string>();
+      auto trace = std::make_shared<std::string>();
+      auto duration = std::make_shared<double>(0);
+      auto params = std::make_shared<std::vector<std::string>>();
+      so->add_to(sub);
+      sub.add_option("--robot", *robot,
+                     "The robot: serial:PATH[@BAUD], e.g. serial:/dev/ttyUSB0@115200")
+          ->required()
+          ->type_name("serial:PATH[@BAUD]");
+      sub.add_option("--duration", *duration, "Run this many seconds of wall time")
+          ->required()
+          ->check(CLI::PositiveNumber);
+      sub.add_option("--trace", *trace,
+                     "Write the trace to this CSV file as the run goes (flushed every 50 ms)")
+          ->type_name("OUT.csv");
+      sub.add_option("--param-at", *params,
+                     "At time T change a gain and send PARAMS to the robot, e.g. 2.5:k1=3")
+          ->type_name("T:KEY=VALUE")
+          ->check([](const std::string& s) {
+            try {
+              parse_param_at(s);
+            } catch (const CLI::ValidationError& e) {
+              return std::string(e.what());
+            }
+            return std::string();
+          });
+      return [=] {
+        std::vector<ParamChange> changes;
+        for (const std::string& s : *params) changes.push_back(parse_param_at(s));
+        return run_link(*so, *robot, *duration, *trace, changes);
+      };
+    });
+
+}  // namespace
+
+}  // namespace panservo

@@ -1,0 +1,27 @@
+// Registers the "replay" back-end.
+#include <stdexcept>
+
+#include "panservo/app/registry.hpp"
+#include "panservo/app/scene.hpp"
+#include "panservo/serial/replay_backend.hpp"
+
+namespace panservo::serial {
+
+namespace {
+
+BackendInstance make_replay(const Scene& scene, std::string_view arg) {
+  if (arg.empty()) throw std::runtime_error("the replay back-end needs a trace: replay:FILE.csv");
+  auto r = std::make_unique<ReplayBackend>(std::string(arg), scene.sensor);
+  const double period = r->row_period();
+  return {std::move(r), period};
+}
+
+const BackendRegistrar replay_registrar(
+    "replay",
+    "plays back a trace CSV (docs/link.md): replay:FILE.csv; the controller runs again on "
+    "the recorded measurements",
+    make_replay);
+
+}  // namespace
+
+}  // namespace panservo::serial

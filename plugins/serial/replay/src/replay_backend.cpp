@@ -1,0 +1,166 @@
+#include "panservo/serial/replay_backend.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "panservo/core/plant.hpp"
+
+namespace panservo::serial {
+
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream is(line);
+  while (std::getline(is, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+const char* const kRecorded[] = {"v1", "v3", "u2", "phi", "eta"};
+
+}  // namespace
+
+ReplayBackend::ReplayBackend(const std::string& path, const SensorModel& sensor)
+    : path_(path), sensor_(sensor) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the trace to replay");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("t,", 0) != 0)
+    throw std::runtime_error(path + ":1: not a panservo trace (the header must start with 't,')");
+  const std::vector<std::string> head = split(line);
+  auto col = [&](const char* name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    if (it == head.end())
+      throw std::runtime_error(path + ":1: not a panservo trace: no column '" + name + "'");
+    return static_cast<int>(it - head.begin());
+  };
+  const int ct = col("t"), cp1 = col("p1"), cp2 = col("p2"), cth = col("theta"), cal = col("alpha"),
+            cu1 = col("u1"), cad = col("alphadot"), cy1 = col("y1"), cy2 = col("y2"),
+            cy3 = col("y3"), cv = col("valid");
+  int crec[5];
+  for (int i = 0; i < 5; ++i) crec[i] = col(kRecorded[i]);
+  // Extra columns are those after "status" (CsvTraceWriter's last fixed column).
+  const int cstatus = col("status");
+  std::vector<int> cextra;
+  for (int i = 0; i < 5; ++i) extra_names_.push_back(std::string("rec_") + kRecorded[i]);
+  for (int i = cstatus + 1; i < static_cast<int>(head.size()); ++i) {
+    if (static_cast<int>(extra_names_.size()) >= kMaxExtra) break;
+    if (head[i].rfind("rec_", 0) == 0) continue;  // a replay of a replay: keep the first
+    cextra.push_back(i);
+    extra_names_.push_back(head[i]);
+  }
+
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    // A trace cut by a crash or kill -9 ends in a row without its newline: keep what came
+    // before it.
+    if (in.eof()) break;
+    const std::vector<std::string> cells = split(line);
+    if (cells.size() != head.size()) {
+      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": " +
+                               std::to_string(cells.size()) + " columns, the header has " +
+                               std::to_string(head.size()));
+    }
+    auto num = [&](int c) {
+      const std::string& s = cells[c];
+      if (s == "nan") return std::nan("");
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      if (s.empty() || *end != '\0')
+        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": column '" + head[c] +
+                                 "': '" + s + "' is not a number");
+      return v;
+    };
+    ReplayRow r;
+    r.t = num(ct);
+    r.x = {num(cp1), num(cp2), num(cth), num(cal), num(cu1), num(cad)};
+    r.y = {num(cy1), num(cy2), num(cy3)};
+    r.valid = num(cv) != 0;
+    r.v1 = num(crec[0]);
+    r.v3 = num(crec[1]);
+    r.u2 = num(crec[2]);
+    r.phi = num(crec[3]);
+    r.eta = num(crec[4]);
+    for (int c : cextra) r.extra.push_back(num(c));
+    if (!std::isfinite(r.t) || (!rows_.empty() && r.t < rows_.back().t))
+      throw std::runtime_error(path + ":" + std::to_string(lineno) +
+                               ": time goes backwards or is not a number");
+    rows_.push_back(std::move(r));
+  }
+  if (rows_.size() < 2)
+    throw std::runtime_error(path + ": a replay needs at least two rows, the trace has " +
+                             std::to_string(rows_.size()));
+  std::vector<double> gaps;
+  for (std::size_t i = 1; i < rows_.size(); ++i) gaps.push_back(rows_[i].t - rows_[i - 1].t);
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<long>(gaps.size() / 2), gaps.end());
+  period_ = gaps[gaps.size() / 2];
+  if (!(period_ > 0))
+    throw std::runtime_error(path + ": rows are not spaced in time (median spacing 0)");
+  t_ = start_time();
+}
+
+std::size_t ReplayBackend::index_at(double t) const {
+  const auto it = std::upper_bound(rows_.begin(), rows_.end(), t,
+                                   [](double v, const ReplayRow& r) { return v < r.t; });
+  return it == rows_.begin() ? 0 : static_cast<std::size_t>(it - rows_.begin()) - 1;
+}
+
+BodyState ReplayBackend::state() const {
+  const std::size_t i = index_at(t_);
+  if (i + 1 >= rows_.size()) return rows_[i].x;
+  const ReplayRow &a = rows_[i], &b = rows_[i + 1];
+  const double s = std::clamp((t_ - a.t) / (b.t - a.t), 0.0, 1.0);
+  auto mix = [s](double u, double v) { return u + s * (v - u); };
+  return {mix(a.x.p1, b.x.p1),       mix(a.x.p2, b.x.p2), mix(a.x.theta, b.x.theta),
+          mix(a.x.alpha, b.x.alpha), mix(a.x.u1, b.x.u1), mix(a.x.alphadot, b.x.alphadot)};
+}
+
+Measurement ReplayBackend::measure() {
+  const ReplayRow& r = rows_[index_at(t_)];
+  const BodyState x = state();
+  // y as recorded (what the robot saw); ydot from the recorded state through Dc (eq. 15).
+  Measurement m;
+  m.t = t_;
+  m.y = r.y;
+  m.ydot = Dc(sensor_, x.z()) * x.zdot();
+  m.theta = x.theta;
+  m.valid = r.valid && m.y.allFinite() && m.ydot.allFinite();
+  return m;
+}
+
+void ReplayBackend::advance(double dt, const Command& /*u*/, CommandSource* /*stages*/) {
+  t_ = std::min(t_ + dt, end_time());
+}
+
+void ReplayBackend::reset(const BodyState& /*start*/) {
+  t_ = start_time();
+}
+
+void ReplayBackend::seek(double t) {
+  t_ = std::clamp(t, start_time(), end_time());
+}
+
+const char* ReplayBackend::extra_name(int i) const {
+  return i >= 0 && i < extra_count() ? extra_names_[i].c_str() : "";
+}
+
+void ReplayBackend::extras(double* out) const {
+  const ReplayRow& r = rows_[index_at(t_)];
+  const double rec[5] = {r.v1, r.v3, r.u2, r.phi, r.eta};
+  int k = 0;
+  for (double v : rec) out[k++] = v;
+  for (double v : r.extra) {
+    if (k >= kMaxExtra) break;
+    out[k++] = v;
+  }
+}
+
+}  // namespace panservo::serial

@@ -1,0 +1,52 @@
+// A serial device through POSIX termios: raw mode (cfmakeraw), 8N1, no flow control, any
+// standard baud. Works with /dev/ttyUSB*, /dev/ttyACM* and pseudo-terminals (/dev/pts/N).
+#pragma once
+
+#include <string>
+
+#include "panservo/serial/transport.hpp"
+
+namespace panservo::serial {
+
+// True when `baud` is one termios can set (9600 ... 4000000).
+bool baud_supported(long baud);
+
+class PosixSerial final : public Transport {
+ public:
+  // Does not open yet; see open().
+  PosixSerial(std::string path, long baud);
+  // Takes an open descriptor (e.g. a pseudo-terminal master) and puts it in raw mode.
+  PosixSerial(int fd, std::string name, long baud);
+  ~PosixSerial() override;
+  PosixSerial(const PosixSerial&) = delete;
+  PosixSerial& operator=(const PosixSerial&) = delete;
+
+  // Opens (or reopens) the device, sets raw mode and the baud, drops stale input. On failure
+  // returns false and error() says why.
+  bool open();
+  const std::string& error() const { return error_; }
+
+  long read(std::uint8_t* buf, std::size_t n, int timeout_ms) override;
+  long write(const std::uint8_t* buf, std::size_t n) override;
+  bool is_open() const override { return fd_ >= 0; }
+  void close() override;
+  std::string describe() const override;
+
+  int fd() const { return fd_; }
+  // read() also returns (with 0) as soon as this descriptor is readable; the caller drains it.
+  // Lets another thread interrupt a wait (an e-stop request). -1: none.
+  void set_wake_fd(int fd) { wake_fd_ = fd; }
+
+ private:
+  bool configure();
+  void fail(const char* what);
+
+  std::string path_;
+  long baud_;
+  int fd_ = -1;
+  bool owns_path_ = true;
+  int wake_fd_ = -1;
+  std::string error_;
+};
+
+}  // namespace panservo::serial
