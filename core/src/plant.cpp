@@ -1,5 +1,6 @@
 #include "panservo/core/plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace panservo {
@@ -49,7 +50,18 @@ void IdealPlant::advance(double dt, const Command& u, CommandSource* stages) {
   x = axpy(x, dt / 3, k2);
   x = axpy(x, dt / 3, k3);
   x_ = axpy(x, dt / 6, k4);
+  if (dragging_) {
+    const double a = std::min(1.0, dt / kHandTau);
+    x_.p1 += a * (hand_[0] - x_.p1);
+    x_.p2 += a * (hand_[1] - x_.p2);
+  }
   t_ += dt;
+}
+
+bool IdealPlant::drag_to(const Vec2* target) {
+  dragging_ = target != nullptr;
+  if (target) hand_ = *target;
+  return true;
 }
 
 }  // namespace panservo

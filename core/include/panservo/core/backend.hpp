@@ -41,6 +41,14 @@ class RobotBackend {
   // slabs of a Box2D scene in the order the scene lists them; for the views.
   virtual int movable_count() const { return 0; }
   virtual Vec3 movable_pose(int /*i*/) const { return Vec3::Zero(); }
+
+  // A hand on the robot: while `target` is set the back-end pulls the body towards that world
+  // point (a shove from the GUI; Box2D uses a mouse joint); null lets go. Returns false when
+  // the back-end cannot be pushed (a real robot).
+  virtual bool drag_to(const Vec2* /*target*/) { return false; }
+  // The name of a limit the last step's command hit ("traction", "drive force", "pan torque",
+  // ...), or null when none did.
+  virtual const char* saturated() const { return nullptr; }
 };
 
 }  // namespace panservo

@@ -29,12 +29,20 @@ class IdealPlant final : public RobotBackend {
   void reset(const BodyState& start) override {
     x_ = start;
     t_ = 0;
+    dragging_ = false;
   }
+  // The model has no contact forces, so a hand moves the position itself: p relaxes towards
+  // the target with time constant kHandTau while the speeds are kept.
+  bool drag_to(const Vec2* target) override;
+
+  static constexpr double kHandTau = 0.3;  // [s]
 
  private:
   SensorModel sensor_;
   BodyState x_;
   double t_ = 0;
+  bool dragging_ = false;
+  Vec2 hand_ = Vec2::Zero();
 };
 
 }  // namespace panservo
