@@ -16,6 +16,14 @@ class CommandSource {
   ~CommandSource() = default;
 };
 
+// A back-end parameter the GUI can tune while the run goes (terrain friction, disturbance).
+struct BackendParam {
+  const char* key = "";    // scene key it mirrors, e.g. "disturbance.force_std"
+  const char* label = "";  // slider label with its unit
+  double min = 0, max = 1;
+  bool logarithmic = false;
+};
+
 class RobotBackend {
  public:
   virtual ~RobotBackend() = default;
@@ -49,6 +57,12 @@ class RobotBackend {
   // The name of a limit the last step's command hit ("traction", "drive force", "pan torque",
   // ...), or null when none did.
   virtual const char* saturated() const { return nullptr; }
+
+  // Live-tunable parameters: i in [0, param_count()). set_param returns false when it refused.
+  virtual int param_count() const { return 0; }
+  virtual BackendParam param_info(int /*i*/) const { return {}; }
+  virtual double param(int /*i*/) const { return 0; }
+  virtual bool set_param(int /*i*/, double /*value*/) { return false; }
 };
 
 }  // namespace panservo
