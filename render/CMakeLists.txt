@@ -1,0 +1,31 @@
+# The renderer: OpenGL 3.3 core views of a snapshot, an EGL context with no display, offscreen
+# framebuffers, and PNG/video output (docs/rendering.md).
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+find_path(STB_TRUETYPE_INCLUDE stb/stb_truetype.h REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(panservo_render STATIC
+  src/gl.cpp
+  src/canvas.cpp
+  src/levelset.cpp
+  src/style.cpp
+  src/view.cpp
+  src/snapshot.cpp
+  src/renderer.cpp
+  src/headless.cpp
+  src/frame_writer.cpp)
+target_include_directories(panservo_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                           PRIVATE ${STB_TRUETYPE_INCLUDE})
+target_link_libraries(panservo_render
+  PUBLIC panservo_app panservo_core opencv_core OpenGL::OpenGL OpenGL::EGL
+  PRIVATE opencv_imgproc opencv_videoio PkgConfig::SPNG Threads::Threads)
+target_include_directories(panservo_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(panservo_render PRIVATE GL_GLEXT_PROTOTYPES=1)
+# The terrain reader is app/lib's; snapshots read it once it is built.
+if(EXISTS ${PROJECT_SOURCE_DIR}/app/lib/terrain.cpp)
+  target_compile_definitions(panservo_render PRIVATE PANSERVO_HAVE_TERRAIN=1)
+endif()

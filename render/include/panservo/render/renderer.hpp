@@ -1,0 +1,114 @@
+// Draws the task view, the image view and the plots of a Snapshot into rectangles of whatever
+// OpenGL 3.3 core framebuffer is bound, in the context current when the Renderer was made.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "panservo/render/snapshot.hpp"
+#include "panservo/render/view.hpp"
+
+namespace panservo::render {
+
+// A drawing failure that the caller should report (shader, font or GL context problems).
+class RenderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// An extra polyline in the task view, e.g. the GUI's predicted ("ghost") trajectory.
+struct Polyline {
+  std::vector<Vec2> points;  // world [m]
+  Color color{0.85f, 0.2f, 0.75f, 0.9f};
+  float width_px = 2.0f;
+  std::string label;  // shown in the task view's legend when not empty
+};
+
+enum class Slice {
+  goal,    // phi on alpha = the goal's alpha (the default)
+  camera,  // phi on alpha = the camera's current alpha
+};
+
+struct TaskViewOptions {
+  ViewTransform view;
+  Slice slice = Slice::goal;
+  // Contour levels of phi, increasing, in (0, 1). Filled bands lie between them.
+  std::vector<double> levels{0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95};
+  bool bands = true;             // filled bands between levels
+  bool contours = true;          // contour lines at the levels
+  bool visible_boundary = true;  // the boundary of the visible set V on the slice
+  bool trajectory = true;
+  bool fov = true;  // the camera's field-of-view wedge
+  bool terrain = true;
+  bool field_arrows = false;  // the reference field f = -grad phi_z on the slice
+  double arrow_spacing_px = 36;
+  bool axes = true;    // metre ticks along the left and bottom edges
+  bool labels = true;  // title, legend and marker labels
+  std::vector<Polyline> extra;
+  float contour_width_px = 1.5f;
+};
+
+struct ImageViewOptions {
+  bool history = true;  // the features' image coordinates over the last seconds, below the line
+  double history_s = 5.0;
+  bool labels = true;
+};
+
+struct PlotOptions {
+  double t_min = 0;  // left end of the time axis [s]
+  double t_max = 0;  // right end; 0: the snapshot's t_end (or the latest sample)
+  bool legend = true;
+};
+
+// The three rectangles of the "all" layout (task view left, image view and plots right).
+struct AllLayout {
+  Rect task, image, plots;
+};
+AllLayout layout_all(const Rect& r);
+
+// The phi slice a task view draws: the goal's alpha or the camera's current alpha.
+double slice_alpha(const Snapshot& s, Slice slice);
+
+// Where the image view draws image coordinate y (in [-1, 1] on the visible line) for a view
+// drawn into r: the pixel column, and the row of the image line.
+double image_x_to_pixel(const Rect& r, double y);
+double image_line_row(const Rect& r);
+
+// The default task view for a snapshot: beacon, goal, start and trajectory in view.
+ViewTransform default_view(const Rect& r, const Snapshot& s);
+
+class Renderer {
+ public:
+  // Compiles the shaders and loads the font (PANSERVO_ASSETS_DIR, or the environment variable
+  // of that name, or Debian's DejaVu). Needs a current OpenGL 3.3 core context; throws
+  // RenderError.
+  Renderer();
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Starts drawing into the bound framebuffer of size fb_w x fb_h pixels. Clears it to the
+  // background when `clear` is set.
+  void begin_frame(int fb_w, int fb_h, bool clear = true);
+  void draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions& o);
+  void draw_image(const Rect& r, const Snapshot& s, const ImageViewOptions& o = {});
+  void draw_plots(const Rect& r, const Snapshot& s, const PlotOptions& o = {});
+  // Task view, image view and plots in layout_all(r).
+  void draw_all(const Rect& r, const Snapshot& s, const TaskViewOptions& task,
+                const ImageViewOptions& image = {}, const PlotOptions& plots = {});
+  // Flushes queued geometry; the GL state afterwards: blending on, scissor and depth test off,
+  // program, vertex array and textures unbound, viewport the whole framebuffer.
+  void end_frame();
+
+  // Number of times the level-set program was rebuilt or its parameters re-uploaded because a
+  // parameter that changes phi moved (for tests and benchmarks).
+  long level_set_updates() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace panservo::render

@@ -1,0 +1,46 @@
+// What the views draw: a plain copy of the scene's parameters and the run so far. The GUI fills
+// one under its simulation mutex and draws from it while the simulation goes on.
+#pragma once
+
+#include <vector>
+
+#include "panservo/app/terrain.hpp"
+#include "panservo/core/controller.hpp"
+#include "panservo/core/runner.hpp"
+
+namespace panservo {
+struct Scene;
+class Trace;
+}  // namespace panservo
+
+namespace panservo::render {
+
+struct Snapshot {
+  SensorModel sensor;
+  NfParams nf;  // the goal is nf.z_goal
+  ControllerConfig controller;
+  std::vector<Sample> trace;  // samples so far, oldest first (the trajectory and the plots)
+  Sample current;             // the instant drawn (robot, camera, image); usually trace.back()
+  Terrain terrain;            // patches, slabs at t = 0, obstacles
+  // Pose (x, y, angle) of each slab's body now, in terrain.slabs order. A slab's body origin is
+  // the area centroid of its polygon at t = 0 with angle 0; empty: slabs are drawn as at t = 0.
+  std::vector<Vec3> slab_poses;
+  double t_end = 0;  // right end of the plots' time axis [s]; 0: the time of the latest sample
+
+  double half_fov() const;  // [rad]
+};
+
+// The parameters of a scene with an empty trace, the current sample at the scene's start.
+Snapshot snapshot_of(const Scene& scene);
+// Replaces the trace of s by the samples of `trace` (oldest first) and its current sample by
+// the newest one.
+void copy_trace(const Trace& trace, Snapshot& s);
+
+// Sets s.current to the back-end's state now with the controller's evaluation of it (not
+// committed), and s.slab_poses to the back-end's movable bodies.
+void capture_current(RobotBackend& backend, const Controller& controller, Snapshot& s);
+
+// Area centroid of a polygon.
+Vec2 polygon_centroid(const std::vector<Vec2>& poly);
+
+}  // namespace panservo::render

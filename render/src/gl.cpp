@@ -1,0 +1,52 @@
+#include "gl.hpp"
+
+#include <vector>
+
+#include "panservo/render/renderer.hpp"
+
+namespace panservo::render::gl {
+
+namespace {
+
+GLuint compile(const char* name, GLenum type, const char* src) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    GLint n = 0;
+    glGetShaderiv(s, GL_INFO_LOG_LENGTH, &n);
+    std::vector<char> log(static_cast<std::size_t>(n > 1 ? n : 1));
+    glGetShaderInfoLog(s, n, nullptr, log.data());
+    glDeleteShader(s);
+    throw RenderError(std::string("shader '") + name + "' does not compile: " + log.data());
+  }
+  return s;
+}
+
+}  // namespace
+
+GLuint make_program(const char* name, const char* vs, const char* fs) {
+  const GLuint v = compile(name, GL_VERTEX_SHADER, vs);
+  const GLuint f = compile(name, GL_FRAGMENT_SHADER, fs);
+  const GLuint p = glCreateProgram();
+  glAttachShader(p, v);
+  glAttachShader(p, f);
+  glLinkProgram(p);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    GLint n = 0;
+    glGetProgramiv(p, GL_INFO_LOG_LENGTH, &n);
+    std::vector<char> log(static_cast<std::size_t>(n > 1 ? n : 1));
+    glGetProgramInfoLog(p, n, nullptr, log.data());
+    glDeleteProgram(p);
+    throw RenderError(std::string("program '") + name + "' does not link: " + log.data());
+  }
+  return p;
+}
+
+}  // namespace panservo::render::gl

@@ -1,0 +1,228 @@
+#include "levelset.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace panservo::render {
+
+namespace {
+
+const char* kVs = R"(#version 330 core
+uniform vec2 u_fb;
+uniform vec4 u_rect;  // x, y (top-left origin), w, h in pixels
+void main() {
+  vec2 c = vec2((gl_VertexID & 1) != 0 ? 1.0 : 0.0, (gl_VertexID & 2) != 0 ? 1.0 : 0.0);
+  vec2 px = u_rect.xy + c * u_rect.zw;
+  gl_Position = vec4(px.x / u_fb.x * 2.0 - 1.0, 1.0 - px.y / u_fb.y * 2.0, 0.0, 1.0);
+}
+)";
+
+// Mirrors core/nav.hpp: feature_frame, sensor_map, beta, gamma and phi_of; phi = 1 outside V.
+const char* kFs = R"(#version 330 core
+uniform vec2 u_fb;
+uniform vec4 u_rect;
+uniform float u_mpp;
+uniform vec2 u_centre_goal;  // view centre minus goal position [m]
+uniform vec2 u_goal;         // goal position [m]
+uniform vec2 u_cs;           // cos and sin of the slice alpha
+uniform float u_h;
+uniform float u_tanfov;
+uniform int u_kind;          // 0: eq. 18, 1: eq. 17
+uniform float u_eps;
+uniform float u_k;
+uniform float u_walpha;
+uniform float u_dalpha;      // slice alpha minus goal alpha
+uniform float u_levels[32];
+uniform int u_nlevels;
+uniform ivec3 u_flags;       // bands, contours, boundary
+uniform float u_lw;
+uniform vec3 u_colors[33];
+out vec4 o_color;
+
+void main() {
+  float pxx = gl_FragCoord.x - u_rect.x;
+  float pxy = (u_fb.y - gl_FragCoord.y) - u_rect.y;
+  vec2 d = u_centre_goal + vec2(pxx - 0.5 * u_rect.z, 0.5 * u_rect.w - pxy) * u_mpp;
+  vec2 q = (u_goal + d) / u_h;
+  float ca = u_cs.x, sa = u_cs.y;
+  float a = -q.x * ca - q.y * sa;
+  float b = q.x * sa - q.y * ca;
+  float y[3];
+  float dmin = 1e30;
+  for (int i = 0; i < 3; ++i) {
+    float s = float(i - 1);
+    float X = a + s * ca;
+    float D = b - s * sa;
+    dmin = min(dmin, D);
+    y[i] = X / (D * u_tanfov);
+  }
+  float margin = min(min(1.0 + y[0], y[1] - y[0]), min(y[2] - y[1], 1.0 - y[2]));
+  bool inside = dmin > 0.0 && margin > 0.0;
+  float phi = 1.0;
+  if (inside) {
+    float beta = (1.0 + y[0]) * (y[1] - y[0]) * (y[2] - y[1]) * (1.0 - y[2]);
+    float g = 0.5 * (dot(d, d) + u_walpha * u_dalpha * u_dalpha);
+    if (u_kind == 1) {
+      phi = g / pow(pow(max(g, 0.0), u_k) + beta, 1.0 / u_k);
+    } else {
+      float be = beta / u_eps;
+      float x = g / (be / (1.0 + be));
+      phi = x / (1.0 + x);
+    }
+  }
+  float fw = max(fwidth(phi), 1e-12);
+  float fm = fwidth(margin);
+
+  int band = 0;
+  int nearest = -1;
+  float nearest_dist = 1e30;
+  float line = 0.0;
+  for (int i = 0; i < u_nlevels; ++i) {
+    float l = u_levels[i];
+    if (phi >= l) band = i + 1;
+    float dist = (phi - l) / fw;
+    if (abs(dist) < abs(nearest_dist)) {
+      nearest_dist = dist;
+      nearest = i;
+    }
+    line = max(line, clamp(0.5 * u_lw + 0.5 - abs(dist), 0.0, 1.0));
+  }
+  vec3 col = u_colors[band];
+  if (nearest >= 0 && abs(nearest_dist) < 1.0)
+    col = mix(u_colors[nearest], u_colors[nearest + 1], clamp(nearest_dist + 0.5, 0.0, 1.0));
+  if (!inside) {
+    col = vec3(0.83, 0.83, 0.85);
+    line = 0.0;
+  }
+  vec4 result = vec4(col, u_flags.x != 0 ? 1.0 : 0.0);
+  if (u_flags.y != 0 && line > 0.0) {
+    vec3 lc = vec3(0.15, 0.17, 0.22);
+    float la = 0.8 * line;
+    result.rgb = mix(result.rgb, lc, la / max(result.a + la * (1.0 - result.a), 1e-6));
+    result.a = result.a + la * (1.0 - result.a);
+  }
+  if (u_flags.z != 0 && dmin > 0.0 && fm > 0.0 && fm < 1e6) {
+    float bl = clamp(1.0 + 0.5 - abs(margin) / fm, 0.0, 1.0);
+    vec3 bc = vec3(0.75, 0.12, 0.10);
+    result.rgb = mix(result.rgb, bc, bl / max(result.a + bl * (1.0 - result.a), 1e-6));
+    result.a = result.a + bl * (1.0 - result.a);
+  }
+  o_color = result;
+}
+)";
+
+// A light sequential palette from deep blue (phi near 0, the goal) to pale yellow (phi near 1),
+// mixed with white so markers drawn on top stay readable.
+Color palette(double t) {
+  static const float stops[5][3] = {{0.17f, 0.20f, 0.55f},
+                                    {0.16f, 0.50f, 0.72f},
+                                    {0.25f, 0.70f, 0.60f},
+                                    {0.72f, 0.84f, 0.42f},
+                                    {0.98f, 0.92f, 0.66f}};
+  t = std::clamp(t, 0.0, 1.0) * 4;
+  const int i = std::min(3, static_cast<int>(t));
+  const float f = static_cast<float>(t - i);
+  Color c;
+  float* out[3] = {&c.r, &c.g, &c.b};
+  for (int k = 0; k < 3; ++k) {
+    const float v = stops[i][k] * (1 - f) + stops[i + 1][k] * f;
+    *out[k] = v * 0.7f + 0.3f;
+  }
+  return c;
+}
+
+}  // namespace
+
+Color band_color(int i, int n) {
+  return palette(n > 0 ? (i + 0.5) / (n + 1) : 0.5);
+}
+
+bool LevelSetParams::same_field(const LevelSetParams& o) const {
+  return sensor.h == o.sensor.h && sensor.tan_half_fov == o.sensor.tan_half_fov &&
+         nf.kind == o.nf.kind && nf.eps == o.nf.eps && nf.k == o.nf.k &&
+         nf.alpha_weight == o.nf.alpha_weight && nf.z_goal == o.nf.z_goal && alpha == o.alpha &&
+         levels == o.levels && bands == o.bands && contours == o.contours &&
+         boundary == o.boundary && contour_width_px == o.contour_width_px;
+}
+
+LevelSetLayer::LevelSetLayer() {
+  prog_ = gl::make_program("level sets", kVs, kFs);
+  glGenVertexArrays(1, &vao_);
+  auto u = [&](const char* n) { return glGetUniformLocation(prog_, n); };
+  u_fb_ = u("u_fb");
+  u_rect_ = u("u_rect");
+  u_mpp_ = u("u_mpp");
+  u_centre_goal_ = u("u_centre_goal");
+  u_goal_ = u("u_goal");
+  u_cs_ = u("u_cs");
+  u_h_ = u("u_h");
+  u_tanfov_ = u("u_tanfov");
+  u_kind_ = u("u_kind");
+  u_eps_ = u("u_eps");
+  u_k_ = u("u_k");
+  u_walpha_ = u("u_walpha");
+  u_dalpha_ = u("u_dalpha");
+  u_levels_ = u("u_levels");
+  u_nlevels_ = u("u_nlevels");
+  u_flags_ = u("u_flags");
+  u_lw_ = u("u_lw");
+  u_colors_ = u("u_colors");
+}
+
+LevelSetLayer::~LevelSetLayer() {
+  glDeleteVertexArrays(1, &vao_);
+  glDeleteProgram(prog_);
+}
+
+void LevelSetLayer::draw(int fb_w, int fb_h, const Rect& r, const ViewTransform& v,
+                         const LevelSetParams& p) {
+  glUseProgram(prog_);
+  // The field's parameters are uploaded only when one of them moved (a slider drag changes
+  // eps or the goal, a pan or zoom changes only the view uniforms below).
+  if (!have_last_ || !p.same_field(last_)) {
+    const int n = std::min<int>(kMaxLevels, static_cast<int>(p.levels.size()));
+    float lv[kMaxLevels] = {};
+    float cols[(kMaxLevels + 1) * 3] = {};
+    for (int i = 0; i < n; ++i) lv[i] = static_cast<float>(p.levels[static_cast<std::size_t>(i)]);
+    for (int i = 0; i <= n; ++i) {
+      const Color c = band_color(i, n);
+      cols[3 * i] = c.r;
+      cols[3 * i + 1] = c.g;
+      cols[3 * i + 2] = c.b;
+    }
+    glUniform2f(u_goal_, static_cast<float>(p.nf.z_goal[0]), static_cast<float>(p.nf.z_goal[1]));
+    glUniform2f(u_cs_, static_cast<float>(std::cos(p.alpha)),
+                static_cast<float>(std::sin(p.alpha)));
+    glUniform1f(u_h_, static_cast<float>(p.sensor.h));
+    glUniform1f(u_tanfov_, static_cast<float>(p.sensor.tan_half_fov));
+    glUniform1i(u_kind_, p.nf.kind == NfKind::kr ? 1 : 0);
+    glUniform1f(u_eps_, static_cast<float>(p.nf.eps));
+    glUniform1f(u_k_, static_cast<float>(p.nf.k));
+    glUniform1f(u_walpha_, static_cast<float>(p.nf.alpha_weight));
+    glUniform1f(u_dalpha_, static_cast<float>(p.alpha - p.nf.z_goal[2]));
+    glUniform1fv(u_levels_, kMaxLevels, lv);
+    glUniform1i(u_nlevels_, n);
+    glUniform3i(u_flags_, p.bands ? 1 : 0, p.contours ? 1 : 0, p.boundary ? 1 : 0);
+    glUniform1f(u_lw_, p.contour_width_px);
+    glUniform3fv(u_colors_, kMaxLevels + 1, cols);
+    last_ = p;
+    have_last_ = true;
+    ++updates_;
+  }
+  glUniform2f(u_fb_, static_cast<float>(fb_w), static_cast<float>(fb_h));
+  glUniform4f(u_rect_, static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.w),
+              static_cast<float>(r.h));
+  glUniform1f(u_mpp_, static_cast<float>(v.m_per_px));
+  // The offset from the goal is formed in double so that deep zooms near the goal keep their
+  // precision in the shader's single-precision arithmetic.
+  glUniform2f(u_centre_goal_, static_cast<float>(v.centre.x() - p.nf.z_goal[0]),
+              static_cast<float>(v.centre.y() - p.nf.z_goal[1]));
+  glEnable(GL_BLEND);
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glBindVertexArray(vao_);
+  glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  glBindVertexArray(0);
+  glUseProgram(0);
+}
+
+}  // namespace panservo::render

@@ -1,0 +1,69 @@
+#include "panservo/render/snapshot.hpp"
+
+#include <cmath>
+
+#include "panservo/app/scene.hpp"
+#include "panservo/core/plant.hpp"
+
+namespace panservo::render {
+
+double Snapshot::half_fov() const {
+  return std::atan(sensor.tan_half_fov);
+}
+
+Snapshot snapshot_of(const Scene& scene) {
+  Snapshot s;
+  s.sensor = scene.sensor;
+  s.nf = scene.nf;
+  s.controller = scene.controller;
+#if PANSERVO_HAVE_TERRAIN
+  s.terrain = read_terrain(scene);
+#endif
+  s.t_end = scene.sim.duration;
+  s.current.t = 0;
+  s.current.x = scene.initial;
+  const Measurement m = measure_state(scene.sensor, scene.initial, 0);
+  s.current.y = m.y;
+  s.current.valid = m.valid;
+  const Controller ctl = make_controller(scene);
+  s.current.out = ctl.evaluate(m);
+  return s;
+}
+
+void copy_trace(const Trace& trace, Snapshot& s) {
+  s.trace.resize(trace.size());
+  for (std::size_t i = 0; i < trace.size(); ++i) s.trace[i] = trace[i];
+  if (trace.size() > 0) s.current = trace.back();
+}
+
+void capture_current(RobotBackend& backend, const Controller& controller, Snapshot& s) {
+  const Measurement m = backend.measure();
+  s.current.t = backend.time();
+  s.current.x = backend.state();
+  s.current.y = m.y;
+  s.current.valid = m.valid;
+  s.current.out = controller.evaluate(m);
+  s.current.extra = {};
+  s.slab_poses.clear();
+  for (int i = 0; i < backend.movable_count(); ++i) s.slab_poses.push_back(backend.movable_pose(i));
+}
+
+Vec2 polygon_centroid(const std::vector<Vec2>& poly) {
+  double a = 0;
+  Vec2 c = Vec2::Zero();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec2& p = poly[i];
+    const Vec2& q = poly[(i + 1) % poly.size()];
+    const double cr = p.x() * q.y() - q.x() * p.y();
+    a += cr;
+    c += (p + q) * cr;
+  }
+  if (std::abs(a) < 1e-12) {
+    Vec2 m = Vec2::Zero();
+    for (const Vec2& p : poly) m += p;
+    return poly.empty() ? m : Vec2(m / static_cast<double>(poly.size()));
+  }
+  return c / (3 * a);
+}
+
+}  // namespace panservo::render

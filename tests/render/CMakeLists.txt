@@ -1,0 +1,14 @@
+# Renderer tests: computed-pixel checks, golden images (assets/baselines), the render command;
+# and the rendering benchmark (not a test: run it by hand, docs/rendering.md).
+panservo_test(test_render
+  test_view.cpp test_pixels.cpp test_golden.cpp test_cli_render.cpp
+  LIBS panservo_render panservo_app opencv_imgcodecs opencv_imgproc)
+if(TARGET panservo)
+  add_dependencies(test_render panservo)
+endif()
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_render bench_render.cpp)
+  target_link_libraries(bench_render PRIVATE panservo_render panservo_app benchmark::benchmark)
+endif()

@@ -1,0 +1,38 @@
+// Shared by the renderer tests: a headless context per process and scenes run to a time.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "panservo/app/scene.hpp"
+#include "panservo/app/session.hpp"
+#include "panservo/render/headless.hpp"
+#include "panservo/render/renderer.hpp"
+
+namespace panservo::render::testing {
+
+// One EGL context and Renderer per test process.
+inline Renderer& renderer() {
+  static HeadlessContext ctx;
+  static Renderer r;
+  return r;
+}
+
+inline Scene default_scene(const std::vector<std::string>& overrides = {}) {
+  return parse_scene(default_scene_text(), "<default scene>", overrides);
+}
+
+// The scene's run to time t as the views see it.
+inline Snapshot run_to(const Scene& scene, double t) {
+  Session session(scene);
+  Trace trace(static_cast<std::size_t>(t / scene.sim.sample_every) + 16);
+  session.runner().add_sink(&trace);
+  while (session.runner().time() < t - 1e-9) session.runner().step();
+  Snapshot s = snapshot_of(scene);
+  s.t_end = scene.sim.duration;
+  copy_trace(trace, s);
+  capture_current(session.backend(), session.controller(), s);
+  return s;
+}
+
+}  // namespace panservo::render::testing

@@ -1,0 +1,102 @@
+// panservo render end to end: defaults, one image, and the refusals (bad size, unwritable
+// folder, no EGL platform), each with a clear message and a non-zero exit.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run(const std::string& args, const std::string& env = {}) {
+  const std::string cmd =
+      env + " " + std::string(PANSERVO_BINARY_DIR) + "/panservo " + args + " 2>&1";
+  Result r{-1, {}};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::path(PANSERVO_BINARY_DIR) / "tests" / "render" / "scratch" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(RenderCommand, DefaultsRenderASequenceAndSayWhere) {
+  const fs::path d = scratch("defaults");
+  const Result r = run("render", "cd " + d.string() + " &&");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("panservo-frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("frames/s"), std::string::npos) << r.output;
+  // 5 s at 30 fps: frames 0 .. 150.
+  EXPECT_TRUE(fs::exists(d / "panservo-frames" / "frame_00000.png"));
+  EXPECT_TRUE(fs::exists(d / "panservo-frames" / "frame_00150.png"));
+  EXPECT_FALSE(fs::exists(d / "panservo-frames" / "frame_00151.png"));
+}
+
+TEST(RenderCommand, OneImageAtATimeWithVerboseRenderer) {
+  const fs::path d = scratch("at");
+  const Result r =
+      run("render --at 1.5 --view task --size 320x240 --verbose --out " + (d / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("GL renderer:"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(d / "out" / "frame_00045.png")) << r.output;
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d / "out")) ++n;
+  EXPECT_EQ(n, 1);
+}
+
+TEST(RenderCommand, VideoIsWritten) {
+  const fs::path d = scratch("video");
+  const Result r = run("render --duration 0.5 --fps 10 --size 320x240 --view plots --out " +
+                       (d / "f").string() + " --video " + (d / "v.avi").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_TRUE(fs::exists(d / "v.avi"));
+  EXPECT_GT(fs::file_size(d / "v.avi"), 1000u);
+  EXPECT_TRUE(fs::exists(d / "f" / "frame_00005.png"));
+}
+
+TEST(RenderCommand, BadSizeIsRefused) {
+  for (const char* size : {"12x", "0x100", "abc", "100000x100", "32x32"}) {
+    const Result r =
+        run(std::string("render --size ") + size + " --out " + scratch("size").string());
+    EXPECT_EQ(r.status, 2) << size << ": " << r.output;
+    EXPECT_NE(r.output.find("bad --size"), std::string::npos) << r.output;
+  }
+}
+
+TEST(RenderCommand, UnwritableFolderIsRefused) {
+  const fs::path d = scratch("unwritable");
+  std::ofstream(d / "a-file") << "x";
+  const Result r = run("render --out " + (d / "a-file" / "frames").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot create the folder"), std::string::npos) << r.output;
+}
+
+TEST(RenderCommand, MissingEglPlatformIsReported) {
+  const Result r = run("render --out " + scratch("egl").string(), "PANSERVO_EGL_PLATFORM=none");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("PANSERVO_EGL_PLATFORM"), std::string::npos) << r.output;
+  // An EGL vendor library that does not exist: no display at all.
+  const Result r2 = run("render --out " + scratch("egl2").string(),
+                        "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json");
+  EXPECT_EQ(r2.status, 1) << r2.output;
+  EXPECT_NE(r2.output.find("EGL"), std::string::npos) << r2.output;
+}
+
+}  // namespace

@@ -1,0 +1,212 @@
+// Computed-pixel tests: markers land on the pixels the view transform says, and the contour
+// drawn for a level l passes only through pixels where the core's phi is close to l.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "panservo/core/nav.hpp"
+#include "panservo/render/style.hpp"
+#include "render_test_util.hpp"
+
+namespace panservo::render {
+namespace {
+
+using testing::default_scene;
+using testing::renderer;
+
+constexpr int kW = 640, kH = 480;
+
+// Channel-wise distance (0..255) between pixel (i, j) of a BGR image and colour c.
+int colour_distance(const cv::Mat& img, const Vec2& px, const Color& c) {
+  const int i = static_cast<int>(std::floor(px.x())), j = static_cast<int>(std::floor(px.y()));
+  if (i < 0 || j < 0 || i >= img.cols || j >= img.rows) return 1000;
+  const cv::Vec3b p = img.at<cv::Vec3b>(j, i);
+  const int want[3] = {static_cast<int>(std::lround(c.b * 255)),
+                       static_cast<int>(std::lround(c.g * 255)),
+                       static_cast<int>(std::lround(c.r * 255))};
+  int d = 0;
+  for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(p[k] - want[k]));
+  return d;
+}
+
+TaskViewOptions markers_only(const ViewTransform& v) {
+  TaskViewOptions o;
+  o.view = v;
+  o.bands = o.contours = o.visible_boundary = o.fov = o.trajectory = o.axes = o.labels = false;
+  o.terrain = false;
+  return o;
+}
+
+cv::Mat draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions& o) {
+  Renderer& rd = renderer();
+  Framebuffer fb(kW, kH);
+  rd.begin_frame(kW, kH);
+  rd.draw_task(r, s, o);
+  rd.end_frame();
+  return fb.read_bgr();
+}
+
+// The rectangle is offset inside the framebuffer so the test also covers Rect's origin.
+const Rect kRect{40, 30, 560, 420};
+
+TEST(Pixels, GoalBeaconAndRobotLandWhereTheTransformSays) {
+  Snapshot s = snapshot_of(default_scene({"goal.p=[0.3, -1.8]", "initial.theta=0.7"}));
+  ViewTransform v;
+  v.centre = {0.25, -1.9};
+  v.m_per_px = 0.008;
+  const cv::Mat img = draw_task(kRect, s, markers_only(v));
+
+  const Vec2 goal = v.world_to_pixel(kRect, s.nf.z_goal.head<2>());
+  EXPECT_LE(colour_distance(img, goal, style::kGoal), 8) << "goal at pixel " << goal.transpose();
+  for (int i = 0; i < 3; ++i) {
+    const Vec2 f = v.world_to_pixel(kRect, {(i - 1) * s.sensor.h, 0.0});
+    EXPECT_LE(colour_distance(img, f, style::kFeature[i]), 8)
+        << "feature " << i + 1 << " at pixel " << f.transpose();
+  }
+  // The robot: its camera at p, its body behind p, its nose ahead along theta, nothing beyond
+  // its tail.
+  const BodyState& x = s.current.x;
+  const Vec2 p(x.p1, x.p2), fw(std::cos(x.theta), std::sin(x.theta));
+  const double L = 0.34;  // body length at this zoom (at least 22 px)
+  EXPECT_LE(colour_distance(img, v.world_to_pixel(kRect, p), style::kCamera), 8);
+  const Vec2 axis(-std::sin(x.alpha), std::cos(x.alpha));
+  const Vec2 inside = axis.dot(fw) > 0 ? Vec2(p - fw * (0.3 * L)) : Vec2(p + fw * (0.2 * L));
+  EXPECT_LE(colour_distance(img, v.world_to_pixel(kRect, inside), style::kRobot), 8);
+  EXPECT_LE(colour_distance(img, v.world_to_pixel(kRect, p + fw * (0.5 * L)), style::kRobot), 8);
+  EXPECT_LE(colour_distance(img, v.world_to_pixel(kRect, p - fw * (0.7 * L)), style::kBackground),
+            8);
+}
+
+TEST(Pixels, MarkersFollowPanAndZoom) {
+  Snapshot s = snapshot_of(default_scene());
+  ViewTransform v;
+  v.centre = {0, -2};
+  v.m_per_px = 0.01;
+  v.zoom_about(kRect, {300, 200}, 2.5);
+  v.pan_pixels({-40, 25});
+  const cv::Mat img = draw_task(kRect, s, markers_only(v));
+  const Vec2 goal = v.world_to_pixel(kRect, s.nf.z_goal.head<2>());
+  ASSERT_TRUE(kRect.contains(goal));
+  EXPECT_LE(colour_distance(img, goal, style::kGoal), 8);
+  const Vec2 cam = v.world_to_pixel(kRect, {s.current.x.p1, s.current.x.p2});
+  ASSERT_TRUE(kRect.contains(cam));
+  EXPECT_LE(colour_distance(img, cam, style::kCamera), 8);
+}
+
+// Draws only the contour of level l and checks every drawn pixel against the core's phi at
+// the pixel's centre. Tolerance: the line is contour_width_px = 1.5 px wide and anti-aliased
+// over one more pixel, so a covered pixel's centre lies within 1.5 px of the level curve:
+// |phi - l| <= 1.5 px * |grad phi| * (m per px) + 1e-5 (the shader's single precision).
+// Conversely, wherever phi crosses l between two horizontal neighbours inside V, one of them
+// is drawn.
+void check_contour(const Scene& scene, Slice slice, double level, const ViewTransform& v) {
+  Snapshot s = testing::run_to(scene, 1.0);
+  TaskViewOptions o = markers_only(v);
+  o.contours = true;
+  o.slice = slice;
+  o.levels = {level};
+  // Move the robot out of view; the goal and beacon markers are skipped below.
+  s.current.x.p1 = 100;
+  const cv::Mat img = draw_task(kRect, s, o);
+  const Vec2 goal_px = v.world_to_pixel(kRect, s.nf.z_goal.head<2>());
+  const double alpha = slice_alpha(s, slice);
+  int covered = 0, bad = 0, crossings = 0, missed = 0;
+  for (int j = static_cast<int>(kRect.y) + 2; j < kRect.y + kRect.h - 2; ++j) {
+    for (int i = static_cast<int>(kRect.x) + 2; i < kRect.x + kRect.w - 2; ++i) {
+      const Vec2 w = v.pixel_to_world(kRect, {i + 0.5, j + 0.5});
+      // Skip the beacon bar and features (y = 0 row) drawn over everything.
+      if (std::abs(w.y()) < 12 * v.m_per_px) continue;
+      if ((Vec2(i + 0.5, j + 0.5) - goal_px).norm() < 32) continue;
+      const cv::Vec3b px = img.at<cv::Vec3b>(j, i);
+      const bool dark = px[2] < 150;  // background 249, line 38 at full coverage
+      const Vec3 z(w.x(), w.y(), alpha);
+      const NfEval e = phi_z(s.sensor, s.nf, z);
+      if (dark) {
+        ++covered;
+        const double tol = 1.5 * e.grad.head<2>().norm() * v.m_per_px + 1e-5;
+        if (!(std::abs(e.phi - level) <= tol)) {
+          ++bad;
+          ADD_FAILURE() << "pixel (" << i << ", " << j << ") drawn, phi " << e.phi << " level "
+                        << level << " tolerance " << tol;
+          if (bad > 5) return;
+        }
+      }
+      const Vec2 w2 = v.pixel_to_world(kRect, {i + 1.5, j + 0.5});
+      const NfEval e2 = phi_z(s.sensor, s.nf, Vec3(w2.x(), w2.y(), alpha));
+      if (e.inside && e2.inside && (e.phi - level) * (e2.phi - level) < 0) {
+        ++crossings;
+        const bool dark2 = img.at<cv::Vec3b>(j, i + 1)[2] < 150;
+        if (!dark && !dark2) ++missed;
+      }
+    }
+  }
+  EXPECT_GT(covered, 200) << "the contour of level " << level << " is hardly drawn";
+  EXPECT_GT(crossings, 50);
+  EXPECT_EQ(missed, 0) << "of " << crossings << " crossings of level " << level;
+}
+
+TEST(Contours, Eq18LevelsPassThroughPixelsOfThatPhi) {
+  ViewTransform v;
+  v.centre = {0, -2.2};
+  v.m_per_px = 0.009;
+  for (double l : {0.05, 0.3, 0.7}) check_contour(default_scene(), Slice::goal, l, v);
+}
+
+TEST(Contours, KrAndCameraSliceAndDeepZoom) {
+  ViewTransform v;
+  v.centre = {0.1, -2.3};
+  v.m_per_px = 0.006;
+  check_contour(default_scene({"nf.kind=\"kr\""}), Slice::camera, 0.8, v);
+  // Near the goal at 0.2 mm per pixel: still smooth, no stair-steps.
+  ViewTransform z;
+  z.centre = {0.01, -2.005};
+  z.m_per_px = 0.0002;
+  check_contour(default_scene(), Slice::goal, 1e-4, z);
+}
+
+TEST(Pixels, ImageViewFeaturesLandOnTheImageLine) {
+  const Snapshot s = testing::run_to(default_scene(), 1.5);
+  const Rect r{20, 10, 600, 260};
+  Renderer& rd = renderer();
+  Framebuffer fb(kW, kH);
+  rd.begin_frame(kW, kH);
+  ImageViewOptions o;
+  o.labels = false;
+  o.history = false;
+  rd.draw_image(r, s, o);
+  rd.end_frame();
+  const cv::Mat img = fb.read_bgr();
+  const Vec3 y = c(s.sensor, s.current.x.z());
+  for (int i = 0; i < 3; ++i) {
+    const Vec2 px(image_x_to_pixel(r, y[i]), image_line_row(r) - 3);
+    EXPECT_LE(colour_distance(img, px, style::kFeature[i]), 8) << "y" << i + 1 << " = " << y[i];
+  }
+}
+
+TEST(Pixels, LevelSetParametersAreUploadedOnlyWhenTheyChange) {
+  Renderer& rd = renderer();
+  Framebuffer fb(kW, kH);
+  Snapshot s = snapshot_of(default_scene());
+  TaskViewOptions o;
+  o.view = default_view(kRect, s);
+  rd.begin_frame(kW, kH);
+  rd.draw_task(kRect, s, o);
+  const long n0 = rd.level_set_updates();
+  o.view.pan_pixels({10, 0});
+  rd.draw_task(kRect, s, o);
+  EXPECT_EQ(rd.level_set_updates(), n0);
+  s.nf.eps = 0.05;
+  rd.draw_task(kRect, s, o);
+  EXPECT_EQ(rd.level_set_updates(), n0 + 1);
+  rd.end_frame();
+}
+
+TEST(Headless, BadFramebufferSizesAreRefused) {
+  renderer();
+  EXPECT_THROW(Framebuffer(0, 10), HeadlessError);
+  EXPECT_THROW(Framebuffer(10, -1), HeadlessError);
+  EXPECT_THROW(Framebuffer(1 << 20, 10), HeadlessError);
+}
+
+}  // namespace
+}  // namespace panservo::render
