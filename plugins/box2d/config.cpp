@@ -137,7 +137,18 @@ BackendInstance make_box2d(const Scene& s, std::string_view arg) {
   if (!arg.empty())
     throw SceneError("box2d: takes no argument (got \"" + std::string(arg) +
                      "\"); it reads the scene's robot, terrain and disturbance keys");
-  const Box2dConfig c = read_box2d_config(s);
+  Box2dConfig c;
+  try {
+    c = read_box2d_config(s);
+  } catch (const SceneError&) {
+    // toml++ drops source positions when a table is copied, and the scene reaches back-ends
+    // as a copy: read the text again so the refusal names the line.
+    if (s.source == "<default scene>")
+      (void)read_box2d_config(parse_scene(default_scene_text(), s.source, s.overrides));
+    else
+      (void)read_box2d_config(load_scene_file(s.source, s.overrides));
+    throw;
+  }
   auto b = std::make_unique<Box2dBackend>(c);
   return {std::move(b), 1.0 / c.rate_hz};
 }

@@ -1,0 +1,170 @@
+// The Box2D back-end through the panservo binary and the scene reader: byte-identical traces
+// for one seed, and terrain refused with file, line and key.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "panservo/app/scene.hpp"
+#include "panservo/app/terrain.hpp"
+
+namespace panservo {
+namespace {
+
+struct CliRun {
+  int status;
+  std::string out;  // stdout and stderr
+};
+
+CliRun panservo(const std::string& args) {
+  const std::string cmd = std::string(PANSERVO_BINARY_DIR) + "/panservo " + args + " 2>&1";
+  CliRun r{-1, {}};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const std::string kScenes = std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/";
+
+// Shifting ground, random disturbance and image noise all on: every random source in play.
+TEST(Box2dCli, SameSeedGivesIdenticalTraceBytes) {
+  const std::string dir = ::testing::TempDir();
+  const std::string args = "sim --scene " + kScenes +
+                           "shifting.toml --set sim.duration=6 --set disturbance.force_std=10 "
+                           "--set sensor.noise=0.002 --trace ";
+  const CliRun a = panservo(args + dir + "b2_a.csv --seed 7");
+  const CliRun b = panservo(args + dir + "b2_b.csv --seed 7");
+  const CliRun c = panservo(args + dir + "b2_c.csv --seed 8");
+  ASSERT_EQ(a.status, 0) << a.out;
+  ASSERT_EQ(b.status, 0) << b.out;
+  ASSERT_EQ(c.status, 0) << c.out;
+  const std::string ta = slurp(dir + "b2_a.csv"), tb = slurp(dir + "b2_b.csv"),
+                    tc = slurp(dir + "b2_c.csv");
+  ASSERT_GT(ta.size(), 10000u);
+  EXPECT_TRUE(ta == tb) << "same scene and seed gave different trace bytes";
+  EXPECT_FALSE(ta == tc) << "the seed does not reach the disturbance";
+  // The back-end's columns are in the header.
+  EXPECT_NE(ta.find(",valid,status,v_lat,slip,mu,slab,slab_x,slab_y,"), std::string::npos);
+  EXPECT_NE(a.out.find("sim box2d:"), std::string::npos) << a.out;
+  EXPECT_NE(a.out.find("landmark lost 0"), std::string::npos) << a.out;
+}
+
+TEST(Box2dCli, IssueCommandRuns) {
+  const std::string out = ::testing::TempDir() + "b2_issue.csv";
+  const CliRun r = panservo("sim --scene " + kScenes + "shifting.toml --seed 7 --trace " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_GT(slurp(out).size(), 100000u);
+}
+
+// A scene file with the given terrain text after a minimal valid scene.
+std::string write_scene(const std::string& name, const std::string& terrain) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream f(path);
+  f << "[goal]\np = [0.0, -2.0]\n[initial]\np = [0.8, -3.5]\ntheta = 1.5708\nalpha = 0.25\n"
+       "[sim]\nplant = \"box2d\"\nduration = 1.0\n"
+    << terrain;
+  return path;
+}
+
+std::string refusal(const std::string& path) {
+  try {
+    (void)read_terrain(load_scene_file(path));
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Lines: 1-9 the scene above, then the terrain text from line 10.
+TEST(Box2dTerrain, RefusesBadPolygonsWithFileLineAndKey) {
+  struct Case {
+    const char* name;
+    const char* text;
+    const char* expect;  // file name is prepended
+  };
+  const Case cases[] = {
+      {"concave.toml", "[[terrain.patch]]\npolygon = [[0, 0], [2, 0], [1, 0.5], [2, 2], [0, 2]]\n",
+       ":11: terrain.patch[0].polygon = [[0, 0], [2, 0], [1, 0.5], [2, 2], [0, 2]]: "
+       "not convex"},
+      {
+          "star.toml",
+          "[[obstacle]]\npolygon = [[0, 3], [1.76, -2.43], [-2.85, 0.93], [2.85, 0.93], "
+          "[-1.76, -2.43]]\n",
+          ":11: obstacle[0].polygon = [[0, 3], [1.76, -2.43], [-2.85, 0.93], [2.85, 0.93], "
+          "[-1.76, -2.43]]: not convex: the polygon crosses itself",
+      },
+      {"collinear.toml", "[[terrain.slab]]\npolygon = [[0, 0], [1, 1], [2, 2]]\n",
+       ":11: terrain.slab[0].polygon = [[0, 0], [1, 1], [2, 2]]: degenerate polygon"},
+      {"two.toml", "[[terrain.patch]]\npolygon = [[0, 0], [1, 1]]\nfriction = 0.5\n",
+       ":11: terrain.patch[0].polygon = [[0, 0], [1, 1]]: degenerate polygon"},
+      {"repeat.toml", "[[terrain.patch]]\npolygon = [[0, 0], [1, 0], [1, 0], [0, 1]]\n",
+       ":11: terrain.patch[0].polygon"},
+      {"friction.toml",
+       "[[terrain.patch]]\npolygon = [[0, 0], [1, 0], [0, 1]]\n\n[[terrain.patch]]\npolygon = "
+       "[[0, 0], [1, 0], [0, 1]]\nfriction = -0.2\n",
+       ":15: terrain.patch[1].friction = -0.2: friction must be >= 0"},
+      {"mass.toml", "[[terrain.slab]]\npolygon = [[0, 0], [1, 0], [0, 1]]\nmass = 0.0\n",
+       ":12: terrain.slab[0].mass = 0: mass must be positive"},
+      {"ground.toml",
+       "[[terrain.slab]]\npolygon = [[0, 0], [1, 0], [0, 1]]\nground_friction = -1.0\n",
+       ":12: terrain.slab[0].ground_friction = -1: friction must be >= 0"},
+      {"vertex.toml", "[[obstacle]]\npolygon = [[0, 0], [1, 0, 3], [0, 1]]\n",
+       ":11: obstacle[0].polygon = [1, 0, 3]: each vertex must be"},
+      {"default.toml", "[terrain]\ndefault_friction = -0.5\n",
+       ":11: terrain.default_friction = -0.5: friction must be >= 0"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = write_scene(std::string("b2_") + c.name, c.text);
+    const std::string msg = refusal(path);
+    EXPECT_NE(msg.find(path + c.expect), std::string::npos) << c.name << ": " << msg;
+  }
+}
+
+TEST(Box2dTerrain, AcceptsEitherWindingAndStoresCounterClockwise) {
+  const std::string path =
+      write_scene("b2_winding.toml",
+                  "[[terrain.patch]]\npolygon = [[0, 0], [0, 1], [1, 1], [1, 0]]\nfriction = 0.3\n"
+                  "[[obstacle]]\npolygon = [[3, 0], [4, 0], [4, 1], [3, 1], [2.5, 0.5]]\n");
+  const Terrain t = read_terrain(load_scene_file(path));
+  ASSERT_EQ(t.patches.size(), 1u);
+  ASSERT_EQ(t.obstacles.size(), 1u);
+  EXPECT_DOUBLE_EQ(t.patches[0].friction, 0.3);
+  for (const auto* poly : {&t.patches[0].polygon, &t.obstacles[0].polygon}) {
+    double area2 = 0;
+    for (std::size_t i = 0; i < poly->size(); ++i) {
+      const Vec2 &a = (*poly)[i], &b = (*poly)[(i + 1) % poly->size()];
+      area2 += a[0] * b[1] - a[1] * b[0];
+    }
+    EXPECT_GT(area2, 0);
+  }
+  EXPECT_DOUBLE_EQ(t.default_friction, 0.8);
+}
+
+TEST(Box2dTerrain, BinaryRefusesBadTerrainWithExitTwo) {
+  const std::string path = write_scene("b2_cli_bad.toml",
+                                       "[[terrain.slab]]\npolygon = [[0, 0], [1, 0], [0, 1]]\n"
+                                       "mass = -2.0\n");
+  const CliRun r = panservo("sim --scene " + path);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find(path + ":12: terrain.slab[0].mass = -2: mass must be positive"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace panservo
