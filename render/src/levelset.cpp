@@ -32,11 +32,11 @@ uniform float u_eps;
 uniform float u_k;
 uniform float u_walpha;
 uniform float u_dalpha;      // slice alpha minus goal alpha
-uniform float u_levels[32];
 uniform int u_nlevels;
 uniform ivec3 u_flags;       // bands, contours, boundary
 uniform float u_lw;
 uniform vec3 u_colors[33];
+uniform sampler2D u_lut;
 out vec4 o_color;
 
 void main() {
@@ -70,26 +70,22 @@ void main() {
       phi = x / (1.0 + x);
     }
   }
-  float fw = max(fwidth(phi), 1e-12);
+  // Level coordinate: s = i + (phi - l[i-1]) / (l[i] - l[i-1]) between levels (l[-1] = 0,
+  // l[n] = 1), so the contours are the integers 1..n and the bands are floor(s). Read from a
+  // table over sqrt(phi), which resolves the small levels near the goal.
+  float tc = (sqrt(clamp(phi, 0.0, 1.0)) * 4095.0 + 0.5) / 4096.0;
+  float s = texture(u_lut, vec2(tc, 0.5)).r;
+  float fs = max(fwidth(s), 1e-9);
   float fm = fwidth(margin);
-
-  int band = 0;
-  int nearest = -1;
-  float nearest_dist = 1e30;
-  float line = 0.0;
-  for (int i = 0; i < u_nlevels; ++i) {
-    float l = u_levels[i];
-    if (phi >= l) band = i + 1;
-    float dist = (phi - l) / fw;
-    if (abs(dist) < abs(nearest_dist)) {
-      nearest_dist = dist;
-      nearest = i;
-    }
-    line = max(line, clamp(0.5 * u_lw + 0.5 - abs(dist), 0.0, 1.0));
-  }
+  float nearest = clamp(floor(s + 0.5), 1.0, float(u_nlevels));
+  float dist = (s - nearest) / fs;  // signed distance to the nearest contour [px]
+  float line = u_nlevels > 0 ? clamp(0.5 * u_lw + 0.5 - abs(dist), 0.0, 1.0) : 0.0;
+  int band = int(clamp(floor(s), 0.0, float(u_nlevels)));
   vec3 col = u_colors[band];
-  if (nearest >= 0 && abs(nearest_dist) < 1.0)
-    col = mix(u_colors[nearest], u_colors[nearest + 1], clamp(nearest_dist + 0.5, 0.0, 1.0));
+  if (u_nlevels > 0 && abs(dist) < 1.0) {
+    int below = int(nearest) - 1;
+    col = mix(u_colors[below], u_colors[below + 1], clamp(dist + 0.5, 0.0, 1.0));
+  }
   if (!inside) {
     col = vec3(0.83, 0.83, 0.85);
     line = 0.0;
@@ -101,7 +97,9 @@ void main() {
     result.rgb = mix(result.rgb, lc, la / max(result.a + la * (1.0 - result.a), 1e-6));
     result.a = result.a + la * (1.0 - result.a);
   }
-  if (u_flags.z != 0 && dmin > 0.0 && fm > 0.0 && fm < 1e6) {
+  // Only near a face of I: where a depth passes through zero the margin jumps through
+  // infinity, which is no boundary of V.
+  if (u_flags.z != 0 && dmin > 0.0 && fm > 0.0 && abs(margin) < 0.25) {
     float bl = clamp(1.0 + 0.5 - abs(margin) / fm, 0.0, 1.0);
     vec3 bc = vec3(0.75, 0.12, 0.10);
     result.rgb = mix(result.rgb, bc, bl / max(result.a + bl * (1.0 - result.a), 1e-6));
@@ -162,7 +160,14 @@ LevelSetLayer::LevelSetLayer() {
   u_k_ = u("u_k");
   u_walpha_ = u("u_walpha");
   u_dalpha_ = u("u_dalpha");
-  u_levels_ = u("u_levels");
+  u_lut_ = u("u_lut");
+  glGenTextures(1, &lut_);
+  glBindTexture(GL_TEXTURE_2D, lut_);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glBindTexture(GL_TEXTURE_2D, 0);
   u_nlevels_ = u("u_nlevels");
   u_flags_ = u("u_flags");
   u_lw_ = u("u_lw");
@@ -170,20 +175,100 @@ LevelSetLayer::LevelSetLayer() {
 }
 
 LevelSetLayer::~LevelSetLayer() {
+  for (Entry& e : cache_) {
+    glDeleteFramebuffers(1, &e.fbo);
+    glDeleteTextures(1, &e.tex);
+  }
+  glDeleteTextures(1, &lut_);
   glDeleteVertexArrays(1, &vao_);
   glDeleteProgram(prog_);
 }
 
+void LevelSetLayer::upload_lut(const std::vector<double>& levels, int n) {
+  // s(phi) at phi = (k / (N - 1))^2: piecewise linear in phi between the levels.
+  std::vector<float> table(kLutSize);
+  for (int k = 0; k < kLutSize; ++k) {
+    const double u = k / static_cast<double>(kLutSize - 1), phi = u * u;
+    int i = 0;
+    while (i < n && phi >= levels[static_cast<std::size_t>(i)]) ++i;
+    const double lo = i > 0 ? levels[static_cast<std::size_t>(i - 1)] : 0.0;
+    const double hi = i < n ? levels[static_cast<std::size_t>(i)] : 1.0;
+    table[static_cast<std::size_t>(k)] =
+        static_cast<float>(i + (hi > lo ? (phi - lo) / (hi - lo) : 0.0));
+  }
+  glBindTexture(GL_TEXTURE_2D, lut_);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, kLutSize, 1, 0, GL_RED, GL_FLOAT, table.data());
+  glBindTexture(GL_TEXTURE_2D, 0);
+}
+
 void LevelSetLayer::draw(int fb_w, int fb_h, const Rect& r, const ViewTransform& v,
                          const LevelSetParams& p) {
+  // Only opaque layers (with bands) are cached; a layer over other content is drawn directly.
+  const int w = static_cast<int>(std::lround(r.w)), h = static_cast<int>(std::lround(r.h));
+  if (!p.bands || w < 1 || h < 1 || r.x != std::floor(r.x) || r.y != std::floor(r.y)) {
+    evaluate(fb_w, fb_h, r, v, p);
+    return;
+  }
+  ++clock_;
+  Entry* hit = nullptr;
+  for (Entry& e : cache_)
+    if (e.w == w && e.h == h && e.view.centre == v.centre && e.view.m_per_px == v.m_per_px &&
+        e.params.same_field(p))
+      hit = &e;
+  GLint target = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+  if (!hit) {
+    constexpr std::size_t kEntries = 4;  // e.g. the GUI's three comparison views and one more
+    if (cache_.size() < kEntries) {
+      cache_.emplace_back();
+      hit = &cache_.back();
+    } else {
+      hit = &*std::min_element(cache_.begin(), cache_.end(),
+                               [](const Entry& a, const Entry& b) { return a.used < b.used; });
+    }
+    if (hit->w != w || hit->h != h || !hit->fbo) {
+      if (!hit->fbo) {
+        glGenFramebuffers(1, &hit->fbo);
+        glGenTextures(1, &hit->tex);
+      }
+      glBindTexture(GL_TEXTURE_2D, hit->tex);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      glBindTexture(GL_TEXTURE_2D, 0);
+      glBindFramebuffer(GL_FRAMEBUFFER, hit->fbo);
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, hit->tex, 0);
+    }
+    hit->w = w;
+    hit->h = h;
+    hit->view = v;
+    hit->params = p;
+    glBindFramebuffer(GL_FRAMEBUFFER, hit->fbo);
+    GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
+    glDisable(GL_SCISSOR_TEST);
+    glViewport(0, 0, w, h);
+    evaluate(w, h, Rect{0, 0, r.w, r.h}, v, p);
+    if (scissor) glEnable(GL_SCISSOR_TEST);
+    glViewport(0, 0, fb_w, fb_h);
+  }
+  hit->used = clock_;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, hit->fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(target));
+  const int x0 = static_cast<int>(r.x), y0 = fb_h - static_cast<int>(r.y) - h;
+  glBlitFramebuffer(0, 0, w, h, x0, y0, x0 + w, y0 + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(target));
+}
+
+void LevelSetLayer::evaluate(int fb_w, int fb_h, const Rect& r, const ViewTransform& v,
+                             const LevelSetParams& p) {
+  ++evaluations_;
   glUseProgram(prog_);
   // The field's parameters are uploaded only when one of them moved (a slider drag changes
   // eps or the goal, a pan or zoom changes only the view uniforms below).
   if (!have_last_ || !p.same_field(last_)) {
     const int n = std::min<int>(kMaxLevels, static_cast<int>(p.levels.size()));
-    float lv[kMaxLevels] = {};
     float cols[(kMaxLevels + 1) * 3] = {};
-    for (int i = 0; i < n; ++i) lv[i] = static_cast<float>(p.levels[static_cast<std::size_t>(i)]);
     for (int i = 0; i <= n; ++i) {
       const Color c = band_color(i, n);
       cols[3 * i] = c.r;
@@ -200,7 +285,7 @@ void LevelSetLayer::draw(int fb_w, int fb_h, const Rect& r, const ViewTransform&
     glUniform1f(u_k_, static_cast<float>(p.nf.k));
     glUniform1f(u_walpha_, static_cast<float>(p.nf.alpha_weight));
     glUniform1f(u_dalpha_, static_cast<float>(p.alpha - p.nf.z_goal[2]));
-    glUniform1fv(u_levels_, kMaxLevels, lv);
+    upload_lut(p.levels, n);
     glUniform1i(u_nlevels_, n);
     glUniform3i(u_flags_, p.bands ? 1 : 0, p.contours ? 1 : 0, p.boundary ? 1 : 0);
     glUniform1f(u_lw_, p.contour_width_px);
@@ -217,12 +302,22 @@ void LevelSetLayer::draw(int fb_w, int fb_h, const Rect& r, const ViewTransform&
   // precision in the shader's single-precision arithmetic.
   glUniform2f(u_centre_goal_, static_cast<float>(v.centre.x() - p.nf.z_goal[0]),
               static_cast<float>(v.centre.y() - p.nf.z_goal[1]));
-  glEnable(GL_BLEND);
-  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  // Opaque when the bands are drawn (every fragment has alpha 1): no read of the target.
+  if (p.bands) {
+    glDisable(GL_BLEND);
+  } else {
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  }
+  glUniform1i(u_lut_, 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, lut_);
   glBindVertexArray(vao_);
   glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  glBindTexture(GL_TEXTURE_2D, 0);
   glBindVertexArray(0);
   glUseProgram(0);
+  glEnable(GL_BLEND);
 }
 
 }  // namespace panservo::render

@@ -36,11 +36,26 @@ class LevelSetLayer {
   // Draws into rectangle r of a framebuffer fb_w x fb_h with view transform v.
   void draw(int fb_w, int fb_h, const Rect& r, const ViewTransform& v, const LevelSetParams& p);
   long updates() const { return updates_; }
+  // Times the layer was evaluated per pixel (a cache miss); otherwise it is copied from the
+  // cache, keyed on the field's parameters, the view transform and the rectangle's size.
+  long evaluations() const { return evaluations_; }
 
  private:
-  GLuint prog_ = 0, vao_ = 0;
+  struct Entry {
+    LevelSetParams params;
+    ViewTransform view;
+    int w = 0, h = 0;
+    GLuint fbo = 0, tex = 0;
+    long used = 0;
+  };
+  void evaluate(int fb_w, int fb_h, const Rect& r, const ViewTransform& v, const LevelSetParams& p);
+  std::vector<Entry> cache_;
+  long clock_ = 0, evaluations_ = 0;
+  static constexpr int kLutSize = 4096;
+  void upload_lut(const std::vector<double>& levels, int n);
+  GLuint prog_ = 0, vao_ = 0, lut_ = 0;
   GLint u_fb_, u_rect_, u_mpp_, u_centre_goal_, u_goal_, u_cs_, u_h_, u_tanfov_, u_kind_, u_eps_,
-      u_k_, u_walpha_, u_dalpha_, u_levels_, u_nlevels_, u_flags_, u_lw_, u_colors_;
+      u_k_, u_walpha_, u_dalpha_, u_lut_, u_nlevels_, u_flags_, u_lw_, u_colors_;
   LevelSetParams last_;
   bool have_last_ = false;
   long updates_ = 0;

@@ -123,6 +123,9 @@ Renderer::~Renderer() = default;
 long Renderer::level_set_updates() const {
   return impl_->levels.updates();
 }
+long Renderer::level_set_evaluations() const {
+  return impl_->levels.evaluations();
+}
 
 void Renderer::begin_frame(int fb_w, int fb_h, bool clear) {
   impl_->fb_w = std::max(1, fb_w);
@@ -231,7 +234,8 @@ void Renderer::draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions
   auto P = [&](const Vec2& w) { return v.world_to_pixel(r, w); };
   const double alpha = slice_alpha(s, o.slice);
   cv.clip(r);
-  cv.fill_rect(r, kBackground);
+  // The bands cover the whole rectangle; without them, the background.
+  if (!o.bands) cv.fill_rect(r, kBackground);
   cv.flush();
 
   if (o.bands || o.contours || o.visible_boundary) {
@@ -325,7 +329,10 @@ void Renderer::draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions
   if (o.trajectory && !s.trace.empty()) {
     std::vector<Vec2> pts;
     pts.reserve(s.trace.size() + 1);
-    for (const Sample& q : s.trace) pts.push_back(P({q.x.p1, q.x.p2}));
+    for (const Sample& q : s.trace) {
+      const Vec2 pt = P({q.x.p1, q.x.p2});
+      if (pts.empty() || (pt - pts.back()).norm() >= 1.0) pts.push_back(pt);
+    }
     if (s.current.t > s.trace.back().t) pts.push_back(P(p));
     cv.polyline(pts, 2.0f, kTrajectory);
     const Vec2 st = pts.front();
@@ -515,7 +522,7 @@ void Renderer::Impl::plot_panel(const Rect& r, const Snapshot& s, double t0, dou
   const double pad = (hi - lo) * 0.08;
   lo -= pad;
   hi += pad;
-  const Rect plot{r.x + 58, r.y + 6, r.w - 70, r.h - (time_labels ? 40 : 14)};
+  const Rect plot{r.x + 58, r.y + 16, r.w - 70, r.h - (time_labels ? 50 : 22)};
   if (plot.w < 20 || plot.h < 20) return;
   auto X = [&](double t) { return plot.x + (t - t0) / (t1 - t0) * plot.w; };
   auto Y = [&](double v) { return plot.y + plot.h - (v - lo) / (hi - lo) * plot.h; };
@@ -548,7 +555,12 @@ void Renderer::Impl::plot_panel(const Rect& r, const Snapshot& s, double t0, dou
         continue;
       }
       if (q.t < t0 - 1e-9 || q.t > t1 + 1e-9) continue;
-      pts.emplace_back(X(q.t), Y(v));
+      const Vec2 pt(X(q.t), Y(v));
+      // Points closer than a pixel to the last one kept add triangles but nothing visible.
+      if (!pts.empty() && std::abs(pt.x() - pts.back().x()) < 1 &&
+          std::abs(pt.y() - pts.back().y()) < 1)
+        continue;
+      pts.push_back(pt);
     }
     canvas.polyline(pts, 1.8f, se.color);
   }
@@ -557,8 +569,8 @@ void Renderer::Impl::plot_panel(const Rect& r, const Snapshot& s, double t0, dou
                 Color{0.3f, 0.3f, 0.3f, 0.6f});
   canvas.clip_none();
   canvas.stroke_rect(plot, 1, kBorder);
-  // The unit, rotated text being unavailable, sits above the tick labels.
-  canvas.text({r.x + 4, plot.y - 2}, unit, FontSize::small, kMuted, Align::left, VAlign::top);
+  // The unit sits above the plot (the font is not rotated).
+  canvas.text({plot.x, r.y + 2}, unit, FontSize::small, kMuted, Align::left, VAlign::top);
   if (time_labels)
     canvas.text({plot.x + plot.w, plot.y + plot.h + 20}, "t [s]", FontSize::small, kMuted,
                 Align::right, VAlign::top);

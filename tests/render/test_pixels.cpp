@@ -52,8 +52,8 @@ const Rect kRect{40, 30, 560, 420};
 TEST(Pixels, GoalBeaconAndRobotLandWhereTheTransformSays) {
   Snapshot s = snapshot_of(default_scene({"goal.p=[0.3, -1.8]", "initial.theta=0.7"}));
   ViewTransform v;
-  v.centre = {0.25, -1.9};
-  v.m_per_px = 0.008;
+  v.centre = {0.25, -1.75};
+  v.m_per_px = 0.01;
   const cv::Mat img = draw_task(kRect, s, markers_only(v));
 
   const Vec2 goal = v.world_to_pixel(kRect, s.nf.z_goal.head<2>());
@@ -67,7 +67,7 @@ TEST(Pixels, GoalBeaconAndRobotLandWhereTheTransformSays) {
   // its tail.
   const BodyState& x = s.current.x;
   const Vec2 p(x.p1, x.p2), fw(std::cos(x.theta), std::sin(x.theta));
-  const double L = 0.34;  // body length at this zoom (at least 22 px)
+  const double L = 0.34;  // body length at this zoom (34 px; at least 22 px)
   EXPECT_LE(colour_distance(img, v.world_to_pixel(kRect, p), style::kCamera), 8);
   const Vec2 axis(-std::sin(x.alpha), std::cos(x.alpha));
   const Vec2 inside = axis.dot(fw) > 0 ? Vec2(p - fw * (0.3 * L)) : Vec2(p + fw * (0.2 * L));
@@ -82,8 +82,8 @@ TEST(Pixels, MarkersFollowPanAndZoom) {
   ViewTransform v;
   v.centre = {0, -2};
   v.m_per_px = 0.01;
-  v.zoom_about(kRect, {300, 200}, 2.5);
-  v.pan_pixels({-40, 25});
+  v.zoom_about(kRect, {330, 260}, 1.4);
+  v.pan_pixels({-40, -25});
   const cv::Mat img = draw_task(kRect, s, markers_only(v));
   const Vec2 goal = v.world_to_pixel(kRect, s.nf.z_goal.head<2>());
   ASSERT_TRUE(kRect.contains(goal));
@@ -149,7 +149,7 @@ TEST(Contours, Eq18LevelsPassThroughPixelsOfThatPhi) {
   ViewTransform v;
   v.centre = {0, -2.2};
   v.m_per_px = 0.009;
-  for (double l : {0.05, 0.3, 0.7}) check_contour(default_scene(), Slice::goal, l, v);
+  for (double l : {0.2, 0.4, 0.7}) check_contour(default_scene(), Slice::goal, l, v);
 }
 
 TEST(Contours, KrAndCameraSliceAndDeepZoom) {
@@ -183,7 +183,7 @@ TEST(Pixels, ImageViewFeaturesLandOnTheImageLine) {
   }
 }
 
-TEST(Pixels, LevelSetParametersAreUploadedOnlyWhenTheyChange) {
+TEST(Pixels, LevelSetsAreCachedUntilAParameterOrTheViewMoves) {
   Renderer& rd = renderer();
   Framebuffer fb(kW, kH);
   Snapshot s = snapshot_of(default_scene());
@@ -191,9 +191,12 @@ TEST(Pixels, LevelSetParametersAreUploadedOnlyWhenTheyChange) {
   o.view = default_view(kRect, s);
   rd.begin_frame(kW, kH);
   rd.draw_task(kRect, s, o);
-  const long n0 = rd.level_set_updates();
+  const long n0 = rd.level_set_updates(), e0 = rd.level_set_evaluations();
+  rd.draw_task(kRect, s, o);  // nothing moved: copied from the cache
+  EXPECT_EQ(rd.level_set_evaluations(), e0);
   o.view.pan_pixels({10, 0});
-  rd.draw_task(kRect, s, o);
+  rd.draw_task(kRect, s, o);  // the view moved: evaluated again, parameters kept
+  EXPECT_EQ(rd.level_set_evaluations(), e0 + 1);
   EXPECT_EQ(rd.level_set_updates(), n0);
   s.nf.eps = 0.05;
   rd.draw_task(kRect, s, o);

@@ -104,6 +104,9 @@ class Renderer {
   // Number of times the level-set program was rebuilt or its parameters re-uploaded because a
   // parameter that changes phi moved (for tests and benchmarks).
   long level_set_updates() const;
+  // Number of times the level sets were evaluated per pixel rather than copied from the cache
+  // (keyed on the field's parameters, the view transform and the rectangle's size).
+  long level_set_evaluations() const;
 
   struct Impl;
 
