@@ -82,7 +82,9 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   if (!o.trace.empty()) {
     tf = std::fopen(o.trace.c_str(), "w");
     if (!tf) throw std::runtime_error(o.trace + ": cannot write the trace");
-    std::fputs("t,p1,p2,theta,alpha,u1,alphadot,v1,v3,u2,brake,estop,watchdog,session,valid\n", tf);
+    std::fputs(
+        "t,p1,p2,theta,alpha,u1,alphadot,v1,v3,u2,brake,estop,watchdog,session,valid,cmd_age\n",
+        tf);
   }
 
   std::signal(SIGINT, on_signal);
@@ -165,11 +167,16 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
     }
     if (tf && t >= next_row) {
       const BodyState x = robot.state();
-      std::fprintf(
-          tf, "%.6f,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d,%d,%d\n", t,
-          x.p1, x.p2, x.theta, x.alpha, x.u1, x.alphadot, applied.v1, applied.v3, applied.u2,
-          applied.brake ? 1 : 0, link.estopped() ? 1 : 0, link.braking_for_watchdog() ? 1 : 0,
-          link.host_session() ? 1 : 0, robot.measure().valid ? 1 : 0);
+      const double since = link.last_command_at();
+      std::fprintf(tf, "%.6f,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d,%d,%d,",
+                   t, x.p1, x.p2, x.theta, x.alpha, x.u1, x.alphadot, applied.v1, applied.v3,
+                   applied.u2, applied.brake ? 1 : 0, link.estopped() ? 1 : 0,
+                   link.braking_for_watchdog() ? 1 : 0, link.host_session() ? 1 : 0,
+                   robot.measure().valid ? 1 : 0);
+      if (since < 0)
+        std::fputs("nan\n", tf);
+      else
+        std::fprintf(tf, "%.6f\n", t - since);
       next_row = t + 0.01;
       if (t - last_flush >= 0.05) {
         std::fflush(tf);

@@ -78,6 +78,8 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
   Session session(scene, robot);
   auto* link = dynamic_cast<serial::SerialBackend*>(&session.backend());
   if (!link) throw std::runtime_error("--robot " + robot + " is not a serial back-end");
+  // A port missing at the start is a mistake in the command; later it is an unplugged cable.
+  if (!link->stats().port_open) throw std::runtime_error(link->stats().error);
   std::unique_ptr<CsvTraceWriter> csv;
   if (!trace_path.empty()) {
     csv = std::make_unique<CsvTraceWriter>(trace_path, session.backend(), kFlushMs);

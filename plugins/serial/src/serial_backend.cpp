@@ -65,6 +65,7 @@ SerialLinkConfig parse_serial_spec(std::string_view arg) {
 SerialBackend::SerialBackend(const SerialLinkConfig& config, const SensorModel& sensor)
     : SerialBackend(config, sensor, std::make_unique<PosixSerial>(config.path, config.baud)) {
   reopenable_ = true;
+  ensure_open();
 }
 
 SerialBackend::SerialBackend(const SerialLinkConfig& config, const SensorModel& sensor,
@@ -138,6 +139,11 @@ bool SerialBackend::ensure_open() {
   parser_.reset();
   parser_.reset_sequence();
   hello_ok_ = false;
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    stats_.port_open = true;
+    stats_.error.clear();
+  }
   log("port " + p->describe() + " open");
   hello(t);
   return true;

@@ -77,6 +77,7 @@ void RobotLink::handle(const wire::Frame& f, double now) {
       stats_.command_latency = now - sent;
       cmd_ = from_wire(c);
       have_cmd_ = true;
+      cmd_at_ = now;
       const double expiry = c.expiry_ms ? c.expiry_ms * 1e-3 : config_.watchdog;
       cmd_until_ = now + std::min(expiry, config_.watchdog);
       watchdog_ = false;

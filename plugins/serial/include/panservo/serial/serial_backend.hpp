@@ -33,7 +33,7 @@ struct SerialLinkConfig {
   double heartbeat_period = 0.1;  // [s]
   double hello_period = 0.5;      // HELLO repeated this often until the robot answers [s]
   double reopen_period = 0.2;     // a vanished port is retried this often [s]
-  double command_expiry = 0.15;   // COMMAND expiry field [s]
+  double command_expiry = 0.2;    // COMMAND expiry field [s]: the robot watchdog of 200 ms
   double period = 0.005;          // nominal measurement period: the controller period [s]
 };
 

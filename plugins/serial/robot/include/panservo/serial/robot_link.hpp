@@ -81,6 +81,8 @@ class RobotLink {
   bool estopped() const { return estop_; }
   bool braking_for_watchdog() const { return watchdog_; }
   bool onboard() const { return config_.onboard; }
+  // When the last valid COMMAND arrived (robot clock), or a negative value before any.
+  double last_command_at() const { return cmd_at_; }
   const ControllerConfig& params() const { return params_; }
   const RobotLinkStats& stats() const;
   // Events since the last call (RobotEvent bits), then cleared.
@@ -115,6 +117,7 @@ class RobotLink {
   bool have_cmd_ = false;
   Command cmd_;
   double cmd_until_ = -1e9;
+  double cmd_at_ = -1;
   unsigned events_ = 0;
   // Host heartbeat to echo.
   bool have_host_hb_ = false;
