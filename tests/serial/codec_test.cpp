@@ -90,6 +90,7 @@ TEST(Cobs, LongBlocksRoundTrip) {
 TEST(Messages, SchemaHashIsFixed) {
   // docs/protocol.md quotes this value; a layout change must change both.
   EXPECT_EQ(kSchemaHash, fnv1a32(kSchema));
+  EXPECT_EQ(kSchemaHash, 0x28B19AC7u);
   EXPECT_EQ(wire_size(MeasurementMsg::kSize), 46u);
   EXPECT_EQ(wire_size(CommandMsg::kSize), 26u);
   EXPECT_EQ(wire_size(Telemetry::kSize), 87u);
