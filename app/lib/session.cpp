@@ -20,12 +20,14 @@ int stride_of(const Scene& s, double control_dt) {
 }  // namespace
 
 Session::Session(const Scene& scene, std::string_view backend_spec)
+    // The back-end and the checks read `scene`, not the copy: toml++ keeps source lines only
+    // in the parsed document, so messages can name them.
     : scene_(scene),
-      backend_(make_backend(scene_, backend_spec)),
-      controller_(make_controller(scene_)),
-      ticks_(std::llround(scene_.sim.duration / backend_.control_dt)),
+      backend_(make_backend(scene, backend_spec)),
+      controller_(make_controller(scene)),
+      ticks_(std::llround(scene.sim.duration / backend_.control_dt)),
       runner_(*backend_.backend, controller_, backend_.control_dt,
-              stride_of(scene_, backend_.control_dt)) {}
+              stride_of(scene, backend_.control_dt)) {}
 
 void Session::run_to_end() {
   for (std::int64_t i = runner_.stats().ticks; i < ticks_; ++i) runner_.step();

@@ -91,6 +91,8 @@ void Box2dBackend::build_world(const BodyState& start) {
 
   b2BodyDef gd;
   b2Body* ground = world_->CreateBody(&gd);
+  ground_ = ground;
+  hand_ = nullptr;
   for (const Obstacle& o : cfg_.terrain.obstacles) {
     b2FixtureDef fd;
     fd.filter.categoryBits = kCatObstacle;
@@ -246,10 +248,13 @@ void Box2dBackend::physics_step(const Command& u) {
 
   // Fore-aft: u1_ref' = v1 (eq. 1), or the brake's u1_ref' = -u1_ref / tau.
   u1_ref_ += h * (u.brake ? -u1_ref_ / r.brake_tau : u.v1);
-  double f_long = clamp_abs(m_long * (u1_ref_ - vr_long) / h, r.max_drive_force);
+  const double f_drive = m_long * (u1_ref_ - vr_long) / h;
+  double f_long = clamp_abs(f_drive, r.max_drive_force);
+  saturated_ = std::abs(f_drive) > r.max_drive_force ? "drive force" : nullptr;
   // Traction: the drive takes what it needs up to mu m g, the sideways grip gets the rest
   // of the friction circle (a foot that slips fore-aft holds nothing sideways).
   const double f_max = mu * normal;
+  if (std::abs(f_long) > f_max) saturated_ = "traction";
   f_long = clamp_abs(f_long, f_max);
   const double f_lat_max = std::sqrt(std::max(0.0, f_max * f_max - f_long * f_long));
   const double f_lat = clamp_abs(-m_lat * vr_lat / h, f_lat_max);
@@ -263,6 +268,7 @@ void Box2dBackend::physics_step(const Command& u) {
   const double w_cam = camera_->GetAngularVelocity();
   double tau_pan = i_cam_ * (alphadot_ref_ - w_cam) / h;
   if (std::abs(tau_pan) > r.max_pan_torque) {
+    saturated_ = "pan torque";
     tau_pan = clamp_abs(tau_pan, r.max_pan_torque);
     alphadot_ref_ = w_cam + tau_pan * h / i_cam_;
   }
@@ -271,7 +277,10 @@ void Box2dBackend::physics_step(const Command& u) {
   // pan motor's reaction on the body cancelled.
   const double w_rel = body_->GetAngularVelocity() - w_surf;
   const double tau_limit = std::min(r.max_yaw_torque, mu * normal * r.yaw_lever);
-  const double tau_yaw = clamp_abs(i_yaw * (u.u2 - w_rel) / h + tau_pan, tau_limit);
+  const double tau_need = i_yaw * (u.u2 - w_rel) / h + tau_pan;
+  if (std::abs(tau_need) > tau_limit)
+    saturated_ = tau_limit < r.max_yaw_torque ? "yaw traction" : "yaw torque";
+  const double tau_yaw = clamp_abs(tau_need, tau_limit);
 
   // Disturbances: Ornstein-Uhlenbeck force and torque, exact discretisation, plus pushes.
   const RandomDisturbance& rd = cfg_.random;
@@ -420,6 +429,56 @@ Vec3 Box2dBackend::movable_pose(int i) const {
   if (i < 0 || i >= movable_count()) return Vec3::Zero();
   const b2Body* b = slabs_[i].body;
   return {b->GetPosition().x, b->GetPosition().y, b->GetAngle()};
+}
+
+bool Box2dBackend::drag_to(const Vec2* target) {
+  if (!target) {
+    if (hand_) world_->DestroyJoint(hand_);
+    hand_ = nullptr;
+    return true;
+  }
+  if (!hand_) {
+    b2MouseJointDef md;
+    md.bodyA = ground_;
+    md.bodyB = body_;
+    md.target = body_->GetPosition();
+    md.maxForce = static_cast<float>(20.0 * (m_body_ + m_cam_) * kGravity);
+    b2LinearStiffness(md.stiffness, md.damping, 3.0f, 0.7f, ground_, body_);
+    hand_ = static_cast<b2MouseJoint*>(world_->CreateJoint(&md));
+  }
+  hand_->SetTarget(b2(*target));
+  return true;
+}
+
+BackendParam Box2dBackend::param_info(int i) const {
+  switch (i) {
+    case 0:
+      return {"terrain.default_friction", "ground friction mu", 0.02, 1.5, true};
+    case 1:
+      return {"disturbance.force_std", "random force [N]", 0.0, 60.0, false};
+    default:
+      return {"disturbance.torque_std", "random torque [N m]", 0.0, 10.0, false};
+  }
+}
+
+double Box2dBackend::param(int i) const {
+  switch (i) {
+    case 0:
+      return cfg_.terrain.default_friction;
+    case 1:
+      return cfg_.random.force_std;
+    default:
+      return cfg_.random.torque_std;
+  }
+}
+
+bool Box2dBackend::set_param(int i, double v) {
+  const BackendParam p = param_info(i);
+  if (!std::isfinite(v) || v < p.min || v > p.max) return false;
+  (i == 0   ? cfg_.terrain.default_friction
+   : i == 1 ? cfg_.random.force_std
+            : cfg_.random.torque_std) = v;
+  return true;
 }
 
 }  // namespace panservo

@@ -16,6 +16,7 @@
 class b2World;
 class b2Body;
 class b2FrictionJoint;
+class b2MouseJoint;
 
 namespace panservo {
 
@@ -99,6 +100,15 @@ class Box2dBackend final : public RobotBackend {
   int movable_count() const override { return static_cast<int>(slabs_.size()); }
   Vec3 movable_pose(int i) const override;
 
+  // A mouse joint pulls the body towards the target (the GUI's shove).
+  bool drag_to(const Vec2* target) override;
+  const char* saturated() const override { return saturated_; }
+  // Live: ground friction, random disturbance force and torque.
+  int param_count() const override { return 3; }
+  BackendParam param_info(int i) const override;
+  double param(int i) const override;
+  bool set_param(int i, double value) override;
+
   const Box2dConfig& config() const { return cfg_; }
   // Index of the slab under the robot's centre, or -1.
   int slab_under_robot() const;
@@ -123,8 +133,11 @@ class Box2dBackend final : public RobotBackend {
 
   Box2dConfig cfg_;
   std::unique_ptr<b2World> world_;
+  b2Body* ground_ = nullptr;
   b2Body* body_ = nullptr;
   b2Body* camera_ = nullptr;
+  b2MouseJoint* hand_ = nullptr;
+  const char* saturated_ = nullptr;  // the limit the last step hit
   std::vector<Slab> slabs_;
   double m_body_ = 0, m_cam_ = 0, i_body_ = 0, i_cam_ = 0;
 

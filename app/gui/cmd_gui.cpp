@@ -1,0 +1,274 @@
+// panservo gui: tune the gains against a live simulation (GLFW window, or --headless through
+// EGL for tests and golden images).
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "../command.hpp"
+#include "../scene_options.hpp"
+#include "gui_app.hpp"
+#include "panservo/render/frame_writer.hpp"
+#include "panservo/render/headless.hpp"
+#include "script.hpp"
+
+namespace panservo::gui {
+
+namespace {
+
+struct Options {
+  SceneOptions scene;
+  std::string robot;
+  long frames = 0;  // 0: until the window closes
+  std::string screenshot;
+  bool headless = false;
+  std::string size = "1600x900";
+  std::string script;
+  std::string dump_ghost;
+  bool lockstep = false;
+  bool deterministic = false;
+};
+
+std::vector<std::string>* g_dropped = nullptr;
+
+void on_drop(GLFWwindow*, int n, const char** paths) {
+  for (int i = 0; i < n; ++i) g_dropped->push_back(paths[i]);
+}
+
+// Pixels of the bound read framebuffer, top row first.
+std::vector<std::uint8_t> read_window(int w, int h) {
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * h * 4), flipped(px.size());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, px.data());
+  const std::size_t row = static_cast<std::size_t>(w) * 4;
+  for (int y = 0; y < h; ++y)
+    std::copy_n(px.data() + (h - 1 - y) * row, row, flipped.data() + y * row);
+  return flipped;
+}
+
+std::string stamp() {
+  char buf[32];
+  const std::time_t t = std::time(nullptr);
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
+  return buf;
+}
+
+// The per-frame work shared by the window and the headless path.
+class Loop {
+ public:
+  Loop(const Options& o, GuiApp& app, std::optional<Script>& script)
+      : o_(o), app_(app), script_(script) {}
+
+  void before_frame(long frame, float fb_scale) {
+    if (script_) script_->apply(frame, ImGui::GetIO(), app_, fb_scale);
+  }
+  // After the frame is drawn into the bound framebuffer: captures.
+  void after_frame(int fb_w, int fb_h, bool last) {
+    if (app_.screenshot_requested()) {
+      const std::string path =
+          "panservo-screenshot-" + stamp() + "-" + std::to_string(shots_++) + ".png";
+      render::write_png_rgb(path, read_window(fb_w, fb_h).data(), fb_w, fb_h);
+      std::printf("gui: screenshot %s\n", path.c_str());
+    }
+    if (app_.recording() && !writer_) {
+      render::FrameWriter::Options fo;
+      fo.dir = "panservo-recording-" + stamp();
+      fo.width = fb_w;
+      fo.height = fb_h;
+      render::ensure_writable_dir(fo.dir);
+      writer_ = std::make_unique<render::FrameWriter>(fo);
+      rec_frame_ = 0;
+      std::printf("gui: recording into %s/\n", fo.dir.c_str());
+    }
+    if (writer_ && (!app_.recording() || last)) {
+      writer_->finish();
+      writer_.reset();
+    } else if (writer_) {
+      if (fb_w == writer_size_w_ || rec_frame_ == 0) {
+        writer_size_w_ = fb_w;
+        writer_->submit(rec_frame_++, read_window(fb_w, fb_h));
+      }
+    }
+    if (last && !o_.screenshot.empty()) {
+      render::write_png_rgb(o_.screenshot, read_window(fb_w, fb_h).data(), fb_w, fb_h);
+    }
+  }
+
+ private:
+  const Options& o_;
+  GuiApp& app_;
+  std::optional<Script>& script_;
+  std::unique_ptr<render::FrameWriter> writer_;
+  int rec_frame_ = 0, shots_ = 0, writer_size_w_ = 0;
+};
+
+bool parse_size(const std::string& s, int* w, int* h) {
+  return std::sscanf(s.c_str(), "%dx%d", w, h) == 2 && *w >= 320 && *h >= 240 && *w <= 8192 &&
+         *h <= 8192;
+}
+
+int run_gui(const Options& o) {
+  int w, h;
+  if (!parse_size(o.size, &w, &h)) {
+    std::fprintf(stderr, "panservo gui: --size %s: expected WIDTHxHEIGHT, 320x240 to 8192x8192\n",
+                 o.size.c_str());
+    return kExitUsage;
+  }
+  const Scene scene = o.scene.load();
+  std::optional<Script> script;
+  if (!o.script.empty()) script = Script::load(o.script);
+  const long frames = o.frames > 0 ? o.frames : 0;
+
+  const std::string cfg_dir = config_dir();
+  Settings settings = load_settings(cfg_dir);
+  const std::string ini = cfg_dir + "/imgui.ini";
+  GuiOptions go;
+  go.scene_path = o.scene.path;
+  go.robot = o.robot;
+  go.lockstep = o.lockstep || o.headless;
+  go.deterministic = o.deterministic;
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = ini.c_str();
+  ImGui::StyleColorsDark();
+
+  int status = kExitOk;
+  if (o.headless) {
+    render::HeadlessContext ctx;
+    render::Framebuffer fb(w, h);
+    ImGui_ImplOpenGL3_Init("#version 330");
+    io.DisplaySize = {static_cast<float>(w), static_cast<float>(h)};
+    io.DisplayFramebufferScale = {1, 1};
+    {
+      GuiApp app(scene, go, settings);
+      Loop loop(o, app, script);
+      const long n = frames > 0 ? frames : 60;
+      for (long f = 1; f <= n && !app.quit_requested(); ++f) {
+        io.DeltaTime = 1.0f / 60.0f;
+        app.sim().advance_blocking(settings.rtf / 60.0);
+        ImGui_ImplOpenGL3_NewFrame();
+        loop.before_frame(f, 1.0f);
+        ImGui::NewFrame();
+        app.build(1.0f);
+        ImGui::Render();
+        fb.bind();
+        app.draw_views(w, h);
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        loop.after_frame(w, h, f == n);
+      }
+      if (!o.dump_ghost.empty()) app.dump_ghost(o.dump_ghost);
+      std::printf("%s\n", app.summary().c_str());
+    }
+    ImGui_ImplOpenGL3_Shutdown();
+  } else {
+    if (!glfwInit()) {
+      std::fprintf(stderr,
+                   "panservo gui: cannot open a window (no display? DISPLAY is %s); "
+                   "use `panservo gui --headless` or `panservo render`\n",
+                   std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "unset");
+      ImGui::DestroyContext();
+      return kExitRuntime;
+    }
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    const bool size_given = o.size != "1600x900";
+    GLFWwindow* win = glfwCreateWindow(
+        size_given ? w : settings.window_w, size_given ? h : settings.window_h,
+        ("panservo: " + (o.scene.path.empty() ? std::string("default scene") : o.scene.path))
+            .c_str(),
+        nullptr, nullptr);
+    if (!win) {
+      std::fprintf(stderr, "panservo gui: cannot create an OpenGL 3.3 core window\n");
+      glfwTerminate();
+      ImGui::DestroyContext();
+      return kExitRuntime;
+    }
+    glfwMakeContextCurrent(win);
+    glfwSwapInterval(o.lockstep ? 0 : 1);
+    ImGui_ImplGlfw_InitForOpenGL(win, true);
+    ImGui_ImplOpenGL3_Init("#version 330");
+    std::vector<std::string> dropped;
+    g_dropped = &dropped;
+    glfwSetDropCallback(win, on_drop);
+    {
+      GuiApp app(scene, go, settings);
+      Loop loop(o, app, script);
+      for (long f = 1; !glfwWindowShouldClose(win) && !app.quit_requested(); ++f) {
+        glfwPollEvents();
+        for (const std::string& p : dropped) app.open_scene(p);
+        dropped.clear();
+        if (o.lockstep) app.sim().advance_blocking(settings.rtf / 60.0);
+        int fw, fh, ww, wh;
+        glfwGetFramebufferSize(win, &fw, &fh);
+        glfwGetWindowSize(win, &ww, &wh);
+        const float scale = ww > 0 ? static_cast<float>(fw) / ww : 1.0f;
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        loop.before_frame(f, scale);
+        ImGui::NewFrame();
+        app.build(scale);
+        ImGui::Render();
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        app.draw_views(fw, fh);
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        const bool last = frames > 0 && f >= frames;
+        glReadBuffer(GL_BACK);
+        loop.after_frame(fw, fh, last);
+        glfwSwapBuffers(win);
+        if (last) break;
+      }
+      glfwGetWindowSize(win, &settings.window_w, &settings.window_h);
+      if (!o.dump_ghost.empty()) app.dump_ghost(o.dump_ghost);
+      std::printf("%s\n", app.summary().c_str());
+    }
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    glfwDestroyWindow(win);
+    glfwTerminate();
+  }
+  ImGui::SaveIniSettingsToDisk(ini.c_str());
+  ImGui::DestroyContext();
+  save_settings(cfg_dir, settings);
+  return status;
+}
+
+const Subcommand gui_command(
+    "gui", "Tune the gains against a live simulation in a window (GLFW + Dear ImGui)",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<Options>();
+      o->scene.add_to(sub);
+      sub.add_option("--robot", o->robot, "Robot back-end instead of the scene's sim.plant")
+          ->type_name("NAME[:ARG]");
+      sub.add_option("--frames", o->frames, "Run this many frames, then exit (0: until closed)")
+          ->check(CLI::NonNegativeNumber);
+      sub.add_option("--screenshot", o->screenshot, "Write the last frame as PNG at exit")
+          ->type_name("OUT.png");
+      sub.add_flag("--headless", o->headless,
+                   "Draw the whole GUI offscreen through EGL (no display); implies --lockstep");
+      sub.add_option("--size", o->size, "Window or offscreen size")->type_name("WxH");
+      sub.add_option("--script", o->script, "Feed timed input events (app/gui/script.hpp)")
+          ->check(CLI::ExistingFile);
+      sub.add_option("--dump-ghost", o->dump_ghost,
+                     "At exit write the predicted trajectory from the start as a trace CSV")
+          ->type_name("OUT.csv");
+      sub.add_flag("--lockstep", o->lockstep,
+                   "Advance the simulation by rtf/60 s per frame instead of by the wall clock");
+      sub.add_flag("--deterministic", o->deterministic,
+                   "Hide wall-clock readouts (frame rate, measured real-time factor)");
+      return [o] { return run_gui(*o); };
+    });
+
+}  // namespace
+
+}  // namespace panservo::gui

@@ -1,0 +1,822 @@
+#include "gui_app.hpp"
+
+#include <GLFW/glfw3.h>  // key codes (Dear ImGui 1.86 indexes KeysDown by them)
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "panservo/app/trace_csv.hpp"
+#include "panservo/core/plant.hpp"
+
+namespace panservo::gui {
+
+namespace {
+
+constexpr std::size_t kMaxTrace = 20000;  // samples kept per lane for the views
+
+// Sets a dotted key of a TOML table, making tables on the way.
+void set_path(toml::table& root, std::string_view key, toml::node&& value) {
+  toml::table* t = &root;
+  for (auto dot = key.find('.'); dot != std::string_view::npos; dot = key.find('.')) {
+    const std::string part(key.substr(0, dot));
+    key.remove_prefix(dot + 1);
+    toml::node* n = t->get(part);
+    if (!n || !n->is_table()) n = &t->insert_or_assign(part, toml::table{}).first->second;
+    t = n->as_table();
+  }
+  value.visit([&](auto&& v) { t->insert_or_assign(std::string(key), std::move(v)); });
+}
+
+const char* kind_name(NfKind k) {
+  return k == NfKind::kr ? "kr" : "new";
+}
+const char* orientation_name(Orientation o) {
+  return o == Orientation::smooth ? "smooth" : "nonsmooth";
+}
+const char* graph_error_name(GraphError g) {
+  return g == GraphError::pd ? "pd" : "feedforward";
+}
+const char* angle_name(AngleMode a) {
+  return a == AngleMode::atan2 ? "atan2" : "lifted";
+}
+
+// The scene's document with the UI's current parameters written back into it.
+toml::table scene_document(const Scene& s) {
+  toml::table t = s.table;
+  const ControllerConfig& c = s.controller;
+  set_path(t, "goal.p", toml::array{s.nf.z_goal[0], s.nf.z_goal[1]});
+  set_path(t, "goal.alpha", toml::value<double>(s.nf.z_goal[2]));
+  set_path(t, "nf.kind", toml::value<std::string>(kind_name(s.nf.kind)));
+  set_path(t, "nf.eps", toml::value<double>(s.nf.eps));
+  set_path(t, "nf.k", toml::value<double>(s.nf.k));
+  set_path(t, "nf.alpha_weight", toml::value<double>(s.nf.alpha_weight));
+  set_path(t, "controller.orientation", toml::value<std::string>(orientation_name(c.orientation)));
+  set_path(t, "controller.graph_error", toml::value<std::string>(graph_error_name(c.graph_error)));
+  set_path(t, "controller.angle", toml::value<std::string>(angle_name(c.angle)));
+  set_path(t, "controller.k0", toml::value<double>(c.gains.k0));
+  set_path(t, "controller.k1", toml::value<double>(c.gains.k1));
+  set_path(t, "controller.eps_angle", toml::value<double>(c.gains.eps_angle));
+  set_path(t, "controller.kp", toml::value<double>(c.gains.kp));
+  set_path(t, "controller.kd", toml::value<double>(c.gains.kd));
+  set_path(t, "initial.p", toml::array{s.initial.p1, s.initial.p2});
+  set_path(t, "initial.theta", toml::value<double>(s.initial.theta));
+  set_path(t, "initial.alpha", toml::value<double>(s.initial.alpha));
+  set_path(t, "initial.u1", toml::value<double>(s.initial.u1));
+  set_path(t, "initial.alphadot", toml::value<double>(s.initial.alphadot));
+  return t;
+}
+
+// Lane i of the comparison (the paper's Fig. 2): the scene, KR instead of the new NF, and
+// the non-smooth orientation controller.
+Scene lane_scene(const Scene& base, int i, std::string* label) {
+  Scene s = base;
+  if (i == 1) {
+    s.nf.kind = base.nf.kind == NfKind::kr ? NfKind::eq18 : NfKind::kr;
+    *label = std::string("NF ") + kind_name(s.nf.kind);
+  } else if (i == 2) {
+    s.controller.orientation = base.controller.orientation == Orientation::smooth
+                                   ? Orientation::nonsmooth
+                                   : Orientation::smooth;
+    *label = std::string(orientation_name(s.controller.orientation)) + " orientation";
+  } else {
+    *label = std::string("NF ") + kind_name(s.nf.kind) + ", " +
+             orientation_name(s.controller.orientation);
+  }
+  return s;
+}
+
+bool slider(const char* label, double* v, double lo, double hi, bool log,
+            const char* fmt = "%.4g") {
+  return ImGui::SliderScalar(label, ImGuiDataType_Double, v, &lo, &hi, fmt,
+                             log ? ImGuiSliderFlags_Logarithmic : 0);
+}
+
+template <class E>
+bool combo(const char* label, E* v, std::initializer_list<std::pair<const char*, E>> items) {
+  bool changed = false;
+  const char* now = "";
+  for (const auto& [name, e] : items)
+    if (e == *v) now = name;
+  if (ImGui::BeginCombo(label, now)) {
+    for (const auto& [name, e] : items)
+      if (ImGui::Selectable(name, e == *v)) {
+        *v = e;
+        changed = true;
+      }
+    ImGui::EndCombo();
+  }
+  return changed;
+}
+
+Vec2 to_vec(const ImVec2& v) {
+  return {v.x, v.y};
+}
+
+}  // namespace
+
+GuiApp::GuiApp(const Scene& scene, const GuiOptions& opts, Settings& settings)
+    : base_(scene), opts_(opts), settings_(settings) {
+  renderer_ = std::make_unique<render::Renderer>();
+  rebuild_sim();
+}
+
+GuiApp::~GuiApp() = default;
+
+void GuiApp::rebuild_sim() {
+  const int n = settings_.compare ? settings_.compare_lanes : 1;
+  std::vector<LaneView> lanes(n);
+  std::vector<Scene> scenes;
+  for (int i = 0; i < n; ++i) {
+    lanes[i].scene = n == 1 ? base_ : lane_scene(base_, i, &lanes[i].label);
+    if (n == 1) lane_scene(base_, 0, &lanes[i].label);
+    lanes[i].snap = render::snapshot_of(lanes[i].scene);
+    // Keep the user's view when the lanes are rebuilt.
+    if (i < static_cast<int>(lanes_.size()) && lanes_[i].view_set) {
+      lanes[i].view = lanes_[i].view;
+      lanes[i].view_set = true;
+    }
+    scenes.push_back(lanes[i].scene);
+  }
+  sim_.reset();
+  sim_ = std::make_unique<SimThread>(scenes, opts_.robot);
+  sim_->rtf = settings_.rtf;
+  sim_->run_sync([&](std::vector<Lane>& l) { upsilon2_ = l[0].session->controller().upsilon2(); });
+  lanes_ = std::move(lanes);
+  if (!opts_.lockstep) sim_->start();
+  ghost_dirty_ = true;
+}
+
+bool GuiApp::open_scene(const std::string& path) {
+  try {
+    Scene s = load_scene_file(path);
+    base_ = std::move(s);
+    opts_.scene_path = path;
+    settings_.add_recent(path);
+    rebuild_sim();
+    message_.clear();
+    return true;
+  } catch (const std::exception& e) {
+    refuse(std::string("Could not open the scene; keeping the current one.\n") + e.what());
+    return false;
+  }
+}
+
+void GuiApp::refuse(const std::string& why) {
+  message_ = why;
+  message_time_ = ImGui::GetTime();
+}
+
+// Pulls the newest samples of every lane into its snapshot.
+void GuiApp::pull() {
+  for (int i = 0; i < lanes(); ++i) {
+    LaneView& l = lanes_[i];
+    const int gen = l.state.generation;
+    sim_->drain(i, l.state);
+    if (gen != l.state.generation) l.snap.trace.clear();
+    l.snap.trace.insert(l.snap.trace.end(), l.state.fresh.begin(), l.state.fresh.end());
+    l.state.fresh.clear();
+    if (l.snap.trace.size() > kMaxTrace + 2000)
+      l.snap.trace.erase(l.snap.trace.begin(), l.snap.trace.end() - kMaxTrace);
+    l.snap.current = l.state.current;
+    l.snap.slab_poses = l.state.slab_poses;
+    l.snap.nf = l.scene.nf;
+    l.snap.controller = l.scene.controller;
+  }
+}
+
+void GuiApp::toggle_pause() {
+  sim_->paused = !sim_->paused;
+}
+void GuiApp::request_step() {
+  sim_->paused = true;
+  ++sim_->step_requests;
+}
+
+void GuiApp::reset() {
+  std::vector<BodyState> starts;
+  for (const LaneView& l : lanes_) starts.push_back(l.scene.initial);
+  sim_->post([starts](std::vector<Lane>& lanes) {
+    for (std::size_t i = 0; i < lanes.size(); ++i) {
+      lanes[i].session->runner().reset(starts[i]);
+      lanes[i].pending.clear();
+      ++lanes[i].generation;
+    }
+  });
+  ghost_dirty_ = true;
+}
+
+void GuiApp::controller_changed() {
+  std::vector<ControllerConfig> cfg;
+  for (const LaneView& l : lanes_) cfg.push_back(l.scene.controller);
+  sim_->post([cfg](std::vector<Lane>& lanes) {
+    for (std::size_t i = 0; i < lanes.size(); ++i) {
+      lanes[i].scene.controller = cfg[i];
+      lanes[i].session->controller().set_config(cfg[i]);
+    }
+  });
+  ghost_dirty_ = true;
+}
+
+// While a slider or the goal moves the old Upsilon2 stays (it only scales eta's display);
+// when the change settles it is estimated again (about 50 ms).
+void GuiApp::nf_changed(bool settled) {
+  if (settled) upsilon2_ = estimate_upsilon2(lanes_[0].scene.sensor, lanes_[0].scene.nf);
+  std::vector<NfParams> nf;
+  for (const LaneView& l : lanes_) nf.push_back(l.scene.nf);
+  const double ups = upsilon2_;
+  const bool recompute_others = settled && lanes() > 1;
+  sim_->post([nf, ups, recompute_others](std::vector<Lane>& lanes) {
+    for (std::size_t i = 0; i < lanes.size(); ++i) {
+      Controller& c = lanes[i].session->controller();
+      const double u = i > 0 && recompute_others ? estimate_upsilon2(lanes[i].scene.sensor, nf[i])
+                                                 : (i == 0 ? ups : c.upsilon2());
+      lanes[i].scene.nf = nf[i];
+      c.set_nf(nf[i], u);
+    }
+  });
+  ghost_dirty_ = true;
+}
+
+void GuiApp::start_changed() {
+  for (LaneView& l : lanes_) l.scene.initial = lanes_[0].scene.initial;
+  base_.initial = lanes_[0].scene.initial;
+  reset();
+}
+
+bool GuiApp::set_param(const std::string& key, double v) {
+  Scene& s = lanes_[0].scene;
+  Gains& g = s.controller.gains;
+  auto all_gains = [&] {
+    for (LaneView& l : lanes_) l.scene.controller.gains = g;
+    controller_changed();
+  };
+  auto all_nf = [&](auto&& edit) {
+    for (LaneView& l : lanes_) edit(l.scene.nf);
+    nf_changed(true);
+  };
+  if (!std::isfinite(v)) {
+    refuse(key + " = " + std::to_string(v) + ": must be finite");
+    return false;
+  }
+  double* gain = key == "controller.k0"          ? &g.k0
+                 : key == "controller.k1"        ? &g.k1
+                 : key == "controller.eps_angle" ? &g.eps_angle
+                 : key == "controller.kp"        ? &g.kp
+                 : key == "controller.kd"        ? &g.kd
+                                                 : nullptr;
+  if (gain) {
+    if (!(v > 0)) {
+      refuse(key + ": must be positive");
+      return false;
+    }
+    *gain = v;
+    all_gains();
+    return true;
+  }
+  if (key == "nf.eps" || key == "nf.k" || key == "nf.alpha_weight") {
+    if (!(v > 0) || (key == "nf.k" && v < 1)) {
+      refuse(key + ": out of range");
+      return false;
+    }
+    all_nf([&](NfParams& nf) {
+      (key == "nf.eps" ? nf.eps : key == "nf.k" ? nf.k : nf.alpha_weight) = v;
+    });
+    return true;
+  }
+  if (key == "goal.p1" || key == "goal.p2" || key == "goal.alpha") {
+    Vec3 z = s.nf.z_goal;
+    z[key == "goal.p1" ? 0 : key == "goal.p2" ? 1 : 2] = v;
+    if (!in_visible_set(s.sensor, z)) {
+      refuse("The goal would be outside the visible set; not applied.");
+      return false;
+    }
+    all_nf([&](NfParams& nf) { nf.z_goal = z; });
+    return true;
+  }
+  if (key == "rtf") {
+    settings_.rtf = std::clamp(v, 0.01, 100.0);
+    sim_->rtf = settings_.rtf;
+    return true;
+  }
+  refuse("Unknown parameter " + key);
+  return false;
+}
+
+void GuiApp::predict() {
+  const LaneView& l = lanes_[0];
+  const Scene& s = l.scene;
+  BodyState start = s.initial;
+  if (settings_.ghost_from_now && l.state.current.t > 0) start = l.state.current.x;
+  if (!in_visible_set(s.sensor, start.z())) {
+    ghost_.clear();
+    return;
+  }
+  Controller ctl(s.sensor, s.nf, s.controller, upsilon2_);
+  IdealPlant plant(s.sensor, start);
+  Runner runner(plant, ctl, s.sim.dt, 1);
+  const long n = std::lround(settings_.ghost_horizon / s.sim.dt);
+  const long every = std::max(1L, n / 600);
+  ghost_.clear();
+  ghost_.reserve(n / every + 2);
+  for (long i = 0; i < n; ++i) {
+    if (i % every == 0) ghost_.emplace_back(plant.state().p1, plant.state().p2);
+    runner.step();
+    if (runner.last().out.status != Status::ok) break;
+  }
+  ghost_.emplace_back(plant.state().p1, plant.state().p2);
+  ghost_dirty_ = false;
+}
+
+void GuiApp::dump_ghost(const std::string& path) {
+  const Scene& s = lanes_[0].scene;
+  Controller ctl(s.sensor, s.nf, s.controller, estimate_upsilon2(s.sensor, s.nf));
+  IdealPlant plant(s.sensor, s.initial);
+  Runner runner(plant, ctl, s.sim.dt, static_cast<int>(std::lround(s.sim.sample_every / s.sim.dt)));
+  CsvTraceWriter csv(path, plant);
+  runner.add_sink(&csv);
+  for (long i = 0, n = std::lround(settings_.ghost_horizon / s.sim.dt); i < n; ++i) runner.step();
+  runner.finish();
+  csv.flush();
+}
+
+std::string GuiApp::summary() {
+  // Read back from the simulation thread: what the simulation actually used.
+  Gains g;
+  Vec3 goal;
+  BodyState x, x0;
+  double t = 0;
+  sim_->run_sync([&](std::vector<Lane>& l) {
+    g = l[0].session->controller().config().gains;
+    goal = l[0].session->controller().nf().z_goal;
+    x = l[0].session->backend().state();
+    x0 = l[0].scene.initial;
+    t = l[0].session->backend().time();
+  });
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "gui: %ld frames | sim t %.3f s | robot moved %.4f m from its start | goal "
+                "(%.4f, %.4f, %.4f) | k0 %g k1 %g eps_angle %g | ghost %zu points",
+                frames_, t, std::hypot(x.p1 - x0.p1, x.p2 - x0.p2), goal[0], goal[1], goal[2], g.k0,
+                g.k1, g.eps_angle, ghost_.size());
+  return buf;
+}
+
+void GuiApp::build(float fb_scale) {
+  fb_scale_ = fb_scale;
+  ++frames_;
+  pull();
+  const ImGuiIO& io = ImGui::GetIO();
+
+  if (!io.WantTextInput) {
+    if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) toggle_pause();
+    if (ImGui::IsKeyPressed(GLFW_KEY_S, true)) request_step();
+    if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) reset();
+    if (ImGui::IsKeyPressed(GLFW_KEY_F, false))
+      for (LaneView& l : lanes_) l.view_set = false;
+  }
+  if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) screenshot_ = true;
+
+  menu_bar();
+  controls_panel();
+  task_views(io);
+  image_panel();
+  plots_panel();
+  file_popups();
+
+  if (settings_.ghost && (ghost_dirty_ || settings_.ghost_from_now)) predict();
+  if (!settings_.ghost) ghost_.clear();
+}
+
+void GuiApp::menu_bar() {
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Open scene...", "Ctrl+O")) open_popup_ = true;
+    if (ImGui::BeginMenu("Open recent", !settings_.recent.empty())) {
+      for (const std::string& r : std::vector<std::string>(settings_.recent))
+        if (ImGui::MenuItem(r.c_str())) open_scene(r);
+      ImGui::EndMenu();
+    }
+    if (ImGui::MenuItem("Save scene as...", "Ctrl+S")) {
+      save_path_ = opts_.scene_path.empty() ? "scene.toml" : opts_.scene_path;
+      save_popup_ = true;
+    }
+    ImGui::Separator();
+    if (ImGui::MenuItem("Screenshot", "F12")) screenshot_ = true;
+    if (ImGui::MenuItem("Record", nullptr, recording_)) recording_ = !recording_;
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) quit_ = true;
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    ImGui::MenuItem("Reference field arrows", nullptr, &settings_.field_arrows);
+    ImGui::MenuItem("Slice at the camera's alpha", nullptr, &settings_.slice_camera);
+    if (ImGui::MenuItem("Predicted trajectory", nullptr, &settings_.ghost)) ghost_dirty_ = true;
+    if (ImGui::MenuItem("Predict from now", nullptr, &settings_.ghost_from_now))
+      ghost_dirty_ = true;
+    if (ImGui::MenuItem("Reset task view", "F"))
+      for (LaneView& l : lanes_) l.view_set = false;
+    ImGui::Separator();
+    if (ImGui::MenuItem("Comparison mode (Fig. 2)", nullptr, &settings_.compare)) rebuild_sim();
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    ImGui::TextUnformatted(
+        "Space pause/run, S single step, R reset, F reset view, F12 screenshot\n"
+        "Task view: drag to pan, wheel to zoom, double-click to reset the view.\n"
+        "Drag the goal marker to move the goal. Paused: drag the robot to set the start,\n"
+        "Shift+drag to turn it. Running: drag the robot to shove it.");
+    ImGui::EndMenu();
+  }
+  ImGui::EndMainMenuBar();
+  const bool ctrl = ImGui::GetIO().KeyCtrl;
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) open_popup_ = true;
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
+    save_path_ = opts_.scene_path.empty() ? "scene.toml" : opts_.scene_path;
+    save_popup_ = true;
+  }
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_ = true;
+}
+
+void GuiApp::file_popups() {
+  if (open_popup_) ImGui::OpenPopup("Open scene");
+  if (save_popup_) ImGui::OpenPopup("Save scene");
+  open_popup_ = save_popup_ = false;
+  if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::SetNextItemWidth(420);
+    const bool enter = ImGui::InputText("file", &open_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    for (const std::string& r : settings_.recent)
+      if (ImGui::Selectable(r.c_str())) open_path_ = r;
+    if (ImGui::Button("Open") || enter) {
+      open_scene(open_path_);
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+  if (ImGui::BeginPopupModal("Save scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::SetNextItemWidth(420);
+    const bool enter = ImGui::InputText("file", &save_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    if (ImGui::Button("Save") || enter) {
+      std::ofstream out(save_path_);
+      out << "# Saved by panservo gui (docs/scenes.md)\n"
+          << scene_document(lanes_[0].scene) << "\n";
+      if (!out) {
+        refuse("Could not write " + save_path_);
+      } else {
+        opts_.scene_path = save_path_;
+        settings_.add_recent(save_path_);
+      }
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+}
+
+void GuiApp::controls_panel() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const float top = ImGui::GetFrameHeight();
+  ImGui::SetNextWindowPos({0, top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({settings_.left_width, io.DisplaySize.y - top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSizeConstraints({240, io.DisplaySize.y - top},
+                                      {io.DisplaySize.x * 0.5f, io.DisplaySize.y - top});
+  ImGui::Begin("Controls", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
+  settings_.left_width = ImGui::GetWindowWidth();
+  ImGui::PushItemWidth(-110);
+
+  // Transport.
+  if (ImGui::Button(sim_->paused ? "Run (Space)" : "Pause (Space)")) toggle_pause();
+  ImGui::SameLine();
+  if (ImGui::Button("Step (S)")) request_step();
+  ImGui::SameLine();
+  if (ImGui::Button("Reset (R)")) reset();
+  double rtf = settings_.rtf;
+  if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx")) set_param("rtf", rtf);
+
+  Scene& s = lanes_[0].scene;
+  Gains g = s.controller.gains;
+  if (ImGui::CollapsingHeader("Gains", ImGuiTreeNodeFlags_DefaultOpen)) {
+    bool changed = false;
+    changed |= slider("k0", &g.k0, 0.05, 50, true);
+    changed |= slider("k1", &g.k1, 0.05, 50, true);
+    changed |= slider("eps_angle", &g.eps_angle, 1e-4, 1.0, true);
+    changed |= slider("kp (pd)", &g.kp, 0.01, 50, true);
+    changed |= slider("kd (pd)", &g.kd, 0.01, 50, true);
+    if (changed) {
+      for (LaneView& l : lanes_) l.scene.controller.gains = g;
+      controller_changed();
+    }
+    ControllerConfig c = s.controller;
+    bool cc = false;
+    cc |= combo("orientation", &c.orientation,
+                {{"smooth (eq. 7)", Orientation::smooth}, {"non-smooth", Orientation::nonsmooth}});
+    cc |= combo("graph error", &c.graph_error,
+                {{"feedforward (eq. 9)", GraphError::feedforward}, {"PD", GraphError::pd}});
+    cc |= combo("angle of Pf", &c.angle,
+                {{"lifted (continuous)", AngleMode::lifted}, {"literal atan2", AngleMode::atan2}});
+    if (cc) {
+      lanes_[0].scene.controller = c;
+      controller_changed();
+    }
+  }
+  if (ImGui::CollapsingHeader("Navigation function", ImGuiTreeNodeFlags_DefaultOpen)) {
+    NfParams nf = s.nf;
+    bool changed =
+        combo("kind", &nf.kind, {{"new (eq. 18)", NfKind::eq18}, {"KR (eq. 17)", NfKind::kr}});
+    bool settled = changed;
+    changed |= slider("eps", &nf.eps, 1e-3, 1.0, true);
+    settled |= ImGui::IsItemDeactivatedAfterEdit();
+    changed |= slider("k (KR)", &nf.k, 1.0, 8.0, false);
+    settled |= ImGui::IsItemDeactivatedAfterEdit();
+    changed |= slider("alpha weight", &nf.alpha_weight, 0.05, 20, true);
+    settled |= ImGui::IsItemDeactivatedAfterEdit();
+    double goal[3] = {nf.z_goal[0], nf.z_goal[1], nf.z_goal[2]};
+    const bool goal_moved =
+        ImGui::DragScalarN("goal p1 p2 alpha", ImGuiDataType_Double, goal, 3, 0.005f);
+    settled |= ImGui::IsItemDeactivatedAfterEdit();
+    if (goal_moved) {
+      const Vec3 z(goal[0], goal[1], goal[2]);
+      if (in_visible_set(s.sensor, z)) {
+        nf.z_goal = z;
+        changed = true;
+      } else {
+        refuse("The goal would be outside the visible set; not applied.");
+      }
+    }
+    if (changed || settled) {
+      lanes_[0].scene.nf.kind = nf.kind;
+      for (LaneView& l : lanes_) {
+        l.scene.nf.eps = nf.eps;
+        l.scene.nf.k = nf.k;
+        l.scene.nf.alpha_weight = nf.alpha_weight;
+        l.scene.nf.z_goal = nf.z_goal;
+      }
+      nf_changed(settled);
+    }
+  }
+  if (lanes() > 1 &&
+      ImGui::CollapsingHeader("Compared configurations", ImGuiTreeNodeFlags_DefaultOpen)) {
+    for (int i = 1; i < lanes(); ++i) {
+      ImGui::PushID(i);
+      ImGui::Text("%d: %s", i + 1, lanes_[i].label.c_str());
+      Scene& li = lanes_[i].scene;
+      bool cc = combo("orientation", &li.controller.orientation,
+                      {{"smooth", Orientation::smooth}, {"non-smooth", Orientation::nonsmooth}});
+      const bool kc = combo("NF", &li.nf.kind, {{"new", NfKind::eq18}, {"KR", NfKind::kr}});
+      if (cc) controller_changed();
+      if (kc) nf_changed(true);
+      ImGui::PopID();
+    }
+  }
+  const LaneState& st = lanes_[0].state;
+  if (!st.params.empty() &&
+      ImGui::CollapsingHeader("Robot and terrain", ImGuiTreeNodeFlags_DefaultOpen)) {
+    // The back-end's live parameters, read on the simulation thread.
+    std::vector<BackendParam> info;
+    sim_->run_sync([&](std::vector<Lane>& l) {
+      RobotBackend& b = l[0].session->backend();
+      for (int k = 0; k < b.param_count(); ++k) info.push_back(b.param_info(k));
+    });
+    for (std::size_t k = 0; k < info.size() && k < st.params.size(); ++k) {
+      double v = st.params[k];
+      if (slider(info[k].label, &v, info[k].min, info[k].max, info[k].logarithmic)) {
+        const int idx = static_cast<int>(k);
+        sim_->post([idx, v](std::vector<Lane>& l) {
+          for (Lane& lane : l) lane.session->backend().set_param(idx, v);
+        });
+      }
+    }
+  }
+  if (ImGui::CollapsingHeader("Prediction", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::Checkbox("show", &settings_.ghost)) ghost_dirty_ = true;
+    ImGui::SameLine();
+    if (ImGui::Checkbox("from now", &settings_.ghost_from_now)) ghost_dirty_ = true;
+    if (slider("horizon [s]", &settings_.ghost_horizon, 1, 60, false, "%.0f")) ghost_dirty_ = true;
+    ImGui::Checkbox("field arrows", &settings_.field_arrows);
+    ImGui::SameLine();
+    ImGui::Checkbox("slice at camera alpha", &settings_.slice_camera);
+  }
+  ImGui::PopItemWidth();
+  readouts();
+  ImGui::End();
+}
+
+void GuiApp::readouts() {
+  if (!ImGui::CollapsingHeader("Readouts", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const LaneState& st = lanes_[0].state;
+  const Sample& c = st.current;
+  const ControllerOutput& o = c.out;
+  const bool ok = o.status == Status::ok;
+  if (ImGui::BeginTable("readouts", 2, ImGuiTableFlags_SizingStretchProp)) {
+    auto row = [](const char* name, const char* fmt, double v) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(name);
+      ImGui::TableNextColumn();
+      ImGui::Text(fmt, v);
+    };
+    row("sim time", "%.2f s", c.t);
+    if (!opts_.deterministic && !opts_.lockstep) {
+      row("real-time factor", "%.2fx", sim_->measured_rtf.load());
+      row("frame rate", "%.0f fps", ImGui::GetIO().Framerate);
+    }
+    if (ok) {
+      row("phi", "%.4f", o.phi);
+      row("eta", "%.4f", o.eta);
+      row("|e|", "%.4f", o.e.norm());
+      row("theta_r", "%.3f rad", o.theta_r);
+    }
+    row("v1", "%.3f m/s^2", o.cmd.v1);
+    row("v3", "%.3f rad/s^2", o.cmd.v3);
+    row("u2", "%.3f rad/s", o.cmd.u2);
+    row("Upsilon2", "%.1f", upsilon2_);
+    ImGui::EndTable();
+  }
+  if (ok)
+    ImGui::TextColored({0.3f, 0.8f, 0.3f, 1}, "landmark visible");
+  else
+    ImGui::TextColored({1, 0.35f, 0.3f, 1}, "LANDMARK LOST (%s): safe command",
+                       to_string(o.status));
+  if (st.stats.landmark_lost > 0) ImGui::Text("lost %d times this run", st.stats.landmark_lost);
+  if (!st.saturated.empty())
+    ImGui::TextColored({1, 0.7f, 0.2f, 1}, "command saturates: %s", st.saturated.c_str());
+  if (sim_->paused) ImGui::TextColored({0.9f, 0.8f, 0.3f, 1}, "PAUSED");
+  if (!message_.empty()) {
+    ImGui::Separator();
+    ImGui::PushTextWrapPos(0);
+    ImGui::TextColored({1, 0.45f, 0.35f, 1}, "%s", message_.c_str());
+    ImGui::PopTextWrapPos();
+    if (ImGui::SmallButton("dismiss")) message_.clear();
+  }
+}
+
+void GuiApp::task_views(const ImGuiIO& io) {
+  const float top = ImGui::GetFrameHeight();
+  const float x0 = settings_.left_width, x1 = io.DisplaySize.x - settings_.right_width;
+  const float w = std::max(100.0f, x1 - x0) / lanes();
+  for (int i = 0; i < lanes(); ++i) {
+    LaneView& l = lanes_[i];
+    ImGui::SetNextWindowPos({x0 + i * w, top}, ImGuiCond_Always);
+    ImGui::SetNextWindowSize({w, io.DisplaySize.y - top}, ImGuiCond_Always);
+    const std::string title = (lanes() > 1 ? l.label : std::string("Task view: ") + l.label) +
+                              "###task" + std::to_string(i);
+    ImGui::Begin(title.c_str(), nullptr,
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                     ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoScrollbar |
+                     ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoBringToFrontOnFocus);
+    const ImVec2 p = ImGui::GetCursorScreenPos();
+    const ImVec2 avail = ImGui::GetContentRegionAvail();
+    l.rect = {p.x * fb_scale_, p.y * fb_scale_, std::max(1.0f, avail.x) * fb_scale_,
+              std::max(1.0f, avail.y) * fb_scale_};
+    if (!l.view_set) {
+      l.view = render::default_view(l.rect, l.snap);
+      l.view_set = true;
+    }
+    ImGui::InvisibleButton("canvas", {std::max(1.0f, avail.x), std::max(1.0f, avail.y)},
+                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                               ImGuiButtonFlags_MouseButtonMiddle);
+    task_view_input(l, io, i == 0);
+    ImGui::End();
+  }
+}
+
+// Direct manipulation in a task view (pixel coordinates are framebuffer pixels).
+void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, bool primary) {
+  const bool hovered = ImGui::IsItemHovered();
+  const Vec2 mouse = to_vec(io.MousePos) * fb_scale_;
+  const Vec2 world = l.view.pixel_to_world(l.rect, mouse);
+  const Vec3 goal = l.scene.nf.z_goal;
+  const BodyState& x = l.state.current.x;
+  const double grab = 14.0 * fb_scale_;
+
+  if (hovered && io.MouseWheel != 0)
+    l.view.zoom_about(l.rect, mouse, std::pow(1.15, static_cast<double>(io.MouseWheel)));
+  if (hovered && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    l.view = render::default_view(l.rect, l.snap);
+    return;
+  }
+  if (ImGui::IsItemActivated()) {
+    const double to_goal = (l.view.world_to_pixel(l.rect, goal.head<2>()) - mouse).norm();
+    const double to_robot = (l.view.world_to_pixel(l.rect, {x.p1, x.p2}) - mouse).norm();
+    if (!ImGui::IsMouseDown(ImGuiMouseButton_Left))
+      dragging_ = 4;
+    else if (primary && to_goal < grab)
+      dragging_ = 1;
+    else if (primary && to_robot < grab * 1.5)
+      dragging_ = sim_->paused ? 2 : 3;
+    else
+      dragging_ = 4;
+  }
+  if (!ImGui::IsItemActive()) {
+    if (dragging_ == 1) nf_changed(true);
+    if (dragging_ == 3)
+      sim_->post([](std::vector<Lane>& lanes) { lanes[0].session->backend().drag_to(nullptr); });
+    if (ImGui::IsItemDeactivated()) dragging_ = 0;
+    return;
+  }
+  switch (dragging_) {
+    case 1: {  // the goal follows the pointer; refused outside V
+      const Vec3 z(world[0], world[1], goal[2]);
+      if (!in_visible_set(l.scene.sensor, z)) {
+        refuse("The goal cannot go there: outside the visible set.");
+        break;
+      }
+      for (LaneView& k : lanes_) k.scene.nf.z_goal = z;
+      nf_changed(false);
+      break;
+    }
+    case 2: {  // paused: set the start pose (Shift: turn it)
+      BodyState s = lanes_[0].scene.initial;
+      if (io.KeyShift) {
+        s.theta = std::atan2(world[1] - s.p2, world[0] - s.p1);
+      } else {
+        s.p1 = world[0];
+        s.p2 = world[1];
+      }
+      if (!in_visible_set(l.scene.sensor, s.z())) {
+        refuse("That start is outside the visible set: not applied.");
+        break;
+      }
+      lanes_[0].scene.initial = s;
+      start_changed();
+      break;
+    }
+    case 3: {  // running: a hand shoves the robot
+      const Vec2 target = world;
+      sim_->post(
+          [target](std::vector<Lane>& lanes) { lanes[0].session->backend().drag_to(&target); });
+      break;
+    }
+    case 4:
+      l.view.pan_pixels(to_vec(io.MouseDelta) * fb_scale_);
+      break;
+    default:
+      break;
+  }
+}
+
+void GuiApp::image_panel() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const float top = ImGui::GetFrameHeight();
+  ImGui::SetNextWindowPos({io.DisplaySize.x - settings_.right_width, top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({settings_.right_width, settings_.image_height}, ImGuiCond_Always);
+  ImGui::SetNextWindowSizeConstraints({240, 120},
+                                      {io.DisplaySize.x * 0.6f, io.DisplaySize.y * 0.7f});
+  ImGui::Begin("Camera image", nullptr,
+               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse |
+                   ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoScrollbar);
+  settings_.right_width = ImGui::GetWindowWidth();
+  settings_.image_height = ImGui::GetWindowHeight();
+  const ImVec2 p = ImGui::GetCursorScreenPos(), a = ImGui::GetContentRegionAvail();
+  image_rect_ = {p.x * fb_scale_, p.y * fb_scale_, std::max(1.0f, a.x) * fb_scale_,
+                 std::max(1.0f, a.y) * fb_scale_};
+  ImGui::End();
+}
+
+void GuiApp::plots_panel() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const float top = ImGui::GetFrameHeight() + settings_.image_height;
+  ImGui::SetNextWindowPos({io.DisplaySize.x - settings_.right_width, top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({settings_.right_width, io.DisplaySize.y - top}, ImGuiCond_Always);
+  ImGui::Begin("Plots", nullptr,
+               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                   ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoScrollbar);
+  const ImVec2 p = ImGui::GetCursorScreenPos(), a = ImGui::GetContentRegionAvail();
+  plots_rect_ = {p.x * fb_scale_, p.y * fb_scale_, std::max(1.0f, a.x) * fb_scale_,
+                 std::max(1.0f, a.y) * fb_scale_};
+  ImGui::End();
+}
+
+void GuiApp::draw_views(int fb_w, int fb_h) {
+  renderer_->begin_frame(fb_w, fb_h, true);
+  for (int i = 0; i < lanes(); ++i) {
+    LaneView& l = lanes_[i];
+    render::TaskViewOptions o;
+    o.view = l.view;
+    o.slice = settings_.slice_camera ? render::Slice::camera : render::Slice::goal;
+    o.field_arrows = settings_.field_arrows;
+    if (i == 0 && !ghost_.empty()) {
+      render::Polyline ghost;
+      ghost.points = ghost_;
+      ghost.label = settings_.ghost_from_now ? "prediction from now" : "prediction from start";
+      o.extra.push_back(std::move(ghost));
+    }
+    renderer_->draw_task(l.rect, l.snap, o);
+  }
+  renderer_->draw_image(image_rect_, lanes_[0].snap);
+  render::PlotOptions po;
+  const double t = lanes_[0].snap.current.t;
+  po.t_min = std::max(0.0, t - 20.0);
+  po.t_max = std::max(20.0, t);
+  renderer_->draw_plots(plots_rect_, lanes_[0].snap, po);
+  renderer_->end_frame();
+}
+
+}  // namespace panservo::gui

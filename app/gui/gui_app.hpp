@@ -1,0 +1,116 @@
+// The interactive GUI's frame: panels, controls, direct manipulation in the task view, the
+// predicted trajectory, and the views drawn with render/. Independent of the window system:
+// cmd_gui.cpp drives it from a GLFW window or from a headless EGL framebuffer.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "panservo/app/scene.hpp"
+#include "panservo/render/renderer.hpp"
+#include "settings.hpp"
+#include "sim_thread.hpp"
+
+struct ImGuiIO;
+
+namespace panservo::gui {
+
+struct GuiOptions {
+  std::string scene_path;      // shown in the title and used by Save
+  std::string robot;           // back-end spec overriding the scene's sim.plant
+  bool lockstep = false;       // each frame advances the simulation by rtf / 60 s (deterministic)
+  bool deterministic = false;  // hide wall-clock readouts (golden images)
+  std::string dump_ghost;      // write the final predicted trajectory as CSV here
+};
+
+// One compared configuration as the UI sees it.
+struct LaneView {
+  std::string label;
+  Scene scene;  // the UI's copy of its parameters
+  LaneState state;
+  render::Snapshot snap;
+  render::ViewTransform view;
+  bool view_set = false;
+  render::Rect rect;  // task view rectangle this frame (framebuffer pixels)
+};
+
+class GuiApp {
+ public:
+  // Needs a current OpenGL 3.3 context and an ImGui context with its OpenGL back-end.
+  GuiApp(const Scene& scene, const GuiOptions& opts, Settings& settings);
+  ~GuiApp();
+
+  // Builds this frame's UI (between ImGui::NewFrame and ImGui::Render). The window is
+  // fb_scale times the size of ImGui's display in framebuffer pixels.
+  void build(float fb_scale);
+  // Draws the views into the bound framebuffer (after ImGui::Render, before ImGui's draw data).
+  void draw_views(int fb_w, int fb_h);
+
+  // What the window system should do after this frame.
+  bool quit_requested() const { return quit_; }
+  bool screenshot_requested() { return std::exchange(screenshot_, false); }
+  bool recording() const { return recording_; }
+
+  // Opens a scene file (menu, recent list, drag and drop). On error the message is shown in
+  // the window and the current scene stays.
+  bool open_scene(const std::string& path);
+  // Sets a parameter by scene key, through the same path as its slider ("controller.k1").
+  // Returns false (and shows why) when the key is unknown or the value refused.
+  bool set_param(const std::string& key, double value);
+  void toggle_pause();
+  void request_step();
+  void reset();
+
+  SimThread& sim() { return *sim_; }
+  const LaneView& lane(int i) const { return lanes_[i]; }
+  int lanes() const { return static_cast<int>(lanes_.size()); }
+  const std::vector<Vec2>& ghost() const { return ghost_; }
+  const std::string& message() const { return message_; }
+  // Summary line printed when the GUI exits.
+  std::string summary();
+  // Writes the ghost as a trace (same columns as panservo sim) when --dump-ghost asked.
+  void dump_ghost(const std::string& path);
+
+ private:
+  void rebuild_sim();
+  void pull();
+  void menu_bar();
+  void controls_panel();
+  void readouts();
+  void task_views(const ImGuiIO& io);
+  void task_view_input(LaneView& l, const ImGuiIO& io, bool primary);
+  void image_panel();
+  void plots_panel();
+  void file_popups();
+
+  // Parameter changes: the UI's copy, then the simulation thread (and the ghost).
+  void controller_changed();
+  void nf_changed(bool settled);
+  void start_changed();
+  void refuse(const std::string& why);
+  void predict();
+
+  Scene base_;  // the scene as opened (comparison lanes derive from it)
+  GuiOptions opts_;
+  Settings& settings_;
+  std::unique_ptr<SimThread> sim_;
+  std::vector<LaneView> lanes_;
+  std::unique_ptr<render::Renderer> renderer_;
+  double upsilon2_ = 0;
+
+  render::Rect image_rect_, plots_rect_;
+  float fb_scale_ = 1;
+  std::vector<Vec2> ghost_;
+  bool ghost_dirty_ = true;
+  int dragging_ = 0;  // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
+  bool quit_ = false, screenshot_ = false, recording_ = false;
+  std::string message_;  // last refusal or error, shown until dismissed
+  double message_time_ = 0;
+  std::string open_path_, save_path_;
+  bool open_popup_ = false, save_popup_ = false;
+  long frames_ = 0;
+};
+
+}  // namespace panservo::gui

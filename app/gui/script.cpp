@@ -1,0 +1,93 @@
+#include "script.hpp"
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "gui_app.hpp"
+
+namespace panservo::gui {
+
+namespace {
+
+int key_code(const std::string& k) {
+  if (k == "space") return GLFW_KEY_SPACE;
+  if (k == "s") return GLFW_KEY_S;
+  if (k == "r") return GLFW_KEY_R;
+  if (k == "f") return GLFW_KEY_F;
+  if (k == "f12") return GLFW_KEY_F12;
+  return -1;
+}
+
+}  // namespace
+
+Script Script::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the script");
+  Script s;
+  s.path_ = path;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream is(line);
+    ScriptEvent e;
+    e.line = n;
+    if (!(is >> e.frame)) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": expected a frame number");
+    }
+    is >> e.command >> e.target;
+    bool ok = !is.fail() && e.frame >= 0;
+    if (e.command == "set") {
+      ok = ok && static_cast<bool>(is >> e.value);
+    } else if (e.command == "drag") {
+      ok = ok && (e.target == "goal" || e.target == "robot" || e.target == "view") &&
+           static_cast<bool>(is >> e.from[0] >> e.from[1] >> e.to[0] >> e.to[1] >> e.frames) &&
+           e.frames >= 1;
+      std::string mod;
+      if (is >> mod) e.shift = mod == "shift";
+    } else if (e.command == "press") {
+      ok = ok && key_code(e.target) >= 0;
+    } else {
+      ok = false;
+    }
+    if (!ok)
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": cannot read '" + line +
+                               "' (see app/gui/script.hpp for the commands)");
+    s.events_.push_back(e);
+  }
+  return s;
+}
+
+long Script::last_frame() const {
+  long last = 0;
+  for (const ScriptEvent& e : events_) last = std::max(last, e.frame + e.frames + 2);
+  return last;
+}
+
+void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
+  for (const ScriptEvent& e : events_) {
+    if (e.command == "set" && frame == e.frame) {
+      app.set_param(e.target, e.value);
+    } else if (e.command == "press") {
+      const int k = key_code(e.target);
+      if (frame == e.frame) io.KeysDown[k] = true;
+      if (frame == e.frame + 1) io.KeysDown[k] = false;
+    } else if (e.command == "drag" && frame >= e.frame && frame <= e.frame + e.frames + 1) {
+      // Frame f: hover the start; f+1 .. f+frames: pressed, moving; then released.
+      const long i = frame - e.frame;
+      const double a = std::clamp((i - 1.0) / e.frames, 0.0, 1.0);
+      const Vec2 w = e.from + a * (e.to - e.from);
+      const LaneView& l = app.lane(0);
+      const Vec2 px = l.view.world_to_pixel(l.rect, w) / fb_scale;
+      io.MousePos = {static_cast<float>(px[0]), static_cast<float>(px[1])};
+      io.MouseDown[0] = i >= 1 && i <= e.frames;
+      io.KeyShift = e.shift;
+    }
+  }
+}
+
+}  // namespace panservo::gui

@@ -1,0 +1,46 @@
+// Scripted input for tests and demos: a small text file of timed input events that go
+// through the same paths as a user's (Dear ImGui's mouse and keys, the sliders' setters).
+//
+//   # frame  command
+//   10 set controller.k1 3.5          # as if the k1 slider moved to 3.5
+//   20 drag goal 0 -2 0.3 -2.2 15     # press on world (0, -2), move to (0.3, -2.2) over 15 frames
+//   40 drag robot 0.8 -3.5 1 -3.4 10 shift
+//   60 press space                    # space, s, r, f, f12
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "panservo/core/types.hpp"
+
+struct ImGuiIO;
+
+namespace panservo::gui {
+
+class GuiApp;
+
+struct ScriptEvent {
+  long frame = 0;
+  std::string command;  // set, drag, press
+  std::string target;   // key name, "goal"/"robot", or the parameter key
+  double value = 0;
+  Vec2 from = Vec2::Zero(), to = Vec2::Zero();
+  int frames = 1;
+  bool shift = false;
+  int line = 0;
+};
+
+class Script {
+ public:
+  // Throws std::runtime_error naming file and line of a malformed event.
+  static Script load(const std::string& path);
+  // Feeds this frame's events into io (after the platform's NewFrame, before ImGui's).
+  void apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale);
+  long last_frame() const;
+
+ private:
+  std::vector<ScriptEvent> events_;
+  std::string path_;
+};
+
+}  // namespace panservo::gui

@@ -1,0 +1,185 @@
+#include "sim_thread.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <future>
+
+namespace panservo::gui {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+}  // namespace
+
+// Collects a lane's trace rows (every sim.sample_every) until they are published.
+class PendingSink final : public SampleSink {
+ public:
+  explicit PendingSink(std::vector<Sample>& v) : v_(v) {}
+  void on_sample(const Sample& s) override { v_.push_back(s); }
+
+ private:
+  std::vector<Sample>& v_;
+};
+
+SimThread::SimThread(const std::vector<Scene>& scenes, const std::string& robot_spec)
+    : n_lanes_(static_cast<int>(scenes.size())), shared_(scenes.size()) {
+  lanes_.resize(scenes.size());
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    lanes_[i].scene = scenes[i];
+    lanes_[i].session = std::make_unique<Session>(scenes[i], i == 0 ? robot_spec : "");
+    lanes_[i].pending.reserve(4096);
+    sinks_.push_back(std::make_unique<PendingSink>(lanes_[i].pending));
+    lanes_[i].session->runner().add_sink(sinks_.back().get());
+  }
+  publish();
+}
+
+SimThread::~SimThread() {
+  stop_ = true;
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void SimThread::start() {
+  lockstep_ = false;
+  thread_ = std::thread([this] { loop(); });
+}
+
+void SimThread::advance_blocking(double sim_seconds) {
+  if (!thread_.joinable()) {
+    lockstep_ = true;
+    thread_ = std::thread([this] { loop(); });
+  }
+  std::unique_lock lock(mutex_);
+  lockstep_todo_ = sim_seconds;
+  lockstep_done_ = false;
+  cv_.notify_all();
+  cv_.wait(lock, [this] { return lockstep_done_; });
+}
+
+void SimThread::post(std::function<void(std::vector<Lane>&)> fn) {
+  std::lock_guard lock(mutex_);
+  requests_.push_back(std::move(fn));
+  cv_.notify_all();
+}
+
+void SimThread::run_sync(const std::function<void(std::vector<Lane>&)>& fn) {
+  if (!thread_.joinable()) {  // not started: this thread owns the lanes
+    fn(lanes_);
+    return;
+  }
+  std::promise<void> done;
+  post([&](std::vector<Lane>& lanes) {
+    fn(lanes);
+    done.set_value();
+  });
+  done.get_future().wait();
+}
+
+void SimThread::drain(int i, LaneState& out) {
+  std::lock_guard lock(mutex_);
+  LaneState& s = shared_[i];
+  if (s.generation != out.generation) out.fresh.clear();
+  out.fresh.insert(out.fresh.end(), s.fresh.begin(), s.fresh.end());
+  s.fresh.clear();
+  out.current = s.current;
+  out.slab_poses = s.slab_poses;
+  out.saturated = s.saturated;
+  out.stats = s.stats;
+  out.generation = s.generation;
+  out.params = s.params;
+}
+
+void SimThread::run_requests() {
+  std::vector<std::function<void(std::vector<Lane>&)>> todo;
+  {
+    std::lock_guard lock(mutex_);
+    todo.swap(requests_);
+  }
+  for (auto& fn : todo) fn(lanes_);
+}
+
+void SimThread::tick_all() {
+  for (Lane& l : lanes_) l.session->runner().step();
+}
+
+void SimThread::publish() {
+  std::lock_guard lock(mutex_);
+  for (std::size_t i = 0; i < lanes_.size(); ++i) {
+    Lane& l = lanes_[i];
+    LaneState& s = shared_[i];
+    if (s.generation != l.generation) s.fresh.clear();
+    s.generation = l.generation;
+    s.fresh.insert(s.fresh.end(), l.pending.begin(), l.pending.end());
+    l.pending.clear();
+    RobotBackend& b = l.session->backend();
+    s.current = l.session->runner().last();
+    s.stats = l.session->runner().stats();
+    s.slab_poses.resize(b.movable_count());
+    for (int k = 0; k < b.movable_count(); ++k) s.slab_poses[k] = b.movable_pose(k);
+    const char* sat = b.saturated();
+    s.saturated = sat ? sat : "";
+    s.params.resize(b.param_count());
+    for (int k = 0; k < b.param_count(); ++k) s.params[k] = b.param(k);
+  }
+}
+
+void SimThread::loop() {
+  double debt = 0;  // simulated seconds owed to the wall clock
+  auto last = Clock::now();
+  auto rtf_since = last;
+  double rtf_sim = 0;
+  const double dt = lanes_[0].session->control_dt();
+  while (!stop_) {
+    run_requests();
+    if (lockstep_) {
+      double todo;
+      {
+        std::unique_lock lock(mutex_);
+        cv_.wait(lock, [this] { return stop_ || !lockstep_done_ || !requests_.empty(); });
+        if (stop_) break;
+        if (lockstep_done_) continue;  // only requests: run them at the top of the loop
+        todo = lockstep_todo_;
+        lockstep_todo_ = 0;
+      }
+      run_requests();
+      if (!paused) {
+        debt += todo;  // carry the remainder so frames add up to the simulated time asked
+        const long n = static_cast<long>(std::floor(debt / dt + 1e-9));
+        debt -= n * dt;
+        for (long k = 0; k < n; ++k) tick_all();
+      }
+      for (; step_requests > 0; --step_requests) tick_all();
+      publish();
+      std::lock_guard lock(mutex_);
+      lockstep_done_ = true;
+      cv_.notify_all();
+      continue;
+    }
+    const auto now = Clock::now();
+    const double wall = std::chrono::duration<double>(now - last).count();
+    last = now;
+    if (!paused) debt += wall * rtf;
+    // Behind by more than a quarter second of wall time: drop the backlog and re-sync.
+    debt = std::min(debt, std::max(0.25 * rtf, 2 * dt));
+    int ticks = 0;
+    for (; step_requests > 0; --step_requests) tick_all(), ++ticks;
+    while (debt >= dt) {
+      tick_all();
+      debt -= dt;
+      ++ticks;
+    }
+    rtf_sim += ticks * dt;
+    const double span = std::chrono::duration<double>(now - rtf_since).count();
+    if (span >= 0.5) {
+      measured_rtf = rtf_sim / span;
+      rtf_sim = 0;
+      rtf_since = now;
+    }
+    if (ticks > 0) publish();
+    std::unique_lock lock(mutex_);
+    cv_.wait_for(lock, std::chrono::milliseconds(2),
+                 [this] { return stop_.load() || !requests_.empty(); });
+  }
+}
+
+}  // namespace panservo::gui

@@ -1,0 +1,88 @@
+// The GUI's simulation thread (ARCHITECTURE.md, "Threads"): it owns the sessions (one per
+// compared configuration) and steps them at the real-time factor; the UI thread never waits
+// for it except to copy the newest samples under a mutex, and sends it requests through a
+// queue. A pause keeps the views drawing (dt = 0, not a frozen frame).
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "panservo/app/session.hpp"
+
+namespace panservo::gui {
+
+class PendingSink;
+
+// One configuration being simulated (sim-thread side).
+struct Lane {
+  Scene scene;  // its parameters now
+  std::unique_ptr<Session> session;
+  std::vector<Sample> pending;  // samples not yet published
+  int generation = 0;           // bumped on every reset: the UI drops its old trace
+};
+
+// What the UI reads of a lane.
+struct LaneState {
+  std::vector<Sample> fresh;  // samples since the last drain, oldest first
+  Sample current;             // the newest tick, sampled or not
+  std::vector<Vec3> slab_poses;
+  std::string saturated;  // the limit the last command hit, empty if none
+  RunStats stats;
+  int generation = 0;
+  std::vector<double> params;  // back-end parameter values
+};
+
+class SimThread {
+ public:
+  // Throws what Session throws (a bad scene or back-end).
+  SimThread(const std::vector<Scene>& lanes, const std::string& robot_spec);
+  ~SimThread();
+  SimThread(const SimThread&) = delete;
+  SimThread& operator=(const SimThread&) = delete;
+
+  // Free-running: the thread paces itself against the wall clock.
+  void start();
+  // Lockstep (deterministic tests and headless frames): advance `sim_seconds` and wait.
+  void advance_blocking(double sim_seconds);
+
+  // Runs fn on the simulation thread between ticks.
+  void post(std::function<void(std::vector<Lane>&)> fn);
+  // Runs fn on the simulation thread and waits for it.
+  void run_sync(const std::function<void(std::vector<Lane>&)>& fn);
+  // Moves the newest samples of lane i into `out` (under the mutex).
+  void drain(int i, LaneState& out);
+  int lane_count() const { return n_lanes_; }
+
+  std::atomic<bool> paused{false};
+  std::atomic<double> rtf{1.0};
+  std::atomic<int> step_requests{0};
+  std::atomic<double> measured_rtf{0.0};
+
+ private:
+  void loop();
+  void run_requests();
+  void tick_all();
+  void publish();
+
+  std::vector<Lane> lanes_;  // owned by the simulation thread once it runs
+  std::vector<std::unique_ptr<class PendingSink>> sinks_;
+  int n_lanes_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+
+  std::mutex mutex_;  // guards requests_, shared_, lockstep fields
+  std::condition_variable cv_;
+  std::vector<std::function<void(std::vector<Lane>&)>> requests_;
+  std::vector<LaneState> shared_;
+  bool lockstep_ = false;
+  double lockstep_todo_ = 0;  // sim seconds still to run in lockstep
+  bool lockstep_done_ = true;
+};
+
+}  // namespace panservo::gui
