@@ -1,6 +1,7 @@
 // panservo: the visual servo controller of a legged robot with a panning camera.
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "command.hpp"
@@ -52,6 +53,9 @@ int main(int argc, char** argv) {
     for (auto& [sub, run] : runs)
       if (sub->get_name() == "sim") return run();
   } catch (const SceneError& e) {
+    std::fprintf(stderr, "panservo: %s\n", e.what());
+    return kExitUsage;
+  } catch (const std::invalid_argument& e) {  // a bad option value found after parsing
     std::fprintf(stderr, "panservo: %s\n", e.what());
     return kExitUsage;
   } catch (const std::exception& e) {

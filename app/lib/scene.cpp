@@ -222,7 +222,8 @@ void read(Scene& s) {
 
   const toml::node* plant = s.find("sim.plant");
   s.sim.plant = plant ? plant->value_or(std::string()) : "ideal";
-  if (!find_backend(s.sim.plant))
+  // A plant may carry an argument: "serial:/dev/ttyUSB0@115200", "replay:run.csv".
+  if (!find_backend(s.sim.plant.substr(0, s.sim.plant.find(':'))))
     s.fail("sim.plant", plant, "unknown plant; known: " + backend_names());
   s.sim.dt = s.number("sim.dt", 0.002, 0.0, 1.0, true);
   s.sim.duration = s.positive("sim.duration", 20.0);

@@ -7,7 +7,9 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -281,25 +283,44 @@ TEST(Process, OnboardModeWithParams) {
   EXPECT_GT(agree, 0.9 * n);
 }
 
+// t of the last complete row of a trace being written, or -1.
+double last_row_t(const std::string& path) {
+  const std::string text = slurp(path);
+  const auto end = text.rfind('\n');
+  if (end == std::string::npos || end == 0) return -1;
+  const auto begin = text.rfind('\n', end - 1);
+  const std::string row = text.substr(begin == std::string::npos ? 0 : begin + 1, end);
+  return row.empty() || !(std::isdigit(row[0]) || row[0] == '-') ? -1 : std::atof(row.c_str());
+}
+
 TEST(Process, KillNineLosesAtMostTheLast100ms) {
   panservo::test::PtyCable cable;
   Proc emu = spawn({"emulate", "--port", cable.a()}, tmp("k9_emu.log"));
-  Proc link = spawn(
-      {"link", "--robot", "serial:" + cable.b(), "--duration", "20", "--trace", tmp("k9_link.csv")},
-      tmp("k9_link.log"));
-  sleep_s(1.7);
+  const std::string trace = tmp("k9_link.csv");
+  Proc link = spawn({"link", "--robot", "serial:" + cable.b(), "--duration", "20", "--trace", trace},
+                    tmp("k9_link.log"));
+  sleep_s(1.2);
+  // Where the trace clock starts on our clock: watching the file for half a second, the
+  // smallest (now - last t on disk) is the offset plus at most one poll period, so the
+  // staleness measured at the kill is an upper bound of the true loss.
+  double offset = 1e9;
+  for (int i = 0; i < 100; ++i) {
+    const double t = last_row_t(trace);
+    const double now = std::chrono::duration<double>(Clock::now() - link.started).count();
+    if (t >= 0) offset = std::min(offset, now - t);
+    sleep_s(0.005);
+  }
+  ASSERT_LT(offset, 1e8) << "no rows in " << trace;
   const double killed_at = std::chrono::duration<double>(Clock::now() - link.started).count();
   kill9(link);
   stop(emu);
-  const Csv c = read_csv(tmp("k9_link.csv"));
+  const Csv c = read_csv(trace);
   ASSERT_GT(c.rows.size(), 50u);
   const double t_last = c.at(c.rows.size() - 1, "t");
-  // The trace clock starts a little after the process (scene parsing, port open): that start
-  // delay only makes the loss look bigger.
-  EXPECT_GT(t_last, killed_at - 0.15)
-      << "trace ends at " << t_last << " s, killed at " << killed_at;
-  std::printf("kill -9 at %.3f s (process clock): trace ends at %.3f s (trace clock)\n", killed_at,
-              t_last);
+  const double lost = killed_at - offset - t_last;
+  EXPECT_LT(lost, 0.1 + 0.02) << "trace ends at " << t_last << " s, killed at trace time "
+                              << killed_at - offset;
+  std::printf("kill -9: the trace lost the last %.3f s\n", lost);
 }
 
 TEST(Process, ReplayBackEndReadsATrace) {
