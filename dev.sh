@@ -13,6 +13,7 @@ PACKAGES=(
   libimgui-dev libstb-dev libglfw3-dev libegl-dev libegl1-mesa-dev libgl-dev libgl1-mesa-dri
   libopencv-dev libspng-dev fonts-dejavu-core
   xvfb xauth socat
+  clang-14 libclang-rt-14-dev
 )
 
 install_missing() {
@@ -29,7 +30,7 @@ install_missing() {
 }
 
 build() {
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPANSERVO_SERIAL_FUZZ=ON >/dev/null
   cmake --build build -j"${JOBS:-2}"
 }
 

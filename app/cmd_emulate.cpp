@@ -112,10 +112,13 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
       last_reopen = t;
       if (port.open()) say("emulate: t=%.3f port %s open again\n", t, port.describe());
     }
+    // Waits in microseconds: at 500 Hz a millisecond timeout would make the period jitter by
+    // half of itself.
     const double wake = std::min(next_step, next_pub);
-    const int ms = std::max(0, static_cast<int>(std::ceil((wake - t) * 1e3)));
+    const long us = std::max(0L, static_cast<long>(std::ceil((wake - t) * 1e6)));
+    const int ms = static_cast<int>((us + 999) / 1000);
     if (port.is_open()) {
-      const long n = port.read(buf, sizeof buf, ms);
+      const long n = port.read_us(buf, sizeof buf, us);
       if (n > 0) link.receive(buf, static_cast<std::size_t>(n), now());
       if (n < 0) say("emulate: t=%.3f port failed: %s; retrying\n", now(), port.error());
     } else {
@@ -136,8 +139,11 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
       prev_theta = x.theta;
       prev_t = t;
       applied = link.control(m, thetadot, x, t);
+      // On the period's grid; when this one went out more than a period late (the machine was
+      // busy), the missed slots are skipped rather than sent back to back, as a robot's timer
+      // would.
       next_pub += period;
-      if (t - next_pub > 0.25) next_pub = t + period;
+      if (next_pub <= t) next_pub = t + period;
     }
     link.poll(t);
     const unsigned ev = link.take_events();

@@ -1,11 +1,14 @@
 // panservo link: the host side of the serial link with no display (docs/link.md). Runs the
 // controller on the robot's measurements in wall-clock time and writes the trace as it goes
 // (the columns of `panservo sim` plus the link statistics).
+#include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "command.hpp"
@@ -23,8 +26,72 @@ void on_signal(int) {
   g_stop = 1;
 }
 
-// The trace is flushed this often at least (wall time), so a crash loses at most this much.
+// The trace is flushed this often at least (wall time), so a crash loses at most this much
+// (plus one drain period of the writer thread).
 constexpr int kFlushMs = 50;
+constexpr auto kDrainPeriod = std::chrono::milliseconds(10);
+
+// Writes the trace on a thread of its own, so that formatting rows and flushing them to the
+// file never sit between a measurement's arrival and its command (docs/performance.md). The
+// runner thread only copies each sample into a ring (single producer, single consumer, no lock,
+// no allocation, no wake-up); the writer drains it every 10 ms. When the writer falls a whole
+// ring behind, new samples are dropped and counted rather than waited for.
+class BackgroundTrace final : public SampleSink {
+ public:
+  BackgroundTrace(const std::string& path, const RobotBackend& backend)
+      : csv_(path, backend, kFlushMs), ring_(kRing), writer_([this] { run(); }) {}
+  ~BackgroundTrace() { stop(); }
+  BackgroundTrace(const BackgroundTrace&) = delete;
+  BackgroundTrace& operator=(const BackgroundTrace&) = delete;
+
+  void on_sample(const Sample& s) override {
+    const std::size_t head = head_.load(std::memory_order_relaxed);
+    if (head - tail_.load(std::memory_order_acquire) >= kRing) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    ring_[head % kRing] = s;
+    head_.store(head + 1, std::memory_order_release);
+  }
+
+  // Stops the writer after it wrote every sample; then flushes (throws on a write error).
+  void finish() {
+    stop();
+    csv_.flush();
+  }
+  std::uint64_t dropped() const { return dropped_.load(); }
+
+ private:
+  static constexpr std::size_t kRing = 2048;  // 4 s of rows at 500 Hz
+
+  void drain() {
+    const std::size_t head = head_.load(std::memory_order_acquire);
+    std::size_t tail = tail_.load(std::memory_order_relaxed);
+    for (; tail != head; ++tail) {
+      csv_.on_sample(ring_[tail % kRing]);
+      tail_.store(tail + 1, std::memory_order_release);
+    }
+  }
+  void run() {
+    while (!stop_.load()) {
+      std::this_thread::sleep_for(kDrainPeriod);
+      drain();
+    }
+    drain();
+  }
+  void stop() {
+    if (!writer_.joinable()) return;
+    stop_ = true;
+    writer_.join();
+  }
+
+  CsvTraceWriter csv_;
+  std::vector<Sample> ring_;
+  std::atomic<std::size_t> head_{0}, tail_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<bool> stop_{false};
+  std::thread writer_;
+};
 
 struct ParamChange {
   double at = 0;
@@ -80,10 +147,10 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
   if (!link) throw std::runtime_error("--robot " + robot + " is not a serial back-end");
   // A port missing at the start is a mistake in the command; later it is an unplugged cable.
   if (!link->stats().port_open) throw std::runtime_error(link->stats().error);
-  std::unique_ptr<CsvTraceWriter> csv;
+  std::unique_ptr<BackgroundTrace> bg;
   if (!trace_path.empty()) {
-    csv = std::make_unique<CsvTraceWriter>(trace_path, session.backend(), kFlushMs);
-    session.runner().add_sink(csv.get());
+    bg = std::make_unique<BackgroundTrace>(trace_path, session.backend());
+    session.runner().add_sink(bg.get());
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -115,8 +182,9 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
   r.finish();
   link->send_brake();
   print_log();
-  if (csv) csv->flush();
+  if (bg) bg->finish();
 
+  link->settle_stats();
   const serial::LinkStats st = link->stats();
   const GoalError err = goal_error(scene, r.last().x);
   std::printf(
@@ -127,6 +195,14 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
       st.cmd_rate_hz, st.rtt_ms, st.cmd_latency_p99_us,
       static_cast<unsigned long long>(st.crc_errors),
       static_cast<unsigned long long>(st.dropped_seq), st.params_acked, err.position, err.alpha);
+  // The whole run's figures (docs/performance.md, "Serial link").
+  std::printf(
+      "link latency: %llu commands | measurement arrival -> command written: p50 %.0f us, p99 "
+      "%.0f us, max %.0f us | measurements superseded %llu | trace rows dropped %llu\n",
+      static_cast<unsigned long long>(st.cmd_timed), st.cmd_latency_p50_all_us,
+      st.cmd_latency_p99_all_us, st.cmd_latency_max_us,
+      static_cast<unsigned long long>(st.meas_superseded),
+      static_cast<unsigned long long>(bg ? bg->dropped() : 0));
   return kExitOk;
 }
 

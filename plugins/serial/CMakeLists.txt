@@ -29,14 +29,32 @@ add_library(panservo_plugin_serial_registrar STATIC src/register.cpp replay/src/
 target_link_libraries(panservo_plugin_serial_registrar PUBLIC panservo_plugin_serial)
 panservo_add_plugin(panservo_plugin_serial_registrar)
 
-# A libFuzzer target for the frame parser, built with clang when asked.
+# A libFuzzer target for the frame parser (codec/fuzz/), built with clang when asked. The main
+# build may use g++, so the fuzz target is an external project of its own with clang: only the
+# codec's four sources and the entry point, a few seconds to build. tests/serial runs it.
 option(PANSERVO_SERIAL_FUZZ "Build the libFuzzer target of the serial frame parser (clang)" OFF)
 if(PANSERVO_SERIAL_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "PANSERVO_SERIAL_FUZZ needs clang (cmake -DCMAKE_CXX_COMPILER=clang++)")
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    set(fuzz_cxx ${CMAKE_CXX_COMPILER})
+  else()
+    find_program(PANSERVO_FUZZ_CXX NAMES clang++-14 clang++ DOC "clang++ for the fuzz target")
+    if(NOT PANSERVO_FUZZ_CXX)
+      message(FATAL_ERROR "PANSERVO_SERIAL_FUZZ needs clang++ (Debian: clang-14 libclang-rt-14-dev)"
+                          "; or set PANSERVO_FUZZ_CXX")
+    endif()
+    set(fuzz_cxx ${PANSERVO_FUZZ_CXX})
   endif()
-  add_executable(panservo_fuzz_parser codec/fuzz/fuzz_parser.cpp)
-  target_link_libraries(panservo_fuzz_parser PRIVATE panservo_serial_codec)
-  target_compile_options(panservo_fuzz_parser PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(panservo_fuzz_parser PRIVATE -fsanitize=fuzzer,address,undefined)
+  include(ExternalProject)
+  set(fuzz_dir ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
+  ExternalProject_Add(panservo_fuzz_parser_build
+    SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/codec/fuzz
+    BINARY_DIR ${fuzz_dir}
+    CMAKE_ARGS -DCMAKE_CXX_COMPILER=${fuzz_cxx} -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS ON  # the sub-build decides what changed; a no-op when nothing did
+    BUILD_BYPRODUCTS ${fuzz_dir}/panservo_fuzz_parser)
+  add_executable(panservo_fuzz_parser IMPORTED GLOBAL)
+  set_target_properties(panservo_fuzz_parser PROPERTIES
+    IMPORTED_LOCATION ${fuzz_dir}/panservo_fuzz_parser)
+  add_dependencies(panservo_fuzz_parser panservo_fuzz_parser_build)
 endif()

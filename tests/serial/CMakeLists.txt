@@ -5,8 +5,21 @@ panservo_test(serial_link_test link_test.cpp LIBS panservo_plugin_serial util)
 panservo_test(serial_process_test process_test.cpp LIBS panservo_plugin_serial util)
 add_dependencies(serial_process_test panservo)
 
-# A short libFuzzer run of the frame parser (cmake -DPANSERVO_SERIAL_FUZZ=ON with clang).
+# A short libFuzzer run of the frame parser (cmake -DPANSERVO_SERIAL_FUZZ=ON; docs/testing.md):
+# serial_fuzz_seeds writes one valid frame of every type into a fresh seed folder, then the
+# fuzzer runs 5 s from it, growing its corpus in a folder of the build. A crash, a sanitizer
+# report, a timeout of one input or a leak makes the fuzzer exit non-zero, which fails the test,
+# and leaves the input that did it in tests/serial/fuzz/.
 if(TARGET panservo_fuzz_parser)
+  add_executable(serial_fuzz_seeds fuzz_seeds.cpp)
+  target_link_libraries(serial_fuzz_seeds PRIVATE panservo_serial_codec)
+  set(fuzz_out ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
+  add_test(NAME serial_fuzz_seeds COMMAND serial_fuzz_seeds ${fuzz_out}/seeds ${fuzz_out}/corpus)
+  set_tests_properties(serial_fuzz_seeds PROPERTIES FIXTURES_SETUP serial_fuzz_corpus)
   add_test(NAME serial_fuzz_parser
-           COMMAND panservo_fuzz_parser -max_total_time=10 -max_len=512 -seed=1)
+           COMMAND panservo_fuzz_parser -max_total_time=5 -max_len=512 -seed=1 -timeout=5
+                   -print_final_stats=1 -artifact_prefix=${fuzz_out}/ ${fuzz_out}/corpus
+                   ${fuzz_out}/seeds)
+  set_tests_properties(serial_fuzz_parser PROPERTIES FIXTURES_REQUIRED serial_fuzz_corpus
+                                                     TIMEOUT 120)
 endif()

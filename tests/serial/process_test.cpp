@@ -9,8 +9,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -165,6 +166,58 @@ TEST(Process, ClosedLoopConvergesOverTheLink) {
               l.at(last, "cmd_latency_us"));
 }
 
+// The loop keeps up at 500 Hz (docs/performance.md, "Serial link"): 921600 baud, since 500
+// MEASUREMENTs a second do not fit in 115200 (docs/protocol.md). The latency figures are
+// printed, not asserted: the machine is shared.
+TEST(Process, KeepsUpAt500Hz) {
+  panservo::test::PtyCable cable;
+  Proc emu = spawn({"emulate", "--port", cable.a(), "--baud", "921600", "--rate", "500"},
+                   tmp("fast_emu.log"));
+  Proc link = spawn({"link", "--robot", "serial:" + cable.b() + "@921600", "--set",
+                     "link.period=0.002", "--duration", "4", "--trace", tmp("fast_link.csv")},
+                    tmp("fast_link.log"));
+  ASSERT_EQ(wait_exit(link, 15), 0) << slurp(link.out);
+  EXPECT_EQ(stop(emu), 0) << slurp(emu.out);
+  const std::string log = slurp(link.out);
+  const Csv l = read_csv(tmp("fast_link.csv"));
+  ASSERT_GT(l.rows.size(), 100u);
+  const std::size_t last = l.rows.size() - 1;
+  EXPECT_EQ(l.at(last, "link_up"), 1);
+  EXPECT_EQ(l.at(last, "link_lost"), 0);
+  EXPECT_EQ(l.at(last, "crc_errors"), 0);
+  EXPECT_LE(l.at(last, "dropped_seq"), 3);
+  // Mean rates over the run after the first second (the rates are per 0.5 s window).
+  double meas = 0, cmd = 0;
+  int n = 0;
+  for (std::size_t r = 0; r < l.rows.size(); ++r) {
+    if (l.at(r, "t") < 1.0) continue;
+    meas += l.at(r, "meas_rate_hz");
+    cmd += l.at(r, "cmd_rate_hz");
+    ++n;
+  }
+  ASSERT_GT(n, 0);
+  meas /= n;
+  cmd /= n;
+  EXPECT_NEAR(meas, 500, 40);
+  EXPECT_GT(cmd, 0.9 * meas);  // nearly every measurement answered
+  const auto at = log.find("link latency:");
+  ASSERT_NE(at, std::string::npos) << log;
+  unsigned long long commands = 0, superseded = 0;
+  double p50 = 0, p99 = 0, max = 0;
+  ASSERT_EQ(std::sscanf(log.c_str() + at,
+                        "link latency: %llu commands | measurement arrival -> command written: "
+                        "p50 %lf us, p99 %lf us, max %lf us | measurements superseded %llu",
+                        &commands, &p50, &p99, &max, &superseded),
+            5)
+      << log.substr(at);
+  EXPECT_GT(commands, 1500u);
+  EXPECT_LT(superseded, commands / 20 + 5);
+  std::printf(
+      "500 Hz: %.0f measurements/s, %.0f commands/s; latency p50 %.0f us, p99 %.0f us, "
+      "max %.0f us over %llu commands; %llu superseded\n",
+      meas, cmd, p50, p99, max, commands, superseded);
+}
+
 TEST(Process, LinkLostAndReconnected) {
   panservo::test::PtyCable cable;
   Proc emu = spawn({"emulate", "--port", cable.a()}, tmp("ll_emu1.log"));
@@ -297,8 +350,9 @@ TEST(Process, KillNineLosesAtMostTheLast100ms) {
   panservo::test::PtyCable cable;
   Proc emu = spawn({"emulate", "--port", cable.a()}, tmp("k9_emu.log"));
   const std::string trace = tmp("k9_link.csv");
-  Proc link = spawn({"link", "--robot", "serial:" + cable.b(), "--duration", "20", "--trace", trace},
-                    tmp("k9_link.log"));
+  Proc link =
+      spawn({"link", "--robot", "serial:" + cable.b(), "--duration", "20", "--trace", trace},
+            tmp("k9_link.log"));
   sleep_s(1.2);
   // Where the trace clock starts on our clock: watching the file for half a second, the
   // smallest (now - last t on disk) is the offset plus at most one poll period, so the

@@ -18,6 +18,19 @@ namespace panservo::serial {
 namespace {
 
 constexpr std::size_t kLatencyWindow = 1000;
+constexpr std::size_t kLatencyBins = 20000;  // 1 us each; the last holds 20 ms and more
+
+// The value at quantile q of a histogram of `n` samples in 1 us bins: the bin's upper edge.
+double hist_quantile(const std::vector<std::uint32_t>& h, std::uint64_t n, double q) {
+  if (n == 0) return 0;
+  const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(n)));
+  std::uint64_t seen = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    seen += h[i];
+    if (seen >= std::max<std::uint64_t>(rank, 1)) return static_cast<double>(i + 1);
+  }
+  return static_cast<double>(h.size());
+}
 constexpr double kRateWindow = 0.5;  // rates are recomputed this often [s]
 
 const char* const kExtraNames[] = {
@@ -76,6 +89,8 @@ SerialBackend::SerialBackend(const SerialLinkConfig& config, const SensorModel& 
   if (::pipe2(wake_, O_NONBLOCK | O_CLOEXEC) != 0) wake_[0] = wake_[1] = -1;
   if (auto* p = dynamic_cast<PosixSerial*>(port_.get())) p->set_wake_fd(wake_[0]);
   latencies_.reserve(kLatencyWindow);
+  lat_scratch_.reserve(kLatencyWindow);
+  lat_hist_.assign(kLatencyBins, 0);
   stats_.event = "starting";
 }
 
@@ -243,6 +258,7 @@ void SerialBackend::on_frame(const wire::Frame& f, double t) {
         stats_.robot_eta = (m.flags & wire::kTelPhi) ? m.eta : std::nan("");
         stats_.robot_estopped = (m.flags & wire::kTelEstop) != 0;
       }
+      if (fresh_) ++meas_superseded_;
       meas_seq_ = f.seq;
       meas_arrival_ = t;
       last_meas_ = t;
@@ -329,16 +345,20 @@ void SerialBackend::service(double t) {
     estop_active_on_robot_ = want;
     log(want ? "operator e-stop engaged" : "operator e-stop released");
   }
-  std::deque<wire::Params> q;
-  {
-    std::lock_guard<std::mutex> lk(mu_);
-    q.swap(params_queue_);
-  }
-  for (const wire::Params& p : q) {
-    params_unacked_.push_back(enc_.next_seq());
-    send(p);
-    std::lock_guard<std::mutex> lk(mu_);
-    ++stats_.params_sent;
+  // PARAMS to send: swapped into a deque of the runner thread's, so that nothing is
+  // allocated here when there are none (this runs for every measurement).
+  if (params_outstanding_.load() > 0) {
+    {
+      std::lock_guard<std::mutex> lk(mu_);
+      params_out_.swap(params_queue_);
+    }
+    for (const wire::Params& p : params_out_) {
+      params_unacked_.push_back(enc_.next_seq());
+      send(p);
+      std::lock_guard<std::mutex> lk(mu_);
+      ++stats_.params_sent;
+    }
+    params_out_.clear();
   }
   if (!hello_ok_ && t - last_hello_ >= cfg_.hello_period) hello(t);
   if (t - last_hb_tx_ >= cfg_.heartbeat_period) {
@@ -365,7 +385,8 @@ void SerialBackend::service(double t) {
 void SerialBackend::update_rates(double t) {
   const double dt = t - rate_t0_;
   if (dt < kRateWindow) return;
-  std::vector<float> lat = latencies_;
+  std::vector<float>& lat = lat_scratch_;
+  lat.assign(latencies_.begin(), latencies_.end());
   double p99 = 0;
   if (!lat.empty()) {
     const std::size_t k = std::min(lat.size() - 1, static_cast<std::size_t>(0.99 * lat.size()));
@@ -377,10 +398,24 @@ void SerialBackend::update_rates(double t) {
   stats_.cmd_rate_hz = (cmd_count_ - cmd_at_rate_) / dt;
   stats_.rx_rate_hz = (rx_count_ - rx_at_rate_) / dt;
   stats_.cmd_latency_p99_us = p99;
+  update_latency_locked();
   meas_at_rate_ = meas_count_;
   cmd_at_rate_ = cmd_count_;
   rx_at_rate_ = rx_count_;
   rate_t0_ = t;
+}
+
+void SerialBackend::update_latency_locked() {
+  stats_.cmd_timed = lat_count_;
+  stats_.cmd_latency_p50_all_us = hist_quantile(lat_hist_, lat_count_, 0.50);
+  stats_.cmd_latency_p99_all_us = hist_quantile(lat_hist_, lat_count_, 0.99);
+  stats_.cmd_latency_max_us = lat_max_;
+  stats_.meas_superseded = meas_superseded_;
+}
+
+void SerialBackend::settle_stats() {
+  std::lock_guard<std::mutex> lk(mu_);
+  update_latency_locked();
 }
 
 void SerialBackend::publish(double t) {
@@ -462,6 +497,9 @@ void SerialBackend::advance(double /*dt*/, const Command& u, CommandSource* /*st
   else
     latencies_[lat_head_] = lat;
   lat_head_ = (lat_head_ + 1) % kLatencyWindow;
+  ++lat_hist_[std::min(kLatencyBins - 1, static_cast<std::size_t>(std::max(0.0f, lat)))];
+  ++lat_count_;
+  lat_max_ = std::max(lat_max_, lat);
   ++cmd_count_;
   std::lock_guard<std::mutex> lk(mu_);
   stats_.cmd_latency_us = lat;
@@ -477,6 +515,10 @@ void SerialBackend::reset(const BodyState& start) {
   state_ = start;
   latencies_.clear();
   lat_head_ = 0;
+  std::fill(lat_hist_.begin(), lat_hist_.end(), 0u);
+  lat_count_ = 0;
+  lat_max_ = 0;
+  meas_superseded_ = 0;
   parser_.clear_stats();
   std::lock_guard<std::mutex> lk(mu_);
   const std::string ev = stats_.event;

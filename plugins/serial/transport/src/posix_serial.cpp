@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <utility>
 
 namespace panservo::serial {
@@ -137,11 +138,20 @@ void PosixSerial::close() {
 }
 
 long PosixSerial::read(std::uint8_t* buf, std::size_t n, int timeout_ms) {
+  return read_us(buf, n, timeout_ms < 0 ? -1 : static_cast<long>(timeout_ms) * 1000);
+}
+
+long PosixSerial::read_us(std::uint8_t* buf, std::size_t n, long timeout_us) {
   if (fd_ < 0) return -1;
   pollfd p[2] = {{fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
   const nfds_t np = wake_fd_ >= 0 ? 2 : 1;
+  timespec ts{};
+  if (timeout_us > 0) {
+    ts.tv_sec = timeout_us / 1'000'000;
+    ts.tv_nsec = (timeout_us % 1'000'000) * 1000;
+  }
   int r;
-  do r = ::poll(p, np, timeout_ms);
+  do r = ::ppoll(p, np, timeout_us < 0 ? nullptr : &ts, nullptr);
   while (r < 0 && errno == EINTR);
   if (r < 0) {
     fail("poll");

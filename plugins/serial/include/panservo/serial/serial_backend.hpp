@@ -62,6 +62,14 @@ struct LinkStats {
   double rtt_ms = -1;             // HEARTBEAT round trip, last (-1: none yet)
   double cmd_latency_us = 0;      // measurement arrival -> its command written, last
   double cmd_latency_p99_us = 0;  // 99th percentile over the last 1000 commands
+  // Over every command since reset(), from a histogram of 1 us bins (docs/performance.md):
+  std::uint64_t cmd_timed = 0;        // commands timed
+  double cmd_latency_p50_all_us = 0;  // median
+  double cmd_latency_p99_all_us = 0;  // 99th percentile
+  double cmd_latency_max_us = 0;      // largest
+  // Measurements that arrived while an earlier one still waited for measure(): the earlier one
+  // is superseded and gets no command (the host was late by a robot period or more).
+  std::uint64_t meas_superseded = 0;
   double heartbeat_age_s = -1;    // since the last HEARTBEAT from the robot (-1: none)
   double measurement_age_s = -1;  // since the last measurement
   std::uint64_t frames_rx = 0, frames_tx = 0, bytes_rx = 0;
@@ -109,6 +117,9 @@ class SerialBackend final : public RobotBackend {
   // True when every PARAMS pushed so far was answered (ACK accepted or rejected).
   bool params_settled() const { return params_outstanding_.load() == 0; }
 
+  // Brings the whole-run latency figures of stats() up to date now (they are otherwise
+  // refreshed every 0.5 s); for the runner thread, e.g. at the end of a run.
+  void settle_stats();
   // Sends one safe command (brake) now, e.g. before the program exits.
   void send_brake();
   // Every event line since the last call ("link lost after 100 ms without a measurement"...).
@@ -124,6 +135,7 @@ class SerialBackend final : public RobotBackend {
   void log(std::string line);
   void lose_link(double t, const char* why);
   void update_rates(double t);
+  void update_latency_locked();  // mu_ held
   void publish(double t);
   void hello(double t);
 
@@ -160,6 +172,11 @@ class SerialBackend final : public RobotBackend {
   std::uint64_t meas_at_rate_ = 0, cmd_at_rate_ = 0, rx_at_rate_ = 0;
   std::vector<float> latencies_;  // ring of the last 1000 command latencies [us]
   std::size_t lat_head_ = 0;
+  std::vector<float> lat_scratch_;       // for the percentile of the ring, allocated once
+  std::vector<std::uint32_t> lat_hist_;  // whole-run histogram, 1 us bins, last one open
+  std::uint64_t lat_count_ = 0;
+  float lat_max_ = 0;
+  std::uint64_t meas_superseded_ = 0;
 
   std::atomic<ControlSide> side_{ControlSide::host};
   std::atomic<bool> estop_req_{false};
@@ -169,6 +186,7 @@ class SerialBackend final : public RobotBackend {
   LinkStats stats_;                            // guarded by mu_
   std::deque<wire::Params> params_queue_;      // guarded by mu_
   std::vector<std::string> log_;               // guarded by mu_
+  std::deque<wire::Params> params_out_;        // runner thread: being sent
   std::vector<std::uint16_t> params_unacked_;  // runner thread
   std::atomic<int> params_outstanding_{0};
 };

@@ -27,6 +27,9 @@ class PosixSerial final : public Transport {
   const std::string& error() const { return error_; }
 
   long read(std::uint8_t* buf, std::size_t n, int timeout_ms) override;
+  // read() with a wait in microseconds (ppoll), for loops whose period is a millisecond or two
+  // (an emulator at 500 Hz): a millisecond timeout would round each wait up by up to 1 ms.
+  long read_us(std::uint8_t* buf, std::size_t n, long timeout_us);
   long write(const std::uint8_t* buf, std::size_t n) override;
   bool is_open() const override { return fd_ >= 0; }
   void close() override;
