@@ -1,7 +1,9 @@
 // panservo: the visual servo controller of a legged robot with a panning camera.
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
 
 #include "command.hpp"
@@ -33,7 +35,8 @@ int main(int argc, char** argv) {
   using namespace panservo;
   CLI::App app{
       "panservo: tune, render and run the visual servo controller of a legged robot with a "
-      "panning camera.\nWith no subcommand it runs `sim` on the default scene."};
+      "panning camera.\nWith no subcommand it opens the GUI on the default scene, or renders it "
+      "headless when there is no display."};
   app.require_subcommand(0, 1);
   std::vector<std::pair<CLI::App*, std::function<int()>>> runs;
   for (const auto& c : commands()) {
@@ -49,9 +52,18 @@ int main(int argc, char** argv) {
   try {
     for (auto& [sub, run] : runs)
       if (sub->parsed()) return run();
-    // No subcommand: the main job on the default scene.
-    for (auto& [sub, run] : runs)
-      if (sub->get_name() == "sim") return run();
+    // No subcommand: the main job on the default scene. With a display, the GUI; without
+    // one, a short headless render; without either part built, the simulation.
+    const char* display = std::getenv("DISPLAY");
+    const char* wayland = std::getenv("WAYLAND_DISPLAY");
+    const bool has_display = (display && *display) || (wayland && *wayland);
+    for (const char* name : {has_display ? "gui" : "render", "render", "sim"})
+      for (auto& [sub, run] : runs)
+        if (sub->get_name() == name) {
+          if (std::string_view(name) == "render")
+            std::fprintf(stderr, "panservo: no display: rendering the default scene headless\n");
+          return run();
+        }
   } catch (const SceneError& e) {
     std::fprintf(stderr, "panservo: %s\n", e.what());
     return kExitUsage;

@@ -147,6 +147,8 @@ void GuiApp::rebuild_sim() {
   sim_->rtf = settings_.rtf;
   sim_->run_sync([&](std::vector<Lane>& l) { upsilon2_ = l[0].session->controller().upsilon2(); });
   lanes_ = std::move(lanes);
+  trace_recording_ = false;
+  find_robot();
   if (!opts_.lockstep) sim_->start();
   ghost_dirty_ = true;
 }
@@ -177,7 +179,8 @@ void GuiApp::pull() {
     LaneView& l = lanes_[i];
     const int gen = l.state.generation;
     sim_->drain(i, l.state);
-    if (gen != l.state.generation) l.snap.trace.clear();
+    if (gen != l.state.generation && !(i == 0 && std::exchange(scrubbed_, false)))
+      l.snap.trace.clear();
     l.snap.trace.insert(l.snap.trace.end(), l.state.fresh.begin(), l.state.fresh.end());
     l.state.fresh.clear();
     if (l.snap.trace.size() > kMaxTrace + 2000)
@@ -219,6 +222,7 @@ void GuiApp::controller_changed() {
       lanes[i].session->controller().set_config(cfg[i]);
     }
   });
+  push_gains_to_robot();
   ghost_dirty_ = true;
 }
 
@@ -307,40 +311,49 @@ bool GuiApp::set_param(const std::string& key, double v) {
   return false;
 }
 
+namespace {
+
+class Collect final : public SampleSink {
+ public:
+  explicit Collect(std::vector<Sample>& v) : v_(v) {}
+  void on_sample(const Sample& s) override { v_.push_back(s); }
+
+ private:
+  std::vector<Sample>& v_;
+};
+
+}  // namespace
+
+// The ideal closed loop run ahead with the current parameters, sampled like the scene's trace.
 void GuiApp::predict() {
   const LaneView& l = lanes_[0];
   const Scene& s = l.scene;
   BodyState start = s.initial;
   if (settings_.ghost_from_now && l.state.current.t > 0) start = l.state.current.x;
-  if (!in_visible_set(s.sensor, start.z())) {
-    ghost_.clear();
-    return;
-  }
+  ghost_.clear();
+  ghost_samples_.clear();
+  ghost_dirty_ = false;
+  if (!in_visible_set(s.sensor, start.z())) return;
   Controller ctl(s.sensor, s.nf, s.controller, upsilon2_);
   IdealPlant plant(s.sensor, start);
-  Runner runner(plant, ctl, s.sim.dt, 1);
-  const long n = std::lround(settings_.ghost_horizon / s.sim.dt);
-  const long every = std::max(1L, n / 600);
-  ghost_.clear();
-  ghost_.reserve(n / every + 2);
-  for (long i = 0; i < n; ++i) {
-    if (i % every == 0) ghost_.emplace_back(plant.state().p1, plant.state().p2);
+  const int stride = std::max(1, static_cast<int>(std::lround(s.sim.sample_every / s.sim.dt)));
+  Runner runner(plant, ctl, s.sim.dt, stride);
+  Collect sink(ghost_samples_);
+  runner.add_sink(&sink);
+  for (long i = 0, n = std::lround(settings_.ghost_horizon / s.sim.dt); i < n; ++i) {
     runner.step();
     if (runner.last().out.status != Status::ok) break;
   }
-  ghost_.emplace_back(plant.state().p1, plant.state().p2);
-  ghost_dirty_ = false;
+  runner.finish();
+  ghost_.reserve(ghost_samples_.size());
+  for (const Sample& g : ghost_samples_) ghost_.emplace_back(g.x.p1, g.x.p2);
 }
 
 void GuiApp::dump_ghost(const std::string& path) {
-  const Scene& s = lanes_[0].scene;
-  Controller ctl(s.sensor, s.nf, s.controller, estimate_upsilon2(s.sensor, s.nf));
-  IdealPlant plant(s.sensor, s.initial);
-  Runner runner(plant, ctl, s.sim.dt, static_cast<int>(std::lround(s.sim.sample_every / s.sim.dt)));
-  CsvTraceWriter csv(path, plant);
-  runner.add_sink(&csv);
-  for (long i = 0, n = std::lround(settings_.ghost_horizon / s.sim.dt); i < n; ++i) runner.step();
-  runner.finish();
+  if (ghost_dirty_ || ghost_samples_.empty()) predict();
+  IdealPlant columns(lanes_[0].scene.sensor);
+  CsvTraceWriter csv(path, columns);
+  for (const Sample& g : ghost_samples_) csv.on_sample(g);
   csv.flush();
 }
 
@@ -407,7 +420,9 @@ void GuiApp::menu_bar() {
     }
     ImGui::Separator();
     if (ImGui::MenuItem("Screenshot", "F12")) screenshot_ = true;
-    if (ImGui::MenuItem("Record", nullptr, recording_)) recording_ = !recording_;
+    if (ImGui::MenuItem("Record video frames", nullptr, recording_)) recording_ = !recording_;
+    if (ImGui::MenuItem("Record the trace (CSV)", nullptr, trace_recording_))
+      record_trace(!trace_recording_);
     ImGui::Separator();
     if (ImGui::MenuItem("Quit", "Ctrl+Q")) quit_ = true;
     ImGui::EndMenu();
@@ -426,7 +441,8 @@ void GuiApp::menu_bar() {
   }
   if (ImGui::BeginMenu("Help")) {
     ImGui::TextUnformatted(
-        "Space pause/run, S single step, R reset, F reset view, F12 screenshot\n"
+        "Space pause/run, S single step, R reset, F reset view, F12 screenshot,\n"
+        "E e-stop (live robot)\n"
         "Task view: drag to pan, wheel to zoom, double-click to reset the view.\n"
         "Drag the goal marker to move the goal. Paused: drag the robot to set the start,\n"
         "Shift+drag to turn it. Running: drag the robot to shove it.");
@@ -604,6 +620,7 @@ void GuiApp::controls_panel() {
     ImGui::Checkbox("slice at camera alpha", &settings_.slice_camera);
   }
   ImGui::PopItemWidth();
+  robot_panel();
   readouts();
   ImGui::End();
 }

@@ -6,6 +6,7 @@
 #include <deque>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "panservo/app/scene.hpp"
@@ -14,6 +15,11 @@
 #include "sim_thread.hpp"
 
 struct ImGuiIO;
+
+namespace panservo::serial {
+class SerialBackend;
+class ReplayBackend;
+}  // namespace panservo::serial
 
 namespace panservo::gui {
 
@@ -70,7 +76,7 @@ class GuiApp {
   const std::string& message() const { return message_; }
   // Summary line printed when the GUI exits.
   std::string summary();
-  // Writes the ghost as a trace (same columns as panservo sim) when --dump-ghost asked.
+  // Writes the predicted trajectory as drawn, as a trace (the columns of panservo sim).
   void dump_ghost(const std::string& path);
 
  private:
@@ -84,6 +90,12 @@ class GuiApp {
   void image_panel();
   void plots_panel();
   void file_popups();
+  void robot_panel();
+  void find_robot();
+  void estop(bool engage);
+  void push_gains_to_robot();
+  void record_trace(bool on);
+  void scrub_to(double t);
 
   // Parameter changes: the UI's copy, then the simulation thread (and the ghost).
   void controller_changed();
@@ -103,6 +115,7 @@ class GuiApp {
   render::Rect image_rect_, plots_rect_;
   float fb_scale_ = 1;
   std::vector<Vec2> ghost_;
+  std::vector<Sample> ghost_samples_;
   bool ghost_dirty_ = true;
   int dragging_ = 0;  // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
   bool quit_ = false, screenshot_ = false, recording_ = false;
@@ -111,6 +124,13 @@ class GuiApp {
   std::string open_path_, save_path_;
   bool open_popup_ = false, save_popup_ = false;
   long frames_ = 0;
+
+  // A live robot or a replay behind lane 1 (null otherwise); their panels use them.
+  serial::SerialBackend* link_ = nullptr;
+  serial::ReplayBackend* replay_ = nullptr;
+  bool estopped_ = false;
+  bool trace_recording_ = false, scrubbed_ = false;
+  std::string trace_path_, trace_error_;
 };
 
 }  // namespace panservo::gui

@@ -77,9 +77,10 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       if (frame == e.frame) io.KeysDown[k] = true;
       if (frame == e.frame + 1) io.KeysDown[k] = false;
     } else if (e.command == "drag" && frame >= e.frame && frame <= e.frame + e.frames + 1) {
-      // Frame f: hover the start; f+1 .. f+frames: pressed, moving; then released.
+      // Frame f: hover the start; f+1 .. f+frames: pressed, moving from start to end; then
+      // released.
       const long i = frame - e.frame;
-      const double a = std::clamp((i - 1.0) / e.frames, 0.0, 1.0);
+      const double a = e.frames > 1 ? std::clamp((i - 1.0) / (e.frames - 1), 0.0, 1.0) : 1.0;
       const Vec2 w = e.from + a * (e.to - e.from);
       const LaneView& l = app.lane(0);
       const Vec2 px = l.view.world_to_pixel(l.rect, w) / fb_scale;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "panservo/app/session.hpp"
+#include "panservo/app/trace_csv.hpp"
 
 namespace panservo::gui {
 
@@ -23,8 +24,9 @@ class PendingSink;
 struct Lane {
   Scene scene;  // its parameters now
   std::unique_ptr<Session> session;
-  std::vector<Sample> pending;  // samples not yet published
-  int generation = 0;           // bumped on every reset: the UI drops its old trace
+  std::vector<Sample> pending;               // samples not yet published
+  int generation = 0;                        // bumped on every reset: the UI drops its old trace
+  std::unique_ptr<CsvTraceWriter> recorder;  // the trace being recorded (CsvTraceWriter), if any
 };
 
 // What the UI reads of a lane.

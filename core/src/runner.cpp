@@ -21,6 +21,14 @@ void Runner::add_sink(SampleSink* s) {
   if (n_sinks_ < static_cast<int>(sinks_.size())) sinks_[n_sinks_++] = s;
 }
 
+void Runner::remove_sink(SampleSink* s) {
+  const auto end = sinks_.begin() + n_sinks_;
+  const auto it = std::find(sinks_.begin(), end, s);
+  if (it == end) return;
+  std::copy(it + 1, end, it);
+  sinks_[--n_sinks_] = nullptr;
+}
+
 void Runner::evaluate_now() {
   const Measurement m = backend_.measure();
   last_.t = backend_.time();

@@ -62,6 +62,7 @@ class Runner final : private CommandSource {
   Runner(RobotBackend& backend, Controller& controller, double dt, int sample_stride);
 
   void add_sink(SampleSink* s);
+  void remove_sink(SampleSink* s);
   // One control tick: measure, evaluate, commit, sample when due, advance the back-end.
   void step();
   // Samples the current instant if it is due (the last row of a run).

@@ -1,0 +1,162 @@
+// The GUI as a user runs it: a real window under Xvfb, the whole frame through headless EGL,
+// scripted input reaching the simulation, and the predicted trajectory.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "common/golden.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBin = std::string(PANSERVO_BINARY_DIR) + "/panservo";
+const std::string kScene = std::string(PANSERVO_SOURCE_DIR) + "/tests/gui/scenes/ideal.toml";
+
+struct CmdRun {
+  int status;
+  std::string out;
+};
+
+// Runs a shell command with its own settings folder (no state from other runs).
+CmdRun sh(const std::string& cmd) {
+  const std::string cfg = ::testing::TempDir() + "panservo-gui-config";
+  fs::remove_all(cfg);
+  CmdRun r{-1, {}};
+  FILE* p = popen(("PANSERVO_CONFIG_DIR=" + cfg + " " + cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string tmp(const std::string& name) {
+  return ::testing::TempDir() + name;
+}
+
+double field(const std::string& out, const std::string& pattern) {
+  std::smatch m;
+  if (!std::regex_search(out, m, std::regex(pattern))) return -1e9;
+  return std::stod(m[1]);
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+void write(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+// Distinct colours in an image (quantised to 5 bits per channel).
+int colours(const cv::Mat& bgr) {
+  std::vector<bool> seen(1 << 15);
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x);
+      const int k = (c[0] >> 3) << 10 | (c[1] >> 3) << 5 | (c[2] >> 3);
+      if (!seen[k]) ++n, seen[k] = true;
+    }
+  return n;
+}
+
+TEST(GuiWindow, RunsUnderXvfbShowsTheViewsAndTheRobotMoves) {
+  ASSERT_EQ(std::system("command -v xvfb-run >/dev/null"), 0)
+      << "xvfb-run is missing (Debian package xvfb; ./dev.sh test installs it)";
+  const std::string shot = tmp("gui_window.png");
+  fs::remove(shot);
+  const CmdRun r = sh("xvfb-run -a -s '-screen 0 1280x800x24' " + kBin + " gui --scene " + kScene +
+                      " --frames 90 --size 1280x800 --screenshot " + shot);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const cv::Mat img = cv::imread(shot, cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty()) << "no screenshot " << shot << "\n" << r.out;
+  EXPECT_EQ(img.cols, 1280);
+  EXPECT_EQ(img.rows, 800);
+  // The views are there: many colours (level-set bands, plots, text), not a blank window.
+  EXPECT_GT(colours(img), 200);
+  cv::Scalar mean, dev;
+  cv::meanStdDev(img, mean, dev);
+  EXPECT_GT(dev[0] + dev[1] + dev[2], 60.0);
+  // The simulation ran on its own thread against the wall clock and moved the robot.
+  EXPECT_GT(field(r.out, R"(robot moved ([0-9.]+) m)"), 0.01) << r.out;
+}
+
+TEST(GuiHeadless, FullFrameWithPanelsMatchesTheGoldenImage) {
+  const std::string shot = tmp("gui_headless.png");
+  const CmdRun r =
+      sh(kBin + " gui --headless --deterministic --frames 45 --size 1280x720 --scene " + kScene +
+         " --screenshot " + shot);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const cv::Mat img = cv::imread(shot, cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty());
+  EXPECT_NEAR(field(r.out, R"(sim t ([0-9.]+) s)"), 0.75, 1e-6) << r.out;  // 45 frames of 1/60 s
+  panservo::test::expect_matches_baseline(
+      "gui_full_ideal", img, fs::path(PANSERVO_BINARY_DIR) / "tests" / "gui" / "output");
+}
+
+TEST(GuiScript, SliderChangeAndGoalDragReachTheSimulation) {
+  const std::string script = tmp("gui_script.txt");
+  write(script,
+        "# set k1 as its slider does, then drag the goal marker with the mouse\n"
+        "5 set controller.k1 3.5\n"
+        "10 drag goal 0 -2 0.3 -2.3 12\n");
+  const CmdRun r =
+      sh(kBin + " gui --headless --deterministic --frames 40 --size 1280x720 --scene " + kScene +
+         " --script " + script);
+  ASSERT_EQ(r.status, 0) << r.out;
+  // The summary reads these back from the simulation thread's controller.
+  EXPECT_DOUBLE_EQ(field(r.out, R"(k1 ([0-9.]+))"), 3.5) << r.out;
+  EXPECT_NEAR(field(r.out, R"(goal \(([-0-9.]+),)"), 0.3, 0.02) << r.out;
+  EXPECT_NEAR(field(r.out, R"(goal \([-0-9.]+, ([-0-9.]+),)"), -2.3, 0.02) << r.out;
+
+  // A drag that starts away from the goal pans the view instead and leaves the goal alone.
+  write(script, "10 drag goal 1.5 -1.0 1.8 -1.3 12\n");
+  const CmdRun pan =
+      sh(kBin + " gui --headless --deterministic --frames 30 --size 1280x720 --scene " + kScene +
+         " --script " + script);
+  ASSERT_EQ(pan.status, 0) << pan.out;
+  EXPECT_NEAR(field(pan.out, R"(goal \(([-0-9.]+),)"), 0.0, 1e-9) << pan.out;
+}
+
+TEST(GuiScript, BadScriptIsRefusedWithItsLine) {
+  const std::string script = tmp("gui_bad_script.txt");
+  write(script, "5 set controller.k1 3.5\n7 jump goal\n");
+  const CmdRun r =
+      sh(kBin + " gui --headless --frames 5 --scene " + kScene + " --script " + script);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("gui_bad_script.txt:2: cannot read '7 jump goal'"), std::string::npos)
+      << r.out;
+}
+
+TEST(GuiGhost, ChangesWithK1AndMatchesPanservoSimOnTheIdealPlant) {
+  const std::string a = tmp("ghost_a.csv"), b = tmp("ghost_b.csv"), sim = tmp("ghost_sim.csv");
+  const std::string script = tmp("ghost_script.txt");
+  write(script, "2 set controller.k1 3.5\n");
+  const std::string gui = kBin + " gui --headless --frames 4 --size 800x600 --scene " + kScene;
+  ASSERT_EQ(sh(gui + " --dump-ghost " + a).status, 0);
+  ASSERT_EQ(sh(gui + " --script " + script + " --dump-ghost " + b).status, 0);
+  const CmdRun s = sh(kBin + " sim --scene " + kScene +
+                      " --set controller.k1=3.5 --set sim.duration=10 --trace " + sim);
+  ASSERT_EQ(s.status, 0) << s.out;
+  const std::string ga = slurp(a), gb = slurp(b), gs = slurp(sim);
+  ASSERT_FALSE(ga.empty());
+  EXPECT_NE(ga, gb) << "the prediction did not change with k1";
+  EXPECT_EQ(gb, gs) << "the prediction differs from panservo sim: " << b << " vs " << sim;
+}
+
+}  // namespace
