@@ -156,6 +156,7 @@ int run_gui(const Options& o) {
       for (long f = 1; f <= n && !app.quit_requested(); ++f) {
         io.DeltaTime = 1.0f / 60.0f;
         app.sim().advance_blocking(settings.rtf / 60.0);
+        const auto t0 = std::chrono::steady_clock::now();
         ImGui_ImplOpenGL3_NewFrame();
         loop.before_frame(f, 1.0f);
         ImGui::NewFrame();
@@ -164,6 +165,8 @@ int run_gui(const Options& o) {
         fb.bind();
         app.draw_views(w, h);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        glFinish();
+        app.frame_time(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         loop.after_frame(w, h, f == n);
       }
       if (!o.dump_ghost.empty()) app.dump_ghost(o.dump_ghost);
@@ -213,6 +216,7 @@ int run_gui(const Options& o) {
         glfwGetFramebufferSize(win, &fw, &fh);
         glfwGetWindowSize(win, &ww, &wh);
         const float scale = ww > 0 ? static_cast<float>(fw) / ww : 1.0f;
+        const auto t0 = std::chrono::steady_clock::now();
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
         loop.before_frame(f, scale);
@@ -222,6 +226,8 @@ int run_gui(const Options& o) {
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         app.draw_views(fw, fh);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        glFinish();
+        app.frame_time(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         const bool last = frames > 0 && f >= frames;
         glReadBuffer(GL_BACK);
         loop.after_frame(fw, fh, last);

@@ -325,7 +325,9 @@ class Collect final : public SampleSink {
 }  // namespace
 
 // The ideal closed loop run ahead with the current parameters, sampled like the scene's trace.
-void GuiApp::predict() {
+// While a slider or the goal is being dragged it steps at 5 ms (a preview, about 2.5 times
+// cheaper); once the drag ends it runs again at the scene's dt.
+void GuiApp::predict(bool coarse) {
   const LaneView& l = lanes_[0];
   const Scene& s = l.scene;
   BodyState start = s.initial;
@@ -334,13 +336,15 @@ void GuiApp::predict() {
   ghost_samples_.clear();
   ghost_dirty_ = false;
   if (!in_visible_set(s.sensor, start.z())) return;
+  ghost_coarse_ = coarse && s.sim.dt < kCoarseDt;
+  const double dt = ghost_coarse_ ? kCoarseDt : s.sim.dt;
   Controller ctl(s.sensor, s.nf, s.controller, upsilon2_);
   IdealPlant plant(s.sensor, start);
-  const int stride = std::max(1, static_cast<int>(std::lround(s.sim.sample_every / s.sim.dt)));
-  Runner runner(plant, ctl, s.sim.dt, stride);
+  const int stride = std::max(1, static_cast<int>(std::lround(s.sim.sample_every / dt)));
+  Runner runner(plant, ctl, dt, stride);
   Collect sink(ghost_samples_);
   runner.add_sink(&sink);
-  for (long i = 0, n = std::lround(settings_.ghost_horizon / s.sim.dt); i < n; ++i) {
+  for (long i = 0, n = std::lround(settings_.ghost_horizon / dt); i < n; ++i) {
     runner.step();
     if (runner.last().out.status != Status::ok) break;
   }
@@ -350,11 +354,21 @@ void GuiApp::predict() {
 }
 
 void GuiApp::dump_ghost(const std::string& path) {
-  if (ghost_dirty_ || ghost_samples_.empty()) predict();
+  if (ghost_dirty_ || ghost_coarse_ || ghost_samples_.empty()) predict(false);
   IdealPlant columns(lanes_[0].scene.sensor);
   CsvTraceWriter csv(path, columns);
   for (const Sample& g : ghost_samples_) csv.on_sample(g);
   csv.flush();
+}
+
+void GuiApp::frame_time(double ms) { frame_ms_.push_back(ms); }
+
+double GuiApp::frame_time_median(bool whole_run) const {
+  if (frame_ms_.empty()) return 0;
+  const std::size_t n = whole_run ? frame_ms_.size() : std::min<std::size_t>(120, frame_ms_.size());
+  std::vector<double> v(frame_ms_.end() - n, frame_ms_.end());
+  std::nth_element(v.begin(), v.begin() + n / 2, v.end());
+  return v[n / 2];
 }
 
 std::string GuiApp::summary() {
@@ -373,9 +387,10 @@ std::string GuiApp::summary() {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "gui: %ld frames | sim t %.3f s | robot moved %.4f m from its start | goal "
-                "(%.4f, %.4f, %.4f) | k0 %g k1 %g eps_angle %g | ghost %zu points",
+                "(%.4f, %.4f, %.4f) | k0 %g k1 %g eps_angle %g | ghost %zu points | frame "
+                "time median %.1f ms",
                 frames_, t, std::hypot(x.p1 - x0.p1, x.p2 - x0.p2), goal[0], goal[1], goal[2], g.k0,
-                g.k1, g.eps_angle, ghost_.size());
+                g.k1, g.eps_angle, ghost_.size(), frame_time_median(true));
   return buf;
 }
 
@@ -401,7 +416,9 @@ void GuiApp::build(float fb_scale) {
   plots_panel();
   file_popups();
 
-  if (settings_.ghost && (ghost_dirty_ || settings_.ghost_from_now)) predict();
+  interactive_ = dragging_ == 1 || ImGui::IsAnyItemActive();
+  if (settings_.ghost && (ghost_dirty_ || settings_.ghost_from_now || (ghost_coarse_ && !interactive_)))
+    predict(interactive_);
   if (!settings_.ghost) ghost_.clear();
 }
 
@@ -643,6 +660,7 @@ void GuiApp::readouts() {
     if (!opts_.deterministic && !opts_.lockstep) {
       row("real-time factor", "%.2fx", sim_->measured_rtf.load());
       row("frame rate", "%.0f fps", ImGui::GetIO().Framerate);
+      row("frame time", "%.1f ms median", frame_time_median(false));
     }
     if (ok) {
       row("phi", "%.4f", o.phi);
@@ -819,6 +837,7 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
     o.view = l.view;
     o.slice = settings_.slice_camera ? render::Slice::camera : render::Slice::goal;
     o.field_arrows = settings_.field_arrows;
+    o.interactive = interactive_;
     if (i == 0 && !ghost_.empty()) {
       render::Polyline ghost;
       ghost.points = ghost_;

@@ -69,6 +69,11 @@ class GuiApp {
   void request_step();
   void reset();
 
+  // The window system reports how long the last frame's work took (UI, views, GL finish) [ms];
+  // the readouts show the median of the last 120 and the summary the median of the run.
+  void frame_time(double ms);
+  double frame_time_median(bool whole_run) const;
+
   SimThread& sim() { return *sim_; }
   const LaneView& lane(int i) const { return lanes_[i]; }
   int lanes() const { return static_cast<int>(lanes_.size()); }
@@ -102,7 +107,8 @@ class GuiApp {
   void nf_changed(bool settled);
   void start_changed();
   void refuse(const std::string& why);
-  void predict();
+  void predict(bool coarse);
+  static constexpr double kCoarseDt = 0.005;  // the preview's step while dragging [s]
 
   Scene base_;  // the scene as opened (comparison lanes derive from it)
   GuiOptions opts_;
@@ -117,6 +123,8 @@ class GuiApp {
   std::vector<Vec2> ghost_;
   std::vector<Sample> ghost_samples_;
   bool ghost_dirty_ = true;
+  bool ghost_coarse_ = false;  // the ghost shown is the drag preview
+  bool interactive_ = false;   // a slider or the goal is being dragged
   int dragging_ = 0;  // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
   bool quit_ = false, screenshot_ = false, recording_ = false;
   std::string message_;  // last refusal or error, shown until dismissed
@@ -124,6 +132,7 @@ class GuiApp {
   std::string open_path_, save_path_;
   bool open_popup_ = false, save_popup_ = false;
   long frames_ = 0;
+  std::vector<double> frame_ms_;  // every frame's work time [ms]
 
   // A live robot or a replay behind lane 1 (null otherwise); their panels use them.
   serial::SerialBackend* link_ = nullptr;
