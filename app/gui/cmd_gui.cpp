@@ -166,7 +166,9 @@ int run_gui(const Options& o) {
         app.draw_views(w, h);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         glFinish();
-        app.frame_time(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        app.frame_time(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
         loop.after_frame(w, h, f == n);
       }
       if (!o.dump_ghost.empty()) app.dump_ghost(o.dump_ghost);
@@ -227,7 +229,9 @@ int run_gui(const Options& o) {
         app.draw_views(fw, fh);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         glFinish();
-        app.frame_time(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        app.frame_time(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
         const bool last = frames > 0 && f >= frames;
         glReadBuffer(GL_BACK);
         loop.after_frame(fw, fh, last);

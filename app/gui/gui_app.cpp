@@ -192,6 +192,21 @@ void GuiApp::pull() {
   }
 }
 
+void GuiApp::set_compare(bool on) {
+  if (settings_.compare == on) return;
+  settings_.compare = on;
+  sync_base();
+  rebuild_sim();
+}
+
+// The first lane's edited parameters become the scene the lanes are rebuilt from.
+void GuiApp::sync_base() {
+  const Scene& s = lanes_[0].scene;
+  base_.nf = s.nf;
+  base_.controller = s.controller;
+  base_.initial = s.initial;
+}
+
 void GuiApp::toggle_pause() {
   sim_->paused = !sim_->paused;
 }
@@ -361,7 +376,9 @@ void GuiApp::dump_ghost(const std::string& path) {
   csv.flush();
 }
 
-void GuiApp::frame_time(double ms) { frame_ms_.push_back(ms); }
+void GuiApp::frame_time(double ms) {
+  frame_ms_.push_back(ms);
+}
 
 double GuiApp::frame_time_median(bool whole_run) const {
   if (frame_ms_.empty()) return 0;
@@ -377,12 +394,14 @@ std::string GuiApp::summary() {
   Vec3 goal;
   BodyState x, x0;
   double t = 0;
+  std::string backend;
   sim_->run_sync([&](std::vector<Lane>& l) {
     g = l[0].session->controller().config().gains;
     goal = l[0].session->controller().nf().z_goal;
     x = l[0].session->backend().state();
     x0 = l[0].scene.initial;
     t = l[0].session->backend().time();
+    backend = l[0].session->backend().name();
   });
   char buf[512];
   std::snprintf(buf, sizeof buf,
@@ -391,7 +410,15 @@ std::string GuiApp::summary() {
                 "time median %.1f ms",
                 frames_, t, std::hypot(x.p1 - x0.p1, x.p2 - x0.p2), goal[0], goal[1], goal[2], g.k0,
                 g.k1, g.eps_angle, ghost_.size(), frame_time_median(true));
-  return buf;
+  std::string out = buf;
+  out += " | lanes " + std::to_string(lanes()) + " | backend " + backend;
+  if (estopped_) out += " | e-stop engaged";
+  if (!message_.empty()) {
+    std::string m = message_;
+    std::replace(m.begin(), m.end(), '\n', ' ');
+    out += " | message: " + m;
+  }
+  return out;
 }
 
 void GuiApp::build(float fb_scale) {
@@ -417,7 +444,8 @@ void GuiApp::build(float fb_scale) {
   file_popups();
 
   interactive_ = dragging_ == 1 || ImGui::IsAnyItemActive();
-  if (settings_.ghost && (ghost_dirty_ || settings_.ghost_from_now || (ghost_coarse_ && !interactive_)))
+  if (settings_.ghost &&
+      (ghost_dirty_ || settings_.ghost_from_now || (ghost_coarse_ && !interactive_)))
     predict(interactive_);
   if (!settings_.ghost) ghost_.clear();
 }
@@ -453,7 +481,8 @@ void GuiApp::menu_bar() {
     if (ImGui::MenuItem("Reset task view", "F"))
       for (LaneView& l : lanes_) l.view_set = false;
     ImGui::Separator();
-    if (ImGui::MenuItem("Comparison mode (Fig. 2)", nullptr, &settings_.compare)) rebuild_sim();
+    if (ImGui::MenuItem("Comparison mode (Fig. 2)", nullptr, settings_.compare))
+      set_compare(!settings_.compare);
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
@@ -609,22 +638,25 @@ void GuiApp::controls_panel() {
     }
   }
   const LaneState& st = lanes_[0].state;
-  if (!st.params.empty() &&
-      ImGui::CollapsingHeader("Robot and terrain", ImGuiTreeNodeFlags_DefaultOpen)) {
-    // The back-end's live parameters, read on the simulation thread.
-    std::vector<BackendParam> info;
-    sim_->run_sync([&](std::vector<Lane>& l) {
-      RobotBackend& b = l[0].session->backend();
-      for (int k = 0; k < b.param_count(); ++k) info.push_back(b.param_info(k));
-    });
-    for (std::size_t k = 0; k < info.size() && k < st.params.size(); ++k) {
+  if (ImGui::CollapsingHeader("Robot and terrain", ImGuiTreeNodeFlags_DefaultOpen)) {
+    // The back-end's live parameters (their descriptions were read when the lanes were made).
+    for (std::size_t k = 0; k < param_info_.size() && k < st.params.size(); ++k) {
       double v = st.params[k];
-      if (slider(info[k].label, &v, info[k].min, info[k].max, info[k].logarithmic)) {
+      const BackendParam& p = param_info_[k];
+      if (slider(p.label, &v, p.min, p.max, p.logarithmic)) {
         const int idx = static_cast<int>(k);
         sim_->post([idx, v](std::vector<Lane>& l) {
           for (Lane& lane : l) lane.session->backend().set_param(idx, v);
         });
       }
+    }
+    // The seed of the random disturbance and noise: a new seed restarts the run.
+    int seed = static_cast<int>(base_.sim.seed);
+    ImGui::InputInt("seed (restarts)", &seed);
+    if (ImGui::IsItemDeactivatedAfterEdit() && seed >= 0) {
+      sync_base();
+      base_.sim.seed = static_cast<std::uint64_t>(seed);
+      rebuild_sim();
     }
   }
   if (ImGui::CollapsingHeader("Prediction", ImGuiTreeNodeFlags_DefaultOpen)) {

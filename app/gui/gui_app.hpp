@@ -66,6 +66,9 @@ class GuiApp {
   // Returns false (and shows why) when the key is unknown or the value refused.
   bool set_param(const std::string& key, double value);
   void toggle_pause();
+  void set_compare(bool on);
+  // A replay's timeline to time t (paused).
+  void scrub_to(double t);
   void request_step();
   void reset();
 
@@ -86,6 +89,7 @@ class GuiApp {
 
  private:
   void rebuild_sim();
+  void sync_base();
   void pull();
   void menu_bar();
   void controls_panel();
@@ -100,7 +104,6 @@ class GuiApp {
   void estop(bool engage);
   void push_gains_to_robot();
   void record_trace(bool on);
-  void scrub_to(double t);
 
   // Parameter changes: the UI's copy, then the simulation thread (and the ghost).
   void controller_changed();
@@ -125,7 +128,7 @@ class GuiApp {
   bool ghost_dirty_ = true;
   bool ghost_coarse_ = false;  // the ghost shown is the drag preview
   bool interactive_ = false;   // a slider or the goal is being dragged
-  int dragging_ = 0;  // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
+  int dragging_ = 0;           // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
   bool quit_ = false, screenshot_ = false, recording_ = false;
   std::string message_;  // last refusal or error, shown until dismissed
   double message_time_ = 0;
@@ -137,6 +140,7 @@ class GuiApp {
   // A live robot or a replay behind lane 1 (null otherwise); their panels use them.
   serial::SerialBackend* link_ = nullptr;
   serial::ReplayBackend* replay_ = nullptr;
+  std::vector<BackendParam> param_info_;  // lane 1's live back-end parameters
   bool estopped_ = false;
   bool trace_recording_ = false, scrubbed_ = false;
   std::string trace_path_, trace_error_;

@@ -16,16 +16,19 @@
 
 namespace panservo::gui {
 
+// Before the simulation thread starts: the lanes are still this thread's.
 void GuiApp::find_robot() {
   link_ = nullptr;
   replay_ = nullptr;
-#if PANSERVO_HAVE_SERIAL
+  param_info_.clear();
   sim_->run_sync([&](std::vector<Lane>& l) {
     RobotBackend* b = &l[0].session->backend();
+    for (int k = 0; k < b->param_count(); ++k) param_info_.push_back(b->param_info(k));
+#if PANSERVO_HAVE_SERIAL
     link_ = dynamic_cast<serial::SerialBackend*>(b);
     replay_ = dynamic_cast<serial::ReplayBackend*>(b);
-  });
 #endif
+  });
 }
 
 void GuiApp::estop(bool engage) {
@@ -87,10 +90,8 @@ void GuiApp::robot_panel() {
     const double t0 = replay_->start_time(), t1 = replay_->end_time();
     double t = lanes_[0].state.current.t;
     ImGui::SetNextItemWidth(-1);
-    if (ImGui::SliderScalar("##timeline", ImGuiDataType_Double, &t, &t0, &t1, "t = %.2f s")) {
-      sim_->paused = true;
+    if (ImGui::SliderScalar("##timeline", ImGuiDataType_Double, &t, &t0, &t1, "t = %.2f s"))
       scrub_to(t);
-    }
     ImGui::Text("replay of %s", replay_->path().c_str());
   }
   if (!live) return;
@@ -137,6 +138,7 @@ void GuiApp::robot_panel() {
 void GuiApp::scrub_to(double t) {
 #if PANSERVO_HAVE_SERIAL
   if (!replay_) return;
+  sim_->paused = true;  // scrubbing holds the replay where it was put
   // The recording's rows are read-only once loaded, so the UI may read them.
   LaneView& l = lanes_[0];
   l.snap.trace.clear();

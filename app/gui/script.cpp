@@ -19,6 +19,7 @@ int key_code(const std::string& k) {
   if (k == "r") return GLFW_KEY_R;
   if (k == "f") return GLFW_KEY_F;
   if (k == "f12") return GLFW_KEY_F12;
+  if (k == "e") return GLFW_KEY_E;
   return -1;
 }
 
@@ -51,6 +52,12 @@ Script Script::load(const std::string& path) {
       if (is >> mod) e.shift = mod == "shift";
     } else if (e.command == "press") {
       ok = ok && key_code(e.target) >= 0;
+    } else if (e.command == "open") {
+      ok = ok && !e.target.empty();
+    } else if (e.command == "scrub") {
+      std::istringstream(e.target) >> e.value;
+    } else if (e.command == "compare") {
+      ok = ok && (e.target == "on" || e.target == "off");
     } else {
       ok = false;
     }
@@ -72,6 +79,12 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
   for (const ScriptEvent& e : events_) {
     if (e.command == "set" && frame == e.frame) {
       app.set_param(e.target, e.value);
+    } else if (e.command == "open" && frame == e.frame) {
+      app.open_scene(e.target);  // as File > Open and drag-and-drop do
+    } else if (e.command == "scrub" && frame == e.frame) {
+      app.scrub_to(e.value);  // as the replay timeline does
+    } else if (e.command == "compare" && frame == e.frame) {
+      app.set_compare(e.target == "on");  // as View > Comparison mode does
     } else if (e.command == "press") {
       const int k = key_code(e.target);
       if (frame == e.frame) io.KeysDown[k] = true;

@@ -5,7 +5,10 @@
 //   10 set controller.k1 3.5          # as if the k1 slider moved to 3.5
 //   20 drag goal 0 -2 0.3 -2.2 15     # press on world (0, -2), move to (0.3, -2.2) over 15 frames
 //   40 drag robot 0.8 -3.5 1 -3.4 10 shift
-//   60 press space                    # space, s, r, f, f12
+//   60 press space                    # space, s, r, f, e, f12
+//   70 open other.toml                # as File > Open or dropping the file on the window
+//   80 scrub 2.5                      # a replay's timeline to t = 2.5 s
+//   90 compare on                     # comparison mode on or off
 #pragma once
 
 #include <string>

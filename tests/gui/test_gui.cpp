@@ -2,7 +2,11 @@
 // scripted input reaching the simulation, and the predicted trajectory.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
+
+#include <fcntl.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +19,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/golden.hpp"
+#include "serial/pty_cable.hpp"
+
+extern char** environ;
 
 namespace {
 
@@ -157,6 +164,109 @@ TEST(GuiGhost, ChangesWithK1AndMatchesPanservoSimOnTheIdealPlant) {
   ASSERT_FALSE(ga.empty());
   EXPECT_NE(ga, gb) << "the prediction did not change with k1";
   EXPECT_EQ(gb, gs) << "the prediction differs from panservo sim: " << b << " vs " << sim;
+}
+
+TEST(GuiFiles, AnInvalidSceneShowsItsErrorAndKeepsTheCurrentOne) {
+  const std::string bad = tmp("gui_bad_scene.toml"), good = tmp("gui_good_scene.toml");
+  write(bad, "[goal]\np = [0.0, -2.0]\n[controller]\nk0 = -1\n");
+  std::string text = slurp(kScene);
+  text.replace(text.find("p = [0.0, -2.0]"), 15, "p = [0.2, -2.5]");
+  write(good, text);
+  const std::string script = tmp("gui_open_script.txt");
+  write(script, "3 open " + bad + "\n");
+  const CmdRun r = sh(kBin + " gui --headless --frames 8 --size 800x600 --scene " + kScene +
+                      " --script " + script);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("gui_bad_scene.toml:4: controller.k0 = -1: must be positive"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NEAR(field(r.out, R"(goal \(([-0-9.]+),)"), 0.0, 1e-9);
+  write(script, "3 open " + good + "\n");
+  const CmdRun ok = sh(kBin + " gui --headless --frames 8 --size 800x600 --scene " + kScene +
+                       " --script " + script);
+  ASSERT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NEAR(field(ok.out, R"(goal \(([-0-9.]+),)"), 0.2, 1e-9) << ok.out;
+  EXPECT_EQ(ok.out.find("message:"), std::string::npos) << ok.out;
+}
+
+TEST(GuiCapture, F12WritesAScreenshot) {
+  const std::string dir = tmp("gui_f12");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write(dir + "/script.txt", "4 press f12\n");
+  const CmdRun r = sh("cd " + dir + " && " + kBin + " gui --headless --frames 8 --size 800x600 " +
+                      "--scene " + kScene + " --script script.txt");
+  ASSERT_EQ(r.status, 0) << r.out;
+  int shots = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".png" && !cv::imread(e.path().string()).empty()) ++shots;
+  EXPECT_EQ(shots, 1) << r.out;
+}
+
+TEST(GuiCompare, ThreeConfigurationsSideBySide) {
+  const std::string script = tmp("gui_compare.txt"), shot = tmp("gui_compare.png");
+  write(script, "2 compare on\n");
+  const CmdRun r = sh(kBin + " gui --headless --frames 30 --size 1280x720 --scene " + kScene +
+                      " --script " + script + " --screenshot " + shot);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("lanes 3"), std::string::npos) << r.out;
+  EXPECT_GT(colours(cv::imread(shot)), 200);
+}
+
+// A process of our own (the robot emulator), killed at the end of the test.
+struct Child {
+  pid_t pid = -1;
+  ~Child() {
+    if (pid > 0) {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+Child spawn(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  Child c;
+  posix_spawn(&c.pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return c;
+}
+
+TEST(GuiLink, MonitorsTheRobotOverASerialLineAndEStops) {
+  panservo::test::PtyCable cable;
+  const std::string emu_log = tmp("gui_emu.log");
+  Child emu = spawn({kBin, "emulate", "--port", cable.a()}, emu_log);
+  const std::string script = tmp("gui_link.txt"), shot = tmp("gui_link.png");
+  write(script, "150 press e\n");
+  const CmdRun r =
+      sh(kBin + " gui --headless --frames 170 --size 1280x720 --robot serial:" + cable.b() +
+         " --screenshot " + shot + " --script " + script);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("backend serial"), std::string::npos) << r.out;
+  EXPECT_GT(field(r.out, R"(robot moved ([0-9.]+) m)"), 0.05) << r.out;  // driven over the link
+  EXPECT_NE(r.out.find("e-stop engaged"), std::string::npos) << r.out;
+  kill(emu.pid, SIGTERM);
+  waitpid(emu.pid, nullptr, 0);
+  emu.pid = -1;
+  EXPECT_NE(slurp(emu_log).find("ESTOP"), std::string::npos) << slurp(emu_log);
+}
+
+TEST(GuiReplay, ScrubsARecordedRun) {
+  const std::string trace = tmp("gui_replay.csv"), script = tmp("gui_replay.txt");
+  ASSERT_EQ(sh(kBin + " sim --scene " + kScene + " --set sim.duration=5 --trace " + trace).status,
+            0);
+  write(script, "5 scrub 3.0\n");
+  const CmdRun r = sh(kBin + " gui --headless --frames 12 --size 1280x720 --robot replay:" + trace +
+                      " --script " + script);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("backend replay"), std::string::npos) << r.out;
+  EXPECT_NEAR(field(r.out, R"(sim t ([0-9.]+) s)"), 3.0, 0.02) << r.out;  // paused at the scrub
 }
 
 }  // namespace
