@@ -248,7 +248,7 @@ void Renderer::draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions
     lp.contours = o.contours;
     lp.boundary = o.visible_boundary;
     lp.contour_width_px = o.contour_width_px;
-    im.levels.draw(im.fb_w, im.fb_h, r, v, lp);
+    im.levels.draw(im.fb_w, im.fb_h, r, v, lp, o.interactive ? o.interactive_step_px : 1);
   }
 
   auto to_px = [&](const std::vector<Vec2>& poly) {

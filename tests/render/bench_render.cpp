@@ -25,14 +25,18 @@ Fixture& fixture() {
   return f;
 }
 
-// Task view at 1280x720 with nf.eps changing every frame (the GUI's eps slider): the level
-// sets are re-evaluated per pixel; glFinish waits for the rasteriser.
+// Task view at 1280x720 with nf.eps changing every frame (the GUI's eps slider), glFinish
+// waiting for the rasteriser. Arg 0: the level sets re-evaluated at every pixel; arg 1:
+// TaskViewOptions::interactive (phi every 3 px, bilinear). Second argument: 1 draws only
+// the level sets and markers (no labels, axes, wedge, trajectory), 0 the whole task view.
 void BM_LevelSetsAfterEpsChange(benchmark::State& state) {
   Fixture& f = fixture();
   Renderer& rd = testing::renderer();
   const Rect full{0, 0, kW, kH};
   TaskViewOptions o;
   o.view = default_view(full, f.snap);
+  o.interactive = state.range(0) != 0;
+  if (state.range(1) != 0) o.labels = o.axes = o.fov = o.trajectory = false;
   Snapshot s = f.snap;
   int i = 0;
   for (auto _ : state) {
@@ -46,7 +50,90 @@ void BM_LevelSetsAfterEpsChange(benchmark::State& state) {
   state.counters["fps"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_LevelSetsAfterEpsChange)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LevelSetsAfterEpsChange)
+    ->ArgNames({"interactive", "layer_only"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same with the goal moving every frame (a goal drag), interactive or not.
+void BM_LevelSetsAfterGoalMove(benchmark::State& state) {
+  Fixture& f = fixture();
+  Renderer& rd = testing::renderer();
+  const Rect full{0, 0, kW, kH};
+  TaskViewOptions o;
+  o.view = default_view(full, f.snap);
+  o.interactive = state.range(0) != 0;
+  Snapshot s = f.snap;
+  const double x0 = s.nf.z_goal[0];
+  int i = 0;
+  for (auto _ : state) {
+    s.nf.z_goal[0] = x0 + 0.002 * (i++ % 100);
+    f.fb.bind();
+    rd.begin_frame(kW, kH);
+    rd.draw_task(full, s, o);
+    rd.end_frame();
+    gl_finish();
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_LevelSetsAfterGoalMove)
+    ->ArgName("interactive")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The task view redrawn with nothing changed: the level sets come from the cache (a blit);
+// the rest is the markers, wedge, trajectory, labels and axes.
+void BM_TaskViewUnchanged(benchmark::State& state) {
+  Fixture& f = fixture();
+  Renderer& rd = testing::renderer();
+  const Rect full{0, 0, kW, kH};
+  TaskViewOptions o;
+  o.view = default_view(full, f.snap);
+  for (auto _ : state) {
+    f.fb.bind();
+    rd.begin_frame(kW, kH);
+    rd.draw_task(full, f.snap, o);
+    rd.end_frame();
+    gl_finish();
+  }
+}
+BENCHMARK(BM_TaskViewUnchanged)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A GUI-like frame: all three views at 1280x720 with eps changing every frame, interactive or
+// not (no read-back).
+void BM_AllViewsAfterEpsChange(benchmark::State& state) {
+  Fixture& f = fixture();
+  Renderer& rd = testing::renderer();
+  const Rect full{0, 0, kW, kH};
+  TaskViewOptions o;
+  o.view = default_view(layout_all(full).task, f.snap);
+  o.interactive = state.range(0) != 0;
+  Snapshot s = f.snap;
+  int i = 0;
+  for (auto _ : state) {
+    s.nf.eps = 0.05 + 0.001 * (i++ % 100);
+    f.fb.bind();
+    rd.begin_frame(kW, kH);
+    rd.draw_all(full, s, o);
+    rd.end_frame();
+    gl_finish();
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_AllViewsAfterEpsChange)
+    ->ArgName("interactive")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // --view all drawn and read back (no PNG).
 void BM_AllViewsDrawAndRead(benchmark::State& state) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/core.hpp>
 
 #include "panservo/core/nav.hpp"
 #include "panservo/render/style.hpp"
@@ -99,12 +100,22 @@ TEST(Pixels, MarkersFollowPanAndZoom) {
 // |phi - l| <= 1.5 px * |grad phi| * (m per px) + 1e-5 (the shader's single precision).
 // Conversely, wherever phi crosses l between two horizontal neighbours inside V, one of them
 // is drawn.
-void check_contour(const Scene& scene, Slice slice, double level, const ViewTransform& v) {
+// With interactive_step = H > 1 (TaskViewOptions::interactive) the line follows the contour
+// of sqrt(phi) interpolated bilinearly between samples H px apart, which lies within H / 2 px
+// of the exact one where the field is smooth on the scale of a few samples: the tolerance
+// becomes (1.5 + H / 2) px * |grad phi| * (m per px) + 1e-5, and a crossing must have a drawn
+// pixel within H / 2 + 1 px of it.
+void check_contour(const Scene& scene, Slice slice, double level, const ViewTransform& v,
+                   int interactive_step = 1) {
   Snapshot s = testing::run_to(scene, 1.0);
   TaskViewOptions o = markers_only(v);
   o.contours = true;
   o.slice = slice;
   o.levels = {level};
+  o.interactive = interactive_step > 1;
+  o.interactive_step_px = interactive_step;
+  const double slack_px = interactive_step > 1 ? 0.5 * interactive_step : 0.0;
+  const int reach = interactive_step > 1 ? static_cast<int>(std::ceil(slack_px)) + 1 : 0;
   // Move the robot out of view; the goal and beacon markers are skipped below.
   s.current.x.p1 = 100;
   const cv::Mat img = draw_task(kRect, s, o);
@@ -123,7 +134,7 @@ void check_contour(const Scene& scene, Slice slice, double level, const ViewTran
       const NfEval e = phi_z(s.sensor, s.nf, z);
       if (dark) {
         ++covered;
-        const double tol = 1.5 * e.grad.head<2>().norm() * v.m_per_px + 1e-5;
+        const double tol = (1.5 + slack_px) * e.grad.head<2>().norm() * v.m_per_px + 1e-5;
         if (!(std::abs(e.phi - level) <= tol)) {
           ++bad;
           ADD_FAILURE() << "pixel (" << i << ", " << j << ") drawn, phi " << e.phi << " level "
@@ -135,8 +146,10 @@ void check_contour(const Scene& scene, Slice slice, double level, const ViewTran
       const NfEval e2 = phi_z(s.sensor, s.nf, Vec3(w2.x(), w2.y(), alpha));
       if (e.inside && e2.inside && (e.phi - level) * (e2.phi - level) < 0) {
         ++crossings;
-        const bool dark2 = img.at<cv::Vec3b>(j, i + 1)[2] < 150;
-        if (!dark && !dark2) ++missed;
+        bool near = false;
+        for (int k = i - reach; k <= i + 1 + reach && !near; ++k)
+          near = k >= 0 && k < img.cols && img.at<cv::Vec3b>(j, k)[2] < 150;
+        if (!near) ++missed;
       }
     }
   }
@@ -164,6 +177,68 @@ TEST(Contours, KrAndCameraSliceAndDeepZoom) {
   check_contour(default_scene(), Slice::goal, 1e-4, z);
 }
 
+// The interactive mode (phi every 3 px, interpolated) keeps the contours on their levels
+// within the coarser grid's tolerance, on both NF kinds, the camera slice and a deep zoom.
+TEST(Contours, InteractiveModeStaysWithinTheCoarseGridTolerance) {
+  ViewTransform v;
+  v.centre = {0, -2.2};
+  v.m_per_px = 0.009;
+  for (double l : {0.2, 0.4, 0.7}) check_contour(default_scene(), Slice::goal, l, v, 3);
+  ViewTransform c;
+  c.centre = {0.1, -2.3};
+  c.m_per_px = 0.006;
+  check_contour(default_scene({"nf.kind=\"kr\""}), Slice::camera, 0.8, c, 3);
+  ViewTransform z;
+  z.centre = {0.01, -2.005};
+  z.m_per_px = 0.0002;
+  check_contour(default_scene(), Slice::goal, 1e-4, z, 3);
+}
+
+// The interactive layer looks like the full one: bands, contours and boundary in place.
+TEST(Pixels, InteractiveTaskViewMatchesTheFullOne) {
+  Snapshot s = testing::run_to(default_scene(), 3.0);
+  s.nf.eps = 0.0123;  // parameters no other test draws: the interactive layer is evaluated
+  TaskViewOptions o;
+  o.view = default_view(kRect, s);
+  o.interactive = true;
+  const cv::Mat inter = draw_task(kRect, s, o);
+  o.interactive = false;
+  const cv::Mat full = draw_task(kRect, s, o);
+  cv::Mat diff;
+  cv::absdiff(full, inter, diff);
+  std::vector<cv::Mat> ch;
+  cv::split(diff, ch);
+  const cv::Mat bad = cv::max(cv::max(ch[0], ch[1]), ch[2]) > 40;
+  const double fraction = cv::countNonZero(bad) / static_cast<double>(bad.total());
+  EXPECT_LT(fraction, 0.005) << fraction * 100 << "% of pixels differ by more than 40 levels";
+}
+
+TEST(Pixels, InteractiveLayersAreNotCachedAndAFullOneIsMadeOnceAfterTheDrag) {
+  Renderer& rd = renderer();
+  Framebuffer fb(kW, kH);
+  Snapshot s = snapshot_of(default_scene());
+  TaskViewOptions o;
+  o.view = default_view(kRect, s);
+  o.view.pan_pixels({7, 3});  // a view of its own, so that no other test's entry is hit
+  rd.begin_frame(kW, kH);
+  rd.draw_task(kRect, s, o);
+  const long e0 = rd.level_set_evaluations();
+  o.interactive = true;
+  rd.draw_task(kRect, s, o);  // the drag has not moved anything yet: the full entry serves
+  EXPECT_EQ(rd.level_set_evaluations(), e0);
+  for (int i = 0; i < 3; ++i) {
+    s.nf.eps = 0.02 + 0.01 * i;
+    rd.draw_task(kRect, s, o);  // evaluated on the coarse grid, not cached
+    rd.draw_task(kRect, s, o);
+  }
+  EXPECT_EQ(rd.level_set_evaluations(), e0 + 6);
+  o.interactive = false;  // the drag ended: one full evaluation, then the cache
+  rd.draw_task(kRect, s, o);
+  rd.draw_task(kRect, s, o);
+  EXPECT_EQ(rd.level_set_evaluations(), e0 + 7);
+  rd.end_frame();
+}
+
 TEST(Pixels, ImageViewFeaturesLandOnTheImageLine) {
   const Snapshot s = testing::run_to(default_scene(), 1.5);
   const Rect r{20, 10, 600, 260};
@@ -189,6 +264,7 @@ TEST(Pixels, LevelSetsAreCachedUntilAParameterOrTheViewMoves) {
   Snapshot s = snapshot_of(default_scene());
   TaskViewOptions o;
   o.view = default_view(kRect, s);
+  o.view.pan_pixels({-5, 11});  // a view of its own: the first draw evaluates
   rd.begin_frame(kW, kH);
   rd.draw_task(kRect, s, o);
   const long n0 = rd.level_set_updates(), e0 = rd.level_set_evaluations();

@@ -48,6 +48,14 @@ struct TaskViewOptions {
   bool labels = true;  // title, legend and marker labels
   std::vector<Polyline> extra;
   float contour_width_px = 1.5f;
+  // Set while a parameter that changes phi is being dragged (an eps slider, the goal): phi is
+  // then evaluated on a coarse grid, one sample every interactive_step_px pixels per axis, and
+  // the bands, contours and boundary are shaded at every pixel from its bilinear
+  // interpolation, so they stay smooth curves (close to the exact ones; see docs/rendering.md)
+  // at about two thirds of the cost on llvmpipe. Such a layer is not cached. Clear it when the
+  // drag ends: the next frame evaluates phi at every pixel once and caches that, as without it.
+  bool interactive = false;
+  int interactive_step_px = 3;  // 2..8
 };
 
 struct ImageViewOptions {
