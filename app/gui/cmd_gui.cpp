@@ -116,6 +116,7 @@ bool parse_size(const std::string& s, int* w, int* h) {
 }
 
 int run_gui(const Options& o) {
+  const auto launched = std::chrono::steady_clock::now();
   int w, h;
   if (!parse_size(o.size, &w, &h)) {
     std::fprintf(stderr, "panservo gui: --size %s: expected WIDTHxHEIGHT, 320x240 to 8192x8192\n",
@@ -236,6 +237,11 @@ int run_gui(const Options& o) {
         glReadBuffer(GL_BACK);
         loop.after_frame(fw, fh, last);
         glfwSwapBuffers(win);
+        if (f == 1)
+          std::printf(
+              "gui: first frame %.0f ms after launch\n",
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - launched)
+                  .count());
         if (last) break;
       }
       glfwGetWindowSize(win, &settings.window_w, &settings.window_h);

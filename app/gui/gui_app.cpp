@@ -119,6 +119,14 @@ Vec2 to_vec(const ImVec2& v) {
 
 }  // namespace
 
+void readout_row(const char* name, const char* fmt, double v) {
+  ImGui::TableNextRow();
+  ImGui::TableNextColumn();
+  ImGui::TextUnformatted(name);
+  ImGui::TableNextColumn();
+  ImGui::Text(fmt, v);
+}
+
 GuiApp::GuiApp(const Scene& scene, const GuiOptions& opts, Settings& settings)
     : base_(scene), opts_(opts), settings_(settings) {
   renderer_ = std::make_unique<render::Renderer>();
@@ -681,13 +689,7 @@ void GuiApp::readouts() {
   const ControllerOutput& o = c.out;
   const bool ok = o.status == Status::ok;
   if (ImGui::BeginTable("readouts", 2, ImGuiTableFlags_SizingStretchProp)) {
-    auto row = [](const char* name, const char* fmt, double v) {
-      ImGui::TableNextRow();
-      ImGui::TableNextColumn();
-      ImGui::TextUnformatted(name);
-      ImGui::TableNextColumn();
-      ImGui::Text(fmt, v);
-    };
+    const auto row = readout_row;
     row("sim time", "%.2f s", c.t);
     if (!opts_.deterministic && !opts_.lockstep) {
       row("real-time factor", "%.2fx", sim_->measured_rtf.load());

@@ -108,13 +108,7 @@ void GuiApp::robot_panel() {
   if (st.robot_estopped) ImGui::TextColored({1, 0.35f, 0.3f, 1}, "robot e-stop latched");
   if (st.robot_watchdog) ImGui::TextColored({1, 0.7f, 0.2f, 1}, "robot watchdog: braking");
   if (ImGui::BeginTable("link", 2, ImGuiTableFlags_SizingStretchProp)) {
-    auto row = [](const char* name, const char* fmt, double v) {
-      ImGui::TableNextRow();
-      ImGui::TableNextColumn();
-      ImGui::TextUnformatted(name);
-      ImGui::TableNextColumn();
-      ImGui::Text(fmt, v);
-    };
+    const auto row = readout_row;
     row("measurements", "%.0f /s", st.meas_rate_hz);
     row("commands", "%.0f /s", st.cmd_rate_hz);
     row("round trip", "%.2f ms", st.rtt_ms);

@@ -38,18 +38,7 @@ const bool kKeys = [] {
       {"disturbance.push[].torque", KeyType::number},
       {"sim.physics_hz", KeyType::number},
       {"controller.rate_hz", KeyType::number},
-      // The terrain's keys (app/lib/terrain.cpp registers them too, for the views).
-      {"terrain.default_friction", KeyType::number},
-      {"terrain.patch", KeyType::table_array},
-      {"terrain.patch[].polygon", KeyType::array},
-      {"terrain.patch[].friction", KeyType::number},
-      {"terrain.slab", KeyType::table_array},
-      {"terrain.slab[].polygon", KeyType::array},
-      {"terrain.slab[].friction", KeyType::number},
-      {"terrain.slab[].ground_friction", KeyType::number},
-      {"terrain.slab[].mass", KeyType::number},
-      {"obstacle", KeyType::table_array},
-      {"obstacle[].polygon", KeyType::array},
+      // The terrain's keys are registered with their reader, app/lib/terrain.cpp.
   });
   return true;
 }();

@@ -8,23 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "common/process.hpp"
+
 namespace {
 
-struct CliRun {
-  int status;
-  std::string out;  // stdout and stderr
-};
-
-CliRun panservo(const std::string& args) {
-  const std::string cmd = std::string(PANSERVO_BINARY_DIR) + "/panservo " + args + " 2>&1";
-  CliRun r{-1, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using panservo::test::CmdRun;
+using panservo::test::panservo;
 
 std::vector<std::string> lines(const std::string& path) {
   std::ifstream in(path);
@@ -37,7 +26,7 @@ const std::string kScenes = std::string(PANSERVO_SOURCE_DIR) + "/tests/app/scene
 
 TEST(Cli, SimWritesTraceAndSummary) {
   const std::string trace = ::testing::TempDir() + "cli_trace.csv";
-  const CliRun r =
+  const CmdRun r =
       panservo("sim --scene " + kScenes + "example.toml --set sim.duration=2 --trace " + trace);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("camera error"), std::string::npos) << r.out;
@@ -53,11 +42,11 @@ TEST(Cli, SimWritesTraceAndSummary) {
 }
 
 TEST(Cli, BadSceneExitsTwoWithTheKey) {
-  const CliRun r = panservo("sim --scene " + kScenes + "bad_gain.toml");
+  const CmdRun r = panservo("sim --scene " + kScenes + "bad_gain.toml");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("bad_gain.toml:9: controller.k1 = -2: must be positive"), std::string::npos)
       << r.out;
-  const CliRun s = panservo("sim --scene " + kScenes + "example.toml --set nf.eps=0");
+  const CmdRun s = panservo("sim --scene " + kScenes + "example.toml --set nf.eps=0");
   EXPECT_EQ(s.status, 2);
   EXPECT_NE(s.out.find("--set nf.eps=0: nf.eps = 0: must be positive"), std::string::npos) << s.out;
 }
@@ -69,7 +58,7 @@ TEST(Cli, UsageErrorsExitTwo) {
 }
 
 TEST(Cli, UnwritableTraceIsARuntimeFailure) {
-  const CliRun r =
+  const CmdRun r =
       panservo("sim --scene " + kScenes + "example.toml --trace /nonexistent/dir/t.csv");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("/nonexistent/dir/t.csv: cannot write the trace"), std::string::npos)
@@ -77,10 +66,10 @@ TEST(Cli, UnwritableTraceIsARuntimeFailure) {
 }
 
 TEST(Cli, HelpExplainsEveryOption) {
-  const CliRun top = panservo("--help");
+  const CmdRun top = panservo("--help");
   EXPECT_EQ(top.status, 0);
   EXPECT_NE(top.out.find("sim"), std::string::npos);
-  const CliRun sim = panservo("sim --help");
+  const CmdRun sim = panservo("sim --help");
   EXPECT_EQ(sim.status, 0);
   for (const char* opt : {"--scene", "--trace", "--set", "--seed", "--robot"})
     EXPECT_NE(sim.out.find(opt), std::string::npos) << opt;

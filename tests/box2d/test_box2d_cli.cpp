@@ -8,35 +8,15 @@
 #include <sstream>
 #include <string>
 
+#include "common/process.hpp"
 #include "panservo/app/scene.hpp"
 #include "panservo/app/terrain.hpp"
 
 namespace panservo {
 namespace {
 
-struct CliRun {
-  int status;
-  std::string out;  // stdout and stderr
-};
-
-CliRun panservo(const std::string& args) {
-  const std::string cmd = std::string(PANSERVO_BINARY_DIR) + "/panservo " + args + " 2>&1";
-  CliRun r{-1, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::panservo;
+using test::slurp;
 
 const std::string kScenes = std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/";
 
@@ -46,9 +26,9 @@ TEST(Box2dCli, SameSeedGivesIdenticalTraceBytes) {
   const std::string args = "sim --scene " + kScenes +
                            "shifting.toml --set sim.duration=6 --set disturbance.force_std=10 "
                            "--set sensor.noise=0.002 --trace ";
-  const CliRun a = panservo(args + dir + "b2_a.csv --seed 7");
-  const CliRun b = panservo(args + dir + "b2_b.csv --seed 7");
-  const CliRun c = panservo(args + dir + "b2_c.csv --seed 8");
+  const test::CmdRun a = panservo(args + dir + "b2_a.csv --seed 7");
+  const test::CmdRun b = panservo(args + dir + "b2_b.csv --seed 7");
+  const test::CmdRun c = panservo(args + dir + "b2_c.csv --seed 8");
   ASSERT_EQ(a.status, 0) << a.out;
   ASSERT_EQ(b.status, 0) << b.out;
   ASSERT_EQ(c.status, 0) << c.out;
@@ -65,7 +45,8 @@ TEST(Box2dCli, SameSeedGivesIdenticalTraceBytes) {
 
 TEST(Box2dCli, IssueCommandRuns) {
   const std::string out = ::testing::TempDir() + "b2_issue.csv";
-  const CliRun r = panservo("sim --scene " + kScenes + "shifting.toml --seed 7 --trace " + out);
+  const test::CmdRun r =
+      panservo("sim --scene " + kScenes + "shifting.toml --seed 7 --trace " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_GT(slurp(out).size(), 100000u);
 }
@@ -158,7 +139,7 @@ TEST(Box2dTerrain, BinaryRefusesBadTerrainWithExitTwo) {
   const std::string path = write_scene("b2_cli_bad.toml",
                                        "[[terrain.slab]]\npolygon = [[0, 0], [1, 0], [0, 1]]\n"
                                        "mass = -2.0\n");
-  const CliRun r = panservo("sim --scene " + path);
+  const test::CmdRun r = panservo("sim --scene " + path);
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find(path + ":12: terrain.slab[0].mass = -2: mass must be positive"),
             std::string::npos)

@@ -2,5 +2,5 @@
 # image, scripted input, and the predicted trajectory against panservo sim.
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
 panservo_test(test_gui test_gui.cpp LIBS opencv_imgcodecs opencv_imgproc opencv_core util)
-target_include_directories(test_gui PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${OpenCV_INCLUDE_DIRS})
+target_include_directories(test_gui PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(test_gui panservo)

@@ -19,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/golden.hpp"
+#include "common/process.hpp"
 #include "serial/pty_cable.hpp"
 
 extern char** environ;
@@ -30,22 +31,14 @@ namespace fs = std::filesystem;
 const std::string kBin = std::string(PANSERVO_BINARY_DIR) + "/panservo";
 const std::string kScene = std::string(PANSERVO_SOURCE_DIR) + "/tests/gui/scenes/ideal.toml";
 
-struct CmdRun {
-  int status;
-  std::string out;
-};
+using panservo::test::CmdRun;
+using panservo::test::slurp;
 
 // Runs a shell command with its own settings folder (no state from other runs).
 CmdRun sh(const std::string& cmd) {
   const std::string cfg = ::testing::TempDir() + "panservo-gui-config";
   fs::remove_all(cfg);
-  CmdRun r{-1, {}};
-  FILE* p = popen(("PANSERVO_CONFIG_DIR=" + cfg + " " + cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return panservo::test::run_command("PANSERVO_CONFIG_DIR=" + cfg + " " + cmd);
 }
 
 std::string tmp(const std::string& name) {
@@ -56,13 +49,6 @@ double field(const std::string& out, const std::string& pattern) {
   std::smatch m;
   if (!std::regex_search(out, m, std::regex(pattern))) return -1e9;
   return std::stod(m[1]);
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
 }
 
 void write(const std::string& path, const std::string& text) {
