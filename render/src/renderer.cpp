@@ -271,14 +271,10 @@ void Renderer::draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions
     for (std::size_t i = 0; i < s.terrain.slabs.size(); ++i) {
       const TerrainSlab& sl = s.terrain.slabs[i];
       std::vector<Vec2> poly = sl.polygon;
-      if (i < s.slab_poses.size()) {
-        const Vec2 c0 = polygon_centroid(sl.polygon);
+      if (i < s.slab_poses.size()) {  // RobotBackend::movable_pose's convention
         const Vec3& q = s.slab_poses[i];
         const double ca = std::cos(q[2]), sa = std::sin(q[2]);
-        for (Vec2& p : poly) {
-          const Vec2 d = p - c0;
-          p = Vec2(q[0] + ca * d.x() - sa * d.y(), q[1] + sa * d.x() + ca * d.y());
-        }
+        for (Vec2& p : poly) p = Vec2(q[0] + ca * p.x() - sa * p.y(), q[1] + sa * p.x() + ca * p.y());
       }
       const auto px = to_px(poly);
       cv.fill_convex(px, Color{0.62f, 0.46f, 0.30f, 0.55f});

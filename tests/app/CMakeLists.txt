@@ -1,1 +1,2 @@
-panservo_test(test_app test_scene.cpp test_cli.cpp LIBS panservo_app)
+# The default scene names a plugin's plant, so the plugins are linked in.
+panservo_test(test_app test_scene.cpp test_cli.cpp LIBS panservo_app panservo_plugins)

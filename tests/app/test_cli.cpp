@@ -23,11 +23,11 @@ std::vector<std::string> lines(const std::string& path) {
 }
 
 const std::string kScenes = std::string(PANSERVO_SOURCE_DIR) + "/tests/app/scenes/";
+const std::string kExample = std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml";
 
 TEST(Cli, SimWritesTraceAndSummary) {
   const std::string trace = ::testing::TempDir() + "cli_trace.csv";
-  const CmdRun r =
-      panservo("sim --scene " + kScenes + "example.toml --set sim.duration=2 --trace " + trace);
+  const CmdRun r = panservo("sim --scene " + kExample + " --set sim.duration=2 --trace " + trace);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("camera error"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("max phi"), std::string::npos);
@@ -46,7 +46,7 @@ TEST(Cli, BadSceneExitsTwoWithTheKey) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("bad_gain.toml:9: controller.k1 = -2: must be positive"), std::string::npos)
       << r.out;
-  const CmdRun s = panservo("sim --scene " + kScenes + "example.toml --set nf.eps=0");
+  const CmdRun s = panservo("sim --scene " + kExample + " --set nf.eps=0");
   EXPECT_EQ(s.status, 2);
   EXPECT_NE(s.out.find("--set nf.eps=0: nf.eps = 0: must be positive"), std::string::npos) << s.out;
 }
@@ -58,8 +58,7 @@ TEST(Cli, UsageErrorsExitTwo) {
 }
 
 TEST(Cli, UnwritableTraceIsARuntimeFailure) {
-  const CmdRun r =
-      panservo("sim --scene " + kScenes + "example.toml --trace /nonexistent/dir/t.csv");
+  const CmdRun r = panservo("sim --scene " + kExample + " --trace /nonexistent/dir/t.csv");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("/nonexistent/dir/t.csv: cannot write the trace"), std::string::npos)
       << r.out;

@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace panservo::test {
 
@@ -48,15 +49,19 @@ inline void expect_matches_baseline(const std::string& name, const cv::Mat& actu
   cv::absdiff(actual, expected, diff);
   std::vector<cv::Mat> ch;
   cv::split(diff, ch);
-  const cv::Mat worst = cv::max(cv::max(ch[0], ch[1]), ch[2]);
-  const double fraction =
-      cv::countNonZero(worst > tol.pixel_threshold) / static_cast<double>(worst.total());
+  const cv::Mat bad = cv::max(cv::max(ch[0], ch[1]), ch[2]) > tol.pixel_threshold;
+  const double fraction = cv::countNonZero(bad) / static_cast<double>(bad.total());
   if (fraction > tol.max_fraction) {
+    // The diff image: the baseline greyed, the differing pixels red.
+    cv::Mat vis;
+    cv::cvtColor(expected, vis, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(vis / 3 + 170, vis, cv::COLOR_GRAY2BGR);
+    vis.setTo(cv::Scalar(0, 0, 255), bad);
     cv::imwrite(a.string(), actual);
-    cv::imwrite(d.string(), diff * 4);
+    cv::imwrite(d.string(), vis);
     ADD_FAILURE() << name << ": " << fraction * 100 << "% of pixels differ by more than "
                   << tol.pixel_threshold << " levels (allowed " << tol.max_fraction * 100
-                  << "%); actual: " << a << ", diff: " << d;
+                  << "%); actual image " << a << ", diff (differing pixels red) " << d;
   }
 }
 

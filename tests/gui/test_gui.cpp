@@ -29,7 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kBin = std::string(PANSERVO_BINARY_DIR) + "/panservo";
-const std::string kScene = std::string(PANSERVO_SOURCE_DIR) + "/tests/gui/scenes/ideal.toml";
+const std::string kScene = std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml";
 
 using panservo::test::CmdRun;
 using panservo::test::slurp;

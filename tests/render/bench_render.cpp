@@ -17,7 +17,7 @@ constexpr int kW = 1280, kH = 720;
 struct Fixture {
   Renderer& renderer = testing::renderer();  // the context first
   Framebuffer fb{kW, kH};
-  Snapshot snap = testing::run_to(testing::default_scene(), 5.0);
+  Snapshot snap = testing::run_to(testing::reference_scene(), 5.0);
 };
 
 Fixture& fixture() {

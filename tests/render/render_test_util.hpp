@@ -18,8 +18,9 @@ inline Renderer& renderer() {
   return r;
 }
 
-inline Scene default_scene(const std::vector<std::string>& overrides = {}) {
-  return parse_scene(default_scene_text(), "<default scene>", overrides);
+// MODEL.md's closed-loop example on the ideal plant (tests/scenes/model_example.toml).
+inline Scene reference_scene(const std::vector<std::string>& overrides = {}) {
+  return load_scene_file(PANSERVO_SOURCE_DIR "/tests/scenes/model_example.toml", overrides);
 }
 
 // The scene's run to time t as the views see it.

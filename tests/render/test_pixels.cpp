@@ -2,6 +2,7 @@
 // drawn for a level l passes only through pixels where the core's phi is close to l.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 
@@ -12,7 +13,7 @@
 namespace panservo::render {
 namespace {
 
-using testing::default_scene;
+using testing::reference_scene;
 using testing::renderer;
 
 constexpr int kW = 640, kH = 480;
@@ -50,8 +51,42 @@ cv::Mat draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions& o) {
 // The rectangle is offset inside the framebuffer so the test also covers Rect's origin.
 const Rect kRect{40, 30, 560, 420};
 
+int pixel_distance(const cv::Mat& a, const cv::Mat& b, const Vec2& px) {
+  const int i = static_cast<int>(px.x()), j = static_cast<int>(px.y());
+  const cv::Vec3b p = a.at<cv::Vec3b>(j, i), q = b.at<cv::Vec3b>(j, i);
+  return std::max({std::abs(p[0] - q[0]), std::abs(p[1] - q[1]), std::abs(p[2] - q[2])});
+}
+
+std::vector<Vec2> square(const Vec2& c, double half) {
+  return {c + Vec2(-half, -half), c + Vec2(half, -half), c + Vec2(half, half),
+          c + Vec2(-half, half)};
+}
+
+TEST(Pixels, TerrainIsDrawnAndSlabsFollowTheirPoses) {
+  Snapshot s = snapshot_of(reference_scene());
+  s.terrain.patches.push_back({square({-0.8, -1.2}, 0.2), 0.1});
+  s.terrain.slabs.push_back({square({0.8, -1.0}, 0.2), 0.8, 0.1, 2.0});
+  s.terrain.obstacles.push_back({square({0.0, -0.6}, 0.1)});
+  ViewTransform v;
+  v.centre = {0.25, -1.2};
+  v.m_per_px = 0.01;
+  TaskViewOptions o = markers_only(v);
+  const cv::Mat bare = draw_task(kRect, s, o);
+  o.terrain = true;
+  s.slab_poses = {Vec3::Zero()};
+  const cv::Mat at_start = draw_task(kRect, s, o);
+  s.slab_poses = {Vec3(0.5, -0.3, 0.0)};  // movable_pose: w -> R w + (x, y)
+  const cv::Mat moved = draw_task(kRect, s, o);
+  auto px = [&](const Vec2& w) { return v.world_to_pixel(kRect, w); };
+  EXPECT_GT(pixel_distance(at_start, bare, px({-0.8, -1.2})), 20) << "patch not drawn";
+  EXPECT_GT(pixel_distance(at_start, bare, px({0.0, -0.6})), 20) << "obstacle not drawn";
+  EXPECT_GT(pixel_distance(at_start, bare, px({0.8, -1.0})), 20) << "slab not drawn";
+  EXPECT_GT(pixel_distance(moved, bare, px({1.3, -1.3})), 20) << "slab not moved with its pose";
+  EXPECT_LE(pixel_distance(moved, bare, px({0.8, -1.0})), 8) << "slab left behind";
+}
+
 TEST(Pixels, GoalBeaconAndRobotLandWhereTheTransformSays) {
-  Snapshot s = snapshot_of(default_scene({"goal.p=[0.3, -1.8]", "initial.theta=0.7"}));
+  Snapshot s = snapshot_of(reference_scene({"goal.p=[0.3, -1.8]", "initial.theta=0.7"}));
   ViewTransform v;
   v.centre = {0.25, -1.75};
   v.m_per_px = 0.01;
@@ -79,7 +114,7 @@ TEST(Pixels, GoalBeaconAndRobotLandWhereTheTransformSays) {
 }
 
 TEST(Pixels, MarkersFollowPanAndZoom) {
-  Snapshot s = snapshot_of(default_scene());
+  Snapshot s = snapshot_of(reference_scene());
   ViewTransform v;
   v.centre = {0, -2};
   v.m_per_px = 0.01;
@@ -162,19 +197,19 @@ TEST(Contours, Eq18LevelsPassThroughPixelsOfThatPhi) {
   ViewTransform v;
   v.centre = {0, -2.2};
   v.m_per_px = 0.009;
-  for (double l : {0.2, 0.4, 0.7}) check_contour(default_scene(), Slice::goal, l, v);
+  for (double l : {0.2, 0.4, 0.7}) check_contour(reference_scene(), Slice::goal, l, v);
 }
 
 TEST(Contours, KrAndCameraSliceAndDeepZoom) {
   ViewTransform v;
   v.centre = {0.1, -2.3};
   v.m_per_px = 0.006;
-  check_contour(default_scene({"nf.kind=\"kr\""}), Slice::camera, 0.8, v);
+  check_contour(reference_scene({"nf.kind=\"kr\""}), Slice::camera, 0.8, v);
   // Near the goal at 0.2 mm per pixel: still smooth, no stair-steps.
   ViewTransform z;
   z.centre = {0.01, -2.005};
   z.m_per_px = 0.0002;
-  check_contour(default_scene(), Slice::goal, 1e-4, z);
+  check_contour(reference_scene(), Slice::goal, 1e-4, z);
 }
 
 // The interactive mode (phi every 3 px, interpolated) keeps the contours on their levels
@@ -183,20 +218,20 @@ TEST(Contours, InteractiveModeStaysWithinTheCoarseGridTolerance) {
   ViewTransform v;
   v.centre = {0, -2.2};
   v.m_per_px = 0.009;
-  for (double l : {0.2, 0.4, 0.7}) check_contour(default_scene(), Slice::goal, l, v, 3);
+  for (double l : {0.2, 0.4, 0.7}) check_contour(reference_scene(), Slice::goal, l, v, 3);
   ViewTransform c;
   c.centre = {0.1, -2.3};
   c.m_per_px = 0.006;
-  check_contour(default_scene({"nf.kind=\"kr\""}), Slice::camera, 0.8, c, 3);
+  check_contour(reference_scene({"nf.kind=\"kr\""}), Slice::camera, 0.8, c, 3);
   ViewTransform z;
   z.centre = {0.01, -2.005};
   z.m_per_px = 0.0002;
-  check_contour(default_scene(), Slice::goal, 1e-4, z, 3);
+  check_contour(reference_scene(), Slice::goal, 1e-4, z, 3);
 }
 
 // The interactive layer looks like the full one: bands, contours and boundary in place.
 TEST(Pixels, InteractiveTaskViewMatchesTheFullOne) {
-  Snapshot s = testing::run_to(default_scene(), 3.0);
+  Snapshot s = testing::run_to(reference_scene(), 3.0);
   s.nf.eps = 0.0123;  // parameters no other test draws: the interactive layer is evaluated
   TaskViewOptions o;
   o.view = default_view(kRect, s);
@@ -216,7 +251,7 @@ TEST(Pixels, InteractiveTaskViewMatchesTheFullOne) {
 TEST(Pixels, InteractiveLayersAreNotCachedAndAFullOneIsMadeOnceAfterTheDrag) {
   Renderer& rd = renderer();
   Framebuffer fb(kW, kH);
-  Snapshot s = snapshot_of(default_scene());
+  Snapshot s = snapshot_of(reference_scene());
   TaskViewOptions o;
   o.view = default_view(kRect, s);
   o.view.pan_pixels({7, 3});  // a view of its own, so that no other test's entry is hit
@@ -240,7 +275,7 @@ TEST(Pixels, InteractiveLayersAreNotCachedAndAFullOneIsMadeOnceAfterTheDrag) {
 }
 
 TEST(Pixels, ImageViewFeaturesLandOnTheImageLine) {
-  const Snapshot s = testing::run_to(default_scene(), 1.5);
+  const Snapshot s = testing::run_to(reference_scene(), 1.5);
   const Rect r{20, 10, 600, 260};
   Renderer& rd = renderer();
   Framebuffer fb(kW, kH);
@@ -261,7 +296,7 @@ TEST(Pixels, ImageViewFeaturesLandOnTheImageLine) {
 TEST(Pixels, LevelSetsAreCachedUntilAParameterOrTheViewMoves) {
   Renderer& rd = renderer();
   Framebuffer fb(kW, kH);
-  Snapshot s = snapshot_of(default_scene());
+  Snapshot s = snapshot_of(reference_scene());
   TaskViewOptions o;
   o.view = default_view(kRect, s);
   o.view.pan_pixels({-5, 11});  // a view of its own: the first draw evaluates

@@ -31,7 +31,7 @@ using panservo::test::Pty;
 namespace {
 
 Scene default_scene() {
-  return parse_scene(default_scene_text(), "<default scene>");
+  return load_scene_file(PANSERVO_SOURCE_DIR "/tests/scenes/model_example.toml");
 }
 
 // Collects what a RobotLink writes and parses it as the host would.
@@ -398,7 +398,8 @@ TEST(SerialBackend, DrivesARobotOverAPty) {
 }
 
 TEST(Replay, PlaysATraceBackAndSeeks) {
-  Scene s = parse_scene(default_scene_text(), "<default scene>", {"sim.duration=1"});
+  Scene s =
+      load_scene_file(PANSERVO_SOURCE_DIR "/tests/scenes/model_example.toml", {"sim.duration=1"});
   const std::string path = ::testing::TempDir() + "replay_src.csv";
   {
     Session sim(s);

@@ -379,9 +379,14 @@ TEST(Process, KillNineLosesAtMostTheLast100ms) {
 
 TEST(Process, ReplayBackEndReadsATrace) {
   const std::string rec = tmp("rp_rec.csv"), out = tmp("rp_out.csv");
-  Proc sim = spawn({"sim", "--set", "sim.duration=2", "--trace", rec}, tmp("rp_sim.log"));
+  // The ideal plant: its trace's y is exactly what the controller saw (a camera's held frames
+  // are not in a trace).
+  const std::string scene = PANSERVO_SOURCE_DIR "/tests/scenes/model_example.toml";
+  Proc sim = spawn({"sim", "--scene", scene, "--set", "sim.duration=2", "--trace", rec},
+                   tmp("rp_sim.log"));
   ASSERT_EQ(wait_exit(sim, 20), 0) << slurp(sim.out);
-  Proc rp = spawn({"sim", "--robot", "replay:" + rec, "--set", "sim.duration=2", "--trace", out},
+  Proc rp = spawn({"sim", "--scene", scene, "--robot", "replay:" + rec, "--set", "sim.duration=2",
+                   "--trace", out},
                   tmp("rp_replay.log"));
   ASSERT_EQ(wait_exit(rp, 20), 0) << slurp(rp.out);
   const Csv a = read_csv(rec), b = read_csv(out);

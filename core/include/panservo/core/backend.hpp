@@ -46,7 +46,9 @@ class RobotBackend {
   virtual void extras(double* /*out*/) const {}
 
   // Poses (x, y, angle) of the world's moving bodies other than the robot, e.g. the loose
-  // slabs of a Box2D scene in the order the scene lists them; for the views.
+  // slabs of a Box2D scene in the order the scene lists them; for the views. A pose maps the
+  // body's outline as the scene gives it at t = 0 to where it is now: w -> R(angle) w + (x, y),
+  // so every pose is (0, 0, 0) at t = 0.
   virtual int movable_count() const { return 0; }
   virtual Vec3 movable_pose(int /*i*/) const { return Vec3::Zero(); }
 

@@ -22,8 +22,9 @@ struct Snapshot {
   std::vector<Sample> trace;  // samples so far, oldest first (the trajectory and the plots)
   Sample current;             // the instant drawn (robot, camera, image); usually trace.back()
   Terrain terrain;            // patches, slabs at t = 0, obstacles
-  // Pose (x, y, angle) of each slab's body now, in terrain.slabs order. A slab's body origin is
-  // the area centroid of its polygon at t = 0 with angle 0; empty: slabs are drawn as at t = 0.
+  // Pose (x, y, angle) of each slab now, in terrain.slabs order, as RobotBackend::movable_pose
+  // gives it (the slab's polygon at t = 0 rotated by angle about the world origin, then moved
+  // by (x, y)); empty: slabs are drawn as at t = 0.
   std::vector<Vec3> slab_poses;
   double t_end = 0;  // right end of the plots' time axis [s]; 0: the time of the latest sample
 
