@@ -310,3 +310,39 @@ TEST(Box2d, RefusesBadKeys) {
 
 }  // namespace
 }  // namespace panservo
+
+namespace panservo {
+namespace {
+
+// The GUI's hooks: a hand (mouse joint) pulls the body, saturation is named, live parameters
+// are range-checked.
+TEST(Box2dGuiHooks, HandPullsTheRobotAndLimitsAreNamed) {
+  Box2dBackend b = backend_for("good-traction.toml", [](Box2dConfig&) {});
+  const BodyState x0 = b.state();
+  const Vec2 target(x0.p1 + 0.5, x0.p2);
+  ASSERT_TRUE(b.drag_to(&target));
+  const Command hold{0, 0, 0, false};
+  for (int i = 0; i < 100; ++i) b.advance(0.01, hold, nullptr);  // 1 s
+  EXPECT_GT(b.state().p1 - x0.p1, 0.3) << "the hand did not pull the body";
+  ASSERT_TRUE(b.drag_to(nullptr));
+  // A forward acceleration far beyond traction and the drive force.
+  b.advance(0.01, Command{200, 0, 0, false}, nullptr);
+  ASSERT_NE(b.saturated(), nullptr);
+  EXPECT_TRUE(std::string(b.saturated()) == "drive force" ||
+              std::string(b.saturated()) == "traction")
+      << b.saturated();
+  b.advance(0.01, hold, nullptr);
+  b.advance(0.01, hold, nullptr);
+  EXPECT_EQ(b.saturated(), nullptr);
+
+  ASSERT_EQ(b.param_count(), 3);
+  EXPECT_STREQ(b.param_info(0).key, "terrain.default_friction");
+  EXPECT_TRUE(b.set_param(0, 0.1));
+  EXPECT_DOUBLE_EQ(b.param(0), 0.1);
+  EXPECT_FALSE(b.set_param(0, -1.0));
+  EXPECT_FALSE(b.set_param(1, std::nan("")));
+  EXPECT_DOUBLE_EQ(b.param(0), 0.1);
+}
+
+}  // namespace
+}  // namespace panservo
