@@ -70,6 +70,8 @@ class GuiApp {
   bool set_param(const std::string& key, double value);
   void toggle_pause();
   void set_compare(bool on);
+  // Starts or stops writing lane 1's trace to panservo-trace-<time>.csv.
+  void record_trace(bool on);
   // A replay's timeline to time t (paused).
   void scrub_to(double t);
   void request_step();
@@ -106,7 +108,6 @@ class GuiApp {
   void find_robot();
   void estop(bool engage);
   void push_gains_to_robot();
-  void record_trace(bool on);
 
   // Parameter changes: the UI's copy, then the simulation thread (and the ghost).
   void controller_changed();

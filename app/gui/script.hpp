@@ -9,6 +9,7 @@
 //   70 open other.toml                # as File > Open or dropping the file on the window
 //   80 scrub 2.5                      # a replay's timeline to t = 2.5 s
 //   90 compare on                     # comparison mode on or off
+//   95 record on                      # recording the trace (CSV) on or off
 #pragma once
 
 #include <string>

@@ -8,6 +8,7 @@
 
 #include <fcntl.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -229,14 +230,27 @@ TEST(GuiLink, MonitorsTheRobotOverASerialLineAndEStops) {
   const std::string emu_log = tmp("gui_emu.log");
   Child emu = spawn({kBin, "emulate", "--port", cable.a()}, emu_log);
   const std::string script = tmp("gui_link.txt"), shot = tmp("gui_link.png");
-  write(script, "150 press e\n");
+  write(script, "20 record on\n120 record off\n150 press e\n");
+  const std::string dir = tmp("gui_link");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
   const CmdRun r =
-      sh(kBin + " gui --headless --frames 170 --size 1280x720 --robot serial:" + cable.b() +
-         " --screenshot " + shot + " --script " + script);
+      sh("cd " + dir + " && " + kBin + " gui --headless --frames 170 --size " +
+         "1280x720 --robot serial:" + cable.b() + " --screenshot " + shot + " --script " + script);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("backend serial"), std::string::npos) << r.out;
   EXPECT_GT(field(r.out, R"(robot moved ([0-9.]+) m)"), 0.05) << r.out;  // driven over the link
   EXPECT_NE(r.out.find("e-stop engaged"), std::string::npos) << r.out;
+  // The recorded trace: the link's columns, rows over the 100 frames it was on.
+  int traces = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".csv") {
+      ++traces;
+      const std::string text = slurp(e.path().string());
+      EXPECT_NE(text.find("t,p1,p2,theta,alpha,"), std::string::npos);
+      EXPECT_GT(std::count(text.begin(), text.end(), '\n'), 100) << e.path();
+    }
+  EXPECT_EQ(traces, 1);
   kill(emu.pid, SIGTERM);
   waitpid(emu.pid, nullptr, 0);
   emu.pid = -1;
