@@ -1,12 +1,17 @@
 // Runs a command the way a user does, for the tests of the panservo executable.
 #pragma once
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
+
+extern char** environ;
 
 namespace panservo::test {
 
@@ -30,6 +35,21 @@ inline CmdRun run_command(const std::string& cmd) {
 // `panservo ARGS` from this build.
 inline CmdRun panservo(const std::string& args) {
   return run_command(std::string(PANSERVO_BINARY_DIR) + "/panservo " + args);
+}
+
+// Starts `args` (args[0] is the program's path) with stdout and stderr to `log`; the pid, or -1.
+inline pid_t spawn_process(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
 }
 
 inline std::string slurp(const std::string& path) {

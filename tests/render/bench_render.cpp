@@ -25,6 +25,21 @@ Fixture& fixture() {
   return f;
 }
 
+// One frame into the fixture's framebuffer, finished (llvmpipe draws asynchronously).
+template <class Draw>
+void draw_frame(Fixture& f, Renderer& rd, Draw draw) {
+  f.fb.bind();
+  rd.begin_frame(kW, kH);
+  draw();
+  rd.end_frame();
+  gl_finish();
+}
+
+void count_fps(benchmark::State& state) {
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 // Task view at 1280x720 with nf.eps changing every frame (the GUI's eps slider), glFinish
 // waiting for the rasteriser. Arg 0: the level sets re-evaluated at every pixel; arg 1:
 // TaskViewOptions::interactive (phi every 3 px, bilinear). Second argument: 1 draws only
@@ -41,14 +56,9 @@ void BM_LevelSetsAfterEpsChange(benchmark::State& state) {
   int i = 0;
   for (auto _ : state) {
     s.nf.eps = 0.05 + 0.001 * (i++ % 100);
-    f.fb.bind();
-    rd.begin_frame(kW, kH);
-    rd.draw_task(full, s, o);
-    rd.end_frame();
-    gl_finish();
+    draw_frame(f, rd, [&] { rd.draw_task(full, s, o); });
   }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  count_fps(state);
 }
 BENCHMARK(BM_LevelSetsAfterEpsChange)
     ->ArgNames({"interactive", "layer_only"})
@@ -72,14 +82,9 @@ void BM_LevelSetsAfterGoalMove(benchmark::State& state) {
   int i = 0;
   for (auto _ : state) {
     s.nf.z_goal[0] = x0 + 0.002 * (i++ % 100);
-    f.fb.bind();
-    rd.begin_frame(kW, kH);
-    rd.draw_task(full, s, o);
-    rd.end_frame();
-    gl_finish();
+    draw_frame(f, rd, [&] { rd.draw_task(full, s, o); });
   }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  count_fps(state);
 }
 BENCHMARK(BM_LevelSetsAfterGoalMove)
     ->ArgName("interactive")
@@ -97,11 +102,7 @@ void BM_TaskViewUnchanged(benchmark::State& state) {
   TaskViewOptions o;
   o.view = default_view(full, f.snap);
   for (auto _ : state) {
-    f.fb.bind();
-    rd.begin_frame(kW, kH);
-    rd.draw_task(full, f.snap, o);
-    rd.end_frame();
-    gl_finish();
+    draw_frame(f, rd, [&] { rd.draw_task(full, f.snap, o); });
   }
 }
 BENCHMARK(BM_TaskViewUnchanged)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -119,14 +120,9 @@ void BM_AllViewsAfterEpsChange(benchmark::State& state) {
   int i = 0;
   for (auto _ : state) {
     s.nf.eps = 0.05 + 0.001 * (i++ % 100);
-    f.fb.bind();
-    rd.begin_frame(kW, kH);
-    rd.draw_all(full, s, o);
-    rd.end_frame();
-    gl_finish();
+    draw_frame(f, rd, [&] { rd.draw_all(full, s, o); });
   }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  count_fps(state);
 }
 BENCHMARK(BM_AllViewsAfterEpsChange)
     ->ArgName("interactive")
@@ -199,8 +195,7 @@ void BM_HeadlessAllWithPng(benchmark::State& state) {
     rgba = {};
   }
   writer.finish();
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  count_fps(state);
   std::filesystem::remove_all(dir);
 }
 BENCHMARK(BM_HeadlessAllWithPng)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);

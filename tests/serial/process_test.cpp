@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/process.hpp"
 #include "pty_cable.hpp"
 
 extern char** environ;
@@ -39,18 +40,10 @@ struct Proc {
 
 Proc spawn(std::vector<std::string> args, const std::string& out) {
   args.insert(args.begin(), kBin);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
   Proc p;
   p.out = out;
   p.started = Clock::now();
-  if (posix_spawn(&p.pid, kBin.c_str(), &fa, nullptr, argv.data(), environ) != 0) p.pid = -1;
-  posix_spawn_file_actions_destroy(&fa);
+  p.pid = panservo::test::spawn_process(args, out);
   return p;
 }
 
