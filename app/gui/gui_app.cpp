@@ -658,10 +658,11 @@ void GuiApp::controls_panel() {
         });
       }
     }
-    // The seed of the random disturbance and noise: a new seed restarts the run.
+    // The seed of the random disturbance and noise: a new seed restarts the run (simulations
+    // only: a robot or a recording has no seed).
     int seed = static_cast<int>(base_.sim.seed);
-    ImGui::InputInt("seed (restarts)", &seed);
-    if (ImGui::IsItemDeactivatedAfterEdit() && seed >= 0) {
+    if (!link_ && !replay_) ImGui::InputInt("seed (restarts)", &seed);
+    if (!link_ && !replay_ && ImGui::IsItemDeactivatedAfterEdit() && seed >= 0) {
       sync_base();
       base_.sim.seed = static_cast<std::uint64_t>(seed);
       rebuild_sim();
@@ -751,13 +752,14 @@ void GuiApp::task_views(const ImGuiIO& io) {
     ImGui::InvisibleButton("canvas", {std::max(1.0f, avail.x), std::max(1.0f, avail.y)},
                            ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
                                ImGuiButtonFlags_MouseButtonMiddle);
-    task_view_input(l, io, i == 0);
+    task_view_input(l, io, i);
     ImGui::End();
   }
 }
 
 // Direct manipulation in a task view (pixel coordinates are framebuffer pixels).
-void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, bool primary) {
+void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, int lane) {
+  const bool primary = lane == 0;
   const bool hovered = ImGui::IsItemHovered();
   const Vec2 mouse = to_vec(io.MousePos) * fb_scale_;
   const Vec2 world = l.view.pixel_to_world(l.rect, mouse);
@@ -771,7 +773,9 @@ void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, bool primary) {
     l.view = render::default_view(l.rect, l.snap);
     return;
   }
+  if (dragging_ != 0 && drag_lane_ != lane) return;  // another view has the pointer
   if (ImGui::IsItemActivated()) {
+    drag_lane_ = lane;
     const double to_goal = (l.view.world_to_pixel(l.rect, goal.head<2>()) - mouse).norm();
     const double to_robot = (l.view.world_to_pixel(l.rect, {x.p1, x.p2}) - mouse).norm();
     if (!ImGui::IsMouseDown(ImGuiMouseButton_Left))

@@ -100,7 +100,7 @@ class GuiApp {
   void controls_panel();
   void readouts();
   void task_views(const ImGuiIO& io);
-  void task_view_input(LaneView& l, const ImGuiIO& io, bool primary);
+  void task_view_input(LaneView& l, const ImGuiIO& io, int lane);
   void image_panel();
   void plots_panel();
   void file_popups();
@@ -133,6 +133,7 @@ class GuiApp {
   bool ghost_coarse_ = false;  // the ghost shown is the drag preview
   bool interactive_ = false;   // a slider or the goal is being dragged
   int dragging_ = 0;           // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
+  int drag_lane_ = 0;          // the task view the drag started in
   bool quit_ = false, screenshot_ = false, recording_ = false;
   std::string message_;  // last refusal or error, shown until dismissed
   double message_time_ = 0;
