@@ -228,6 +228,7 @@ void GuiApp::reset() {
   for (const LaneView& l : lanes_) starts.push_back(l.scene.initial);
   sim_->post([starts](std::vector<Lane>& lanes) {
     for (std::size_t i = 0; i < lanes.size(); ++i) {
+      lanes[i].scene.initial = starts[i];
       lanes[i].session->runner().reset(starts[i]);
       lanes[i].pending.clear();
       ++lanes[i].generation;
@@ -414,10 +415,11 @@ std::string GuiApp::summary() {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "gui: %ld frames | sim t %.3f s | robot moved %.4f m from its start | goal "
-                "(%.4f, %.4f, %.4f) | k0 %g k1 %g eps_angle %g | ghost %zu points | frame "
-                "time median %.1f ms",
-                frames_, t, std::hypot(x.p1 - x0.p1, x.p2 - x0.p2), goal[0], goal[1], goal[2], g.k0,
-                g.k1, g.eps_angle, ghost_.size(), frame_time_median(true));
+                "(%.4f, %.4f, %.4f) | start (%.4f, %.4f, %.4f) | k0 %g k1 %g eps_angle %g | "
+                "ghost %zu points | frame time median %.1f ms",
+                frames_, t, std::hypot(x.p1 - x0.p1, x.p2 - x0.p2), goal[0], goal[1], goal[2],
+                x0.p1, x0.p2, x0.theta, g.k0, g.k1, g.eps_angle, ghost_.size(),
+                frame_time_median(true));
   std::string out = buf;
   out += " | lanes " + std::to_string(lanes()) + " | backend " + backend;
   if (estopped_) out += " | e-stop engaged";

@@ -73,6 +73,7 @@ void Runner::finish() {
 void Runner::reset(const BodyState& start) {
   backend_.reset(start);
   controller_.reset();
+  evaluate_now();  // last() shows the new start at once (a paused view draws it)
   stats_ = {};
   have_prev_ = false;
   prev_valid_ = true;

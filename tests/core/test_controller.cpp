@@ -165,3 +165,24 @@ TEST(Controller, NoHeapAllocationInAControlTick) {
 
 }  // namespace
 }  // namespace panservo
+
+namespace panservo {
+namespace {
+
+// The GUI's shove on the ideal plant: the position relaxes towards the hand, speeds are kept.
+TEST(IdealPlant, AHandPullsThePositionAndLetsGo) {
+  IdealPlant plant(unit_sensor(), {0.8, -3.5, 0.0, 0.25, 0.0, 0.0});
+  const Vec2 hand(1.3, -3.5);
+  ASSERT_TRUE(plant.drag_to(&hand));
+  const Command none{0, 0, 0, false};
+  for (int i = 0; i < 500; ++i) plant.advance(0.002, none, nullptr);  // 1 s = 3.3 tau
+  EXPECT_NEAR(plant.state().p1, 1.3, 0.5 * std::exp(-1.0 / IdealPlant::kHandTau) + 1e-3);
+  EXPECT_GT(plant.state().p1, 1.25);
+  ASSERT_TRUE(plant.drag_to(nullptr));
+  const double p1 = plant.state().p1;
+  plant.advance(0.002, none, nullptr);
+  EXPECT_DOUBLE_EQ(plant.state().p1, p1);  // at rest, let go: stays
+}
+
+}  // namespace
+}  // namespace panservo

@@ -125,6 +125,24 @@ TEST(GuiScript, SliderChangeAndGoalDragReachTheSimulation) {
   EXPECT_NEAR(field(pan.out, R"(goal \(([-0-9.]+),)"), 0.0, 1e-9) << pan.out;
 }
 
+TEST(GuiScript, PausedDragsSetTheStartAndShiftTurnsIt) {
+  const std::string script = tmp("gui_start_script.txt");
+  write(script,
+        "2 press space\n"
+        "6 drag robot 0.8 -3.5 1.0 -3.3 8\n"
+        "20 drag robot 1.0 -3.3 1.5 -3.3 8 shift\n"
+        "50 drag robot 1.0 -3.3 0.0 -0.5 2\n");  // a jump outside V: refused
+  // (Presses on one spot less than 0.3 s apart would make a double click: the view's reset.)
+  const CmdRun r = sh(kBin + " gui --headless --frames 60 --size 1280x720 --scene " + kScene +
+                      " --script " + script);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NEAR(field(r.out, R"(start \(([-0-9.]+),)"), 1.0, 0.02) << r.out;
+  EXPECT_NEAR(field(r.out, R"(start \([-0-9.]+, ([-0-9.]+),)"), -3.3, 0.02) << r.out;
+  EXPECT_NEAR(field(r.out, R"(start \([-0-9.]+, [-0-9.]+, ([-0-9.]+)\))"), 0.0, 0.05) << r.out;
+  EXPECT_NE(r.out.find("outside the visible set"), std::string::npos) << r.out;
+  EXPECT_NEAR(field(r.out, R"(sim t ([0-9.]+) s)"), 0.0, 1e-9) << r.out;  // paused at the start
+}
+
 TEST(GuiScript, BadScriptIsRefusedWithItsLine) {
   const std::string script = tmp("gui_bad_script.txt");
   write(script, "5 set controller.k1 3.5\n7 jump goal\n");

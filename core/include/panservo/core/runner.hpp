@@ -67,7 +67,7 @@ class Runner final : private CommandSource {
   void step();
   // Samples the current instant if it is due (the last row of a run).
   void finish();
-  // Back to t = 0 from `start`, statistics cleared.
+  // Back to t = 0 from `start`, statistics cleared; last() is the new start's sample.
   void reset(const BodyState& start);
 
   const Sample& last() const { return last_; }
