@@ -38,7 +38,7 @@ Script Script::load(const std::string& path) {
     e.line = n;
     if (!(is >> e.frame)) {
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      throw std::runtime_error(path + ":" + std::to_string(n) + ": expected a frame number");
+      throw std::invalid_argument(path + ":" + std::to_string(n) + ": expected a frame number");
     }
     is >> e.command >> e.target;
     bool ok = !is.fail() && e.frame >= 0;
@@ -62,8 +62,8 @@ Script Script::load(const std::string& path) {
       ok = false;
     }
     if (!ok)
-      throw std::runtime_error(path + ":" + std::to_string(n) + ": cannot read '" + line +
-                               "' (see app/gui/script.hpp for the commands)");
+      throw std::invalid_argument(path + ":" + std::to_string(n) + ": cannot read '" + line +
+                                  "' (see app/gui/script.hpp for the commands)");
     s.events_.push_back(e);
   }
   return s;

@@ -36,7 +36,7 @@ struct ScriptEvent {
 
 class Script {
  public:
-  // Throws std::runtime_error naming file and line of a malformed event.
+  // Throws std::invalid_argument (a usage error) naming file and line of a malformed event.
   static Script load(const std::string& path);
   // Feeds this frame's events into io (after the platform's NewFrame, before ImGui's).
   void apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale);

@@ -148,7 +148,7 @@ TEST(GuiScript, BadScriptIsRefusedWithItsLine) {
   write(script, "5 set controller.k1 3.5\n7 jump goal\n");
   const CmdRun r =
       sh(kBin + " gui --headless --frames 5 --scene " + kScene + " --script " + script);
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 2);  // bad input, like a bad scene
   EXPECT_NE(r.out.find("gui_bad_script.txt:2: cannot read '7 jump goal'"), std::string::npos)
       << r.out;
 }
