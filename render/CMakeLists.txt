@@ -25,7 +25,3 @@ target_link_libraries(panservo_render
   PRIVATE opencv_imgproc opencv_videoio PkgConfig::SPNG Threads::Threads)
 target_include_directories(panservo_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(panservo_render PRIVATE GL_GLEXT_PROTOTYPES=1)
-# The terrain reader is app/lib's; snapshots read it once it is built.
-if(EXISTS ${PROJECT_SOURCE_DIR}/app/lib/terrain.cpp)
-  target_compile_definitions(panservo_render PRIVATE PANSERVO_HAVE_TERRAIN=1)
-endif()

@@ -8,11 +8,9 @@ add_library(panservo_app STATIC
   scene.cpp
   registry.cpp
   session.cpp
+  terrain.cpp
   trace_csv.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/terrain.cpp)
-  target_sources(panservo_app PRIVATE terrain.cpp)
-endif()
 target_include_directories(panservo_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(panservo_app PUBLIC panservo_core tomlplusplus::tomlplusplus)
 target_compile_definitions(panservo_app PUBLIC PANSERVO_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")

@@ -16,9 +16,7 @@ Snapshot snapshot_of(const Scene& scene) {
   s.sensor = scene.sensor;
   s.nf = scene.nf;
   s.controller = scene.controller;
-#if PANSERVO_HAVE_TERRAIN
   s.terrain = read_terrain(scene);
-#endif
   s.t_end = scene.sim.duration;
   s.current.t = 0;
   s.current.x = scene.initial;
