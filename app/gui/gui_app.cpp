@@ -422,6 +422,7 @@ std::string GuiApp::summary() {
                 frame_time_median(true));
   std::string out = buf;
   out += " | lanes " + std::to_string(lanes()) + " | backend " + backend;
+  out += robot_summary();
   if (estopped_) out += " | e-stop engaged";
   if (!message_.empty()) {
     std::string m = message_;

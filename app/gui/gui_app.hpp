@@ -106,6 +106,7 @@ class GuiApp {
   void file_popups();
   void robot_panel();
   void find_robot();
+  std::string robot_summary() const;
   void estop(bool engage);
   void push_gains_to_robot();
 

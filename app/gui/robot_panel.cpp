@@ -31,6 +31,17 @@ void GuiApp::find_robot() {
   });
 }
 
+std::string GuiApp::robot_summary() const {
+#if PANSERVO_HAVE_SERIAL
+  if (link_) {
+    const serial::LinkStats st = link_->stats();
+    return std::string(" | ") + (st.side == serial::ControlSide::robot ? "robot" : "host") +
+           " in control | link " + (st.link_up ? "up" : "lost");
+  }
+#endif
+  return "";
+}
+
 void GuiApp::estop(bool engage) {
 #if PANSERVO_HAVE_SERIAL
   if (link_) link_->request_estop(engage);  // any thread (serial_backend.hpp)

@@ -244,7 +244,7 @@ TEST(GuiLink, MonitorsTheRobotOverASerialLineAndEStops) {
       sh("cd " + dir + " && " + kBin + " gui --headless --frames 170 --size " +
          "1280x720 --robot serial:" + cable.b() + " --screenshot " + shot + " --script " + script);
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_NE(r.out.find("backend serial"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("backend serial | host in control | link up"), std::string::npos) << r.out;
   EXPECT_GT(field(r.out, R"(robot moved ([0-9.]+) m)"), 0.05) << r.out;  // driven over the link
   EXPECT_NE(r.out.find("e-stop engaged"), std::string::npos) << r.out;
   // The recorded trace: the link's columns, rows over the 100 frames it was on.
@@ -261,6 +261,24 @@ TEST(GuiLink, MonitorsTheRobotOverASerialLineAndEStops) {
   waitpid(emu.pid, nullptr, 0);
   emu.pid = -1;
   EXPECT_NE(slurp(emu_log).find("ESTOP"), std::string::npos) << slurp(emu_log);
+}
+
+TEST(GuiLink, OnboardRobotGetsGainChangesAsParams) {
+  panservo::test::PtyCable cable;
+  const std::string emu_log = tmp("gui_onboard_emu.log");
+  Child emu = spawn({kBin, "emulate", "--port", cable.a(), "--onboard"}, emu_log);
+  const std::string script = tmp("gui_onboard.txt");
+  write(script, "25 set controller.k1 4\n");
+  const CmdRun r =
+      sh(kBin + " gui --headless --frames 50 --size 1280x720 --robot serial:" + cable.b() +
+         " --script " + script);
+  ASSERT_EQ(r.status, 0) << r.out;
+  kill(emu.pid, SIGTERM);
+  waitpid(emu.pid, nullptr, 0);
+  emu.pid = -1;
+  const std::string log = slurp(emu_log);
+  EXPECT_NE(log.find("PARAMS accepted: k0=3 k1=4"), std::string::npos) << log << r.out;
+  EXPECT_NE(r.out.find("robot in control | link up"), std::string::npos) << r.out;
 }
 
 TEST(GuiReplay, ScrubsARecordedRun) {
