@@ -124,7 +124,7 @@ int run_render(const RenderOptions& o) {
   Trace trace(static_cast<std::size_t>(std::ceil(t_last / scene.sim.sample_every)) + 16);
   runner.add_sink(&trace);
 
-  render::Snapshot snap = render::snapshot_of(scene);
+  render::Snapshot snap = render::snapshot_of(scene, session.backend(), session.controller());
   snap.t_end = single ? std::max(o.at, 1.0) : o.duration;
   const render::Rect full{0, 0, static_cast<double>(w), static_cast<double>(h)};
   const render::Rect task_rect = o.view == "all" ? render::layout_all(full).task : full;

@@ -140,9 +140,7 @@ void GuiApp::rebuild_sim() {
   std::vector<LaneView> lanes(n);
   std::vector<Scene> scenes;
   for (int i = 0; i < n; ++i) {
-    lanes[i].scene = n == 1 ? base_ : lane_scene(base_, i, &lanes[i].label);
-    if (n == 1) lane_scene(base_, 0, &lanes[i].label);
-    lanes[i].snap = render::snapshot_of(lanes[i].scene);
+    lanes[i].scene = lane_scene(base_, i, &lanes[i].label);
     // Keep the user's view when the lanes are rebuilt.
     if (i < static_cast<int>(lanes_.size()) && lanes_[i].view_set) {
       lanes[i].view = lanes_[i].view;
@@ -153,7 +151,13 @@ void GuiApp::rebuild_sim() {
   sim_.reset();
   sim_ = std::make_unique<SimThread>(scenes, opts_.robot);
   sim_->rtf = settings_.rtf;
-  sim_->run_sync([&](std::vector<Lane>& l) { upsilon2_ = l[0].session->controller().upsilon2(); });
+  // The thread has not started: its lanes are still ours to read.
+  sim_->run_sync([&](std::vector<Lane>& l) {
+    for (int i = 0; i < n; ++i)
+      lanes[i].snap =
+          render::snapshot_of(lanes[i].scene, l[i].session->backend(), l[i].session->controller());
+    upsilon2_ = l[0].session->controller().upsilon2();
+  });
   lanes_ = std::move(lanes);
   trace_recording_ = false;
   find_robot();
@@ -356,7 +360,6 @@ void GuiApp::predict(bool coarse) {
   const Scene& s = l.scene;
   BodyState start = s.initial;
   if (settings_.ghost_from_now && l.state.current.t > 0) start = l.state.current.x;
-  ghost_.clear();
   ghost_samples_.clear();
   ghost_dirty_ = false;
   if (!in_visible_set(s.sensor, start.z())) return;
@@ -373,8 +376,6 @@ void GuiApp::predict(bool coarse) {
     if (runner.last().out.status != Status::ok) break;
   }
   runner.finish();
-  ghost_.reserve(ghost_samples_.size());
-  for (const Sample& g : ghost_samples_) ghost_.emplace_back(g.x.p1, g.x.p2);
 }
 
 void GuiApp::dump_ghost(const std::string& path) {
@@ -418,7 +419,7 @@ std::string GuiApp::summary() {
                 "(%.4f, %.4f, %.4f) | start (%.4f, %.4f, %.4f) | k0 %g k1 %g eps_angle %g | "
                 "ghost %zu points | frame time median %.1f ms",
                 frames_, t, std::hypot(x.p1 - x0.p1, x.p2 - x0.p2), goal[0], goal[1], goal[2],
-                x0.p1, x0.p2, x0.theta, g.k0, g.k1, g.eps_angle, ghost_.size(),
+                x0.p1, x0.p2, x0.theta, g.k0, g.k1, g.eps_angle, ghost_samples_.size(),
                 frame_time_median(true));
   std::string out = buf;
   out += " | lanes " + std::to_string(lanes()) + " | backend " + backend;
@@ -458,7 +459,7 @@ void GuiApp::build(float fb_scale) {
   if (settings_.ghost &&
       (ghost_dirty_ || settings_.ghost_from_now || (ghost_coarse_ && !interactive_)))
     predict(interactive_);
-  if (!settings_.ghost) ghost_.clear();
+  if (!settings_.ghost) ghost_samples_.clear();
 }
 
 void GuiApp::menu_bar() {
@@ -879,9 +880,10 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
     o.slice = settings_.slice_camera ? render::Slice::camera : render::Slice::goal;
     o.field_arrows = settings_.field_arrows;
     o.interactive = interactive_;
-    if (i == 0 && !ghost_.empty()) {
+    if (i == 0 && !ghost_samples_.empty()) {
       render::Polyline ghost;
-      ghost.points = ghost_;
+      ghost.points.reserve(ghost_samples_.size());
+      for (const Sample& g : ghost_samples_) ghost.points.emplace_back(g.x.p1, g.x.p2);
       ghost.label = settings_.ghost_from_now ? "prediction from now" : "prediction from start";
       o.extra.push_back(std::move(ghost));
     }

@@ -85,7 +85,6 @@ class GuiApp {
   SimThread& sim() { return *sim_; }
   const LaneView& lane(int i) const { return lanes_[i]; }
   int lanes() const { return static_cast<int>(lanes_.size()); }
-  const std::vector<Vec2>& ghost() const { return ghost_; }
   const std::string& message() const { return message_; }
   // Summary line printed when the GUI exits.
   std::string summary();
@@ -128,7 +127,6 @@ class GuiApp {
 
   render::Rect image_rect_, plots_rect_;
   float fb_scale_ = 1;
-  std::vector<Vec2> ghost_;
   std::vector<Sample> ghost_samples_;
   bool ghost_dirty_ = true;
   bool ghost_coarse_ = false;  // the ghost shown is the drag preview

@@ -78,15 +78,13 @@ void SimThread::run_sync(const std::function<void(std::vector<Lane>&)>& fn) {
 void SimThread::drain(int i, LaneState& out) {
   std::lock_guard lock(mutex_);
   LaneState& s = shared_[i];
-  if (s.generation != out.generation) out.fresh.clear();
-  out.fresh.insert(out.fresh.end(), s.fresh.begin(), s.fresh.end());
+  // Samples the UI has not taken yet stay, unless the lane was reset since.
+  std::vector<Sample> fresh;
+  if (s.generation == out.generation) fresh = std::move(out.fresh);
+  fresh.insert(fresh.end(), s.fresh.begin(), s.fresh.end());
   s.fresh.clear();
-  out.current = s.current;
-  out.slab_poses = s.slab_poses;
-  out.saturated = s.saturated;
-  out.stats = s.stats;
-  out.generation = s.generation;
-  out.params = s.params;
+  out = s;
+  out.fresh = std::move(fresh);
 }
 
 void SimThread::run_requests() {

@@ -11,21 +11,20 @@ double Snapshot::half_fov() const {
   return std::atan(sensor.tan_half_fov);
 }
 
-Snapshot snapshot_of(const Scene& scene) {
+Snapshot snapshot_of(const Scene& scene, RobotBackend& backend, const Controller& controller) {
   Snapshot s;
   s.sensor = scene.sensor;
   s.nf = scene.nf;
   s.controller = scene.controller;
   s.terrain = read_terrain(scene);
   s.t_end = scene.sim.duration;
-  s.current.t = 0;
-  s.current.x = scene.initial;
-  const Measurement m = measure_state(scene.sensor, scene.initial, 0);
-  s.current.y = m.y;
-  s.current.valid = m.valid;
-  const Controller ctl = make_controller(scene);
-  s.current.out = ctl.evaluate(m);
+  capture_current(backend, controller, s);
   return s;
+}
+
+Snapshot snapshot_of(const Scene& scene) {
+  IdealPlant start(scene.sensor, scene.initial);
+  return snapshot_of(scene, start, make_controller(scene));
 }
 
 void copy_trace(const Trace& trace, Snapshot& s) {

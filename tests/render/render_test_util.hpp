@@ -29,7 +29,7 @@ inline Snapshot run_to(const Scene& scene, double t) {
   Trace trace(static_cast<std::size_t>(t / scene.sim.sample_every) + 16);
   session.runner().add_sink(&trace);
   while (session.runner().time() < t - 1e-9) session.runner().step();
-  Snapshot s = snapshot_of(scene);
+  Snapshot s = snapshot_of(scene, session.backend(), session.controller());
   s.t_end = scene.sim.duration;
   copy_trace(trace, s);
   capture_current(session.backend(), session.controller(), s);

@@ -31,7 +31,10 @@ struct Snapshot {
   double half_fov() const;  // [rad]
 };
 
-// The parameters of a scene with an empty trace, the current sample at the scene's start.
+// The parameters of a scene with an empty trace; the current sample is the back-end's state
+// now with the controller's evaluation of it (as capture_current).
+Snapshot snapshot_of(const Scene& scene, RobotBackend& backend, const Controller& controller);
+// The same at the scene's start, with a controller of its own (Upsilon2 estimated again).
 Snapshot snapshot_of(const Scene& scene);
 // Replaces the trace of s by the samples of `trace` (oldest first) and its current sample by
 // the newest one.
