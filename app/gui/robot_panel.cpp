@@ -148,19 +148,8 @@ void GuiApp::scrub_to(double t) {
   LaneView& l = lanes_[0];
   l.snap.trace.clear();
   const std::size_t last = replay_->index_at(t);
-  for (std::size_t i = 0; i <= last && i < replay_->rows(); ++i) {
-    const serial::ReplayRow& r = replay_->row(i);
-    Sample s;
-    s.t = r.t;
-    s.x = r.x;
-    s.y = r.y;
-    s.valid = r.valid;
-    s.out.cmd = {r.v1, r.v3, r.u2, false};
-    s.out.phi = r.phi;
-    s.out.eta = r.eta;
-    s.out.status = r.valid && std::isfinite(r.phi) ? Status::ok : Status::invalid_measurement;
-    l.snap.trace.push_back(s);
-  }
+  for (std::size_t i = 0; i <= last && i < replay_->rows(); ++i)
+    l.snap.trace.push_back(replay_->recorded(i));
   serial::ReplayBackend* rp = replay_;
   sim_->post([rp, t](std::vector<Lane>& lanes) {
     rp->seek(t);

@@ -123,6 +123,20 @@ BodyState ReplayBackend::state() const {
           mix(a.x.alpha, b.x.alpha), mix(a.x.u1, b.x.u1), mix(a.x.alphadot, b.x.alphadot)};
 }
 
+Sample ReplayBackend::recorded(std::size_t i) const {
+  const ReplayRow& r = rows_[i];
+  Sample s;
+  s.t = r.t;
+  s.x = r.x;
+  s.y = r.y;
+  s.valid = r.valid;
+  s.out.cmd = {r.v1, r.v3, r.u2, false};
+  s.out.phi = r.phi;
+  s.out.eta = r.eta;
+  s.out.status = r.valid && std::isfinite(r.phi) ? Status::ok : Status::invalid_measurement;
+  return s;
+}
+
 Measurement ReplayBackend::measure() {
   const ReplayRow& r = rows_[index_at(t_)];
   const BodyState x = state();

@@ -52,6 +52,9 @@ class ReplayBackend final : public RobotBackend {
   const ReplayRow& row(std::size_t i) const { return rows_[i]; }
   // The last row at or before t.
   std::size_t index_at(double t) const;
+  // Row i as a trace sample, with the recorded commands, phi and eta as the controller output
+  // (status ok where the row was valid and had phi), for views scrubbing the recording.
+  Sample recorded(std::size_t i) const;
   // Median spacing of the rows: the natural controller period of a replay [s].
   double row_period() const { return period_; }
   const std::string& path() const { return path_; }
