@@ -212,8 +212,7 @@ int run_gui(const Options& o) {
       Loop loop(o, app, script);
       for (long f = 1; !glfwWindowShouldClose(win) && !app.quit_requested(); ++f) {
         glfwPollEvents();
-        for (const std::string& p : dropped) app.open_scene(p);
-        dropped.clear();
+        app.drop_files(std::exchange(dropped, {}));
         if (o.lockstep) app.sim().advance_blocking(settings.rtf / 60.0);
         int fw, fh, ww, wh;
         glfwGetFramebufferSize(win, &fw, &fh);

@@ -204,6 +204,10 @@ void GuiApp::pull() {
   }
 }
 
+void GuiApp::drop_files(const std::vector<std::string>& paths) {
+  dropped_.insert(dropped_.end(), paths.begin(), paths.end());
+}
+
 void GuiApp::set_compare(bool on) {
   if (settings_.compare == on) return;
   settings_.compare = on;
@@ -436,6 +440,7 @@ std::string GuiApp::summary() {
 void GuiApp::build(float fb_scale) {
   fb_scale_ = fb_scale;
   ++frames_;
+  for (const std::string& path : std::exchange(dropped_, {})) open_scene(path);
   pull();
   const ImGuiIO& io = ImGui::GetIO();
 
@@ -477,7 +482,7 @@ void GuiApp::menu_bar() {
     }
     ImGui::Separator();
     if (ImGui::MenuItem("Screenshot", "F12")) screenshot_ = true;
-    if (ImGui::MenuItem("Record video frames", nullptr, recording_)) recording_ = !recording_;
+    if (ImGui::MenuItem("Record video frames", nullptr, recording_)) set_recording(!recording_);
     if (ImGui::MenuItem("Record the trace (CSV)", nullptr, trace_recording_))
       record_trace(!trace_recording_);
     ImGui::Separator();

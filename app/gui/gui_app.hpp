@@ -61,6 +61,10 @@ class GuiApp {
   bool quit_requested() const { return quit_; }
   bool screenshot_requested() { return std::exchange(screenshot_, false); }
   bool recording() const { return recording_; }
+  // The window-frame recording (File > Record video frames).
+  void set_recording(bool on) { recording_ = on; }
+  // Files dropped on the window: the first scene among them opens at the next frame.
+  void drop_files(const std::vector<std::string>& paths);
 
   // Opens a scene file (menu, recent list, drag and drop). On error the message is shown in
   // the window and the current scene stays.
@@ -139,7 +143,8 @@ class GuiApp {
   std::string open_path_, save_path_;
   bool open_popup_ = false, save_popup_ = false;
   long frames_ = 0;
-  std::vector<double> frame_ms_;  // every frame's work time [ms]
+  std::vector<std::string> dropped_;  // files dropped since the last frame
+  std::vector<double> frame_ms_;      // every frame's work time [ms]
 
   // A live robot or a replay behind lane 1 (null otherwise); their panels use them.
   serial::SerialBackend* link_ = nullptr;

@@ -56,7 +56,9 @@ Script Script::load(const std::string& path) {
       ok = ok && !e.target.empty();
     } else if (e.command == "scrub") {
       std::istringstream(e.target) >> e.value;
-    } else if (e.command == "compare" || e.command == "record") {
+    } else if (e.command == "drop") {
+      ok = ok && !e.target.empty();
+    } else if (e.command == "compare" || e.command == "record" || e.command == "video") {
       ok = ok && (e.target == "on" || e.target == "off");
     } else {
       ok = false;
@@ -83,6 +85,10 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       app.open_scene(e.target);  // as File > Open and drag-and-drop do
     } else if (e.command == "scrub" && frame == e.frame) {
       app.scrub_to(e.value);  // as the replay timeline does
+    } else if (e.command == "drop" && frame == e.frame) {
+      app.drop_files({e.target});  // as the window's drop callback does
+    } else if (e.command == "video" && frame == e.frame) {
+      app.set_recording(e.target == "on");  // as File > Record video frames does
     } else if (e.command == "record" && frame == e.frame) {
       app.record_trace(e.target == "on");  // as the Record the trace button does
     } else if (e.command == "compare" && frame == e.frame) {

@@ -10,6 +10,8 @@
 //   80 scrub 2.5                      # a replay's timeline to t = 2.5 s
 //   90 compare on                     # comparison mode on or off
 //   95 record on                      # recording the trace (CSV) on or off
+//   96 video on                       # recording the window's frames (PNG) on or off
+//   97 drop other.toml                # a file dropped on the window
 #pragma once
 
 #include <string>

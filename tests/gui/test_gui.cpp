@@ -184,7 +184,7 @@ TEST(GuiFiles, AnInvalidSceneShowsItsErrorAndKeepsTheCurrentOne) {
             std::string::npos)
       << r.out;
   EXPECT_NEAR(field(r.out, R"(goal \(([-0-9.]+),)"), 0.0, 1e-9);
-  write(script, "3 open " + good + "\n");
+  write(script, "3 drop " + good + "\n");  // dropped on the window
   const CmdRun ok = sh(kBin + " gui --headless --frames 8 --size 800x600 --scene " + kScene +
                        " --script " + script);
   ASSERT_EQ(ok.status, 0) << ok.out;
@@ -204,6 +204,26 @@ TEST(GuiCapture, F12WritesAScreenshot) {
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".png" && !cv::imread(e.path().string()).empty()) ++shots;
   EXPECT_EQ(shots, 1) << r.out;
+}
+
+TEST(GuiCapture, RecordWritesTheWindowsFrames) {
+  const std::string dir = tmp("gui_video");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write(dir + "/script.txt", "4 video on\n14 video off\n");
+  const CmdRun r = sh("cd " + dir + " && " + kBin + " gui --headless --frames 20 --size 800x600 " +
+                      "--scene " + kScene + " --script script.txt");
+  ASSERT_EQ(r.status, 0) << r.out;
+  int folders = 0, frames = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_directory()) {
+      ++folders;
+      for (const auto& f : fs::directory_iterator(e.path()))
+        if (!cv::imread(f.path().string()).empty()) ++frames;
+    }
+  EXPECT_EQ(folders, 1) << r.out;
+  EXPECT_GE(frames, 9) << r.out;  // frames 4 .. 13 (or 14)
+  EXPECT_LE(frames, 11) << r.out;
 }
 
 TEST(GuiCompare, ThreeConfigurationsSideBySide) {
