@@ -192,13 +192,19 @@ TEST(GuiFiles, AnInvalidSceneShowsItsErrorAndKeepsTheCurrentOne) {
   EXPECT_EQ(ok.out.find("message:"), std::string::npos) << ok.out;
 }
 
-TEST(GuiCapture, F12WritesAScreenshot) {
-  const std::string dir = tmp("gui_f12");
+// The headless GUI run in a fresh folder `dir` (captures land in the working folder) with
+// `script`, for `frames` frames.
+CmdRun headless_in(const std::string& dir, int frames, const std::string& script) {
   fs::remove_all(dir);
   fs::create_directories(dir);
-  write(dir + "/script.txt", "4 press f12\n");
-  const CmdRun r = sh("cd " + dir + " && " + kBin + " gui --headless --frames 8 --size 800x600 " +
-                      "--scene " + kScene + " --script script.txt");
+  write(dir + "/script.txt", script);
+  return sh("cd " + dir + " && " + kBin + " gui --headless --frames " + std::to_string(frames) +
+            " --size 800x600 --scene " + kScene + " --script script.txt");
+}
+
+TEST(GuiCapture, F12WritesAScreenshot) {
+  const std::string dir = tmp("gui_f12");
+  const CmdRun r = headless_in(dir, 8, "4 press f12\n");
   ASSERT_EQ(r.status, 0) << r.out;
   int shots = 0;
   for (const auto& e : fs::directory_iterator(dir))
@@ -208,11 +214,7 @@ TEST(GuiCapture, F12WritesAScreenshot) {
 
 TEST(GuiCapture, RecordWritesTheWindowsFrames) {
   const std::string dir = tmp("gui_video");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  write(dir + "/script.txt", "4 video on\n14 video off\n");
-  const CmdRun r = sh("cd " + dir + " && " + kBin + " gui --headless --frames 20 --size 800x600 " +
-                      "--scene " + kScene + " --script script.txt");
+  const CmdRun r = headless_in(dir, 20, "4 video on\n14 video off\n");
   ASSERT_EQ(r.status, 0) << r.out;
   int folders = 0, frames = 0;
   for (const auto& e : fs::directory_iterator(dir))
