@@ -25,6 +25,7 @@ endif()
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
+add_subdirectory(core/scene)
 add_subdirectory(app/lib)
 add_subdirectory(plugins)
 if(PANSERVO_WITH_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)

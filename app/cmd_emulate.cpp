@@ -11,7 +11,8 @@
 #include <thread>
 
 #include "command.hpp"
-#include "panservo/app/registry.hpp"
+#include "panservo/scene/backends.hpp"
+#include "panservo/serial/link_config.hpp"
 #include "panservo/serial/posix_serial.hpp"
 #include "panservo/serial/robot_link.hpp"
 #include "scene_options.hpp"
@@ -60,8 +61,9 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   BackendInstance plant = make_backend(scene);
   Controller controller = make_controller(scene);
 
-  const double rate = o.rate > 0 ? o.rate : scene.positive("link.rate", 200.0);
-  const double watchdog = o.watchdog > 0 ? o.watchdog : scene.positive("link.watchdog", 0.2);
+  const serial::LinkSceneConfig& lc = serial::link_config(scene);
+  const double rate = o.rate > 0 ? o.rate : lc.rate;
+  const double watchdog = o.watchdog > 0 ? o.watchdog : lc.watchdog;
   if (!serial::baud_supported(o.baud))
     throw std::runtime_error("--baud " + std::to_string(o.baud) + " is not a supported rate");
   serial::PosixSerial port(o.port, o.baud);
@@ -72,10 +74,9 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   cfg.watchdog = watchdog;
   cfg.period = 1.0 / rate;
   cfg.onboard = o.onboard;
-  const auto tel_every = scene.find("link.telemetry_every");
-  cfg.telemetry_every = tel_every ? static_cast<int>(tel_every->value_or(std::int64_t{4}))
-                                  : std::max(1, static_cast<int>(std::lround(rate / 50.0)));
-  if (cfg.telemetry_every < 1) scene.fail("link.telemetry_every", tel_every, "must be >= 1");
+  cfg.telemetry_every = lc.telemetry_every >= 1
+                            ? static_cast<int>(lc.telemetry_every)
+                            : std::max(1, static_cast<int>(std::lround(rate / 50.0)));
   serial::RobotLink link(cfg, sink, &controller);
 
   std::FILE* tf = nullptr;

@@ -3,6 +3,7 @@
 // (the columns of `panservo sim` plus the link statistics).
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "command.hpp"
 #include "panservo/app/session.hpp"
 #include "panservo/app/trace_csv.hpp"
+#include "panservo/core/params.hpp"
 #include "panservo/serial/serial_backend.hpp"
 #include "scene_options.hpp"
 
@@ -95,43 +97,57 @@ class BackgroundTrace final : public SampleSink {
 
 struct ParamChange {
   double at = 0;
-  std::string key;
+  const Param<SceneConfig>* param = nullptr;  // a PARAMS entry of the parameter table
   double value = 0;
 };
+
+// "controller.k1" or its short form "k1": an entry PARAMS carries (table flag kWire).
+const Param<SceneConfig>* wire_param(std::string_view key) {
+  for (const Param<SceneConfig>* p : wire_params())
+    if (p->info.key == key || p->info.key.substr(p->info.key.find('.') + 1) == key) return p;
+  return nullptr;
+}
+
+std::string wire_names() {
+  std::string out;
+  for (const Param<SceneConfig>* p : wire_params())
+    out += (out.empty() ? "" : ", ") + std::string(p->info.key.substr(p->info.key.find('.') + 1));
+  return out;
+}
 
 ParamChange parse_param_at(const std::string& s) {
   // T:KEY=VALUE
   const auto colon = s.find(':'), eq = s.find('=');
+  const auto refuse = [&](const std::string& why) {
+    throw CLI::ValidationError("--param-at", "'" + s + "': " + why);
+  };
+  if (colon == std::string::npos || eq == std::string::npos || eq < colon)
+    refuse("expected T:KEY=VALUE, e.g. 2.5:k1=3");
   ParamChange p;
+  std::size_t used = 0;
   try {
-    if (colon == std::string::npos || eq == std::string::npos || eq < colon)
-      throw std::invalid_argument("form");
-    std::size_t used = 0;
     p.at = std::stod(s.substr(0, colon), &used);
-    if (used != colon) throw std::invalid_argument("time");
-    p.key = s.substr(colon + 1, eq - colon - 1);
-    const std::string v = s.substr(eq + 1);
-    p.value = std::stod(v, &used);
-    if (used != v.size()) throw std::invalid_argument("value");
   } catch (const std::exception&) {
-    throw CLI::ValidationError("--param-at", "'" + s + "': expected T:KEY=VALUE, e.g. 2.5:k1=3");
+    used = std::string::npos;
   }
-  for (const char* k : {"k0", "k1", "eps_angle", "kp", "kd"})
-    if (p.key == k) {
-      if (!(p.value > 0))
-        throw CLI::ValidationError("--param-at", "'" + s + "': gains must be positive");
-      return p;
+  if (used != colon || !std::isfinite(p.at) || p.at < 0) refuse("T must be a time >= 0 [s]");
+  const std::string key = s.substr(colon + 1, eq - colon - 1), v = s.substr(eq + 1);
+  p.param = wire_param(key);
+  if (!p.param) refuse("unknown gain '" + key + "' (" + wire_names() + ")");
+  const ParamInfo& info = p.param->info;
+  if (info.type == ParamType::choice) {
+    p.value = info.choice_index(v);
+  } else {
+    try {
+      p.value = std::stod(v, &used);
+    } catch (const std::exception&) {
+      used = std::string::npos;
     }
-  throw CLI::ValidationError(
-      "--param-at", "'" + s + "': unknown gain '" + p.key + "' (k0, k1, eps_angle, kp, kd)");
-}
-
-void apply(Gains& g, const ParamChange& p) {
-  if (p.key == "k0") g.k0 = p.value;
-  if (p.key == "k1") g.k1 = p.value;
-  if (p.key == "eps_angle") g.eps_angle = p.value;
-  if (p.key == "kp") g.kp = p.value;
-  if (p.key == "kd") g.kd = p.value;
+    if (used != v.size()) refuse("expected a number after '='");
+  }
+  if (const std::string why = info.check(p.value); !why.empty())
+    refuse(std::string(info.key) + " " + why);
+  return p;
 }
 
 int run_link(const SceneOptions& so, const std::string& robot, double duration,
@@ -169,13 +185,16 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
       if (done[i] || r.time() < changes[i].at) continue;
       done[i] = true;
       ControllerConfig c = session.controller().config();
-      apply(c.gains, changes[i]);
+      SceneConfig sc;
+      sc.controller = c;
+      changes[i].param->set(sc, changes[i].value);
+      c = sc.controller;
       // The host's own controller takes the gains at once (it drives in host mode and
       // monitors in onboard mode); PARAMS gives them to the robot.
       session.controller().set_config(c);
       link->push_params(c);
-      std::printf("link: t=%.3f PARAMS %s=%g sent\n", r.time(), changes[i].key.c_str(),
-                  changes[i].value);
+      std::printf("link: t=%.3f PARAMS %s=%g sent\n", r.time(),
+                  std::string(changes[i].param->info.key).c_str(), changes[i].value);
     }
     print_log();
   }

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "command.hpp"
-#include "panservo/app/scene.hpp"
+#include "panservo/scene/scene.hpp"
 
 namespace panservo {
 

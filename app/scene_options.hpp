@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "panservo/app/scene.hpp"
+#include "panservo/scene/scene.hpp"
 
 namespace panservo {
 

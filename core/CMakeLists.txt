@@ -6,7 +6,8 @@ add_library(panservo_core STATIC
   src/nav.cpp
   src/controller.cpp
   src/plant.cpp
-  src/runner.cpp)
+  src/runner.cpp
+  src/params.cpp)
 target_include_directories(panservo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(panservo_core PUBLIC Eigen3::Eigen)
 set_target_properties(panservo_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

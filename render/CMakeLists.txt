@@ -21,7 +21,7 @@ add_library(panservo_render STATIC
 target_include_directories(panservo_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${STB_TRUETYPE_INCLUDE})
 target_link_libraries(panservo_render
-  PUBLIC panservo_app panservo_core opencv_core OpenGL::OpenGL OpenGL::EGL
+  PUBLIC panservo_scene panservo_core opencv_core OpenGL::OpenGL OpenGL::EGL
   PRIVATE opencv_imgproc opencv_videoio PkgConfig::SPNG Threads::Threads)
 target_include_directories(panservo_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(panservo_render PRIVATE GL_GLEXT_PROTOTYPES=1)

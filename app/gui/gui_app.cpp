@@ -12,6 +12,7 @@
 
 #include "panservo/app/trace_csv.hpp"
 #include "panservo/core/plant.hpp"
+#include "panservo/scene/section.hpp"
 
 namespace panservo::gui {
 
@@ -19,56 +20,11 @@ namespace {
 
 constexpr std::size_t kMaxTrace = 20000;  // samples kept per lane for the views
 
-// Sets a dotted key of a TOML table, making tables on the way.
-void set_path(toml::table& root, std::string_view key, toml::node&& value) {
-  toml::table* t = &root;
-  for (auto dot = key.find('.'); dot != std::string_view::npos; dot = key.find('.')) {
-    const std::string part(key.substr(0, dot));
-    key.remove_prefix(dot + 1);
-    toml::node* n = t->get(part);
-    if (!n || !n->is_table()) n = &t->insert_or_assign(part, toml::table{}).first->second;
-    t = n->as_table();
-  }
-  value.visit([&](auto&& v) { t->insert_or_assign(std::string(key), std::move(v)); });
+std::string_view name_of(NfKind k) {
+  return find_core_param("nf.kind")->info.choices[static_cast<std::size_t>(k)];
 }
-
-const char* kind_name(NfKind k) {
-  return k == NfKind::kr ? "kr" : "new";
-}
-const char* orientation_name(Orientation o) {
-  return o == Orientation::smooth ? "smooth" : "nonsmooth";
-}
-const char* graph_error_name(GraphError g) {
-  return g == GraphError::pd ? "pd" : "feedforward";
-}
-const char* angle_name(AngleMode a) {
-  return a == AngleMode::atan2 ? "atan2" : "lifted";
-}
-
-// The scene's document with the UI's current parameters written back into it.
-toml::table scene_document(const Scene& s) {
-  toml::table t = s.table;
-  const ControllerConfig& c = s.controller;
-  set_path(t, "goal.p", toml::array{s.nf.z_goal[0], s.nf.z_goal[1]});
-  set_path(t, "goal.alpha", toml::value<double>(s.nf.z_goal[2]));
-  set_path(t, "nf.kind", toml::value<std::string>(kind_name(s.nf.kind)));
-  set_path(t, "nf.eps", toml::value<double>(s.nf.eps));
-  set_path(t, "nf.k", toml::value<double>(s.nf.k));
-  set_path(t, "nf.alpha_weight", toml::value<double>(s.nf.alpha_weight));
-  set_path(t, "controller.orientation", toml::value<std::string>(orientation_name(c.orientation)));
-  set_path(t, "controller.graph_error", toml::value<std::string>(graph_error_name(c.graph_error)));
-  set_path(t, "controller.angle", toml::value<std::string>(angle_name(c.angle)));
-  set_path(t, "controller.k0", toml::value<double>(c.gains.k0));
-  set_path(t, "controller.k1", toml::value<double>(c.gains.k1));
-  set_path(t, "controller.eps_angle", toml::value<double>(c.gains.eps_angle));
-  set_path(t, "controller.kp", toml::value<double>(c.gains.kp));
-  set_path(t, "controller.kd", toml::value<double>(c.gains.kd));
-  set_path(t, "initial.p", toml::array{s.initial.p1, s.initial.p2});
-  set_path(t, "initial.theta", toml::value<double>(s.initial.theta));
-  set_path(t, "initial.alpha", toml::value<double>(s.initial.alpha));
-  set_path(t, "initial.u1", toml::value<double>(s.initial.u1));
-  set_path(t, "initial.alphadot", toml::value<double>(s.initial.alphadot));
-  return t;
+std::string_view name_of(Orientation o) {
+  return find_core_param("controller.orientation")->info.choices[static_cast<std::size_t>(o)];
 }
 
 // Lane i of the comparison (the paper's Fig. 2): the scene, KR instead of the new NF, and
@@ -77,15 +33,15 @@ Scene lane_scene(const Scene& base, int i, std::string* label) {
   Scene s = base;
   if (i == 1) {
     s.nf.kind = base.nf.kind == NfKind::kr ? NfKind::eq18 : NfKind::kr;
-    *label = std::string("NF ") + kind_name(s.nf.kind);
+    *label = "NF " + std::string(name_of(s.nf.kind));
   } else if (i == 2) {
     s.controller.orientation = base.controller.orientation == Orientation::smooth
                                    ? Orientation::nonsmooth
                                    : Orientation::smooth;
-    *label = std::string(orientation_name(s.controller.orientation)) + " orientation";
+    *label = std::string(name_of(s.controller.orientation)) + " orientation";
   } else {
-    *label = std::string("NF ") + kind_name(s.nf.kind) + ", " +
-             orientation_name(s.controller.orientation);
+    *label = "NF " + std::string(name_of(s.nf.kind)) + ", " +
+             std::string(name_of(s.controller.orientation));
   }
   return s;
 }
@@ -96,20 +52,34 @@ bool slider(const char* label, double* v, double lo, double hi, bool log,
                              log ? ImGuiSliderFlags_Logarithmic : 0);
 }
 
-template <class E>
-bool combo(const char* label, E* v, std::initializer_list<std::pair<const char*, E>> items) {
+// A choice of the parameter table, by its labels.
+bool combo(const char* label, const ParamInfo& p, double* v,
+           std::span<const std::string_view> labels) {
   bool changed = false;
-  const char* now = "";
-  for (const auto& [name, e] : items)
-    if (e == *v) now = name;
-  if (ImGui::BeginCombo(label, now)) {
-    for (const auto& [name, e] : items)
-      if (ImGui::Selectable(name, e == *v)) {
-        *v = e;
+  const std::size_t now = static_cast<std::size_t>(*v);
+  if (ImGui::BeginCombo(label, std::string(labels[now]).c_str())) {
+    for (std::size_t i = 0; i < p.choices.size(); ++i)
+      if (ImGui::Selectable(std::string(labels[i]).c_str(), i == now)) {
+        *v = static_cast<double>(i);
         changed = true;
       }
     ImGui::EndCombo();
   }
+  return changed;
+}
+bool combo(const ParamInfo& p, double* v) {
+  return combo(std::string(p.label).c_str(), p, v,
+               p.choice_labels.empty() ? p.choices : p.choice_labels);
+}
+
+// The control of a live table entry: a slider or a combo. Returns true when it changed *v.
+bool control(const ParamInfo& p, double* v) {
+  const bool changed = p.type == ParamType::choice ? combo(p, v)
+                                                   : slider(std::string(p.label).c_str(), v,
+                                                            p.slider.lo, p.slider.hi, p.slider.log);
+  if (ImGui::IsItemHovered() && !p.help.empty())
+    ImGui::SetTooltip("%s: %s%s%s", std::string(p.key).c_str(), std::string(p.help).c_str(),
+                      p.equation.empty() ? "" : ", ", std::string(p.equation).c_str());
   return changed;
 }
 
@@ -286,42 +256,16 @@ void GuiApp::start_changed() {
 
 bool GuiApp::set_param(const std::string& key, double v) {
   Scene& s = lanes_[0].scene;
-  Gains& g = s.controller.gains;
-  auto all_gains = [&] {
-    for (LaneView& l : lanes_) l.scene.controller.gains = g;
-    controller_changed();
-  };
-  auto all_nf = [&](auto&& edit) {
-    for (LaneView& l : lanes_) edit(l.scene.nf);
-    nf_changed(true);
-  };
   if (!std::isfinite(v)) {
     refuse(key + " = " + std::to_string(v) + ": must be finite");
     return false;
   }
-  double* gain = key == "controller.k0"          ? &g.k0
-                 : key == "controller.k1"        ? &g.k1
-                 : key == "controller.eps_angle" ? &g.eps_angle
-                 : key == "controller.kp"        ? &g.kp
-                 : key == "controller.kd"        ? &g.kd
-                                                 : nullptr;
-  if (gain) {
-    if (!(v > 0)) {
-      refuse(key + ": must be positive");
+  if (const Param<SceneConfig>* p = find_core_param(key); p && p->info.live()) {
+    if (const std::string why = p->info.check(v); !why.empty()) {
+      refuse(key + ": " + why);
       return false;
     }
-    *gain = v;
-    all_gains();
-    return true;
-  }
-  if (key == "nf.eps" || key == "nf.k" || key == "nf.alpha_weight") {
-    if (!(v > 0) || (key == "nf.k" && v < 1)) {
-      refuse(key + ": out of range");
-      return false;
-    }
-    all_nf([&](NfParams& nf) {
-      (key == "nf.eps" ? nf.eps : key == "nf.k" ? nf.k : nf.alpha_weight) = v;
-    });
+    apply_live(p->info, v);
     return true;
   }
   if (key == "goal.p1" || key == "goal.p2" || key == "goal.alpha") {
@@ -331,7 +275,8 @@ bool GuiApp::set_param(const std::string& key, double v) {
       refuse("The goal would be outside the visible set; not applied.");
       return false;
     }
-    all_nf([&](NfParams& nf) { nf.z_goal = z; });
+    for (LaneView& l : lanes_) l.scene.nf.z_goal = z;
+    nf_changed(true);
     return true;
   }
   if (key == "rtf") {
@@ -339,8 +284,36 @@ bool GuiApp::set_param(const std::string& key, double v) {
     sim_->rtf = settings_.rtf;
     return true;
   }
+  // A live parameter of the back-end (terrain friction, disturbance).
+  if (const auto ref = find_param(key); ref && ref->info().live()) {
+    if (const std::string why = ref->info().check(v); !why.empty()) {
+      refuse(key + ": " + why);
+      return false;
+    }
+    apply_backend_param(key, v);
+    return true;
+  }
   refuse("Unknown parameter " + key);
   return false;
+}
+
+void GuiApp::apply_live(const ParamInfo& p, double v) {
+  // The NF kind and the controller's modes are lane 1's (the others compare against it); the
+  // gains and the NF's numbers are every lane's.
+  const bool own = p.type == ParamType::choice;
+  for (std::size_t i = 0; i < lanes_.size(); ++i)
+    if (i == 0 || !own) (void)panservo::set_param(lanes_[i].scene, p.key, v);
+  if (p.group() == "nf")
+    nf_changed(true);
+  else
+    controller_changed();
+}
+
+void GuiApp::apply_backend_param(const std::string& key, double v) {
+  for (LaneView& l : lanes_) (void)panservo::set_param(l.scene, key, v);
+  sim_->post([key, v](std::vector<Lane>& l) {
+    for (Lane& lane : l) lane.session->backend().set_param(key, v);
+  });
 }
 
 namespace {
@@ -543,8 +516,7 @@ void GuiApp::file_popups() {
     const bool enter = ImGui::InputText("file", &save_path_, ImGuiInputTextFlags_EnterReturnsTrue);
     if (ImGui::Button("Save") || enter) {
       std::ofstream out(save_path_);
-      out << "# Saved by panservo gui (docs/scenes.md)\n"
-          << scene_document(lanes_[0].scene) << "\n";
+      out << "# Saved by panservo gui (docs/scenes.md)\n" << write_scene(lanes_[0].scene);
       if (!out) {
         refuse("Could not write " + save_path_);
       } else {
@@ -580,42 +552,28 @@ void GuiApp::controls_panel() {
   if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx")) set_param("rtf", rtf);
 
   Scene& s = lanes_[0].scene;
-  Gains g = s.controller.gains;
-  if (ImGui::CollapsingHeader("Gains", ImGuiTreeNodeFlags_DefaultOpen)) {
-    bool changed = false;
-    changed |= slider("k0", &g.k0, 0.05, 50, true);
-    changed |= slider("k1", &g.k1, 0.05, 50, true);
-    changed |= slider("eps_angle", &g.eps_angle, 1e-4, 1.0, true);
-    changed |= slider("kp (pd)", &g.kp, 0.01, 50, true);
-    changed |= slider("kd (pd)", &g.kd, 0.01, 50, true);
-    if (changed) {
-      for (LaneView& l : lanes_) l.scene.controller.gains = g;
-      controller_changed();
+  if (ImGui::CollapsingHeader("Gains", ImGuiTreeNodeFlags_DefaultOpen))
+    for (const Param<SceneConfig>& p : core_params()) {
+      if (!p.info.live() || p.info.group() != "controller") continue;
+      double v = p.get(s);
+      if (control(p.info, &v)) apply_live(p.info, v);
     }
-    ControllerConfig c = s.controller;
-    bool cc = false;
-    cc |= combo("orientation", &c.orientation,
-                {{"smooth (eq. 7)", Orientation::smooth}, {"non-smooth", Orientation::nonsmooth}});
-    cc |= combo("graph error", &c.graph_error,
-                {{"feedforward (eq. 9)", GraphError::feedforward}, {"PD", GraphError::pd}});
-    cc |= combo("angle of Pf", &c.angle,
-                {{"lifted (continuous)", AngleMode::lifted}, {"literal atan2", AngleMode::atan2}});
-    if (cc) {
-      lanes_[0].scene.controller = c;
-      controller_changed();
-    }
-  }
   if (ImGui::CollapsingHeader("Navigation function", ImGuiTreeNodeFlags_DefaultOpen)) {
+    // A drag of eps, k or the goal redraws coarse level sets until it settles (nf_changed).
+    bool changed = false, settled = false;
+    for (const Param<SceneConfig>& p : core_params()) {
+      if (!p.info.live() || p.info.group() != "nf") continue;
+      double v = p.get(s);
+      if (control(p.info, &v)) {
+        for (std::size_t i = 0; i < lanes_.size(); ++i)
+          if (i == 0 || p.info.type != ParamType::choice)
+            (void)panservo::set_param(lanes_[i].scene, p.info.key, v);
+        changed = true;
+        settled |= p.info.type == ParamType::choice;
+      }
+      settled |= p.info.type != ParamType::choice && ImGui::IsItemDeactivatedAfterEdit();
+    }
     NfParams nf = s.nf;
-    bool changed =
-        combo("kind", &nf.kind, {{"new (eq. 18)", NfKind::eq18}, {"KR (eq. 17)", NfKind::kr}});
-    bool settled = changed;
-    changed |= slider("eps", &nf.eps, 1e-3, 1.0, true);
-    settled |= ImGui::IsItemDeactivatedAfterEdit();
-    changed |= slider("k (KR)", &nf.k, 1.0, 8.0, false);
-    settled |= ImGui::IsItemDeactivatedAfterEdit();
-    changed |= slider("alpha weight", &nf.alpha_weight, 0.05, 20, true);
-    settled |= ImGui::IsItemDeactivatedAfterEdit();
     double goal[3] = {nf.z_goal[0], nf.z_goal[1], nf.z_goal[2]};
     const bool goal_moved =
         ImGui::DragScalarN("goal p1 p2 alpha", ImGuiDataType_Double, goal, 3, 0.005f);
@@ -623,49 +581,42 @@ void GuiApp::controls_panel() {
     if (goal_moved) {
       const Vec3 z(goal[0], goal[1], goal[2]);
       if (in_visible_set(s.sensor, z)) {
-        nf.z_goal = z;
+        for (LaneView& l : lanes_) l.scene.nf.z_goal = z;
         changed = true;
       } else {
         refuse("The goal would be outside the visible set; not applied.");
       }
     }
-    if (changed || settled) {
-      lanes_[0].scene.nf.kind = nf.kind;
-      for (LaneView& l : lanes_) {
-        l.scene.nf.eps = nf.eps;
-        l.scene.nf.k = nf.k;
-        l.scene.nf.alpha_weight = nf.alpha_weight;
-        l.scene.nf.z_goal = nf.z_goal;
-      }
-      nf_changed(settled);
-    }
+    if (changed || settled) nf_changed(settled);
   }
   if (lanes() > 1 &&
       ImGui::CollapsingHeader("Compared configurations", ImGuiTreeNodeFlags_DefaultOpen)) {
     for (int i = 1; i < lanes(); ++i) {
       ImGui::PushID(i);
       ImGui::Text("%d: %s", i + 1, lanes_[i].label.c_str());
+      static constexpr std::string_view kOrientations[] = {"smooth", "non-smooth"};
+      static constexpr std::string_view kKinds[] = {"new", "KR"};
       Scene& li = lanes_[i].scene;
-      bool cc = combo("orientation", &li.controller.orientation,
-                      {{"smooth", Orientation::smooth}, {"non-smooth", Orientation::nonsmooth}});
-      const bool kc = combo("NF", &li.nf.kind, {{"new", NfKind::eq18}, {"KR", NfKind::kr}});
-      if (cc) controller_changed();
-      if (kc) nf_changed(true);
+      const ParamInfo& po = find_core_param("controller.orientation")->info;
+      const ParamInfo& pk = find_core_param("nf.kind")->info;
+      double o = *get_param(li, po.key), k = *get_param(li, pk.key);
+      if (combo("orientation", po, &o, kOrientations)) {
+        (void)panservo::set_param(li, po.key, o);
+        controller_changed();
+      }
+      if (combo("NF", pk, &k, kKinds)) {
+        (void)panservo::set_param(li, pk.key, k);
+        nf_changed(true);
+      }
       ImGui::PopID();
     }
   }
   const LaneState& st = lanes_[0].state;
   if (ImGui::CollapsingHeader("Robot and terrain", ImGuiTreeNodeFlags_DefaultOpen)) {
     // The back-end's live parameters (their descriptions were read when the lanes were made).
-    for (std::size_t k = 0; k < param_info_.size() && k < st.params.size(); ++k) {
-      double v = st.params[k];
-      const BackendParam& p = param_info_[k];
-      if (slider(p.label, &v, p.min, p.max, p.logarithmic)) {
-        const int idx = static_cast<int>(k);
-        sim_->post([idx, v](std::vector<Lane>& l) {
-          for (Lane& lane : l) lane.session->backend().set_param(idx, v);
-        });
-      }
+    for (auto [p, value] : st.params) {
+      double v = value;
+      if (control(*p, &v)) apply_backend_param(std::string(p->key), v);
     }
     // The seed of the random disturbance and noise: a new seed restarts the run (simulations
     // only: a robot or a recording has no seed).

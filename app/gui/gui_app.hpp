@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "panservo/app/scene.hpp"
 #include "panservo/render/renderer.hpp"
+#include "panservo/scene/scene.hpp"
 #include "settings.hpp"
 #include "sim_thread.hpp"
 
@@ -72,6 +72,10 @@ class GuiApp {
   // Sets a parameter by scene key, through the same path as its slider ("controller.k1").
   // Returns false (and shows why) when the key is unknown or the value refused.
   bool set_param(const std::string& key, double value);
+  // Applies a checked live core parameter (gains, modes, NF) to the lanes.
+  void apply_live(const ParamInfo& p, double value);
+  // Applies a checked live back-end parameter to the lanes' scenes and back-ends.
+  void apply_backend_param(const std::string& key, double value);
   void toggle_pause();
   void set_compare(bool on);
   // Starts or stops writing lane 1's trace to panservo-trace-<time>.csv.
@@ -149,7 +153,6 @@ class GuiApp {
   // A live robot or a replay behind lane 1 (null otherwise); their panels use them.
   serial::SerialBackend* link_ = nullptr;
   serial::ReplayBackend* replay_ = nullptr;
-  std::vector<BackendParam> param_info_;  // lane 1's live back-end parameters
   bool estopped_ = false;
   bool trace_recording_ = false, scrubbed_ = false;
   std::string trace_path_, trace_error_;

@@ -20,10 +20,8 @@ namespace panservo::gui {
 void GuiApp::find_robot() {
   link_ = nullptr;
   replay_ = nullptr;
-  param_info_.clear();
   sim_->run_sync([&](std::vector<Lane>& l) {
     RobotBackend* b = &l[0].session->backend();
-    for (int k = 0; k < b->param_count(); ++k) param_info_.push_back(b->param_info(k));
 #if PANSERVO_HAVE_SERIAL
     link_ = dynamic_cast<serial::SerialBackend*>(b);
     replay_ = dynamic_cast<serial::ReplayBackend*>(b);

@@ -1,5 +1,7 @@
 #include "sim_thread.hpp"
 
+#include "panservo/scene/section.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <future>
@@ -116,8 +118,10 @@ void SimThread::publish() {
     for (int k = 0; k < b.movable_count(); ++k) s.slab_poses[k] = b.movable_pose(k);
     const char* sat = b.saturated();
     s.saturated = sat ? sat : "";
-    s.params.resize(b.param_count());
-    for (int k = 0; k < b.param_count(); ++k) s.params[k] = b.param(k);
+    s.params.clear();
+    for (const ParamRef& p : all_params())
+      if (p.info().live() && p.section->name() != "core")
+        if (const auto v = b.param(p.info().key)) s.params.push_back({&p.info(), *v});
   }
 }
 

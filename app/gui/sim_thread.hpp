@@ -37,7 +37,8 @@ struct LaneState {
   std::string saturated;  // the limit the last command hit, empty if none
   RunStats stats;
   int generation = 0;
-  std::vector<double> params;  // back-end parameter values
+  // The back-end's live parameters (table entries it takes) and their values now.
+  std::vector<std::pair<const ParamInfo*, double>> params;
 };
 
 class SimThread {

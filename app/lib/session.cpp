@@ -12,7 +12,7 @@ int stride_of(const Scene& s, double control_dt) {
   if (n < 1 - 1e-9 || std::abs(n - std::round(n)) > 1e-6) {
     std::ostringstream os;
     os << "must be a whole multiple of the controller period " << control_dt << " s";
-    s.fail("sim.sample_every", s.find("sim.sample_every"), os.str());
+    s.fail("sim.sample_every", os.str());
   }
   return static_cast<int>(std::round(n));
 }

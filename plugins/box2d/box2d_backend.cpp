@@ -450,35 +450,4 @@ bool Box2dBackend::drag_to(const Vec2* target) {
   return true;
 }
 
-BackendParam Box2dBackend::param_info(int i) const {
-  switch (i) {
-    case 0:
-      return {"terrain.default_friction", "ground friction mu", 0.02, 1.5, true};
-    case 1:
-      return {"disturbance.force_std", "random force [N]", 0.0, 60.0, false};
-    default:
-      return {"disturbance.torque_std", "random torque [N m]", 0.0, 10.0, false};
-  }
-}
-
-double Box2dBackend::param(int i) const {
-  switch (i) {
-    case 0:
-      return cfg_.terrain.default_friction;
-    case 1:
-      return cfg_.random.force_std;
-    default:
-      return cfg_.random.torque_std;
-  }
-}
-
-bool Box2dBackend::set_param(int i, double v) {
-  const BackendParam p = param_info(i);
-  if (!std::isfinite(v) || v < p.min || v > p.max) return false;
-  (i == 0   ? cfg_.terrain.default_friction
-   : i == 1 ? cfg_.random.force_std
-            : cfg_.random.torque_std) = v;
-  return true;
-}
-
 }  // namespace panservo

@@ -7,10 +7,10 @@
 #include <memory>
 #include <vector>
 
-#include "panservo/app/terrain.hpp"
 #include "panservo/core/backend.hpp"
 #include "panservo/core/plant.hpp"
 #include "panservo/core/sensor.hpp"
+#include "panservo/scene/terrain.hpp"
 #include "rng.hpp"
 
 class b2World;
@@ -73,8 +73,9 @@ struct Box2dConfig {
   std::uint64_t seed = 0;
 };
 
-// Reads and validates every key the back-end uses; throws SceneError naming file, line, key.
-Box2dConfig read_box2d_config(const Scene& s);
+// The scene's Box2D configuration (its "box2d" section, read and checked when the scene was
+// loaded) with the scene's sensor, start, seed and terrain.
+Box2dConfig box2d_config(const Scene& s);
 
 class Box2dBackend final : public RobotBackend {
  public:
@@ -104,10 +105,8 @@ class Box2dBackend final : public RobotBackend {
   bool drag_to(const Vec2* target) override;
   const char* saturated() const override { return saturated_; }
   // Live: ground friction, random disturbance force and torque.
-  int param_count() const override { return 3; }
-  BackendParam param_info(int i) const override;
-  double param(int i) const override;
-  bool set_param(int i, double value) override;
+  std::optional<double> param(std::string_view key) const override;
+  bool set_param(std::string_view key, double value) override;
 
   const Box2dConfig& config() const { return cfg_; }
   // Index of the slab under the robot's centre, or -1.

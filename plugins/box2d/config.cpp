@@ -1,153 +1,276 @@
-// The Box2D back-end's scene keys (docs/scenes.md, "Box2D back-end"), read and validated.
+// The Box2D back-end's section of the parameter table (docs/scenes.md, "Box2D back-end") and
+// its registration as "box2d".
 #include <cmath>
 #include <sstream>
 #include <string>
 
 #include "box2d_backend.hpp"
-#include "panservo/app/registry.hpp"
-#include "panservo/app/scene.hpp"
+#include "panservo/scene/backends.hpp"
+#include "panservo/scene/section.hpp"
 
 namespace panservo {
 
 namespace {
 
-const bool kKeys = [] {
-  register_scene_keys({
-      {"robot.length", KeyType::number},
-      {"robot.width", KeyType::number},
-      {"robot.mass", KeyType::number},
-      {"robot.camera_mass", KeyType::number},
-      {"robot.camera_radius", KeyType::number},
-      {"robot.max_drive_force", KeyType::number},
-      {"robot.max_yaw_torque", KeyType::number},
-      {"robot.yaw_lever", KeyType::number},
-      {"robot.max_pan_torque", KeyType::number},
-      {"robot.brake_tau", KeyType::number},
-      {"sensor.camera_hz", KeyType::number},
-      {"sensor.latency", KeyType::number},
-      {"sensor.noise", KeyType::number},
-      {"sensor.ydot_noise", KeyType::number},
-      {"sensor.gyro_drift", KeyType::number},
-      {"disturbance.force_std", KeyType::number},
-      {"disturbance.torque_std", KeyType::number},
-      {"disturbance.tau", KeyType::number},
-      {"disturbance.push", KeyType::table_array},
-      {"disturbance.push[].t", KeyType::number},
-      {"disturbance.push[].duration", KeyType::number},
-      {"disturbance.push[].force", KeyType::array},
-      {"disturbance.push[].torque", KeyType::number},
-      {"sim.physics_hz", KeyType::number},
-      {"controller.rate_hz", KeyType::number},
-      // The terrain's keys are registered with their reader, app/lib/terrain.cpp.
-  });
-  return true;
-}();
+using P = Param<Box2dConfig>;
 
-double nonneg(const Scene& s, std::string_view key, double def) {
-  return s.number(key, def, 0.0, 1e300);
+#define PANSERVO_B2(path)                                \
+  [](const Box2dConfig& c) -> double { return c.path; }, \
+      [](Box2dConfig& c, double v) { c.path = v; }
+
+// Box2D's polygon skin and slop are about 1 cm: a smaller body would be mostly skin.
+constexpr ParamRange kBodySize{0.05};
+
+const P kBox2d[] = {
+    {{.key = "sim.physics_hz",
+      .def = 1000,
+      .range = {10.0, 1e6},
+      .unit = "Hz",
+      .label = "physics rate",
+      .help = "Box2D steps per second (simulated time)"},
+     PANSERVO_B2(physics_hz)},
+    {{.key = "controller.rate_hz",
+      .def = 100,
+      .range = kPositive,
+      .unit = "Hz",
+      .label = "control rate",
+      .help = "control ticks per second; must divide `sim.physics_hz`"},
+     PANSERVO_B2(rate_hz)},
+    {{.key = "robot.length",
+      .def = 0.50,
+      .range = kBodySize,
+      .unit = "m",
+      .label = "length",
+      .help = "body box along the heading"},
+     PANSERVO_B2(robot.length)},
+    {{.key = "robot.width",
+      .def = 0.40,
+      .range = kBodySize,
+      .unit = "m",
+      .label = "width",
+      .help = "body box across it"},
+     PANSERVO_B2(robot.width)},
+    {{.key = "robot.mass",
+      .def = 8.5,
+      .range = kPositive,
+      .unit = "kg",
+      .label = "mass",
+      .help = "body mass"},
+     PANSERVO_B2(robot.mass)},
+    {{.key = "robot.camera_mass",
+      .def = 0.3,
+      .range = kPositive,
+      .unit = "kg",
+      .label = "camera mass",
+      .help = "pan camera mass (a disc on the pan axis)"},
+     PANSERVO_B2(robot.camera_mass)},
+    {{.key = "robot.camera_radius",
+      .def = 0.05,
+      .range = kPositive,
+      .unit = "m",
+      .label = "camera radius",
+      .help = "its radius; inertia 1/2 m r^2"},
+     PANSERVO_B2(robot.camera_radius)},
+    {{.key = "robot.max_drive_force",
+      .def = 40,
+      .range = kPositive,
+      .unit = "N",
+      .label = "drive force limit",
+      .equation = "v1, eq. 1",
+      .help = "fore-aft motor force limit"},
+     PANSERVO_B2(robot.max_drive_force)},
+    {{.key = "robot.max_yaw_torque",
+      .def = 40,
+      .range = kPositive,
+      .unit = "N m",
+      .label = "yaw torque limit",
+      .equation = "u2, eq. 1",
+      .help = "yaw motor torque limit"},
+     PANSERVO_B2(robot.max_yaw_torque)},
+    {{.key = "robot.yaw_lever",
+      .def = 0.32,
+      .range = kPositive,
+      .unit = "m",
+      .label = "yaw lever",
+      .help = "traction limits the yaw torque to mu m g times this (half the body diagonal: "
+              "feet at the corners)"},
+     PANSERVO_B2(robot.yaw_lever)},
+    {{.key = "robot.max_pan_torque",
+      .def = 0.5,
+      .range = kPositive,
+      .unit = "N m",
+      .label = "pan torque limit",
+      .equation = "v3, eq. 2",
+      .help = "pan motor torque limit"},
+     PANSERVO_B2(robot.max_pan_torque)},
+    {{.key = "robot.brake_tau",
+      .def = kBrakeTau,
+      .range = kPositive,
+      .unit = "s",
+      .label = "brake time constant",
+      .help = "time constant of the safe command's brake"},
+     PANSERVO_B2(robot.brake_tau)},
+    {{.key = "sensor.camera_hz",
+      .def = 30,
+      .range = kPositive,
+      .unit = "Hz",
+      .label = "camera rate",
+      .help = "frame rate; a frame is held until the next (zero-order hold); at or above "
+              "`sim.physics_hz` every physics step gives a frame"},
+     PANSERVO_B2(camera.rate_hz)},
+    {{.key = "sensor.latency",
+      .def = 0,
+      .range = {0.0, 10.0},
+      .unit = "s",
+      .label = "latency",
+      .help = "from capture to the controller"},
+     PANSERVO_B2(camera.latency)},
+    {{.key = "sensor.noise",
+      .def = 0,
+      .range = kNonNegative,
+      .unit = "image units",
+      .label = "y noise",
+      .equation = "eq. 15",
+      .help = "standard deviation of each `y_i`"},
+     PANSERVO_B2(camera.noise)},
+    {{.key = "sensor.ydot_noise",
+      .def = 0,
+      .range = kNonNegative,
+      .unit = "1/s",
+      .label = "ydot noise",
+      .help = "standard deviation of each `ydot_i`"},
+     PANSERVO_B2(camera.ydot_noise)},
+    {{.key = "sensor.gyro_drift",
+      .def = 0,
+      .unit = "rad/s",
+      .label = "gyro drift",
+      .help = "heading sensor drift: the controller sees `theta + drift t`"},
+     PANSERVO_B2(camera.gyro_drift)},
+    {{.key = "disturbance.force_std",
+      .def = 0,
+      .range = kNonNegative,
+      .unit = "N",
+      .label = "random force [N]",
+      .help = "random force on the body: stationary standard deviation per world axis",
+      .flags = kLive,
+      .slider = {0.0, 60.0, false}},
+     PANSERVO_B2(random.force_std)},
+    {{.key = "disturbance.torque_std",
+      .def = 0,
+      .range = kNonNegative,
+      .unit = "N m",
+      .label = "random torque [N m]",
+      .help = "random torque",
+      .flags = kLive,
+      .slider = {0.0, 10.0, false}},
+     PANSERVO_B2(random.torque_std)},
+    {{.key = "disturbance.tau",
+      .def = 0.5,
+      .range = kPositive,
+      .unit = "s",
+      .label = "disturbance correlation time",
+      .help = "correlation time of both (Ornstein-Uhlenbeck)"},
+     PANSERVO_B2(random.tau)},
+    {{.key = "disturbance.push",
+      .type = ParamType::table_array,
+      .label = "pushes",
+      .help = "scripted pushes"}},
+    {{.key = "disturbance.push[].t",
+      .range = kNonNegative,
+      .unit = "s",
+      .help = "start of a scripted push",
+      .flags = kRequired}},
+    {{.key = "disturbance.push[].duration",
+      .range = kPositive,
+      .unit = "s",
+      .help = "its length",
+      .flags = kRequired}},
+    {{.key = "disturbance.push[].force",
+      .type = ParamType::vec2,
+      .unit = "N",
+      .help = "force, world frame"}},
+    {{.key = "disturbance.push[].torque", .def = 0, .unit = "N m", .help = "torque"}},
+};
+
+#undef PANSERVO_B2
+
+const ParamInfo& info(std::string_view key) {
+  for (const P& p : kBox2d)
+    if (p.info.key == key) return p.info;
+  throw std::logic_error("box2d: no parameter " + std::string(key));
 }
 
-Vec2 vec2(const Scene& s, const std::string& key) {
-  const toml::node* n = s.find(key);
-  if (!n) s.fail(key, nullptr, "missing required key (an array [x, y])");
-  const toml::array* a = n->as_array();
-  if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number())
-    s.fail(key, n, "expected an array of 2 numbers [x, y]");
-  const Vec2 v((*a)[0].value_or(0.0), (*a)[1].value_or(0.0));
-  if (!v.allFinite()) s.fail(key, n, "must be finite");
-  return v;
-}
-
-}  // namespace
-
-Box2dConfig read_box2d_config(const Scene& s) {
-  (void)kKeys;
-  Box2dConfig c;
-  c.sensor = s.sensor;
-  c.start = s.initial;
-  c.seed = s.sim.seed;
-
-  RobotParams& r = c.robot;
-  r.length = s.positive("robot.length", r.length);
-  r.width = s.positive("robot.width", r.width);
-  r.mass = s.positive("robot.mass", r.mass);
-  r.camera_mass = s.positive("robot.camera_mass", r.camera_mass);
-  r.camera_radius = s.positive("robot.camera_radius", r.camera_radius);
-  r.max_drive_force = s.positive("robot.max_drive_force", r.max_drive_force);
-  r.max_yaw_torque = s.positive("robot.max_yaw_torque", r.max_yaw_torque);
-  r.yaw_lever = s.positive("robot.yaw_lever", r.yaw_lever);
-  r.max_pan_torque = s.positive("robot.max_pan_torque", r.max_pan_torque);
-  r.brake_tau = s.positive("robot.brake_tau", r.brake_tau);
-  // Box2D's polygon skin and slop are about 1 cm: a smaller body would be mostly skin.
-  if (r.length < 0.05) s.fail("robot.length", s.find("robot.length"), "must be at least 0.05 m");
-  if (r.width < 0.05) s.fail("robot.width", s.find("robot.width"), "must be at least 0.05 m");
-
-  c.physics_hz = s.number("sim.physics_hz", c.physics_hz, 10.0, 1e6);
-  c.rate_hz = s.number("controller.rate_hz", c.rate_hz, 0.0, 1e6, true);
+void read_box2d(const SceneReader& r, Box2dConfig& c) {
   const double ratio = c.physics_hz / c.rate_hz;
   if (ratio < 1 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9) {
     std::ostringstream os;
     os << "must divide sim.physics_hz = " << c.physics_hz << " (a whole number of physics steps"
        << " per control tick)";
-    s.fail("controller.rate_hz", s.find("controller.rate_hz"), os.str());
+    r.fail("controller.rate_hz", os.str());
   }
-
-  CameraParams& cam = c.camera;
-  cam.rate_hz = s.positive("sensor.camera_hz", cam.rate_hz);
-  cam.latency = s.number("sensor.latency", cam.latency, 0.0, 10.0);
-  cam.noise = nonneg(s, "sensor.noise", cam.noise);
-  cam.ydot_noise = nonneg(s, "sensor.ydot_noise", cam.ydot_noise);
-  cam.gyro_drift = s.number("sensor.gyro_drift", cam.gyro_drift);
-
-  c.random.force_std = nonneg(s, "disturbance.force_std", c.random.force_std);
-  c.random.torque_std = nonneg(s, "disturbance.torque_std", c.random.torque_std);
-  c.random.tau = s.positive("disturbance.tau", c.random.tau);
-  if (const toml::node* n = s.find("disturbance.push"))
-    for (std::size_t i = 0; i < n->as_array()->size(); ++i) {
-      const std::string k = "disturbance.push[" + std::to_string(i) + "].";
-      if (!s.find(k + "t")) s.fail(k + "t", nullptr, "missing required key (start time [s])");
-      if (!s.find(k + "duration"))
-        s.fail(k + "duration", nullptr, "missing required key (duration [s])");
-      Push p;
-      p.t = s.number(k + "t", 0.0, 0.0, 1e300);
-      p.duration = s.positive(k + "duration", 0.0);
-      p.force = s.find(k + "force") ? vec2(s, k + "force") : Vec2::Zero();
-      p.torque = s.number(k + "torque", 0.0);
-      c.pushes.push_back(p);
-    }
-
-  c.terrain = read_terrain(s);
-  return c;
+  for (std::size_t i = 0; i < r.count("disturbance.push"); ++i) {
+    const std::string k = "disturbance.push[" + std::to_string(i) + "].";
+    if (!r.has(k + "t")) r.fail(k + "t", "missing required key (start time [s])");
+    if (!r.has(k + "duration")) r.fail(k + "duration", "missing required key (duration [s])");
+    const Vec2 zero = Vec2::Zero();
+    Push p;
+    p.t = r.number(k + "t", info("disturbance.push[].t"));
+    p.duration = r.number(k + "duration", info("disturbance.push[].duration"));
+    p.force = r.vec2(k + "force", &zero);
+    p.torque = r.number(k + "torque", info("disturbance.push[].torque"));
+    c.pushes.push_back(p);
+  }
 }
 
-namespace {
+const bool kSection = register_section(
+    SectionSpec<Box2dConfig>{"box2d", "Box2D back-end (docs/box2d.md)", kBox2d, &read_box2d});
 
 BackendInstance make_box2d(const Scene& s, std::string_view arg) {
   if (!arg.empty())
     throw SceneError("box2d: takes no argument (got \"" + std::string(arg) +
                      "\"); it reads the scene's robot, terrain and disturbance keys");
-  Box2dConfig c;
-  try {
-    c = read_box2d_config(s);
-  } catch (const SceneError&) {
-    // toml++ drops source positions when a table is copied, and the scene reaches back-ends
-    // as a copy: read the text again so the refusal names the line.
-    if (s.source == "<default scene>")
-      (void)read_box2d_config(parse_scene(default_scene_text(), s.source, s.overrides));
-    else
-      (void)read_box2d_config(load_scene_file(s.source, s.overrides));
-    throw;
-  }
-  auto b = std::make_unique<Box2dBackend>(c);
-  return {std::move(b), 1.0 / c.rate_hz};
+  const Box2dConfig c = box2d_config(s);
+  return {std::make_unique<Box2dBackend>(c), 1.0 / c.rate_hz};
 }
 
 const BackendRegistrar kRegistrar(
     "box2d",
     "the legged robot in Box2D 2.4: traction limits, slabs, obstacles, pushes, camera model "
     "(docs/box2d.md)",
-    &make_box2d);
+    &make_box2d, "box2d");
 
 }  // namespace
+
+Box2dConfig box2d_config(const Scene& s) {
+  (void)kSection;
+  Box2dConfig c = s.section<Box2dConfig>("box2d");
+  c.sensor = s.sensor;
+  c.start = s.initial;
+  c.seed = s.sim.seed;
+  c.terrain = s.terrain;
+  return c;
+}
+
+std::optional<double> Box2dBackend::param(std::string_view key) const {
+  if (key == "terrain.default_friction") return cfg_.terrain.default_friction;
+  for (const P& p : kBox2d)
+    if (p.info.key == key && p.info.live()) return p.get(cfg_);
+  return std::nullopt;
+}
+
+bool Box2dBackend::set_param(std::string_view key, double v) {
+  if (key == "terrain.default_friction") {
+    if (!find_param(key)->info().check(v).empty()) return false;
+    cfg_.terrain.default_friction = v;
+    return true;
+  }
+  for (const P& p : kBox2d)
+    if (p.info.key == key && p.info.live()) {
+      if (!p.info.check(v).empty()) return false;
+      p.set(cfg_, v);
+      return true;
+    }
+  return false;
+}
 
 }  // namespace panservo

@@ -18,12 +18,12 @@ target_link_libraries(panservo_robot_link PUBLIC panservo_core panservo_serial_c
 
 add_library(panservo_plugin_replay STATIC replay/src/replay_backend.cpp)
 target_include_directories(panservo_plugin_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/replay/include)
-target_link_libraries(panservo_plugin_replay PUBLIC panservo_app)
+target_link_libraries(panservo_plugin_replay PUBLIC panservo_scene)
 
 add_library(panservo_plugin_serial STATIC src/serial_backend.cpp)
 target_include_directories(panservo_plugin_serial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(panservo_plugin_serial
-  PUBLIC panservo_app panservo_robot_link panservo_serial_transport panservo_plugin_replay)
+  PUBLIC panservo_scene panservo_robot_link panservo_serial_transport panservo_plugin_replay)
 
 add_library(panservo_plugin_serial_registrar STATIC src/register.cpp replay/src/register.cpp)
 target_link_libraries(panservo_plugin_serial_registrar PUBLIC panservo_plugin_serial)

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "panservo/app/scene.hpp"
 #include "panservo/core/plant.hpp"
+#include "panservo/scene/scene.hpp"
 
 namespace panservo::render {
 
@@ -16,7 +16,7 @@ Snapshot snapshot_of(const Scene& scene, RobotBackend& backend, const Controller
   s.sensor = scene.sensor;
   s.nf = scene.nf;
   s.controller = scene.controller;
-  s.terrain = read_terrain(scene);
+  s.terrain = scene.terrain;
   s.t_end = scene.sim.duration;
   capture_current(backend, controller, s);
   return s;

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "panservo/app/scene.hpp"
+#include "panservo/scene/scene.hpp"
 
 namespace panservo {
 namespace {

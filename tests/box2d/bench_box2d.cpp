@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 10;
   const std::string path = argc > 2 ? argv[2] : test::scene_path("good-traction.toml");
   const Scene sc = load_scene_file(path);
-  double best = 1e300, simulated = 0, physics_hz = 1000;
+  double best = 1e300, simulated = 0;
+  const double physics_hz = *get_param(sc, "sim.physics_hz");
   for (int i = 0; i < reps; ++i) {
     Session s(sc);
     const auto t0 = std::chrono::steady_clock::now();
@@ -25,7 +26,6 @@ int main(int argc, char** argv) {
     best = std::min(best, wall);
     simulated = s.runner().time();
   }
-  if (const toml::node* n = sc.find("sim.physics_hz")) physics_hz = n->value_or(1000.0);
   const double steps = simulated * physics_hz;
   std::printf(
       "%s: %.1f s simulated in %.4f s (best of %d): %.0fx real time, %.2f us per physics "

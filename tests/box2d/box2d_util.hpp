@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "panservo/app/scene.hpp"
 #include "panservo/app/session.hpp"
+#include "panservo/scene/scene.hpp"
 
 namespace panservo::test {
 

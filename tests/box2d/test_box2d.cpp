@@ -7,8 +7,8 @@
 
 #include "box2d_backend.hpp"
 #include "box2d_util.hpp"
-#include "panservo/app/registry.hpp"
-#include "panservo/app/terrain.hpp"
+#include "panservo/scene/backends.hpp"
+#include "panservo/scene/terrain.hpp"
 
 namespace panservo {
 namespace {
@@ -26,7 +26,7 @@ Scene scene(const std::string& name, const std::vector<std::string>& ov = {}) {
 // A back-end built directly from a scene's config, with `edit` applied first.
 template <class F>
 Box2dBackend backend_for(const std::string& name, F edit, const std::vector<std::string>& ov = {}) {
-  Box2dConfig c = read_box2d_config(scene(name, ov));
+  Box2dConfig c = box2d_config(scene(name, ov));
   edit(c);
   return Box2dBackend(c);
 }
@@ -94,7 +94,7 @@ TEST(Box2d, SlipperySlipsAndStillConverges) {
 
 TEST(Box2d, ShiftingSlabsMoveUnderTheRobot) {
   const Scene s = scene("shifting.toml");
-  const Terrain t = read_terrain(s);
+  const Terrain t = s.terrain;
   ASSERT_EQ(t.slabs.size(), 2u);
   const RunSummary r = run_scene(s);
   EXPECT_GT(r.ticks_on_slab, 50);  // it does cross them
@@ -335,13 +335,16 @@ TEST(Box2dGuiHooks, HandPullsTheRobotAndLimitsAreNamed) {
   b.advance(0.01, hold, nullptr);
   EXPECT_EQ(b.saturated(), nullptr);
 
-  ASSERT_EQ(b.param_count(), 3);
-  EXPECT_STREQ(b.param_info(0).key, "terrain.default_friction");
-  EXPECT_TRUE(b.set_param(0, 0.1));
-  EXPECT_DOUBLE_EQ(b.param(0), 0.1);
-  EXPECT_FALSE(b.set_param(0, -1.0));
-  EXPECT_FALSE(b.set_param(1, std::nan("")));
-  EXPECT_DOUBLE_EQ(b.param(0), 0.1);
+  // Live parameters by key, checked against the parameter table.
+  ASSERT_TRUE(b.param("terrain.default_friction").has_value());
+  ASSERT_TRUE(b.param("disturbance.force_std").has_value());
+  EXPECT_FALSE(b.param("robot.mass").has_value()) << "not live";
+  EXPECT_TRUE(b.set_param("terrain.default_friction", 0.1));
+  EXPECT_DOUBLE_EQ(*b.param("terrain.default_friction"), 0.1);
+  EXPECT_FALSE(b.set_param("terrain.default_friction", -1.0));
+  EXPECT_FALSE(b.set_param("disturbance.force_std", std::nan("")));
+  EXPECT_FALSE(b.set_param("controller.k0", 1.0)) << "not the back-end's";
+  EXPECT_DOUBLE_EQ(*b.param("terrain.default_friction"), 0.1);
 }
 
 }  // namespace

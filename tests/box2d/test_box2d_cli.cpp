@@ -9,8 +9,8 @@
 #include <string>
 
 #include "common/process.hpp"
-#include "panservo/app/scene.hpp"
-#include "panservo/app/terrain.hpp"
+#include "panservo/scene/scene.hpp"
+#include "panservo/scene/terrain.hpp"
 
 namespace panservo {
 namespace {
@@ -63,7 +63,7 @@ std::string write_scene(const std::string& name, const std::string& terrain) {
 
 std::string refusal(const std::string& path) {
   try {
-    (void)read_terrain(load_scene_file(path));
+    (void)load_scene_file(path);
   } catch (const SceneError& e) {
     return e.what();
   }
@@ -106,7 +106,7 @@ TEST(Box2dTerrain, RefusesBadPolygonsWithFileLineAndKey) {
       {"vertex.toml", "[[obstacle]]\npolygon = [[0, 0], [1, 0, 3], [0, 1]]\n",
        ":11: obstacle[0].polygon = [1, 0, 3]: each vertex must be"},
       {"default.toml", "[terrain]\ndefault_friction = -0.5\n",
-       ":11: terrain.default_friction = -0.5: friction must be >= 0"},
+       ":11: terrain.default_friction = -0.5: must be >= 0"},
   };
   for (const Case& c : cases) {
     const std::string path = write_scene(std::string("b2_") + c.name, c.text);
@@ -120,7 +120,7 @@ TEST(Box2dTerrain, AcceptsEitherWindingAndStoresCounterClockwise) {
       write_scene("b2_winding.toml",
                   "[[terrain.patch]]\npolygon = [[0, 0], [0, 1], [1, 1], [1, 0]]\nfriction = 0.3\n"
                   "[[obstacle]]\npolygon = [[3, 0], [4, 0], [4, 1], [3, 1], [2.5, 0.5]]\n");
-  const Terrain t = read_terrain(load_scene_file(path));
+  const Terrain t = load_scene_file(path).terrain;
   ASSERT_EQ(t.patches.size(), 1u);
   ASSERT_EQ(t.obstacles.size(), 1u);
   EXPECT_DOUBLE_EQ(t.patches[0].friction, 0.3);

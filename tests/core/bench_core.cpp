@@ -23,7 +23,7 @@ void BM_ControllerEvaluate(benchmark::State& state) {
 }
 BENCHMARK(BM_ControllerEvaluate);
 
-// One second of simulated time of MODEL.md's closed-loop example (RK4, dt = 2 ms, the
+// One second of simulated time of docs/model.md's closed-loop example (RK4, dt = 2 ms, the
 // controller at every stage). Real-time factor = 1 s / time per iteration.
 void BM_IdealClosedLoopOneSecond(benchmark::State& state) {
   const SensorModel m = SensorModel::from_degrees(1, 45);

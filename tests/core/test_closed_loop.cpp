@@ -1,4 +1,4 @@
-// The ideal closed loop: MODEL.md's example, Propositions 1 and 2, the branch cut of eq. 5,
+// The ideal closed loop: docs/model.md's example, Propositions 1 and 2, the branch cut of eq. 5,
 // and smooth vs non-smooth orientation control (Fig. 2).
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@ TEST(ClosedLoop, ModelExample) {
   const test::LoopResult r =
       run_loop(unit_sensor(), reference_nf(), ControllerConfig{}, kExampleStart, 0.002, 20, 5);
   ASSERT_TRUE(r.always_ok);
-  // MODEL.md gives 4 decimals (theta 3): within half a unit of the last digit.
+  // docs/model.md gives 4 decimals (theta 3): within half a unit of the last digit.
   const Sample& s3 = at(r, 3.0);
   EXPECT_NEAR(s3.x.p1, 0.1058, 5e-5);
   EXPECT_NEAR(s3.x.p2, -2.1633, 5e-5);
@@ -110,9 +110,9 @@ TEST(ClosedLoop, PropositionsOneAndTwoFromRandomStarts) {
   RecordProperty("worst_final_error_m", std::to_string(worst_error));
 }
 
-// MODEL.md's branch-cut example: start (-0.95, -2, -0.22), theta -0.09, k0 = 3, k1 = 2,
-// eps_angle 0.05, dt 2 ms. The literal atan2 makes eta jump (MODEL.md: 122 in all) exactly
-// where angle(Pf) jumps by 2 pi; the lifted angle does not (5e-17).
+// docs/model.md's branch-cut example: start (-0.95, -2, -0.22), theta -0.09, k0 = 3, k1 = 2,
+// eps_angle 0.05, dt 2 ms. The literal atan2 makes eta jump exactly where angle(Pf) jumps by
+// 2 pi; with the lifted angle the rises are rounding.
 TEST(ClosedLoop, LiteralAtan2MakesEtaJumpAtTheBranchCut) {
   const BodyState start{-0.95, -2, -0.09, -0.22, 0, 0};
   ControllerConfig cfg;

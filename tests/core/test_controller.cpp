@@ -1,4 +1,4 @@
-// The controller: MODEL.md reference outputs, the lifted angle, robustness, no allocation.
+// The controller: docs/model.md reference outputs, the lifted angle, robustness, no allocation.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -58,7 +58,7 @@ TEST(Controller, ReferenceOutputs) {
   for (const Row& r : rows) {
     const ControllerOutput o = reference_controller(r.o, r.g).evaluate_task(z, zdot, 1.2);
     ASSERT_EQ(o.status, Status::ok);
-    // MODEL.md gives 10 significant digits: 1e-9 relative.
+    // docs/model.md gives 10 significant digits: 1e-9 relative.
     EXPECT_NEAR(o.cmd.v1, r.v1, 1e-9 * std::abs(r.v1));
     EXPECT_NEAR(o.cmd.v3, r.v3, 1e-9 * std::abs(r.v3));
     EXPECT_NEAR(o.cmd.u2, r.u2, 1e-9 * std::abs(r.u2));

@@ -1,4 +1,4 @@
-// Navigation functions: MODEL.md reference values, exact derivatives vs finite differences,
+// Navigation functions: docs/model.md reference values, exact derivatives vs finite differences,
 // and phi = 1 outside V.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Sensor map c, its inverse and J = D(c^-1): MODEL.md reference values and finite differences.
+// Sensor map c, its inverse and J = D(c^-1): docs/model.md reference values, finite differences.
 #include <gtest/gtest.h>
 
 #include "panservo/core/sensor.hpp"

@@ -4,10 +4,10 @@
 #include <memory>
 #include <string>
 
-#include "panservo/app/scene.hpp"
 #include "panservo/app/session.hpp"
 #include "panservo/render/headless.hpp"
 #include "panservo/render/renderer.hpp"
+#include "panservo/scene/scene.hpp"
 
 namespace panservo::render::testing {
 
@@ -18,7 +18,7 @@ inline Renderer& renderer() {
   return r;
 }
 
-// MODEL.md's closed-loop example on the ideal plant (tests/scenes/model_example.toml).
+// docs/model.md's closed-loop example on the ideal plant (tests/scenes/model_example.toml).
 inline Scene reference_scene(const std::vector<std::string>& overrides = {}) {
   return load_scene_file(PANSERVO_SOURCE_DIR "/tests/scenes/model_example.toml", overrides);
 }

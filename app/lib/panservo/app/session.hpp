@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <string_view>
 
-#include "panservo/app/registry.hpp"
-#include "panservo/app/scene.hpp"
 #include "panservo/core/runner.hpp"
+#include "panservo/scene/backends.hpp"
+#include "panservo/scene/scene.hpp"
 
 namespace panservo {
 

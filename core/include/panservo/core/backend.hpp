@@ -2,6 +2,9 @@
 // measurements (the ideal plant here; Box2D, the serial robot and a replay in plugins/).
 #pragma once
 
+#include <optional>
+#include <string_view>
+
 #include "panservo/core/types.hpp"
 
 namespace panservo {
@@ -14,14 +17,6 @@ class CommandSource {
 
  protected:
   ~CommandSource() = default;
-};
-
-// A back-end parameter the GUI can tune while the run goes (terrain friction, disturbance).
-struct BackendParam {
-  const char* key = "";    // scene key it mirrors, e.g. "disturbance.force_std"
-  const char* label = "";  // slider label with its unit
-  double min = 0, max = 1;
-  bool logarithmic = false;
 };
 
 class RobotBackend {
@@ -60,11 +55,11 @@ class RobotBackend {
   // ...), or null when none did.
   virtual const char* saturated() const { return nullptr; }
 
-  // Live-tunable parameters: i in [0, param_count()). set_param returns false when it refused.
-  virtual int param_count() const { return 0; }
-  virtual BackendParam param_info(int /*i*/) const { return {}; }
-  virtual double param(int /*i*/) const { return 0; }
-  virtual bool set_param(int /*i*/, double /*value*/) { return false; }
+  // Live parameters (the parameter table's kLive entries of the back-end's scene section, by
+  // key): the value now, or nullopt when the back-end does not take `key`. set_param returns
+  // false when it refused (not taken, or outside the table's range).
+  virtual std::optional<double> param(std::string_view /*key*/) const { return std::nullopt; }
+  virtual bool set_param(std::string_view /*key*/, double /*value*/) { return false; }
 };
 
 }  // namespace panservo

@@ -1,4 +1,4 @@
-// The visual servo controller, Section II-A, eqs. 5-12 (MODEL.md "Controller").
+// The visual servo controller, Section II-A, eqs. 5-12 (docs/model.md, "Controller").
 #pragma once
 
 #include "panservo/core/nav.hpp"
@@ -14,7 +14,7 @@ enum class GraphError : std::uint8_t {
   pd,           // Section III-B item 2: d = kp f - kd zdot
 };
 enum class AngleMode : std::uint8_t {
-  lifted,  // angle(Pf) continuous in time (default; MODEL.md)
+  lifted,  // angle(Pf) continuous in time (default; docs/model.md, "Controller")
   atan2,   // the literal atan2 in (-pi, pi]
 };
 

@@ -1,6 +1,6 @@
 // Second-order forward-mode automatic differentiation in three variables: a value with its
-// exact gradient and Hessian. Used to get grad and Hessian of phi_z (MODEL.md asks for exact
-// derivatives) without hand-expanding the chain rule through the sensor map.
+// exact gradient and Hessian. Used to get grad and Hessian of phi_z exactly (docs/model.md,
+// "Navigation functions") without hand-expanding the chain rule through the sensor map.
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Navigation functions on the visible set (Section III-A; MODEL.md "Navigation function").
+// Navigation functions on the visible set (Section III-A; docs/model.md, "Navigation functions").
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // The sensor map c : Z -> Y (eq. 15, Section III), its inverse (eq. 16) and J = D(c^-1).
-// Conventions: MODEL.md, "Frames and coordinates" and "Sensor map".
+// Conventions: docs/model.md, "Conventions" and "Sensor map".
 #pragma once
 
 #include <array>
@@ -59,7 +59,7 @@ bool in_image_simplex(const Vec3& y);
 // z in V: every depth positive and c(z) in I.
 bool in_visible_set(const SensorModel& m, const Vec3& z);
 
-// z = c^-1(y), eq. 16 in the form that round-trips (MODEL.md, "Inverse sensor map").
+// z = c^-1(y), eq. 16 in the form that round-trips (docs/model.md, "Inverse sensor map").
 Vec3 c_inv(const SensorModel& m, const Vec3& y);
 // J(y) = D(c^-1)(y) = Dc(c^-1(y))^-1, so zdot = J(y) ydot.
 Mat3 J(const SensorModel& m, const Vec3& y);

@@ -1,8 +1,8 @@
 // Registers the "replay" back-end.
 #include <stdexcept>
 
-#include "panservo/app/registry.hpp"
-#include "panservo/app/scene.hpp"
+#include "panservo/scene/backends.hpp"
+#include "panservo/scene/scene.hpp"
 #include "panservo/serial/replay_backend.hpp"
 
 namespace panservo::serial {

@@ -4,9 +4,9 @@
 
 #include <vector>
 
-#include "panservo/app/terrain.hpp"
 #include "panservo/core/controller.hpp"
 #include "panservo/core/runner.hpp"
+#include "panservo/scene/terrain.hpp"
 
 namespace panservo {
 struct Scene;

@@ -9,8 +9,6 @@
 
 namespace panservo {
 
-struct Scene;
-
 struct TerrainPatch {
   std::vector<Vec2> polygon;  // convex, counter-clockwise [m]
   double friction = 0.8;      // mu against the robot's feet
@@ -34,8 +32,5 @@ struct Terrain {
   std::vector<TerrainSlab> slabs;
   std::vector<Obstacle> obstacles;
 };
-
-// Reads and validates the terrain of a scene; throws SceneError naming file, line and key.
-Terrain read_terrain(const Scene& s);
 
 }  // namespace panservo

@@ -1,10 +1,10 @@
-#include "panservo/app/registry.hpp"
+#include "panservo/scene/backends.hpp"
 
 #include <map>
 #include <stdexcept>
 
-#include "panservo/app/scene.hpp"
 #include "panservo/core/plant.hpp"
+#include "panservo/scene/scene.hpp"
 
 namespace panservo {
 
@@ -16,14 +16,16 @@ std::map<std::string, BackendInfo, std::less<>>& registry() {
        {"ideal", "the model of eqs. 1-4 integrated with RK4 at sim.dt",
         [](const Scene& s, std::string_view) {
           return BackendInstance{std::make_unique<IdealPlant>(s.sensor, s.initial), s.sim.dt};
-        }}}};
+        },
+        "core"}}};
   return r;
 }
 
 }  // namespace
 
-BackendRegistrar::BackendRegistrar(std::string name, std::string help, BackendFactory make) {
-  registry()[name] = {name, std::move(help), make};
+BackendRegistrar::BackendRegistrar(std::string name, std::string help, BackendFactory make,
+                                   std::string section) {
+  registry()[name] = {name, std::move(help), make, std::move(section)};
 }
 
 const BackendInfo* find_backend(std::string_view name) {

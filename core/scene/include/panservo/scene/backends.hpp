@@ -24,10 +24,12 @@ using BackendFactory = BackendInstance (*)(const Scene& scene, std::string_view 
 struct BackendInfo {
   std::string name, help;
   BackendFactory make;
+  std::string section;  // the scene section (section.hpp) whose live parameters it takes
 };
 
 struct BackendRegistrar {
-  BackendRegistrar(std::string name, std::string help, BackendFactory make);
+  BackendRegistrar(std::string name, std::string help, BackendFactory make,
+                   std::string section = {});
 };
 
 const BackendInfo* find_backend(std::string_view name);

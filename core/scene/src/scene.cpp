@@ -1,0 +1,403 @@
+#include "panservo/scene/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "document.hpp"
+#include "panservo/scene/backends.hpp"
+#include "panservo/scene/section.hpp"
+
+namespace panservo {
+
+namespace {
+
+// ---- the schema: every key of every section ----
+
+const char* type_name(ParamType t) {
+  switch (t) {
+    case ParamType::real:
+      return "a number";
+    case ParamType::integer:
+      return "an integer";
+    case ParamType::choice:
+    case ParamType::text:
+      return "a string";
+    case ParamType::vec2:
+    case ParamType::polygon:
+      return "an array";
+    case ParamType::table_array:
+      return "an array of tables";
+  }
+  return "?";
+}
+
+bool has_type(const toml::node& n, ParamType t) {
+  switch (t) {
+    case ParamType::real:
+      return n.is_number();
+    case ParamType::integer:
+      return n.is_integer();
+    case ParamType::choice:
+    case ParamType::text:
+      return n.is_string();
+    case ParamType::vec2:
+    case ParamType::polygon:
+      return n.is_array();
+    case ParamType::table_array:
+      return n.is_array_of_tables();
+  }
+  return false;
+}
+
+const ParamInfo* schema_entry(std::string_view key) {
+  for (const auto& s : sections())
+    for (const ParamInfo* p : s->params())
+      if (p->key == key) return p;
+  return nullptr;
+}
+
+// Refuses any key the table does not list, or a value of the wrong type.
+void check_keys(const Scene& s, const toml::table& t, const std::string& prefix) {
+  for (const auto& [k, node] : t) {
+    const std::string path =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const ParamInfo* p = schema_entry(path)) {
+      if (!has_type(node, p->type)) s.fail(path, std::string("expected ") + type_name(p->type));
+      if (p->type == ParamType::table_array)
+        for (const auto& e : *node.as_array()) check_keys(s, *e.as_table(), path + "[]");
+      continue;
+    }
+    if (const toml::table* sub = node.as_table()) {
+      check_keys(s, *sub, path);
+      continue;
+    }
+    s.fail(path, "unknown key (see docs/scenes.md)");
+  }
+}
+
+// Applies "key=value": value is TOML (1.5, "kr", [0, -2]) or else taken as a bare string.
+void apply_override(toml::table& root, const std::string& ov) {
+  const auto eq = ov.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError("--set " + ov + ": expected key=value, e.g. --set controller.k0=4");
+  const std::string key = ov.substr(0, eq), text = ov.substr(eq + 1);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    parsed.insert("v", text);
+  }
+  toml::table* t = &root;
+  std::string_view rest = key;
+  for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+    const std::string part(rest.substr(0, dot));
+    rest.remove_prefix(dot + 1);
+    toml::node* n = t->get(part);
+    if (!n) n = &t->insert(part, toml::table{}).first->second;
+    t = n->as_table();
+    if (!t) throw SceneError("--set " + ov + ": " + part + " is not a table");
+  }
+  t->insert_or_assign(std::string(rest), std::move(*parsed.get("v")));
+}
+
+// Sets a dotted key of a TOML table, making tables on the way.
+void set_path(toml::table& root, std::string_view key, toml::node&& value) {
+  toml::table* t = &root;
+  for (auto dot = key.find('.'); dot != std::string_view::npos; dot = key.find('.')) {
+    const std::string part(key.substr(0, dot));
+    key.remove_prefix(dot + 1);
+    toml::node* n = t->get(part);
+    if (!n || !n->is_table()) n = &t->insert_or_assign(part, toml::table{}).first->second;
+    t = n->as_table();
+  }
+  value.visit([&](auto&& v) { t->insert_or_assign(std::string(key), std::move(v)); });
+}
+
+// ---- the core sections ----
+
+std::string why_not_visible(const SensorModel& m, const Vec3& z) {
+  const FeatureFrame<double> f = feature_frame(m, z[0], z[1], z[2]);
+  const Vec3 y = c(m, z);
+  std::ostringstream os;
+  os.precision(4);
+  os << "outside the visible set: image y = (" << y[0] << ", " << y[1] << ", " << y[2] << ")";
+  if (!(f.D[0] > 0 && f.D[1] > 0 && f.D[2] > 0))
+    os << ", a feature is behind the camera";
+  else if (!(y[0] < y[1] && y[1] < y[2]))
+    os << ", the camera sees the beacon's back (needs p2 < 0)";
+  else
+    os << ", a feature is outside the field of view (needs -1 < y1 < y2 < y3 < 1)";
+  return os.str();
+}
+
+void read_core(const SceneReader& r, SceneConfig& c) {
+  c.update_sensor();
+  const Vec2 goal = r.vec2("goal.p");
+  c.nf.z_goal[0] = goal[0];
+  c.nf.z_goal[1] = goal[1];
+  const Vec2 p0 = r.vec2("initial.p");
+  c.initial.p1 = p0[0];
+  c.initial.p2 = p0[1];
+  c.sim.plant = r.text("sim.plant", "ideal");
+  // A plant may carry an argument: "serial:/dev/ttyUSB0@115200", "replay:run.csv".
+  if (!find_backend(c.sim.plant.substr(0, c.sim.plant.find(':'))))
+    r.fail("sim.plant", "unknown plant; known: " + backend_names());
+  if (!in_visible_set(c.sensor, c.nf.z_goal))
+    r.fail("goal.p", "the goal is " + why_not_visible(c.sensor, c.nf.z_goal));
+  const Vec3 z0 = c.initial.z();
+  if (!in_visible_set(c.sensor, z0))
+    r.fail("initial.p", "the start (with initial.alpha = " + std::to_string(z0[2]) + ") is " +
+                            why_not_visible(c.sensor, z0));
+}
+
+SceneConfig& core_slot(Scene& s) {
+  return s;
+}
+
+}  // namespace
+
+// Defined in terrain.cpp.
+const SectionSpec<Terrain>& terrain_section();
+
+// ---- the section registry ----
+
+namespace {
+
+std::vector<std::unique_ptr<Section>>& registry() {
+  static std::vector<std::unique_ptr<Section>> r = [] {
+    std::vector<std::unique_ptr<Section>> v;
+    v.push_back(std::make_unique<detail::TypedSection<SceneConfig>>(SectionSpec<SceneConfig>{
+        "core", "The controller, its model and the run", core_params(), &read_core, &core_slot}));
+    v.push_back(std::make_unique<detail::TypedSection<Terrain>>(terrain_section()));
+    return v;
+  }();
+  return r;
+}
+
+}  // namespace
+
+void register_section(std::unique_ptr<Section> section) {
+  auto& r = registry();
+  // The built-in sections first, then the others by name: one order whatever the link order.
+  const auto at = std::find_if(r.begin() + 2, r.end(),
+                               [&](const auto& s) { return s->name() > section->name(); });
+  r.insert(at, std::move(section));
+}
+
+std::span<const std::unique_ptr<Section>> sections() {
+  return registry();
+}
+
+const Section* find_section(std::string_view name) {
+  for (const auto& s : registry())
+    if (s->name() == name) return s.get();
+  return nullptr;
+}
+
+std::optional<ParamRef> find_param(std::string_view key) {
+  for (const auto& s : registry()) {
+    const auto ps = s->params();
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps[i]->key == key) return ParamRef{s.get(), i};
+  }
+  return std::nullopt;
+}
+
+std::vector<ParamRef> all_params() {
+  std::vector<ParamRef> out;
+  for (const auto& s : registry())
+    for (std::size_t i = 0; i < s->params().size(); ++i) out.push_back({s.get(), i});
+  return out;
+}
+
+// ---- documents ----
+
+const toml::node* find_node(const Scene& s, std::string_view key) {
+  return s.document ? s.document->table.at_path(key).node() : nullptr;
+}
+
+std::string show(const toml::node& n) {
+  if (const auto* a = n.as_array()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + show((*a)[i]);
+    return out + "]";
+  }
+  std::ostringstream os;
+  if (n.is_floating_point()) {
+    os.precision(15);
+    os << n.value_or(0.0);
+  } else {
+    n.visit([&](const auto& v) { os << v; });
+  }
+  return os.str();
+}
+
+void Scene::fail(std::string_view key, std::string_view why) const {
+  fail_at(*this, key, find_node(*this, key), why);
+}
+
+void fail_at(const Scene& s, std::string_view key, const toml::node* node, std::string_view why) {
+  const std::vector<std::string>& overrides = s.overrides;
+  const std::string& source = s.source;
+  std::string from;  // the --set that gave this key, if one did
+  for (const std::string& ov : overrides)
+    if (ov.size() > key.size() && ov.compare(0, key.size(), key) == 0 && ov[key.size()] == '=')
+      from = ov;
+  std::ostringstream os;
+  if (!from.empty())
+    os << "--set " << from << ": " << key;
+  else if (node && node->source().begin.line > 0)
+    os << source << ":" << node->source().begin.line << ": " << key;
+  else
+    os << source << ": " << key;
+  if (node) os << " = " << show(*node);
+  os << ": " << why;
+  throw SceneError(os.str());
+}
+
+// ---- the reader ----
+
+bool SceneReader::has(std::string_view key) const {
+  return find_node(scene_, key) != nullptr;
+}
+
+std::size_t SceneReader::count(std::string_view key) const {
+  const toml::node* n = find_node(scene_, key);
+  return n && n->is_array() ? n->as_array()->size() : 0;
+}
+
+double SceneReader::number(std::string_view key, const ParamInfo& info) const {
+  const toml::node* n = find_node(scene_, key);
+  if (!n) {
+    if (info.flags & kRequired) fail(key, "missing required key");
+    return info.def;
+  }
+  double v = 0;
+  if (info.type == ParamType::choice) {
+    const int i = info.choice_index(n->value_or(std::string()));
+    v = i < 0 ? -1.0 : i;
+  } else {
+    if (!n->is_number()) fail(key, "expected a number");
+    v = n->value_or(0.0);
+  }
+  if (const std::string why = info.check(v); !why.empty()) fail(key, why);
+  return v;
+}
+
+Vec2 SceneReader::vec2(std::string_view key, const Vec2* def) const {
+  const toml::node* n = find_node(scene_, key);
+  if (!n) {
+    if (def) return *def;
+    fail(key, "missing required key");
+  }
+  const toml::array* a = n->as_array();
+  if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number())
+    fail(key, "expected an array of 2 numbers [x, y]");
+  const Vec2 v((*a)[0].value_or(0.0), (*a)[1].value_or(0.0));
+  if (!v.allFinite()) fail(key, "must be finite");
+  return v;
+}
+
+std::string SceneReader::text(std::string_view key, std::string_view def) const {
+  const toml::node* n = find_node(scene_, key);
+  return n ? n->value_or(std::string()) : std::string(def);
+}
+
+// ---- reading and writing ----
+
+Scene parse_scene(std::string_view text, const std::string& source,
+                  const std::vector<std::string>& overrides) {
+  Scene s;
+  s.source = source;
+  s.overrides = overrides;
+  auto doc = std::make_shared<SceneDocument>();
+  try {
+    doc->table = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << source << ":" << e.source().begin.line << ":" << e.source().begin.column
+       << ": TOML syntax error: " << e.description();
+    throw SceneError(os.str());
+  }
+  for (const std::string& ov : overrides) apply_override(doc->table, ov);
+  s.document = std::move(doc);
+  check_keys(s, s.document->table, "");
+  for (const auto& section : sections()) section->read(s);
+  return s;
+}
+
+Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open the scene file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scene(text.str(), path, overrides);
+}
+
+std::string write_scene(const Scene& s) {
+  toml::table t = s.document ? s.document->table : toml::table{};
+  for (const ParamRef& p : all_params()) {
+    const ParamInfo& info = p.info();
+    if (!info.scalar() || info.key.find("[]") != std::string_view::npos) continue;
+    const double v = p.section->get(s, p.index);
+    if (v == info.def && !find_node(s, info.key) && !(info.flags & kRequired)) continue;
+    if (info.type == ParamType::choice)
+      set_path(t, info.key,
+               toml::value<std::string>(std::string(info.choices[static_cast<std::size_t>(v)])));
+    else if (info.type == ParamType::integer)
+      set_path(t, info.key, toml::value<std::int64_t>(static_cast<std::int64_t>(v)));
+    else
+      set_path(t, info.key, toml::value<double>(v));
+  }
+  set_path(t, "goal.p", toml::array{s.nf.z_goal[0], s.nf.z_goal[1]});
+  set_path(t, "initial.p", toml::array{s.initial.p1, s.initial.p2});
+  std::ostringstream os;
+  os << t << "\n";
+  return os.str();
+}
+
+std::optional<double> get_param(const Scene& s, std::string_view key) {
+  const auto p = find_param(key);
+  if (!p || !p->info().scalar() || key.find("[]") != std::string_view::npos) return std::nullopt;
+  return p->section->get(s, p->index);
+}
+
+std::string set_param(Scene& s, std::string_view key, double value) {
+  const auto p = find_param(key);
+  if (!p || !p->info().scalar() || key.find("[]") != std::string_view::npos)
+    return std::string(key) + ": not a scalar parameter (see panservo params)";
+  if (std::string why = p->info().check(value); !why.empty()) return why;
+  if (!s.sections.count(std::string(p->section->name())) && p->section->name() != "core" &&
+      p->section->name() != "terrain")
+    return std::string(key) + ": the scene has no " + std::string(p->section->name()) + " section";
+  p->section->set(s, p->index, value);
+  s.update_sensor();
+  return {};
+}
+
+std::string set_param_text(Scene& s, std::string_view key, std::string_view value) {
+  const auto p = find_param(key);
+  if (!p) return std::string(key) + ": unknown key (see docs/scenes.md)";
+  const ParamInfo& info = p->info();
+  double v = 0;
+  if (info.type == ParamType::choice) {
+    const int i = info.choice_index(value);
+    if (i < 0) return info.check(-1);
+    v = i;
+  } else {
+    const std::string text(value);
+    char* end = nullptr;
+    v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size())
+      return std::string(key) + " = " + text + ": expected a number";
+  }
+  return set_param(s, key, v);
+}
+
+Controller make_controller(const Scene& s) {
+  return Controller(s.sensor, s.nf, s.controller, estimate_upsilon2(s.sensor, s.nf));
+}
+
+}  // namespace panservo

@@ -1,0 +1,314 @@
+#include "panservo/core/params.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+namespace panservo {
+
+namespace {
+
+using P = Param<SceneConfig>;
+
+constexpr std::string_view kNfKinds[] = {"new", "kr"};
+constexpr std::string_view kNfKindLabels[] = {"new (eq. 18)", "KR (eq. 17)"};
+constexpr std::string_view kOrientations[] = {"smooth", "nonsmooth"};
+constexpr std::string_view kOrientationLabels[] = {"smooth (eq. 7)", "non-smooth"};
+constexpr std::string_view kGraphErrors[] = {"feedforward", "pd"};
+constexpr std::string_view kGraphErrorLabels[] = {"feedforward (eq. 9)", "PD"};
+constexpr std::string_view kAngles[] = {"lifted", "atan2"};
+constexpr std::string_view kAngleLabels[] = {"lifted (continuous)", "literal atan2"};
+
+// Accessors of a double member path and of an enum member path.
+#define PANSERVO_REAL(path)                              \
+  [](const SceneConfig& c) -> double { return c.path; }, \
+      [](SceneConfig& c, double v) { c.path = v; }
+#define PANSERVO_ENUM(path)                                                   \
+  [](const SceneConfig& c) -> double { return static_cast<double>(c.path); }, \
+      [](SceneConfig& c, double v) {                                          \
+        c.path = static_cast<decltype(c.path)>(static_cast<int>(v));          \
+      }
+
+const P kCore[] = {
+    {{.key = "beacon.half_spacing",
+      .def = 1.0,
+      .range = kPositive,
+      .unit = "m",
+      .label = "h",
+      .equation = "eq. 15",
+      .help = "`h`: the features are at world `(-h, 0)`, `(0, 0)`, `(h, 0)`"},
+     PANSERVO_REAL(half_spacing)},
+    {{.key = "camera.half_fov_deg",
+      .def = 45.0,
+      .range = {0.0, 90.0, true, true},
+      .unit = "deg",
+      .label = "half field of view",
+      .equation = "eq. 15",
+      .help = "half the horizontal field of view; `y = X / (D tan(half_fov))`"},
+     PANSERVO_REAL(half_fov_deg)},
+    {{.key = "goal.p",
+      .type = ParamType::vec2,
+      .unit = "m",
+      .label = "goal p",
+      .equation = "eq. 18",
+      .help = "`(p1*, p2*)`, must lie in V with `goal.alpha`",
+      .flags = kRequired}},
+    {{.key = "goal.alpha",
+      .def = 0.0,
+      .unit = "rad",
+      .label = "goal alpha",
+      .equation = "eq. 18",
+      .help = "`alpha*`, the camera's world pan angle at the goal"},
+     PANSERVO_REAL(nf.z_goal[2])},
+    {{.key = "nf.kind",
+      .type = ParamType::choice,
+      .def = 0,
+      .choices = kNfKinds,
+      .choice_labels = kNfKindLabels,
+      .label = "kind",
+      .equation = "eqs. 17, 18",
+      .help = "eq. 18 (`phi = sigma(gamma / sigma(beta / eps))`) or Koditschek-Rimon eq. 17",
+      .flags = kLive},
+     PANSERVO_ENUM(nf.kind)},
+    {{.key = "nf.eps",
+      .def = 0.1,
+      .range = kPositive,
+      .label = "eps",
+      .equation = "eq. 18",
+      .help = "`eps` of eq. 18",
+      .flags = kLive,
+      .slider = {1e-3, 1.0, true}},
+     PANSERVO_REAL(nf.eps)},
+    {{.key = "nf.k",
+      .def = 2.0,
+      .range = {1.0},
+      .label = "k (KR)",
+      .equation = "eq. 17",
+      .help = "`k` of eq. 17",
+      .flags = kLive,
+      .slider = {1.0, 8.0, false}},
+     PANSERVO_REAL(nf.k)},
+    {{.key = "nf.alpha_weight",
+      .def = 1.0,
+      .range = kPositive,
+      .label = "alpha weight",
+      .equation = "eq. 18",
+      .help = "`w_alpha` in `gamma`",
+      .flags = kLive,
+      .slider = {0.05, 20.0, true}},
+     PANSERVO_REAL(nf.alpha_weight)},
+    {{.key = "controller.k0",
+      .def = 3.0,
+      .range = kPositive,
+      .unit = "1/s",
+      .label = "k0",
+      .equation = "eq. 7",
+      .help = "orientation gain",
+      .flags = kLive | kWire,
+      .slider = {0.05, 50.0, true}},
+     PANSERVO_REAL(controller.gains.k0)},
+    {{.key = "controller.k1",
+      .def = 2.0,
+      .range = kPositive,
+      .unit = "1/s",
+      .label = "k1",
+      .equation = "eq. 9",
+      .help = "graph-error gain",
+      .flags = kLive | kWire,
+      .slider = {0.05, 50.0, true}},
+     PANSERVO_REAL(controller.gains.k1)},
+    {{.key = "controller.eps_angle",
+      .def = 0.05,
+      .range = kPositive,
+      .label = "eps_angle",
+      .equation = "eq. 5",
+      .help = "saturation of eq. 5",
+      .flags = kLive | kWire,
+      .slider = {1e-4, 1.0, true}},
+     PANSERVO_REAL(controller.gains.eps_angle)},
+    {{.key = "controller.kp",
+      .def = 1.0,
+      .range = kPositive,
+      .label = "kp (pd)",
+      .equation = "Section III-B",
+      .help = "PD variant: `d = kp f - kd zdot`",
+      .flags = kLive | kWire,
+      .slider = {0.01, 50.0, true}},
+     PANSERVO_REAL(controller.gains.kp)},
+    {{.key = "controller.kd",
+      .def = 2.0,
+      .range = kPositive,
+      .label = "kd (pd)",
+      .equation = "Section III-B",
+      .help = "PD variant: `d = kp f - kd zdot`",
+      .flags = kLive | kWire,
+      .slider = {0.01, 50.0, true}},
+     PANSERVO_REAL(controller.gains.kd)},
+    {{.key = "controller.orientation",
+      .type = ParamType::choice,
+      .def = 0,
+      .choices = kOrientations,
+      .choice_labels = kOrientationLabels,
+      .label = "orientation",
+      .equation = "eq. 7",
+      .help = "eq. 7, or the switching law of Section III-B",
+      .flags = kLive | kWire},
+     PANSERVO_ENUM(controller.orientation)},
+    {{.key = "controller.graph_error",
+      .type = ParamType::choice,
+      .def = 0,
+      .choices = kGraphErrors,
+      .choice_labels = kGraphErrorLabels,
+      .label = "graph error",
+      .equation = "eq. 9",
+      .help = "eq. 9, or `d = kp f - kd zdot`",
+      .flags = kLive | kWire},
+     PANSERVO_ENUM(controller.graph_error)},
+    {{.key = "controller.angle",
+      .type = ParamType::choice,
+      .def = 0,
+      .choices = kAngles,
+      .choice_labels = kAngleLabels,
+      .label = "angle of Pf",
+      .equation = "eq. 5",
+      .help = "angle of `Pf` in eq. 5: continuous in time, or the literal `atan2` (jumps; see "
+              "docs/controller.md)",
+      .flags = kLive | kWire},
+     PANSERVO_ENUM(controller.angle)},
+    {{.key = "initial.p",
+      .type = ParamType::vec2,
+      .unit = "m",
+      .label = "start p",
+      .help = "body (and camera) position; with `initial.alpha` must lie in V",
+      .flags = kRequired}},
+    {{.key = "initial.theta",
+      .unit = "rad",
+      .label = "start theta",
+      .equation = "eq. 1",
+      .help = "heading",
+      .flags = kRequired},
+     PANSERVO_REAL(initial.theta)},
+    {{.key = "initial.alpha",
+      .unit = "rad",
+      .label = "start alpha",
+      .equation = "eq. 2",
+      .help = "camera pan angle, world coordinates",
+      .flags = kRequired},
+     PANSERVO_REAL(initial.alpha)},
+    {{.key = "initial.u1",
+      .def = 0.0,
+      .unit = "m/s",
+      .label = "start u1",
+      .equation = "eq. 1",
+      .help = "forward speed"},
+     PANSERVO_REAL(initial.u1)},
+    {{.key = "initial.alphadot",
+      .def = 0.0,
+      .unit = "rad/s",
+      .label = "start alphadot",
+      .equation = "eq. 2",
+      .help = "pan rate"},
+     PANSERVO_REAL(initial.alphadot)},
+    {{.key = "sim.plant",
+      .type = ParamType::text,
+      .label = "plant",
+      .help = "robot back-end: `\"ideal\"` (eqs. 1-4, RK4), `\"box2d\"`, ... "
+              "(`panservo sim --help` lists them)"}},
+    {{.key = "sim.dt",
+      .def = 0.002,
+      .range = {0.0, 1.0, true},
+      .unit = "s",
+      .label = "dt",
+      .help = "integration step of the ideal plant (and its controller period)"},
+     PANSERVO_REAL(sim.dt)},
+    {{.key = "sim.duration",
+      .def = 20.0,
+      .range = kPositive,
+      .unit = "s",
+      .label = "duration",
+      .help = "simulated time"},
+     PANSERVO_REAL(sim.duration)},
+    {{.key = "sim.sample_every",
+      .def = 0.01,
+      .range = kPositive,
+      .unit = "s",
+      .label = "sample every",
+      .help = "trace row period; a whole multiple of the controller period"},
+     PANSERVO_REAL(sim.sample_every)},
+    {{.key = "sim.seed",
+      .type = ParamType::integer,
+      .def = 0,
+      .range = {0.0, 9007199254740992.0},
+      .label = "seed",
+      .help = "seed of the random disturbances and sensor noise"},
+     [](const SceneConfig& c) -> double { return static_cast<double>(c.sim.seed); },
+     [](SceneConfig& c, double v) { c.sim.seed = static_cast<std::uint64_t>(v); }},
+};
+
+#undef PANSERVO_REAL
+#undef PANSERVO_ENUM
+
+std::string show_number(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+bool ParamRange::contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+}
+
+std::string ParamRange::describe() const {
+  const bool lo_inf = std::isinf(lo), hi_inf = std::isinf(hi);
+  if (lo_inf && hi_inf) return "must be finite";
+  if (hi_inf && lo == 0 && lo_open) return "must be positive";
+  if (hi_inf) return std::string("must be ") + (lo_open ? "> " : ">= ") + show_number(lo);
+  if (lo_inf) return std::string("must be ") + (hi_open ? "< " : "<= ") + show_number(hi);
+  return "must be in " + std::string(lo_open ? "(" : "[") + show_number(lo) + ", " +
+         show_number(hi) + (hi_open ? ")" : "]");
+}
+
+int ParamInfo::choice_index(std::string_view name) const {
+  for (std::size_t i = 0; i < choices.size(); ++i)
+    if (choices[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+std::string ParamInfo::check(double v) const {
+  if (!std::isfinite(v)) return "must be finite";
+  if (type == ParamType::choice) {
+    if (v >= 0 && v < static_cast<double>(choices.size()) && v == std::floor(v)) return {};
+    std::string known;
+    for (std::string_view c : choices)
+      known += (known.empty() ? "\"" : ", \"") + std::string(c) + "\"";
+    return "must be one of " + known;
+  }
+  if (type == ParamType::integer && v != std::floor(v)) return "must be a whole number";
+  if (!range.contains(v)) return range.describe();
+  return {};
+}
+
+std::span<const Param<SceneConfig>> core_params() {
+  return kCore;
+}
+
+const Param<SceneConfig>* find_core_param(std::string_view key) {
+  for (const P& p : kCore)
+    if (p.info.key == key) return &p;
+  return nullptr;
+}
+
+std::span<const Param<SceneConfig>* const> wire_params() {
+  static const std::vector<const P*> wire = [] {
+    std::vector<const P*> w;
+    for (const P& p : kCore)
+      if (p.info.flags & kWire) w.push_back(&p);
+    return w;
+  }();
+  return wire;
+}
+
+}  // namespace panservo
