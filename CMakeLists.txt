@@ -1,4 +1,5 @@
-cmake_minimum_required(VERSION 3.20)
+# 3.24: $<LINK_LIBRARY:WHOLE_ARCHIVE,...> keeps the plugins' registrars (plugins/CMakeLists.txt).
+cmake_minimum_required(VERSION 3.24)
 project(panservo VERSION 0.1.0 LANGUAGES CXX)
 
 option(PANSERVO_CORE_ONLY "Build only the controller core (for the robot's computer)" OFF)
@@ -28,7 +29,7 @@ find_package(CLI11 REQUIRED)
 add_subdirectory(core/scene)
 add_subdirectory(app/lib)
 add_subdirectory(plugins)
-if(PANSERVO_WITH_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+if(PANSERVO_WITH_RENDER)
   add_subdirectory(render)
 endif()
 add_subdirectory(app)

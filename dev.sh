@@ -12,7 +12,7 @@ PACKAGES=(
   libbox2d-dev
   libimgui-dev libstb-dev libglfw3-dev libegl-dev libegl1-mesa-dev libgl-dev libgl1-mesa-dri
   libopencv-dev libspng-dev fonts-dejavu-core
-  xvfb xauth socat
+  xvfb xauth socat clang-format
   clang-14 libclang-rt-14-dev
 )
 

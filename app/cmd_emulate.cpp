@@ -9,9 +9,12 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "command.hpp"
+#include "panservo/core/params.hpp"
 #include "panservo/scene/backends.hpp"
+#include "panservo/scene/trace.hpp"
 #include "panservo/serial/link_config.hpp"
 #include "panservo/serial/posix_serial.hpp"
 #include "panservo/serial/robot_link.hpp"
@@ -79,13 +82,20 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
                             : std::max(1, static_cast<int>(std::lround(rate / 50.0)));
   serial::RobotLink link(cfg, sink, &controller);
 
+  // The robot's own trace: the trace table's columns for what it knows (docs/trace.md), then
+  // its link state.
+  std::vector<const TraceColumn*> state_cols;
+  for (const char* name : {"t", "p1", "p2", "theta", "alpha", "u1", "alphadot", "v1", "v3", "u2"})
+    state_cols.push_back(find_trace_column(name));
+  const TraceColumn* const valid_col[] = {find_trace_column("valid")};
   std::FILE* tf = nullptr;
   if (!o.trace.empty()) {
     tf = std::fopen(o.trace.c_str(), "w");
     if (!tf) throw std::runtime_error(o.trace + ": cannot write the trace");
-    std::fputs(
-        "t,p1,p2,theta,alpha,u1,alphadot,v1,v3,u2,brake,estop,watchdog,session,valid,cmd_age\n",
-        tf);
+    std::string head;
+    for (const TraceColumn* c : state_cols) head += std::string(c->name) + ",";
+    head += "brake,estop,watchdog,session,valid,cmd_age\n";
+    std::fputs(head.c_str(), tf);
   }
 
   std::signal(SIGINT, on_signal);
@@ -166,24 +176,32 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
     if (has(E::schema_mismatch))
       say("emulate: t=%.3f refused a host HELLO of another protocol or schema%s\n", t, "");
     if (has(E::params)) {
-      const Gains& g = link.params().gains;
-      char b[160];
-      std::snprintf(b, sizeof b, "k0=%g k1=%g eps_angle=%g kp=%g kd=%g", g.k0, g.k1, g.eps_angle,
-                    g.kp, g.kd);
-      say("emulate: t=%.3f PARAMS accepted: %s\n", t, b);
+      SceneConfig sc;
+      sc.controller = link.params();
+      std::string b;
+      for (const Param<SceneConfig>* p : wire_params()) {
+        const std::string_view key = p->info.key.substr(p->info.key.find('.') + 1);
+        char v[32];
+        std::snprintf(v, sizeof v, "%g", p->get(sc));
+        b += (b.empty() ? "" : " ") + std::string(key) + "=" + v;
+      }
+      say("emulate: t=%.3f PARAMS accepted: %s\n", t, b.c_str());
     }
     if (tf && t >= next_row) {
-      const BodyState x = robot.state();
       const double since = link.last_command_at();
-      std::fprintf(tf, "%.6f,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d,%d,%d,",
-                   t, x.p1, x.p2, x.theta, x.alpha, x.u1, x.alphadot, applied.v1, applied.v3,
-                   applied.u2, applied.brake ? 1 : 0, link.estopped() ? 1 : 0,
-                   link.braking_for_watchdog() ? 1 : 0, link.host_session() ? 1 : 0,
-                   robot.measure().valid ? 1 : 0);
+      Sample row;
+      row.t = t;
+      row.x = robot.state();
+      row.out.cmd = applied;
+      row.valid = robot.measure().valid;
+      write_trace_columns(tf, state_cols, row);
+      std::fprintf(tf, ",%d,%d,%d,%d,", applied.brake ? 1 : 0, link.estopped() ? 1 : 0,
+                   link.braking_for_watchdog() ? 1 : 0, link.host_session() ? 1 : 0);
+      write_trace_columns(tf, valid_col, row);
       if (since < 0)
-        std::fputs("nan\n", tf);
+        std::fputs(",nan\n", tf);
       else
-        std::fprintf(tf, "%.6f\n", t - since);
+        std::fprintf(tf, ",%.6f\n", t - since);
       next_row = t + 0.01;
       if (t - last_flush >= 0.05) {
         std::fflush(tf);

@@ -14,8 +14,8 @@
 
 #include "command.hpp"
 #include "panservo/app/session.hpp"
-#include "panservo/app/trace_csv.hpp"
 #include "panservo/core/params.hpp"
+#include "panservo/scene/trace.hpp"
 #include "panservo/serial/serial_backend.hpp"
 #include "scene_options.hpp"
 

@@ -15,6 +15,7 @@
 #include "panservo/render/frame_writer.hpp"
 #include "panservo/render/headless.hpp"
 #include "panservo/render/renderer.hpp"
+#include "panservo/render/views.hpp"
 #include "scene_options.hpp"
 
 namespace panservo {
@@ -77,6 +78,27 @@ bool parse_size(const std::string& s, int& w, int& h) {
   return true;
 }
 
+// --view: a registered view (render/views.hpp) or "all".
+std::string view_help() {
+  std::string s = "What to draw:";
+  for (const render::View* v : render::views())
+    s += "\n  " + std::string(v->name()) + ": " + std::string(v->description());
+  return s + "\n  all: the three tiled";
+}
+
+CLI::Validator view_check() {
+  std::string choices;
+  for (const render::View* v : render::views()) choices += std::string(v->name()) + ",";
+  choices += "all";
+  return CLI::Validator(
+      [](std::string& name) {
+        if (name == "all" || render::find_view(name)) return std::string();
+        return "unknown view '" + name + "': the known views are " + render::view_names() +
+               ", or all (the three tiled)";
+      },
+      "{" + choices + "}");
+}
+
 int run_render(const RenderOptions& o) {
   constexpr int kMinSide = 64, kMaxSide = 8192;
   int w = 0, h = 0;
@@ -126,10 +148,12 @@ int run_render(const RenderOptions& o) {
 
   render::Snapshot snap = render::snapshot_of(scene, session.backend(), session.controller());
   snap.t_end = single ? std::max(o.at, 1.0) : o.duration;
+  // One registered view, or all three in layout_all.
+  const render::View* view = o.view == "all" ? nullptr : &render::view_named(o.view);
   const render::Rect full{0, 0, static_cast<double>(w), static_cast<double>(h)};
-  const render::Rect task_rect = o.view == "all" ? render::layout_all(full).task : full;
-  render::TaskViewOptions task;
-  task.view = render::default_view(task_rect, snap);
+  const render::Rect task_rect = view ? full : render::layout_all(full).task;
+  render::ViewOptions vo;
+  vo.task.view = render::default_view(task_rect, snap);
 
   const int first = single ? static_cast<int>(std::llround(o.at * o.fps)) : 0;
   const int last = single ? first : static_cast<int>(std::floor(o.duration * o.fps + 1e-9));
@@ -146,14 +170,10 @@ int run_render(const RenderOptions& o) {
 
     fb.bind();
     renderer.begin_frame(w, h);
-    if (o.view == "task")
-      renderer.draw_task(full, snap, task);
-    else if (o.view == "image")
-      renderer.draw_image(full, snap);
-    else if (o.view == "plots")
-      renderer.draw_plots(full, snap);
+    if (view)
+      view->draw(renderer, full, snap, vo);
     else
-      renderer.draw_all(full, snap, task);
+      renderer.draw_all(full, snap, vo.task, vo.image, vo.plots);
     renderer.end_frame();
     fb.read_rgba(rgba);
     writer.submit(k, std::move(rgba));
@@ -196,8 +216,9 @@ const Subcommand render_command(
       sub.add_option("--size", o->size, "Image size in pixels")
           ->type_name("WxH")
           ->capture_default_str();
-      sub.add_option("--view", o->view, "What to draw")
-          ->check(CLI::IsMember({"task", "image", "plots", "all"}))
+      sub.add_option("--view", o->view, view_help())
+          ->type_name("NAME")
+          ->check(view_check())
           ->capture_default_str();
       sub.add_option("--video", o->video, "Also write a video (.mp4: mp4v, .avi: MJPG)")
           ->type_name("OUT.mp4");

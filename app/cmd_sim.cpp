@@ -5,7 +5,7 @@
 
 #include "command.hpp"
 #include "panservo/app/session.hpp"
-#include "panservo/app/trace_csv.hpp"
+#include "panservo/scene/trace.hpp"
 #include "scene_options.hpp"
 
 namespace panservo {

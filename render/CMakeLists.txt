@@ -16,6 +16,10 @@ add_library(panservo_render STATIC
   src/view.cpp
   src/snapshot.cpp
   src/renderer.cpp
+  src/views.cpp
+  src/task_view.cpp
+  src/image_view.cpp
+  src/plots_view.cpp
   src/headless.cpp
   src/frame_writer.cpp)
 target_include_directories(panservo_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -1,7 +1,6 @@
 // panservo gui: tune the gains against a live simulation (GLFW window, or --headless through
 // EGL for tests and golden images).
-#include <GLFW/glfw3.h>
-#include <backends/imgui_impl_glfw.h>
+#include <GLFW/glfw3.h>  // the GL declarations (glReadPixels)
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
@@ -12,13 +11,14 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "../command.hpp"
 #include "../scene_options.hpp"
 #include "gui_app.hpp"
 #include "panservo/render/frame_writer.hpp"
-#include "panservo/render/headless.hpp"
 #include "script.hpp"
+#include "window.hpp"
 
 namespace panservo::gui {
 
@@ -36,12 +36,6 @@ struct Options {
   bool lockstep = false;
   bool deterministic = false;
 };
-
-std::vector<std::string>* g_dropped = nullptr;
-
-void on_drop(GLFWwindow*, int n, const char** paths) {
-  for (int i = 0; i < n; ++i) g_dropped->push_back(paths[i]);
-}
 
 // Pixels of the bound read framebuffer, top row first.
 std::vector<std::uint8_t> read_window(int w, int h) {
@@ -143,119 +137,70 @@ int run_gui(const Options& o) {
   io.IniFilename = ini.c_str();
   ImGui::StyleColorsDark();
 
-  int status = kExitOk;
-  if (o.headless) {
-    render::HeadlessContext ctx;
-    render::Framebuffer fb(w, h);
-    ImGui_ImplOpenGL3_Init("#version 330");
-    io.DisplaySize = {static_cast<float>(w), static_cast<float>(h)};
-    io.DisplayFramebufferScale = {1, 1};
-    {
-      GuiApp app(scene, go, settings);
-      Loop loop(o, app, script);
-      const long n = frames > 0 ? frames : 60;
-      for (long f = 1; f <= n && !app.quit_requested(); ++f) {
-        io.DeltaTime = 1.0f / 60.0f;
-        app.sim().advance_blocking(settings.rtf / 60.0);
-        const auto t0 = std::chrono::steady_clock::now();
-        ImGui_ImplOpenGL3_NewFrame();
-        loop.before_frame(f, 1.0f);
-        ImGui::NewFrame();
-        app.build(1.0f);
-        ImGui::Render();
-        fb.bind();
-        app.draw_views(w, h);
-        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-        glFinish();
-        app.frame_time(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count());
-        loop.after_frame(w, h, f == n);
-      }
-      if (!o.dump_ghost.empty()) app.dump_ghost(o.dump_ghost);
-      std::printf("%s\n", app.summary().c_str());
+  std::unique_ptr<Window> win;
+  try {
+    if (o.headless) {
+      win = open_headless_window(w, h);
+    } else {
+      const bool size_given = o.size != "1600x900";
+      win = open_glfw_window(
+          size_given ? w : settings.window_w, size_given ? h : settings.window_h,
+          "panservo: " + (o.scene.path.empty() ? std::string("default scene") : o.scene.path),
+          !o.lockstep);
     }
-    ImGui_ImplOpenGL3_Shutdown();
-  } else {
-    if (!glfwInit()) {
-      std::fprintf(stderr,
-                   "panservo gui: cannot open a window (no display? DISPLAY is %s); "
-                   "use `panservo gui --headless` or `panservo render`\n",
-                   std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "unset");
-      ImGui::DestroyContext();
-      return kExitRuntime;
-    }
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-    const bool size_given = o.size != "1600x900";
-    GLFWwindow* win = glfwCreateWindow(
-        size_given ? w : settings.window_w, size_given ? h : settings.window_h,
-        ("panservo: " + (o.scene.path.empty() ? std::string("default scene") : o.scene.path))
-            .c_str(),
-        nullptr, nullptr);
-    if (!win) {
-      std::fprintf(stderr, "panservo gui: cannot create an OpenGL 3.3 core window\n");
-      glfwTerminate();
-      ImGui::DestroyContext();
-      return kExitRuntime;
-    }
-    glfwMakeContextCurrent(win);
-    glfwSwapInterval(o.lockstep ? 0 : 1);
-    ImGui_ImplGlfw_InitForOpenGL(win, true);
-    ImGui_ImplOpenGL3_Init("#version 330");
-    std::vector<std::string> dropped;
-    g_dropped = &dropped;
-    glfwSetDropCallback(win, on_drop);
-    {
-      GuiApp app(scene, go, settings);
-      Loop loop(o, app, script);
-      for (long f = 1; !glfwWindowShouldClose(win) && !app.quit_requested(); ++f) {
-        glfwPollEvents();
-        app.drop_files(std::exchange(dropped, {}));
-        if (o.lockstep) app.sim().advance_blocking(settings.rtf / 60.0);
-        int fw, fh, ww, wh;
-        glfwGetFramebufferSize(win, &fw, &fh);
-        glfwGetWindowSize(win, &ww, &wh);
-        const float scale = ww > 0 ? static_cast<float>(fw) / ww : 1.0f;
-        const auto t0 = std::chrono::steady_clock::now();
-        ImGui_ImplOpenGL3_NewFrame();
-        ImGui_ImplGlfw_NewFrame();
-        loop.before_frame(f, scale);
-        ImGui::NewFrame();
-        app.build(scale);
-        ImGui::Render();
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
-        app.draw_views(fw, fh);
-        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-        glFinish();
-        app.frame_time(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count());
-        const bool last = frames > 0 && f >= frames;
-        glReadBuffer(GL_BACK);
-        loop.after_frame(fw, fh, last);
-        glfwSwapBuffers(win);
-        if (f == 1)
-          std::printf(
-              "gui: first frame %.0f ms after launch\n",
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - launched)
-                  .count());
-        if (last) break;
-      }
-      glfwGetWindowSize(win, &settings.window_w, &settings.window_h);
-      if (!o.dump_ghost.empty()) app.dump_ghost(o.dump_ghost);
-      std::printf("%s\n", app.summary().c_str());
-    }
-    ImGui_ImplOpenGL3_Shutdown();
-    ImGui_ImplGlfw_Shutdown();
-    glfwDestroyWindow(win);
-    glfwTerminate();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "panservo gui: %s\n", e.what());
+    ImGui::DestroyContext();
+    return kExitRuntime;
   }
+  ImGui_ImplOpenGL3_Init("#version 330");
+  {
+    GuiApp app(scene, go, settings);
+    Loop loop(o, app, script);
+    // Offscreen, a run without --frames is 60 frames (one simulated second at rtf 1).
+    const long n = frames > 0 ? frames : (win->offscreen() ? 60 : 0);
+    std::vector<std::string> dropped;
+    for (long f = 1; !win->should_close() && !app.quit_requested(); ++f) {
+      win->poll(dropped);
+      app.drop_files(std::exchange(dropped, {}));
+      if (go.lockstep) app.sim().advance_blocking(settings.rtf / 60.0);
+      const Window::Size sz = win->size();
+      const auto t0 = std::chrono::steady_clock::now();
+      ImGui_ImplOpenGL3_NewFrame();
+      win->new_frame();
+      loop.before_frame(f, sz.scale);
+      ImGui::NewFrame();
+      app.build(sz.scale);
+      ImGui::Render();
+      win->bind();
+      app.draw_views(sz.w, sz.h);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      glFinish();
+      app.frame_time(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      const bool last = n > 0 && f >= n;
+      loop.after_frame(sz.w, sz.h, last);
+      win->present();
+      if (f == 1 && !win->offscreen())
+        std::printf(
+            "gui: first frame %.0f ms after launch\n",
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - launched)
+                .count());
+      if (last) break;
+    }
+    if (const Window::Size ws = win->window_size(); ws.w > 0) {
+      settings.window_w = ws.w;
+      settings.window_h = ws.h;
+    }
+    if (!o.dump_ghost.empty()) app.dump_ghost(o.dump_ghost);
+    std::printf("%s\n", app.summary().c_str());
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  win.reset();
   ImGui::SaveIniSettingsToDisk(ini.c_str());
   ImGui::DestroyContext();
   save_settings(cfg_dir, settings);
-  return status;
+  return kExitOk;
 }
 
 const Subcommand gui_command(

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "panservo/app/trace_csv.hpp"
 #include "panservo/core/plant.hpp"
 #include "panservo/scene/section.hpp"
+#include "panservo/scene/trace.hpp"
 
 namespace panservo::gui {
 
@@ -621,8 +621,8 @@ void GuiApp::controls_panel() {
     // The seed of the random disturbance and noise: a new seed restarts the run (simulations
     // only: a robot or a recording has no seed).
     int seed = static_cast<int>(base_.sim.seed);
-    if (!link_ && !replay_) ImGui::InputInt("seed (restarts)", &seed);
-    if (!link_ && !replay_ && ImGui::IsItemDeactivatedAfterEdit() && seed >= 0) {
+    if (!link_ && !timeline_) ImGui::InputInt("seed (restarts)", &seed);
+    if (!link_ && !timeline_ && ImGui::IsItemDeactivatedAfterEdit() && seed >= 0) {
       sync_base();
       base_.sim.seed = static_cast<std::uint64_t>(seed);
       rebuild_sim();

@@ -16,9 +16,12 @@
 
 struct ImGuiIO;
 
+namespace panservo {
+class Timeline;
+}  // namespace panservo
+
 namespace panservo::serial {
 class SerialBackend;
-class ReplayBackend;
 }  // namespace panservo::serial
 
 namespace panservo::gui {
@@ -152,7 +155,7 @@ class GuiApp {
 
   // A live robot or a replay behind lane 1 (null otherwise); their panels use them.
   serial::SerialBackend* link_ = nullptr;
-  serial::ReplayBackend* replay_ = nullptr;
+  Timeline* timeline_ = nullptr;  // lane 1's, when its back-end has one
   bool estopped_ = false;
   bool trace_recording_ = false, scrubbed_ = false;
   std::string trace_path_, trace_error_;

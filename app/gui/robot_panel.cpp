@@ -7,10 +7,11 @@
 #include <ctime>
 
 #include "gui_app.hpp"
-#include "panservo/app/trace_csv.hpp"
+#include "panservo/scene/trace.hpp"
+
+#include "panservo/core/capabilities.hpp"
 
 #if PANSERVO_HAVE_SERIAL
-#include "panservo/serial/replay_backend.hpp"
 #include "panservo/serial/serial_backend.hpp"
 #endif
 
@@ -19,12 +20,12 @@ namespace panservo::gui {
 // Before the simulation thread starts: the lanes are still this thread's.
 void GuiApp::find_robot() {
   link_ = nullptr;
-  replay_ = nullptr;
+  timeline_ = nullptr;
   sim_->run_sync([&](std::vector<Lane>& l) {
     RobotBackend* b = &l[0].session->backend();
+    timeline_ = b->timeline();
 #if PANSERVO_HAVE_SERIAL
     link_ = dynamic_cast<serial::SerialBackend*>(b);
-    replay_ = dynamic_cast<serial::ReplayBackend*>(b);
 #endif
   });
 }
@@ -93,16 +94,16 @@ void GuiApp::robot_panel() {
     record_trace(!trace_recording_);
   if (trace_recording_) ImGui::TextWrapped("writing %s", trace_path_.c_str());
   if (!trace_error_.empty()) ImGui::TextColored({1, 0.4f, 0.3f, 1}, "%s", trace_error_.c_str());
-#if PANSERVO_HAVE_SERIAL
-  if (replay_) {
+  if (timeline_) {
     // The timeline: scrub through the recording in the same views.
-    const double t0 = replay_->start_time(), t1 = replay_->end_time();
+    const double t0 = timeline_->start_time(), t1 = timeline_->end_time();
     double t = lanes_[0].state.current.t;
     ImGui::SetNextItemWidth(-1);
     if (ImGui::SliderScalar("##timeline", ImGuiDataType_Double, &t, &t0, &t1, "t = %.2f s"))
       scrub_to(t);
-    ImGui::Text("replay of %s", replay_->path().c_str());
+    ImGui::Text("replay of %s", timeline_->source().c_str());
   }
+#if PANSERVO_HAVE_SERIAL
   if (!live) return;
   const serial::LinkStats st = link_->stats();
   ImGui::PushStyleColor(ImGuiCol_Button,
@@ -139,25 +140,21 @@ void GuiApp::robot_panel() {
 }
 
 void GuiApp::scrub_to(double t) {
-#if PANSERVO_HAVE_SERIAL
-  if (!replay_) return;
+  if (!timeline_) return;
   sim_->paused = true;  // scrubbing holds the replay where it was put
   // The recording's rows are read-only once loaded, so the UI may read them.
   LaneView& l = lanes_[0];
   l.snap.trace.clear();
-  const std::size_t last = replay_->index_at(t);
-  for (std::size_t i = 0; i <= last && i < replay_->rows(); ++i)
-    l.snap.trace.push_back(replay_->recorded(i));
-  serial::ReplayBackend* rp = replay_;
+  const std::size_t last = timeline_->index_at(t);
+  for (std::size_t i = 0; i <= last && i < timeline_->rows(); ++i)
+    l.snap.trace.push_back(timeline_->recorded(i));
+  Timeline* rp = timeline_;
   sim_->post([rp, t](std::vector<Lane>& lanes) {
     rp->seek(t);
     lanes[0].pending.clear();
     ++lanes[0].generation;
   });
   scrubbed_ = true;
-#else
-  (void)t;
-#endif
 }
 
 }  // namespace panservo::gui

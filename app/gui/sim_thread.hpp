@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "panservo/app/session.hpp"
-#include "panservo/app/trace_csv.hpp"
+#include "panservo/scene/trace.hpp"
 
 namespace panservo::gui {
 

@@ -1,7 +1,5 @@
-# Sessions and trace output: what every front end shares.
-add_library(panservo_app STATIC
-  session.cpp
-  trace_csv.cpp)
+# Sessions: a scene made runnable (back-end, controller, runner), shared by every front end.
+add_library(panservo_app STATIC session.cpp)
 target_include_directories(panservo_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(panservo_app PUBLIC panservo_scene panservo_core)
 target_compile_definitions(panservo_app PUBLIC PANSERVO_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")

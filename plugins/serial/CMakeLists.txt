@@ -3,7 +3,6 @@
 #   transport/  panservo_serial_transport  the Transport interface and its POSIX termios port
 #   robot/      panservo_robot_link        the robot's side: core + codec, no I/O (firmware)
 #   .           panservo_plugin_serial     the host back-end "serial" and its API (for the GUI)
-#   replay/     panservo_plugin_replay     the back-end "replay" that plays a trace CSV back
 # The registrars (BackendRegistrar) are in their own small archives, kept whole by
 # panservo_add_plugin, so that app/ may also link panservo_plugin_serial by name (CMake does not
 # allow one library both whole-archive and plain in the same link).
@@ -16,16 +15,12 @@ add_library(panservo_robot_link STATIC robot/src/robot_link.cpp)
 target_include_directories(panservo_robot_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/robot/include)
 target_link_libraries(panservo_robot_link PUBLIC panservo_core panservo_serial_codec)
 
-add_library(panservo_plugin_replay STATIC replay/src/replay_backend.cpp)
-target_include_directories(panservo_plugin_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/replay/include)
-target_link_libraries(panservo_plugin_replay PUBLIC panservo_scene)
-
 add_library(panservo_plugin_serial STATIC src/serial_backend.cpp)
 target_include_directories(panservo_plugin_serial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(panservo_plugin_serial
-  PUBLIC panservo_scene panservo_robot_link panservo_serial_transport panservo_plugin_replay)
+  PUBLIC panservo_scene panservo_robot_link panservo_serial_transport)
 
-add_library(panservo_plugin_serial_registrar STATIC src/register.cpp replay/src/register.cpp)
+add_library(panservo_plugin_serial_registrar STATIC src/register.cpp)
 target_link_libraries(panservo_plugin_serial_registrar PUBLIC panservo_plugin_serial)
 panservo_add_plugin(panservo_plugin_serial_registrar)
 

@@ -1,7 +1,7 @@
-# Renderer tests: computed-pixel checks, golden images (assets/baselines), the render command;
-# and the rendering benchmark (not a test: run it by hand, docs/rendering.md).
+# Renderer tests: computed-pixel checks, golden images (assets/baselines), the registry of views,
+# the render command; and the rendering benchmark (not a test: run it by hand, docs/rendering.md).
 panservo_test(test_render
-  test_view.cpp test_pixels.cpp test_golden.cpp test_cli_render.cpp
+  test_view.cpp test_pixels.cpp test_golden.cpp test_cli_render.cpp test_views.cpp
   LIBS panservo_render panservo_app opencv_imgcodecs opencv_imgproc)
 if(TARGET panservo)
   add_dependencies(test_render panservo)

@@ -1,7 +1,7 @@
 # Tests of the serial link (docs/protocol.md, docs/link.md): the codec alone, the link in one
 # process over pseudo-terminals, and panservo link / emulate as real processes.
 panservo_test(serial_codec_test codec_test.cpp LIBS panservo_serial_codec)
-panservo_test(serial_link_test link_test.cpp LIBS panservo_app panservo_plugin_serial util)
+panservo_test(serial_link_test link_test.cpp LIBS panservo_app panservo_plugin_serial panservo_plugin_replay util)
 panservo_test(serial_process_test process_test.cpp LIBS panservo_app panservo_plugin_serial util)
 add_dependencies(serial_process_test panservo)
 

@@ -14,11 +14,11 @@
 #include <vector>
 
 #include "panservo/app/session.hpp"
-#include "panservo/app/trace_csv.hpp"
 #include "panservo/core/plant.hpp"
+#include "panservo/replay/replay_backend.hpp"
+#include "panservo/scene/trace.hpp"
 #include "panservo/serial/convert.hpp"
 #include "panservo/serial/posix_serial.hpp"
-#include "panservo/serial/replay_backend.hpp"
 #include "panservo/serial/robot_link.hpp"
 #include "panservo/serial/serial_backend.hpp"
 #include "pty_cable.hpp"

@@ -19,6 +19,9 @@ class CommandSource {
   ~CommandSource() = default;
 };
 
+class Timeline;
+class LiveLink;
+
 class RobotBackend {
  public:
   virtual ~RobotBackend() = default;
@@ -60,6 +63,10 @@ class RobotBackend {
   // false when it refused (not taken, or outside the table's range).
   virtual std::optional<double> param(std::string_view /*key*/) const { return std::nullopt; }
   virtual bool set_param(std::string_view /*key*/, double /*value*/) { return false; }
+
+  // Capabilities (capabilities.hpp): null when the back-end has none.
+  virtual Timeline* timeline() { return nullptr; }
+  virtual LiveLink* live_link() { return nullptr; }
 };
 
 }  // namespace panservo

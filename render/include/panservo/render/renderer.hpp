@@ -1,5 +1,6 @@
 // Draws the task view, the image view and the plots of a Snapshot into rectangles of whatever
-// OpenGL 3.3 core framebuffer is bound, in the context current when the Renderer was made.
+// OpenGL 3.3 core framebuffer is bound, in the context current when the Renderer was made. The
+// views by name: views.hpp.
 #pragma once
 
 #include <memory>
@@ -11,6 +12,8 @@
 #include "panservo/render/view.hpp"
 
 namespace panservo::render {
+
+class View;
 
 // A drawing failure that the caller should report (shader, font or GL context problems).
 class RenderError : public std::runtime_error {
@@ -120,6 +123,7 @@ class Renderer {
   struct Impl;
 
  private:
+  friend class View;
   std::unique_ptr<Impl> impl_;
 };
 

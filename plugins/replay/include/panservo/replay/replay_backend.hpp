@@ -1,19 +1,20 @@
-// The robot back-end "replay": plays back a trace CSV written by CsvTraceWriter (panservo sim
-// --trace, panservo link --trace) as if it were a robot, selected as replay:FILE.csv. The
+// The robot back-end "replay": plays back a trace CSV (docs/trace.md; panservo sim --trace,
+// panservo link --trace) as if it were a robot, selected as replay:FILE.csv. The
 // controller runs again on the recorded measurements (so changed gains can be compared with
 // the recorded run); the recorded commands and phi, eta come out as extra columns.
 //
-// For a timeline: rows(), row(i), start_time(), end_time() and seek(t).
+// It is a Timeline: the GUI scrubs it.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "panservo/core/backend.hpp"
+#include "panservo/core/capabilities.hpp"
 #include "panservo/core/runner.hpp"
 #include "panservo/core/sensor.hpp"
 
-namespace panservo::serial {
+namespace panservo {
 
 struct ReplayRow {
   double t = 0;
@@ -24,7 +25,7 @@ struct ReplayRow {
   std::vector<double> extra;                        // the recording's own extra columns
 };
 
-class ReplayBackend final : public RobotBackend {
+class ReplayBackend final : public RobotBackend, public Timeline {
  public:
   // Reads the whole file; throws std::runtime_error naming file, line and column when it is not
   // a trace.
@@ -43,18 +44,19 @@ class ReplayBackend final : public RobotBackend {
   const char* extra_name(int i) const override;
   void extras(double* out) const override;
 
-  // --- timeline ---
-  void seek(double t);
-  double start_time() const { return rows_.front().t; }
-  double end_time() const { return rows_.back().t; }
-  bool at_end() const { return t_ >= end_time(); }
-  std::size_t rows() const { return rows_.size(); }
+  Timeline* timeline() override { return this; }
+
+  // --- Timeline ---
+  void seek(double t) override;
+  double start_time() const override { return rows_.front().t; }
+  double end_time() const override { return rows_.back().t; }
+  bool at_end() const override { return t_ >= end_time(); }
+  std::size_t rows() const override { return rows_.size(); }
+  std::size_t index_at(double t) const override;
+  // Status ok where the row was valid and had phi.
+  Sample recorded(std::size_t i) const override;
+  const std::string& source() const override { return path_; }
   const ReplayRow& row(std::size_t i) const { return rows_[i]; }
-  // The last row at or before t.
-  std::size_t index_at(double t) const;
-  // Row i as a trace sample, with the recorded commands, phi and eta as the controller output
-  // (status ok where the row was valid and had phi), for views scrubbing the recording.
-  Sample recorded(std::size_t i) const;
   // Median spacing of the rows: the natural controller period of a replay [s].
   double row_period() const { return period_; }
   const std::string& path() const { return path_; }
@@ -68,4 +70,4 @@ class ReplayBackend final : public RobotBackend {
   double t_ = 0;
 };
 
-}  // namespace panservo::serial
+}  // namespace panservo

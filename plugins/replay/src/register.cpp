@@ -1,11 +1,11 @@
 // Registers the "replay" back-end.
 #include <stdexcept>
 
+#include "panservo/replay/replay_backend.hpp"
 #include "panservo/scene/backends.hpp"
 #include "panservo/scene/scene.hpp"
-#include "panservo/serial/replay_backend.hpp"
 
-namespace panservo::serial {
+namespace panservo {
 
 namespace {
 
@@ -24,4 +24,4 @@ const BackendRegistrar replay_registrar(
 
 }  // namespace
 
-}  // namespace panservo::serial
+}  // namespace panservo

@@ -1,26 +1,15 @@
-#include "panservo/serial/replay_backend.hpp"
+#include "panservo/replay/replay_backend.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "panservo/core/plant.hpp"
+#include "panservo/scene/trace.hpp"
 
-namespace panservo::serial {
+namespace panservo {
 
 namespace {
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream is(line);
-  while (std::getline(is, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 const char* const kRecorded[] = {"v1", "v3", "u2", "phi", "eta"};
 
@@ -28,70 +17,38 @@ const char* const kRecorded[] = {"v1", "v3", "u2", "phi", "eta"};
 
 ReplayBackend::ReplayBackend(const std::string& path, const SensorModel& sensor)
     : path_(path), sensor_(sensor) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the trace to replay");
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("t,", 0) != 0)
-    throw std::runtime_error(path + ":1: not a panservo trace (the header must start with 't,')");
-  const std::vector<std::string> head = split(line);
-  auto col = [&](const char* name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end())
-      throw std::runtime_error(path + ":1: not a panservo trace: no column '" + name + "'");
-    return static_cast<int>(it - head.begin());
-  };
-  const int ct = col("t"), cp1 = col("p1"), cp2 = col("p2"), cth = col("theta"), cal = col("alpha"),
-            cu1 = col("u1"), cad = col("alphadot"), cy1 = col("y1"), cy2 = col("y2"),
-            cy3 = col("y3"), cv = col("valid");
+  const TraceFile tf = read_trace_csv(path);
+  const int ct = tf.column("t"), cp1 = tf.column("p1"), cp2 = tf.column("p2"),
+            cth = tf.column("theta"), cal = tf.column("alpha"), cu1 = tf.column("u1"),
+            cad = tf.column("alphadot"), cy1 = tf.column("y1"), cy2 = tf.column("y2"),
+            cy3 = tf.column("y3"), cv = tf.column("valid");
   int crec[5];
-  for (int i = 0; i < 5; ++i) crec[i] = col(kRecorded[i]);
-  // Extra columns are those after "status" (CsvTraceWriter's last fixed column).
-  const int cstatus = col("status");
+  for (int i = 0; i < 5; ++i) crec[i] = tf.column(kRecorded[i]);
+  // Extra columns are those after the last fixed column ("status").
+  const int cstatus = tf.column(trace_columns().back().name);
   std::vector<int> cextra;
   for (int i = 0; i < 5; ++i) extra_names_.push_back(std::string("rec_") + kRecorded[i]);
-  for (int i = cstatus + 1; i < static_cast<int>(head.size()); ++i) {
+  for (int i = cstatus + 1; i < static_cast<int>(tf.header.size()); ++i) {
     if (static_cast<int>(extra_names_.size()) >= kMaxExtra) break;
-    if (head[i].rfind("rec_", 0) == 0) continue;  // a replay of a replay: keep the first
+    if (tf.header[i].rfind("rec_", 0) == 0) continue;  // a replay of a replay: keep the first
     cextra.push_back(i);
-    extra_names_.push_back(head[i]);
+    extra_names_.push_back(tf.header[i]);
   }
-
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty()) continue;
-    // A trace cut by a crash or kill -9 ends in a row without its newline: keep what came
-    // before it.
-    if (in.eof()) break;
-    const std::vector<std::string> cells = split(line);
-    if (cells.size() != head.size()) {
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": " +
-                               std::to_string(cells.size()) + " columns, the header has " +
-                               std::to_string(head.size()));
-    }
-    auto num = [&](int c) {
-      const std::string& s = cells[c];
-      if (s == "nan") return std::nan("");
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || *end != '\0')
-        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": column '" + head[c] +
-                                 "': '" + s + "' is not a number");
-      return v;
-    };
+  for (std::size_t k = 0; k < tf.rows.size(); ++k) {
+    const std::vector<double>& row = tf.rows[k];
     ReplayRow r;
-    r.t = num(ct);
-    r.x = {num(cp1), num(cp2), num(cth), num(cal), num(cu1), num(cad)};
-    r.y = {num(cy1), num(cy2), num(cy3)};
-    r.valid = num(cv) != 0;
-    r.v1 = num(crec[0]);
-    r.v3 = num(crec[1]);
-    r.u2 = num(crec[2]);
-    r.phi = num(crec[3]);
-    r.eta = num(crec[4]);
-    for (int c : cextra) r.extra.push_back(num(c));
+    r.t = row[ct];
+    r.x = {row[cp1], row[cp2], row[cth], row[cal], row[cu1], row[cad]};
+    r.y = {row[cy1], row[cy2], row[cy3]};
+    r.valid = row[cv] != 0;
+    r.v1 = row[crec[0]];
+    r.v3 = row[crec[1]];
+    r.u2 = row[crec[2]];
+    r.phi = row[crec[3]];
+    r.eta = row[crec[4]];
+    for (int c : cextra) r.extra.push_back(row[c]);
     if (!std::isfinite(r.t) || (!rows_.empty() && r.t < rows_.back().t))
-      throw std::runtime_error(path + ":" + std::to_string(lineno) +
+      throw std::runtime_error(path + ":" + std::to_string(tf.lines[k]) +
                                ": time goes backwards or is not a number");
     rows_.push_back(std::move(r));
   }
@@ -177,4 +134,4 @@ void ReplayBackend::extras(double* out) const {
   }
 }
 
-}  // namespace panservo::serial
+}  // namespace panservo

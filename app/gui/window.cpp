@@ -1,0 +1,113 @@
+#include "window.hpp"
+
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <imgui.h>
+
+#include <cstdlib>
+#include <stdexcept>
+
+#include "panservo/render/headless.hpp"
+
+namespace panservo::gui {
+
+namespace {
+
+std::vector<std::string>* g_dropped = nullptr;
+
+void on_drop(GLFWwindow*, int n, const char** paths) {
+  if (g_dropped)
+    for (int i = 0; i < n; ++i) g_dropped->push_back(paths[i]);
+}
+
+class GlfwWindow final : public Window {
+ public:
+  GlfwWindow(int w, int h, const std::string& title, bool vsync) {
+    if (!glfwInit()) {
+      const char* d = std::getenv("DISPLAY");
+      throw std::runtime_error(std::string("cannot open a window (no display? DISPLAY is ") +
+                               (d ? d : "unset") +
+                               "); use `panservo gui --headless` or `panservo render`");
+    }
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    win_ = glfwCreateWindow(w, h, title.c_str(), nullptr, nullptr);
+    if (!win_) {
+      glfwTerminate();
+      throw std::runtime_error("cannot create an OpenGL 3.3 core window");
+    }
+    glfwMakeContextCurrent(win_);
+    glfwSwapInterval(vsync ? 1 : 0);
+    ImGui_ImplGlfw_InitForOpenGL(win_, true);
+    glfwSetDropCallback(win_, on_drop);
+  }
+  ~GlfwWindow() override {
+    ImGui_ImplGlfw_Shutdown();
+    glfwDestroyWindow(win_);
+    glfwTerminate();
+  }
+
+  bool should_close() const override { return glfwWindowShouldClose(win_); }
+  void poll(std::vector<std::string>& dropped) override {
+    g_dropped = &dropped;
+    glfwPollEvents();
+    g_dropped = nullptr;
+  }
+  Size size() const override {
+    int fw, fh, ww, wh;
+    glfwGetFramebufferSize(win_, &fw, &fh);
+    glfwGetWindowSize(win_, &ww, &wh);
+    return {fw, fh, ww > 0 ? static_cast<float>(fw) / ww : 1.0f};
+  }
+  void new_frame() override { ImGui_ImplGlfw_NewFrame(); }
+  void bind() override {
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+  }
+  void present() override { glfwSwapBuffers(win_); }
+  Size window_size() const override {
+    int ww, wh;
+    glfwGetWindowSize(win_, &ww, &wh);
+    return {ww, wh, 1};
+  }
+  bool offscreen() const override { return false; }
+
+ private:
+  GLFWwindow* win_ = nullptr;
+};
+
+class HeadlessWindow final : public Window {
+ public:
+  HeadlessWindow(int w, int h) : fb_(w, h), w_(w), h_(h) {}
+
+  bool should_close() const override { return false; }
+  void poll(std::vector<std::string>&) override {}
+  Size size() const override { return {w_, h_, 1}; }
+  void new_frame() override {
+    ImGuiIO& io = ImGui::GetIO();
+    io.DisplaySize = {static_cast<float>(w_), static_cast<float>(h_)};
+    io.DisplayFramebufferScale = {1, 1};
+    io.DeltaTime = 1.0f / 60.0f;
+  }
+  void bind() override { fb_.bind(); }
+  void present() override {}
+  bool offscreen() const override { return true; }
+
+ private:
+  render::HeadlessContext ctx_;  // first: the framebuffer needs its context
+  render::Framebuffer fb_;
+  int w_, h_;
+};
+
+}  // namespace
+
+std::unique_ptr<Window> open_glfw_window(int w, int h, const std::string& title, bool vsync) {
+  return std::make_unique<GlfwWindow>(w, h, title, vsync);
+}
+
+std::unique_ptr<Window> open_headless_window(int w, int h) {
+  return std::make_unique<HeadlessWindow>(w, h);
+}
+
+}  // namespace panservo::gui

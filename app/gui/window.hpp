@@ -1,0 +1,43 @@
+// Where the GUI draws: a GLFW window, or an offscreen EGL framebuffer (--headless). One frame
+// loop (cmd_gui.cpp) drives either through this interface.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace panservo::gui {
+
+class Window {
+ public:
+  virtual ~Window() = default;
+
+  // The framebuffer's size in pixels and its scale over window coordinates.
+  struct Size {
+    int w = 0, h = 0;
+    float scale = 1;
+  };
+
+  virtual bool should_close() const = 0;
+  // Input events since the last frame; files dropped on the window are added to `dropped`.
+  virtual void poll(std::vector<std::string>& dropped) = 0;
+  virtual Size size() const = 0;
+  // Dear ImGui's platform frame (after ImGui_ImplOpenGL3_NewFrame).
+  virtual void new_frame() = 0;
+  // Binds the framebuffer to draw into (and read back from).
+  virtual void bind() = 0;
+  // Shows the frame drawn.
+  virtual void present() = 0;
+  // The window's size now, to remember for the next launch (0: nothing to remember).
+  virtual Size window_size() const { return {}; }
+  // A window paces frames by the display; offscreen frames are 1/60 s of simulated time each.
+  virtual bool offscreen() const = 0;
+};
+
+// Opens a window of w x h (OpenGL 3.3 core) with Dear ImGui's GLFW back-end; throws
+// std::runtime_error with a message when there is no display or no such context.
+std::unique_ptr<Window> open_glfw_window(int w, int h, const std::string& title, bool vsync);
+// An offscreen w x h framebuffer in a headless EGL context.
+std::unique_ptr<Window> open_headless_window(int w, int h);
+
+}  // namespace panservo::gui

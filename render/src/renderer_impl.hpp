@@ -1,0 +1,46 @@
+// What the views share through the Renderer: the canvas with its font, the level-set layer and
+// a few panel helpers. One source file per view: task_view.cpp, image_view.cpp, plots_view.cpp.
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "canvas.hpp"
+#include "levelset.hpp"
+#include "panservo/render/renderer.hpp"
+#include "panservo/render/views.hpp"
+
+namespace panservo::render {
+
+struct Renderer::Impl {
+  Impl();
+  Canvas canvas;
+  LevelSetLayer levels;
+  int fb_w = 1, fb_h = 1;
+
+  // Clips to r and fills it white, with a title at the top left when not null.
+  void panel(const Rect& r, const char* title);
+  // Line swatches with names in a box at the top left (or right) of r.
+  void legend(const Rect& r, const std::vector<std::pair<std::string, Color>>& items, bool right);
+  // The one-pixel border every view ends with.
+  void border(const Rect& r);
+};
+
+inline bool finite2(const Vec2& p) {
+  return std::isfinite(p.x()) && std::isfinite(p.y());
+}
+
+// The views' drawing, behind both View::draw and Renderer::draw_task etc.
+void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const TaskViewOptions& o);
+void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
+                     const ImageViewOptions& o);
+void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const PlotOptions& o);
+
+// The registry's entries (views.cpp lists them).
+const View& task_view();
+const View& image_view();
+const View& plots_view();
+
+}  // namespace panservo::render

@@ -1,0 +1,285 @@
+// The task view: level sets of phi on a slice, terrain, reference-field arrows, the FOV wedge,
+// the trajectory and extra polylines, the beacon, the goal, the robot, axes and legend.
+#include <algorithm>
+#include <cmath>
+
+#include "panservo/render/style.hpp"
+#include "renderer_impl.hpp"
+
+namespace panservo::render {
+
+using namespace style;
+
+namespace {
+
+void colorbar(Canvas& canvas, const Rect& r, const std::vector<double>& levels) {
+  const int n = static_cast<int>(levels.size());
+  const double bx = r.x + r.w - 58, by = r.y + r.h * 0.28, bw = 14, bh = r.h * 0.44;
+  if (bh < 60) return;
+  canvas.fill_rect({bx - 4, by - 24, 56, bh + 34}, Color{1, 1, 1, 0.8f});
+  canvas.text({bx + bw / 2, by - 8}, "φ", FontSize::normal, kText, Align::centre);
+  // phi = 0 at the bottom, 1 at the top; band i spans [levels[i-1], levels[i]].
+  auto yof = [&](double phi) { return by + bh * (1 - phi); };
+  double lo = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double hi = i < n ? levels[static_cast<std::size_t>(i)] : 1.0;
+    canvas.fill_rect({bx, yof(hi), bw, yof(lo) - yof(hi)}, band_color(i, n));
+    lo = hi;
+  }
+  canvas.stroke_rect({bx, by, bw, bh}, 1, kBorder);
+  double last_y = 1e9;
+  for (int i = n - 1; i >= -1; --i) {
+    const double l = i >= 0 ? levels[static_cast<std::size_t>(i)] : 0.0;
+    const double y = yof(l);
+    canvas.line({bx + bw, y}, {bx + bw + 4, y}, 1, kText);
+    if (std::abs(y - last_y) >= 11 || i == -1) {
+      if (std::abs(y - last_y) < 11) continue;
+      canvas.text({bx + bw + 6, y}, format("%g", l), FontSize::small, kText, Align::left,
+                  VAlign::middle);
+      last_y = y;
+    }
+  }
+  canvas.text({bx + bw + 6, yof(1.0)}, "1", FontSize::small, kText, Align::left, VAlign::middle);
+}
+
+void task_axes(Canvas& canvas, const Rect& r, const ViewTransform& v) {
+  const Vec2 w0 = v.pixel_to_world(r, {r.x, r.y + r.h}), w1 = v.pixel_to_world(r, {r.x + r.w, r.y});
+  double sx = 0, sy = 0;
+  const auto tx = nice_ticks(w0.x(), w1.x(), std::max(2, static_cast<int>(r.w / 110)), &sx);
+  const auto ty = nice_ticks(w0.y(), w1.y(), std::max(2, static_cast<int>(r.h / 90)), &sy);
+  const Color tick{0.2f, 0.2f, 0.25f, 0.9f};
+  for (double x : tx) {
+    const double px = v.world_to_pixel(r, {x, 0}).x();
+    if (px < r.x + 30 || px > r.x + r.w - 10) continue;
+    canvas.line({px, r.y + r.h}, {px, r.y + r.h - 6}, 1, tick);
+    canvas.text({px, r.y + r.h - 8}, tick_label(x, sx), FontSize::small, kText, Align::centre,
+                VAlign::bottom);
+  }
+  for (double y : ty) {
+    const double py = v.world_to_pixel(r, {0, y}).y();
+    if (py < r.y + 40 || py > r.y + r.h - 24) continue;
+    canvas.line({r.x, py}, {r.x + 6, py}, 1, tick);
+    canvas.text({r.x + 8, py}, tick_label(y, sy), FontSize::small, kText, Align::left,
+                VAlign::middle);
+  }
+  canvas.text({r.x + r.w - 8, r.y + r.h - 8}, "x [m]", FontSize::small, kMuted, Align::right,
+              VAlign::bottom);
+  canvas.text({r.x + 8, r.y + 36}, "y [m]", FontSize::small, kMuted, Align::left, VAlign::top);
+}
+
+class TaskView final : public View {
+ public:
+  std::string_view name() const override { return "task"; }
+  std::string_view description() const override {
+    return "world plane: level sets of phi, trajectory, robot, goal, beacon";
+  }
+  void draw(Renderer& rd, const Rect& r, const Snapshot& s, const ViewOptions& o) const override {
+    draw_task_view(impl(rd), r, s, o.task);
+  }
+};
+
+}  // namespace
+
+const View& task_view() {
+  static const TaskView v;
+  return v;
+}
+
+double slice_alpha(const Snapshot& s, Slice slice) {
+  return slice == Slice::camera ? s.current.x.alpha : s.nf.z_goal[2];
+}
+
+ViewTransform default_view(const Rect& r, const Snapshot& s) {
+  const double h = s.sensor.h;
+  Vec2 lo(-1.6 * h, -0.4 * h), hi(1.6 * h, 0.3 * h);
+  auto add = [&](const Vec2& p) {
+    if (!finite2(p)) return;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  add(s.nf.z_goal.head<2>() + Vec2(-0.3, -0.3));
+  add(s.nf.z_goal.head<2>() + Vec2(0.3, 0.3));
+  add(Vec2(s.current.x.p1, s.current.x.p2) + Vec2(-0.4, -0.4));
+  add(Vec2(s.current.x.p1, s.current.x.p2) + Vec2(0.4, 0.4));
+  for (const Sample& x : s.trace) add({x.x.p1, x.x.p2});
+  if (!s.trace.empty()) {
+    add(Vec2(s.trace.front().x.p1, s.trace.front().x.p2) + Vec2(-0.4, -0.4));
+    add(Vec2(s.trace.front().x.p1, s.trace.front().x.p2) + Vec2(0.4, 0.4));
+  }
+  return ViewTransform::fit(r, lo, hi, 36);
+}
+
+void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
+                    const TaskViewOptions& o) {
+  Canvas& cv = im.canvas;
+  const ViewTransform& v = o.view;
+  auto P = [&](const Vec2& w) { return v.world_to_pixel(r, w); };
+  const double alpha = slice_alpha(s, o.slice);
+  cv.clip(r);
+  // The bands cover the whole rectangle; without them, the background.
+  if (!o.bands) cv.fill_rect(r, kBackground);
+  cv.flush();
+
+  if (o.bands || o.contours || o.visible_boundary) {
+    LevelSetParams lp;
+    lp.sensor = s.sensor;
+    lp.nf = s.nf;
+    lp.alpha = alpha;
+    lp.levels = o.levels;
+    lp.bands = o.bands;
+    lp.contours = o.contours;
+    lp.boundary = o.visible_boundary;
+    lp.contour_width_px = o.contour_width_px;
+    im.levels.draw(im.fb_w, im.fb_h, r, v, lp, o.interactive ? o.interactive_step_px : 1);
+  }
+
+  auto to_px = [&](const std::vector<Vec2>& poly) {
+    std::vector<Vec2> out;
+    out.reserve(poly.size());
+    for (const Vec2& p : poly) out.push_back(P(p));
+    return out;
+  };
+  if (o.terrain) {
+    for (const TerrainPatch& t : s.terrain.patches) {
+      const auto px = to_px(t.polygon);
+      const float mu = static_cast<float>(std::clamp(t.friction, 0.0, 1.2) / 1.2);
+      const Color fill{0.55f + 0.3f * (1 - mu), 0.70f, 0.85f - 0.45f * mu, 0.35f};
+      cv.fill_convex(px, fill);
+      cv.polyline(px, 1.2f, Color{0.25f, 0.35f, 0.45f, 0.9f}, true);
+      if (o.labels && !px.empty())
+        cv.text(P(polygon_centroid(t.polygon)), format("μ %.2f", t.friction), FontSize::small,
+                kText, Align::centre, VAlign::middle);
+    }
+    for (std::size_t i = 0; i < s.terrain.slabs.size(); ++i) {
+      const TerrainSlab& sl = s.terrain.slabs[i];
+      std::vector<Vec2> poly = sl.polygon;
+      if (i < s.slab_poses.size()) {  // RobotBackend::movable_pose's convention
+        const Vec3& q = s.slab_poses[i];
+        const double ca = std::cos(q[2]), sa = std::sin(q[2]);
+        for (Vec2& p : poly)
+          p = Vec2(q[0] + ca * p.x() - sa * p.y(), q[1] + sa * p.x() + ca * p.y());
+      }
+      const auto px = to_px(poly);
+      cv.fill_convex(px, Color{0.62f, 0.46f, 0.30f, 0.55f});
+      cv.polyline(px, 1.5f, Color{0.35f, 0.22f, 0.10f, 1}, true);
+    }
+    for (const Obstacle& ob : s.terrain.obstacles) {
+      const auto px = to_px(ob.polygon);
+      cv.fill_convex(px, Color{0.28f, 0.29f, 0.32f, 0.92f});
+      cv.polyline(px, 1.2f, Color{0.1f, 0.1f, 0.12f, 1}, true);
+    }
+  }
+
+  if (o.field_arrows && o.arrow_spacing_px >= 8) {
+    const double sp = o.arrow_spacing_px;
+    for (double py = r.y + sp / 2; py < r.y + r.h; py += sp) {
+      for (double px = r.x + sp / 2; px < r.x + r.w; px += sp) {
+        const Vec2 w = v.pixel_to_world(r, {px, py});
+        const NfEval e = phi_z(s.sensor, s.nf, Vec3(w.x(), w.y(), alpha));
+        if (!e.inside) continue;
+        const Vec2 f(-e.grad[0], -e.grad[1]);
+        const double n = f.norm();
+        if (!(n > 1e-12) || !std::isfinite(n)) continue;
+        const double len = sp * 0.85 * n / (n + 0.15);
+        const Vec2 d(f.x() / n, -f.y() / n);
+        cv.arrow({px, py}, Vec2(px, py) + d * len, 1.2f, 5, Color{0.10f, 0.12f, 0.30f, 0.75f});
+      }
+    }
+  }
+
+  const BodyState& x = s.current.x;
+  const Vec2 p(x.p1, x.p2);
+  if (o.fov && finite2(p)) {
+    // Field-of-view wedge: optical axis (-sin alpha, cos alpha), image axis (cos alpha, sin
+    // alpha); the edges are where y = -1 and y = +1.
+    const Vec2 ax(-std::sin(x.alpha), std::cos(x.alpha)),
+        im_ax(std::cos(x.alpha), std::sin(x.alpha));
+    const double len = std::max(1.25 * p.norm(), 1.0) * 1.15;
+    const Vec2 e0 = (ax - s.sensor.tan_half_fov * im_ax).normalized();
+    const Vec2 e1 = (ax + s.sensor.tan_half_fov * im_ax).normalized();
+    const Vec2 a = P(p), b = P(p + e0 * len), c = P(p + e1 * len);
+    cv.fill_triangle(a, b, c, kFov);
+    cv.line(a, b, 1.2f, kFovEdge);
+    cv.line(a, c, 1.2f, kFovEdge);
+    cv.dashed_polyline({a, P(p + ax * len)}, 1.0f, kFovEdge, 6, 5);
+  }
+
+  std::vector<std::pair<std::string, Color>> legend_items;
+  if (o.trajectory && !s.trace.empty()) {
+    std::vector<Vec2> pts;
+    pts.reserve(s.trace.size() + 1);
+    for (const Sample& q : s.trace) {
+      const Vec2 pt = P({q.x.p1, q.x.p2});
+      if (pts.empty() || (pt - pts.back()).norm() >= 1.0) pts.push_back(pt);
+    }
+    if (s.current.t > s.trace.back().t) pts.push_back(P(p));
+    cv.polyline(pts, 2.0f, kTrajectory);
+    const Vec2 st = pts.front();
+    cv.stroke_rect({st.x() - 5, st.y() - 5, 10, 10}, 1.5f, kTrajectory);
+    legend_items.emplace_back("trajectory", kTrajectory);
+  }
+  for (const Polyline& pl : o.extra) {
+    std::vector<Vec2> pts = to_px(pl.points);
+    cv.dashed_polyline(pts, pl.width_px, pl.color, 9, 5);
+    if (!pl.label.empty()) legend_items.emplace_back(pl.label, pl.color);
+  }
+  if (o.visible_boundary) legend_items.emplace_back("boundary of V", kBoundary);
+
+  // Beacon: the bar and its three features at (s h, 0).
+  const double h = s.sensor.h;
+  cv.line(P({-h, 0}), P({h, 0}), 2.0f, Color{0.3f, 0.3f, 0.3f, 1});
+  for (int i = 0; i < 3; ++i) {
+    const Vec2 fp = P({(i - 1) * h, 0});
+    cv.fill_disc(fp, 6.5f, Color{1, 1, 1, 1});
+    cv.fill_disc(fp, 5.0f, kFeature[i]);
+    if (o.labels)
+      cv.text(fp + Vec2(0, -10), format("%d", i + 1), FontSize::small, kFeature[i], Align::centre,
+              VAlign::bottom);
+  }
+
+  // Goal: a ring with a dot, and the direction the camera looks there.
+  const Vec2 g(s.nf.z_goal[0], s.nf.z_goal[1]);
+  const Vec2 gp = P(g);
+  const Vec2 gax(-std::sin(s.nf.z_goal[2]), std::cos(s.nf.z_goal[2]));
+  cv.arrow(gp, gp + Vec2(gax.x(), -gax.y()) * 26, 1.5f, 7, kGoal);
+  cv.ring(gp, 10, 2.0f, kGoal);
+  cv.fill_disc(gp, 3.5f, kGoal);
+  if (o.labels)
+    cv.text(gp + Vec2(13, 12), "goal", FontSize::small, kGoal, Align::left, VAlign::middle);
+
+  // Robot: body oriented by theta, at least 22 px long; the camera at its origin.
+  if (finite2(p)) {
+    const double L = std::max(0.34, 22 * v.m_per_px), W = L * 0.62;
+    const Vec2 fw(std::cos(x.theta), std::sin(x.theta)), sd(-fw.y(), fw.x());
+    const std::vector<Vec2> body = {
+        P(p + fw * (0.62 * L) + sd * 0.0), P(p + fw * (0.30 * L) + sd * (W / 2)),
+        P(p - fw * (0.45 * L) + sd * (W / 2)), P(p - fw * (0.45 * L) - sd * (W / 2)),
+        P(p + fw * (0.30 * L) - sd * (W / 2))};
+    cv.fill_convex(body, kRobot);
+    cv.polyline(body, 1.5f, kRobotEdge, true);
+    const Vec2 cp = P(p);
+    const Vec2 cax(-std::sin(x.alpha), -std::cos(x.alpha));
+    cv.line(cp, cp + cax * 12, 3.0f, kCamera);
+    cv.fill_disc(cp, 3.5f, kCamera);
+  }
+
+  if (o.axes) task_axes(cv, r, v);
+  if (o.labels) {
+    const char* which = o.slice == Slice::camera ? "camera" : "goal";
+    cv.fill_rect({r.x, r.y, r.w, 30}, Color{1, 1, 1, 0.78f});
+    cv.text({r.x + 10, r.y + 8},
+            format("Task view   φ on α = %.3f rad (%s)   t = %.2f s", alpha, which, s.current.t),
+            FontSize::large, kText, Align::left, VAlign::top);
+    if (!s.current.valid)
+      cv.text({r.x + r.w - 10, r.y + 8}, "landmark lost", FontSize::large, kWarn, Align::right,
+              VAlign::top);
+    if (o.bands || o.contours) colorbar(cv, r, o.levels);
+    Rect lr = r;
+    lr.y += 30;
+    im.legend(lr, legend_items, false);
+  }
+  im.border(r);
+  cv.clip_none();
+}
+
+}  // namespace panservo::render

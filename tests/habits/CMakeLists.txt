@@ -1,0 +1,17 @@
+# Habits of the tree, checked like any test: the layering (check_layering.cmake) and the
+# formatting (clang-format with the repository's .clang-format, failing on any difference).
+add_test(NAME Habits.Layering
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+
+find_program(PANSERVO_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED
+             DOC "clang-format for the format check (Debian: clang-format)")
+file(GLOB_RECURSE cxx_files CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/core/*.cpp ${PROJECT_SOURCE_DIR}/core/*.hpp
+     ${PROJECT_SOURCE_DIR}/app/*.cpp ${PROJECT_SOURCE_DIR}/app/*.hpp
+     ${PROJECT_SOURCE_DIR}/plugins/*.cpp ${PROJECT_SOURCE_DIR}/plugins/*.hpp
+     ${PROJECT_SOURCE_DIR}/render/*.cpp ${PROJECT_SOURCE_DIR}/render/*.hpp
+     ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
+add_test(NAME Habits.Format
+         COMMAND ${PANSERVO_CLANG_FORMAT} --style=file --dry-run -Werror ${cxx_files}
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
