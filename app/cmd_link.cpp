@@ -14,9 +14,9 @@
 
 #include "command.hpp"
 #include "panservo/app/session.hpp"
+#include "panservo/core/capabilities.hpp"
 #include "panservo/core/params.hpp"
 #include "panservo/scene/trace.hpp"
-#include "panservo/serial/serial_backend.hpp"
 #include "scene_options.hpp"
 
 namespace panservo {
@@ -159,8 +159,8 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
   Scene scene = so.load();
   scene.sim.duration = duration;
   Session session(scene, robot);
-  auto* link = dynamic_cast<serial::SerialBackend*>(&session.backend());
-  if (!link) throw std::runtime_error("--robot " + robot + " is not a serial back-end");
+  LiveLink* link = session.backend().live_link();
+  if (!link) throw std::runtime_error("--robot " + robot + " is not a live link");
   // A port missing at the start is a mistake in the command; later it is an unplugged cable.
   if (!link->stats().port_open) throw std::runtime_error(link->stats().error);
   std::unique_ptr<BackgroundTrace> bg;
@@ -204,15 +204,14 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
   if (bg) bg->finish();
 
   link->settle_stats();
-  const serial::LinkStats st = link->stats();
+  const LinkStats st = link->stats();
   const GoalError err = goal_error(scene, r.last().x);
   std::printf(
       "link %s: %.2f s | %s in control | link lost %d | %.0f measurements/s, %.0f commands/s | "
       "rtt %.2f ms | command latency p99 %.0f us | crc errors %llu, dropped seq %llu | params "
       "acked %d | camera error %.4f m, %.4f rad (estimated)\n",
-      robot.c_str(), r.time(), serial::to_string(st.side), st.link_lost, st.meas_rate_hz,
-      st.cmd_rate_hz, st.rtt_ms, st.cmd_latency_p99_us,
-      static_cast<unsigned long long>(st.crc_errors),
+      robot.c_str(), r.time(), to_string(st.side), st.link_lost, st.meas_rate_hz, st.cmd_rate_hz,
+      st.rtt_ms, st.cmd_latency_p99_us, static_cast<unsigned long long>(st.crc_errors),
       static_cast<unsigned long long>(st.dropped_seq), st.params_acked, err.position, err.alpha);
   // The whole run's figures (docs/performance.md, "Serial link").
   std::printf(

@@ -10,9 +10,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "panels/panels.hpp"
 #include "panservo/core/plant.hpp"
 #include "panservo/scene/section.hpp"
 #include "panservo/scene/trace.hpp"
+#include "scene_editor.hpp"
 
 namespace panservo::gui {
 
@@ -121,14 +123,18 @@ void GuiApp::rebuild_sim() {
   sim_.reset();
   sim_ = std::make_unique<SimThread>(scenes, opts_.robot);
   sim_->rtf = settings_.rtf;
+  double upsilon2 = 0;
   // The thread has not started: its lanes are still ours to read.
   sim_->run_sync([&](std::vector<Lane>& l) {
     for (int i = 0; i < n; ++i)
       lanes[i].snap =
           render::snapshot_of(lanes[i].scene, l[i].session->backend(), l[i].session->controller());
-    upsilon2_ = l[0].session->controller().upsilon2();
+    upsilon2 = l[0].session->controller().upsilon2();
   });
   lanes_ = std::move(lanes);
+  editor_ = std::make_unique<SceneEditor>(
+      lanes_, *sim_, upsilon2,
+      SceneEditor::Hooks{[this] { push_gains_to_robot(); }, [this] { ghost_dirty_ = true; }});
   trace_recording_ = false;
   find_robot();
   if (!opts_.lockstep) sim_->start();
@@ -202,118 +208,49 @@ void GuiApp::request_step() {
 }
 
 void GuiApp::reset() {
-  std::vector<BodyState> starts;
-  for (const LaneView& l : lanes_) starts.push_back(l.scene.initial);
-  sim_->post([starts](std::vector<Lane>& lanes) {
-    for (std::size_t i = 0; i < lanes.size(); ++i) {
-      lanes[i].scene.initial = starts[i];
-      lanes[i].session->runner().reset(starts[i]);
-      lanes[i].pending.clear();
-      ++lanes[i].generation;
-    }
-  });
-  ghost_dirty_ = true;
+  editor_->reset();
 }
 
-void GuiApp::controller_changed() {
-  std::vector<ControllerConfig> cfg;
-  for (const LaneView& l : lanes_) cfg.push_back(l.scene.controller);
-  sim_->post([cfg](std::vector<Lane>& lanes) {
-    for (std::size_t i = 0; i < lanes.size(); ++i) {
-      lanes[i].scene.controller = cfg[i];
-      lanes[i].session->controller().set_config(cfg[i]);
-    }
+// Before the simulation thread starts: the lanes are still this thread's.
+void GuiApp::find_robot() {
+  panels_.clear();
+  sim_->run_sync([&](std::vector<Lane>& l) {
+    RobotBackend& b = l[0].session->backend();
+    link_ = b.live_link();
+    timeline_ = b.timeline();
+    for (const CapabilityPanel& p : capability_panels())
+      if (p.applies(b)) panels_.push_back(&p);
   });
-  push_gains_to_robot();
-  ghost_dirty_ = true;
 }
 
-// While a slider or the goal moves the old Upsilon2 stays (it only scales eta's display);
-// when the change settles it is estimated again (about 50 ms).
-void GuiApp::nf_changed(bool settled) {
-  if (settled) upsilon2_ = estimate_upsilon2(lanes_[0].scene.sensor, lanes_[0].scene.nf);
-  std::vector<NfParams> nf;
-  for (const LaneView& l : lanes_) nf.push_back(l.scene.nf);
-  const double ups = upsilon2_;
-  const bool recompute_others = settled && lanes() > 1;
-  sim_->post([nf, ups, recompute_others](std::vector<Lane>& lanes) {
-    for (std::size_t i = 0; i < lanes.size(); ++i) {
-      Controller& c = lanes[i].session->controller();
-      const double u = i > 0 && recompute_others ? estimate_upsilon2(lanes[i].scene.sensor, nf[i])
-                                                 : (i == 0 ? ups : c.upsilon2());
-      lanes[i].scene.nf = nf[i];
-      c.set_nf(nf[i], u);
-    }
-  });
-  ghost_dirty_ = true;
+void GuiApp::capability_panels_ui() {
+  for (const CapabilityPanel* p : panels_) (this->*(p->draw))();
 }
 
-void GuiApp::start_changed() {
-  for (LaneView& l : lanes_) l.scene.initial = lanes_[0].scene.initial;
-  base_.initial = lanes_[0].scene.initial;
-  reset();
+void GuiApp::refuse_if(const std::string& why) {
+  if (!why.empty()) refuse(why);
 }
 
 bool GuiApp::set_param(const std::string& key, double v) {
-  Scene& s = lanes_[0].scene;
   if (!std::isfinite(v)) {
     refuse(key + " = " + std::to_string(v) + ": must be finite");
     return false;
   }
-  if (const Param<SceneConfig>* p = find_core_param(key); p && p->info.live()) {
-    if (const std::string why = p->info.check(v); !why.empty()) {
-      refuse(key + ": " + why);
-      return false;
-    }
-    apply_live(p->info, v);
-    return true;
-  }
   if (key == "goal.p1" || key == "goal.p2" || key == "goal.alpha") {
-    Vec3 z = s.nf.z_goal;
+    Vec3 z = lanes_[0].scene.nf.z_goal;
     z[key == "goal.p1" ? 0 : key == "goal.p2" ? 1 : 2] = v;
-    if (!in_visible_set(s.sensor, z)) {
-      refuse("The goal would be outside the visible set; not applied.");
-      return false;
-    }
-    for (LaneView& l : lanes_) l.scene.nf.z_goal = z;
-    nf_changed(true);
-    return true;
+    const std::string why = editor_->set_goal(z, true);
+    refuse_if(why);
+    return why.empty();
   }
   if (key == "rtf") {
     settings_.rtf = std::clamp(v, 0.01, 100.0);
     sim_->rtf = settings_.rtf;
     return true;
   }
-  // A live parameter of the back-end (terrain friction, disturbance).
-  if (const auto ref = find_param(key); ref && ref->info().live()) {
-    if (const std::string why = ref->info().check(v); !why.empty()) {
-      refuse(key + ": " + why);
-      return false;
-    }
-    apply_backend_param(key, v);
-    return true;
-  }
-  refuse("Unknown parameter " + key);
-  return false;
-}
-
-void GuiApp::apply_live(const ParamInfo& p, double v) {
-  // The NF kind and the controller's modes are lane 1's (the others compare against it); the
-  // gains and the NF's numbers are every lane's.
-  const bool own = p.type == ParamType::choice;
-  for (std::size_t i = 0; i < lanes_.size(); ++i)
-    if (i == 0 || !own) (void)panservo::set_param(lanes_[i].scene, p.key, v);
-  if (p.group() == "nf")
-    nf_changed(true);
-  else
-    controller_changed();
-}
-
-void GuiApp::apply_backend_param(const std::string& key, double v) {
-  for (LaneView& l : lanes_) (void)panservo::set_param(l.scene, key, v);
-  sim_->post([key, v](std::vector<Lane>& l) {
-    for (Lane& lane : l) lane.session->backend().set_param(key, v);
-  });
+  const std::string why = editor_->set(key, v);
+  refuse_if(why);
+  return why.empty();
 }
 
 namespace {
@@ -342,7 +279,7 @@ void GuiApp::predict(bool coarse) {
   if (!in_visible_set(s.sensor, start.z())) return;
   ghost_coarse_ = coarse && s.sim.dt < kCoarseDt;
   const double dt = ghost_coarse_ ? kCoarseDt : s.sim.dt;
-  Controller ctl(s.sensor, s.nf, s.controller, upsilon2_);
+  Controller ctl(s.sensor, s.nf, s.controller, editor_->upsilon2());
   IdealPlant plant(s.sensor, start);
   const int stride = std::max(1, static_cast<int>(std::lround(s.sim.sample_every / dt)));
   Runner runner(plant, ctl, dt, stride);
@@ -556,38 +493,24 @@ void GuiApp::controls_panel() {
     for (const Param<SceneConfig>& p : core_params()) {
       if (!p.info.live() || p.info.group() != "controller") continue;
       double v = p.get(s);
-      if (control(p.info, &v)) apply_live(p.info, v);
+      if (control(p.info, &v)) refuse_if(editor_->set(p.info.key, v));
     }
   if (ImGui::CollapsingHeader("Navigation function", ImGuiTreeNodeFlags_DefaultOpen)) {
-    // A drag of eps, k or the goal redraws coarse level sets until it settles (nf_changed).
-    bool changed = false, settled = false;
+    // A drag of eps, k or the goal redraws coarse level sets until it settles.
+    bool settled = false;
     for (const Param<SceneConfig>& p : core_params()) {
       if (!p.info.live() || p.info.group() != "nf") continue;
+      const bool choice = p.info.type == ParamType::choice;
       double v = p.get(s);
-      if (control(p.info, &v)) {
-        for (std::size_t i = 0; i < lanes_.size(); ++i)
-          if (i == 0 || p.info.type != ParamType::choice)
-            (void)panservo::set_param(lanes_[i].scene, p.info.key, v);
-        changed = true;
-        settled |= p.info.type == ParamType::choice;
-      }
-      settled |= p.info.type != ParamType::choice && ImGui::IsItemDeactivatedAfterEdit();
+      if (control(p.info, &v)) refuse_if(editor_->set(p.info.key, v, choice));
+      settled |= !choice && ImGui::IsItemDeactivatedAfterEdit();
     }
-    NfParams nf = s.nf;
-    double goal[3] = {nf.z_goal[0], nf.z_goal[1], nf.z_goal[2]};
-    const bool goal_moved =
-        ImGui::DragScalarN("goal p1 p2 alpha", ImGuiDataType_Double, goal, 3, 0.005f);
+    const Vec3 z = s.nf.z_goal;
+    double goal[3] = {z[0], z[1], z[2]};
+    if (ImGui::DragScalarN("goal p1 p2 alpha", ImGuiDataType_Double, goal, 3, 0.005f))
+      refuse_if(editor_->set_goal({goal[0], goal[1], goal[2]}, false));
     settled |= ImGui::IsItemDeactivatedAfterEdit();
-    if (goal_moved) {
-      const Vec3 z(goal[0], goal[1], goal[2]);
-      if (in_visible_set(s.sensor, z)) {
-        for (LaneView& l : lanes_) l.scene.nf.z_goal = z;
-        changed = true;
-      } else {
-        refuse("The goal would be outside the visible set; not applied.");
-      }
-    }
-    if (changed || settled) nf_changed(settled);
+    if (settled) editor_->settle_nf();
   }
   if (lanes() > 1 &&
       ImGui::CollapsingHeader("Compared configurations", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -600,14 +523,8 @@ void GuiApp::controls_panel() {
       const ParamInfo& po = find_core_param("controller.orientation")->info;
       const ParamInfo& pk = find_core_param("nf.kind")->info;
       double o = *get_param(li, po.key), k = *get_param(li, pk.key);
-      if (combo("orientation", po, &o, kOrientations)) {
-        (void)panservo::set_param(li, po.key, o);
-        controller_changed();
-      }
-      if (combo("NF", pk, &k, kKinds)) {
-        (void)panservo::set_param(li, pk.key, k);
-        nf_changed(true);
-      }
+      if (combo("orientation", po, &o, kOrientations)) refuse_if(editor_->set_lane(i, po.key, o));
+      if (combo("NF", pk, &k, kKinds)) refuse_if(editor_->set_lane(i, pk.key, k));
       ImGui::PopID();
     }
   }
@@ -616,7 +533,7 @@ void GuiApp::controls_panel() {
     // The back-end's live parameters (their descriptions were read when the lanes were made).
     for (auto [p, value] : st.params) {
       double v = value;
-      if (control(*p, &v)) apply_backend_param(std::string(p->key), v);
+      if (control(*p, &v)) refuse_if(editor_->set(p->key, v));
     }
     // The seed of the random disturbance and noise: a new seed restarts the run (simulations
     // only: a robot or a recording has no seed).
@@ -638,7 +555,7 @@ void GuiApp::controls_panel() {
     ImGui::Checkbox("slice at camera alpha", &settings_.slice_camera);
   }
   ImGui::PopItemWidth();
-  robot_panel();
+  capability_panels_ui();
   readouts();
   ImGui::End();
 }
@@ -666,7 +583,7 @@ void GuiApp::readouts() {
     row("v1", "%.3f m/s^2", o.cmd.v1);
     row("v3", "%.3f rad/s^2", o.cmd.v3);
     row("u2", "%.3f rad/s", o.cmd.u2);
-    row("Upsilon2", "%.1f", upsilon2_);
+    row("Upsilon2", "%.1f", editor_->upsilon2());
     ImGui::EndTable();
   }
   if (ok)
@@ -748,21 +665,14 @@ void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, int lane) {
       dragging_ = 4;
   }
   if (!ImGui::IsItemActive()) {
-    if (dragging_ == 1) nf_changed(true);
-    if (dragging_ == 3)
-      sim_->post([](std::vector<Lane>& lanes) { lanes[0].session->backend().drag_to(nullptr); });
+    if (dragging_ == 1) editor_->settle_nf();
+    if (dragging_ == 3) sim_->send(req::Shove{});
     if (ImGui::IsItemDeactivated()) dragging_ = 0;
     return;
   }
   switch (dragging_) {
     case 1: {  // the goal follows the pointer; refused outside V
-      const Vec3 z(world[0], world[1], goal[2]);
-      if (!in_visible_set(l.scene.sensor, z)) {
-        refuse("The goal cannot go there: outside the visible set.");
-        break;
-      }
-      for (LaneView& k : lanes_) k.scene.nf.z_goal = z;
-      nf_changed(false);
+      refuse_if(editor_->set_goal({world[0], world[1], goal[2]}, false));
       break;
     }
     case 2: {  // paused: set the start pose (Shift: turn it)
@@ -773,18 +683,15 @@ void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, int lane) {
         s.p1 = world[0];
         s.p2 = world[1];
       }
-      if (!in_visible_set(l.scene.sensor, s.z())) {
-        refuse("That start is outside the visible set: not applied.");
-        break;
-      }
-      lanes_[0].scene.initial = s;
-      start_changed();
+      if (const std::string why = editor_->set_start(s); !why.empty())
+        refuse(why);
+      else
+        base_.initial = s;
       break;
     }
     case 3: {  // running: a hand shoves the robot
       const Vec2 target = world;
-      sim_->post(
-          [target](std::vector<Lane>& lanes) { lanes[0].session->backend().drag_to(&target); });
+      sim_->send(req::Shove{target});
       break;
     }
     case 4:

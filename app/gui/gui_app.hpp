@@ -16,13 +16,14 @@
 
 struct ImGuiIO;
 
+namespace panservo::gui {
+class SceneEditor;
+}  // namespace panservo::gui
+
 namespace panservo {
 class Timeline;
+class LiveLink;
 }  // namespace panservo
-
-namespace panservo::serial {
-class SerialBackend;
-}  // namespace panservo::serial
 
 namespace panservo::gui {
 
@@ -75,10 +76,6 @@ class GuiApp {
   // Sets a parameter by scene key, through the same path as its slider ("controller.k1").
   // Returns false (and shows why) when the key is unknown or the value refused.
   bool set_param(const std::string& key, double value);
-  // Applies a checked live core parameter (gains, modes, NF) to the lanes.
-  void apply_live(const ParamInfo& p, double value);
-  // Applies a checked live back-end parameter to the lanes' scenes and back-ends.
-  void apply_backend_param(const std::string& key, double value);
   void toggle_pause();
   void set_compare(bool on);
   // Starts or stops writing lane 1's trace to panservo-trace-<time>.csv.
@@ -102,6 +99,11 @@ class GuiApp {
   // Writes the predicted trajectory as drawn, as a trace (the columns of panservo sim).
   void dump_ghost(const std::string& path);
 
+  // Capability panels (app/gui/panels/panels.hpp), drawn when lane 1's back-end has theirs.
+  void trace_panel();
+  void timeline_panel();
+  void link_panel();
+
  private:
   void rebuild_sim();
   void sync_base();
@@ -114,17 +116,14 @@ class GuiApp {
   void image_panel();
   void plots_panel();
   void file_popups();
-  void robot_panel();
+  void capability_panels_ui();
   void find_robot();
   std::string robot_summary() const;
   void estop(bool engage);
   void push_gains_to_robot();
 
-  // Parameter changes: the UI's copy, then the simulation thread (and the ghost).
-  void controller_changed();
-  void nf_changed(bool settled);
-  void start_changed();
   void refuse(const std::string& why);
+  void refuse_if(const std::string& why);  // when not empty
   void predict(bool coarse);
   static constexpr double kCoarseDt = 0.005;  // the preview's step while dragging [s]
 
@@ -134,7 +133,7 @@ class GuiApp {
   std::unique_ptr<SimThread> sim_;
   std::vector<LaneView> lanes_;
   std::unique_ptr<render::Renderer> renderer_;
-  double upsilon2_ = 0;
+  std::unique_ptr<SceneEditor> editor_;  // every parameter change goes through it
 
   render::Rect image_rect_, plots_rect_;
   float fb_scale_ = 1;
@@ -153,12 +152,15 @@ class GuiApp {
   std::vector<std::string> dropped_;  // files dropped since the last frame
   std::vector<double> frame_ms_;      // every frame's work time [ms]
 
-  // A live robot or a replay behind lane 1 (null otherwise); their panels use them.
-  serial::SerialBackend* link_ = nullptr;
-  Timeline* timeline_ = nullptr;  // lane 1's, when its back-end has one
+  // Lane 1's back-end's capabilities (null when it has none) and the panels shown for them.
+  LiveLink* link_ = nullptr;
+  Timeline* timeline_ = nullptr;
+  std::vector<const struct CapabilityPanel*> panels_;
+  bool panels_open_ = true;  // the panels' header is open
   bool estopped_ = false;
   bool trace_recording_ = false, scrubbed_ = false;
-  std::string trace_path_, trace_error_;
+  std::string trace_path_;
+  std::shared_ptr<req::SharedText> trace_error_ = std::make_shared<req::SharedText>();
 };
 
 }  // namespace panservo::gui

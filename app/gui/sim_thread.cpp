@@ -1,5 +1,6 @@
 #include "sim_thread.hpp"
 
+#include "panservo/core/capabilities.hpp"
 #include "panservo/scene/section.hpp"
 
 #include <chrono>
@@ -58,9 +59,13 @@ void SimThread::advance_blocking(double sim_seconds) {
   cv_.wait(lock, [this] { return lockstep_done_; });
 }
 
-void SimThread::post(std::function<void(std::vector<Lane>&)> fn) {
+void SimThread::send(Request r) {
+  if (!thread_.joinable()) {  // not started: this thread owns the lanes
+    apply(r);
+    return;
+  }
   std::lock_guard lock(mutex_);
-  requests_.push_back(std::move(fn));
+  requests_.push_back(std::move(r));
   cv_.notify_all();
 }
 
@@ -70,10 +75,14 @@ void SimThread::run_sync(const std::function<void(std::vector<Lane>&)>& fn) {
     return;
   }
   std::promise<void> done;
-  post([&](std::vector<Lane>& lanes) {
-    fn(lanes);
-    done.set_value();
-  });
+  {
+    std::lock_guard lock(mutex_);
+    reads_.push_back([&](std::vector<Lane>& lanes) {
+      fn(lanes);
+      done.set_value();
+    });
+    cv_.notify_all();
+  }
   done.get_future().wait();
 }
 
@@ -90,12 +99,87 @@ void SimThread::drain(int i, LaneState& out) {
 }
 
 void SimThread::run_requests() {
-  std::vector<std::function<void(std::vector<Lane>&)>> todo;
+  std::vector<Request> todo;
+  std::vector<std::function<void(std::vector<Lane>&)>> reads;
   {
     std::lock_guard lock(mutex_);
     todo.swap(requests_);
+    reads.swap(reads_);
   }
-  for (auto& fn : todo) fn(lanes_);
+  for (Request& r : todo) apply(r);
+  for (auto& fn : reads) fn(lanes_);
+}
+
+namespace {
+
+template <class... F>
+struct Visitor : F... {
+  using F::operator()...;
+};
+
+}  // namespace
+
+void SimThread::apply(Request& request) {
+  std::vector<Lane>& lanes = lanes_;
+  std::visit(Visitor{
+                 [&](req::Reset& r) {
+                   for (std::size_t i = 0; i < lanes.size() && i < r.starts.size(); ++i) {
+                     lanes[i].scene.initial = r.starts[i];
+                     lanes[i].session->runner().reset(r.starts[i]);
+                     lanes[i].pending.clear();
+                     ++lanes[i].generation;
+                   }
+                 },
+                 [&](req::SetController& r) {
+                   for (std::size_t i = 0; i < lanes.size() && i < r.configs.size(); ++i) {
+                     lanes[i].scene.controller = r.configs[i];
+                     lanes[i].session->controller().set_config(r.configs[i]);
+                   }
+                 },
+                 [&](req::SetNf& r) {
+                   for (std::size_t i = 0; i < lanes.size() && i < r.nf.size(); ++i) {
+                     Controller& c = lanes[i].session->controller();
+                     const double u = i == 0
+                                          ? r.upsilon2
+                                          : (r.estimate_others
+                                                 ? estimate_upsilon2(lanes[i].scene.sensor, r.nf[i])
+                                                 : c.upsilon2());
+                     lanes[i].scene.nf = r.nf[i];
+                     c.set_nf(r.nf[i], u);
+                   }
+                 },
+                 [&](req::SetBackendParam& r) {
+                   for (Lane& l : lanes) {
+                     (void)set_param(l.scene, r.key, r.value);
+                     l.session->backend().set_param(r.key, r.value);
+                   }
+                 },
+                 [&](req::Shove& r) {
+                   lanes[0].session->backend().drag_to(r.target ? &*r.target : nullptr);
+                 },
+                 [&](req::Seek& r) {
+                   if (Timeline* tl = lanes[0].session->backend().timeline()) tl->seek(r.t);
+                   lanes[0].pending.clear();
+                   ++lanes[0].generation;
+                 },
+                 [&](req::RecordTrace& r) {
+                   Lane& l = lanes[0];
+                   Runner& run = l.session->runner();
+                   if (l.recorder) {
+                     run.remove_sink(l.recorder.get());
+                     l.recorder->flush();
+                     l.recorder.reset();
+                   }
+                   if (r.path.empty()) return;
+                   try {
+                     l.recorder = std::make_unique<CsvTraceWriter>(r.path, l.session->backend());
+                     run.add_sink(l.recorder.get());
+                   } catch (const std::exception& e) {
+                     if (r.error) r.error->set(e.what());
+                   }
+                 },
+             },
+             request);
 }
 
 void SimThread::tick_all() {
@@ -137,7 +221,9 @@ void SimThread::loop() {
       double todo;
       {
         std::unique_lock lock(mutex_);
-        cv_.wait(lock, [this] { return stop_ || !lockstep_done_ || !requests_.empty(); });
+        cv_.wait(lock, [this] {
+          return stop_ || !lockstep_done_ || !requests_.empty() || !reads_.empty();
+        });
         if (stop_) break;
         if (lockstep_done_) continue;  // only requests: run them at the top of the loop
         todo = lockstep_todo_;
@@ -180,7 +266,7 @@ void SimThread::loop() {
     if (ticks > 0) publish();
     std::unique_lock lock(mutex_);
     cv_.wait_for(lock, std::chrono::milliseconds(2),
-                 [this] { return stop_.load() || !requests_.empty(); });
+                 [this] { return stop_.load() || !requests_.empty() || !reads_.empty(); });
   }
 }
 

@@ -15,6 +15,7 @@
 
 #include "panservo/app/session.hpp"
 #include "panservo/scene/trace.hpp"
+#include "requests.hpp"
 
 namespace panservo::gui {
 
@@ -54,9 +55,9 @@ class SimThread {
   // Lockstep (deterministic tests and headless frames): advance `sim_seconds` and wait.
   void advance_blocking(double sim_seconds);
 
-  // Runs fn on the simulation thread between ticks.
-  void post(std::function<void(std::vector<Lane>&)> fn);
-  // Runs fn on the simulation thread and waits for it.
+  // Applies a request on the simulation thread between ticks (in the order sent).
+  void send(Request r);
+  // Runs fn on the simulation thread and waits for it: for reading the lanes only.
   void run_sync(const std::function<void(std::vector<Lane>&)>& fn);
   // Moves the newest samples of lane i into `out` (under the mutex).
   void drain(int i, LaneState& out);
@@ -70,6 +71,7 @@ class SimThread {
  private:
   void loop();
   void run_requests();
+  void apply(Request& r);
   void tick_all();
   void publish();
 
@@ -81,7 +83,8 @@ class SimThread {
 
   std::mutex mutex_;  // guards requests_, shared_, lockstep fields
   std::condition_variable cv_;
-  std::vector<std::function<void(std::vector<Lane>&)>> requests_;
+  std::vector<Request> requests_;
+  std::vector<std::function<void(std::vector<Lane>&)>> reads_;
   std::vector<LaneState> shared_;
   bool lockstep_ = false;
   double lockstep_todo_ = 0;  // sim seconds still to run in lockstep

@@ -15,7 +15,7 @@ add_library(panservo_robot_link STATIC robot/src/robot_link.cpp)
 target_include_directories(panservo_robot_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/robot/include)
 target_link_libraries(panservo_robot_link PUBLIC panservo_core panservo_serial_codec)
 
-add_library(panservo_plugin_serial STATIC src/serial_backend.cpp)
+add_library(panservo_plugin_serial STATIC src/serial_backend.cpp src/host_link.cpp src/link_meters.cpp)
 target_include_directories(panservo_plugin_serial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(panservo_plugin_serial
   PUBLIC panservo_scene panservo_robot_link panservo_serial_transport)

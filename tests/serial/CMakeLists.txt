@@ -4,6 +4,9 @@ panservo_test(serial_codec_test codec_test.cpp LIBS panservo_serial_codec)
 panservo_test(serial_link_test link_test.cpp LIBS panservo_app panservo_plugin_serial panservo_plugin_replay util)
 panservo_test(serial_process_test process_test.cpp LIBS panservo_app panservo_plugin_serial util)
 add_dependencies(serial_process_test panservo)
+panservo_test(serial_host_link_test host_link_test.cpp LIBS panservo_plugin_serial)
+panservo_test(serial_link_meters_test link_meters_test.cpp LIBS panservo_plugin_serial)
+panservo_test(serial_transport_test transport_test.cpp LIBS panservo_serial_transport)
 
 # A short libFuzzer run of the frame parser (cmake -DPANSERVO_SERIAL_FUZZ=ON; docs/testing.md):
 # serial_fuzz_seeds writes one valid frame of every type into a fresh seed folder, then the

@@ -83,8 +83,14 @@ const TraceColumn* find_trace_column(std::string_view name) {
 
 std::string CsvTraceWriter::header(const RobotBackend& backend) {
   std::string h;
-  for (const TraceColumn& c : kColumns) h += (h.empty() ? "" : ",") + std::string(c.name);
-  for (int i = 0; i < backend.extra_count(); ++i) h += std::string(",") + backend.extra_name(i);
+  for (const TraceColumn& c : kColumns) {
+    if (!h.empty()) h += ',';
+    h += c.name;
+  }
+  for (int i = 0; i < backend.extra_count(); ++i) {
+    h += ',';
+    h += backend.extra_name(i);
+  }
   return h;
 }
 

@@ -66,10 +66,13 @@ bool baud_supported(long baud) {
   return speed_of(baud) != B0;
 }
 
-PosixSerial::PosixSerial(std::string path, long baud) : path_(std::move(path)), baud_(baud) {}
+PosixSerial::PosixSerial(std::string path, long baud) : path_(std::move(path)), baud_(baud) {
+  make_wake_pipe();
+}
 
 PosixSerial::PosixSerial(int fd, std::string name, long baud)
     : path_(std::move(name)), baud_(baud), fd_(fd), owns_path_(false) {
+  make_wake_pipe();
   const int fl = fcntl(fd_, F_GETFL);
   if (fl >= 0) fcntl(fd_, F_SETFL, fl | O_NONBLOCK);
   if (!configure()) fd_ = -1;
@@ -77,6 +80,16 @@ PosixSerial::PosixSerial(int fd, std::string name, long baud)
 
 PosixSerial::~PosixSerial() {
   close();
+  for (int fd : wake_)
+    if (fd >= 0) ::close(fd);
+}
+
+void PosixSerial::make_wake_pipe() {
+  if (::pipe2(wake_, O_NONBLOCK | O_CLOEXEC) != 0) wake_[0] = wake_[1] = -1;
+}
+
+void PosixSerial::wake() {
+  if (wake_[1] >= 0) (void)!::write(wake_[1], "w", 1);  // full: a wake is pending anyway
 }
 
 void PosixSerial::fail(const char* what) {
@@ -143,8 +156,8 @@ long PosixSerial::read(std::uint8_t* buf, std::size_t n, int timeout_ms) {
 
 long PosixSerial::read_us(std::uint8_t* buf, std::size_t n, long timeout_us) {
   if (fd_ < 0) return -1;
-  pollfd p[2] = {{fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
-  const nfds_t np = wake_fd_ >= 0 ? 2 : 1;
+  pollfd p[2] = {{fd_, POLLIN, 0}, {wake_[0], POLLIN, 0}};
+  const nfds_t np = wake_[0] >= 0 ? 2 : 1;
   timespec ts{};
   if (timeout_us > 0) {
     ts.tv_sec = timeout_us / 1'000'000;
@@ -159,6 +172,11 @@ long PosixSerial::read_us(std::uint8_t* buf, std::size_t n, long timeout_us) {
     return -1;
   }
   if (r == 0) return 0;
+  if (np == 2 && (p[1].revents & POLLIN)) {
+    char b[64];
+    while (::read(wake_[0], b, sizeof b) > 0) {
+    }
+  }
   if (p[0].revents & POLLIN) {
     const ssize_t got = ::read(fd_, buf, n);
     if (got > 0) return got;
@@ -175,7 +193,7 @@ long PosixSerial::read_us(std::uint8_t* buf, std::size_t n, long timeout_us) {
     close();
     return -1;
   }
-  return 0;  // woken by wake_fd
+  return 0;  // woken
 }
 
 long PosixSerial::write(const std::uint8_t* buf, std::size_t n) {

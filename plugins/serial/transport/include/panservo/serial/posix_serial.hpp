@@ -23,8 +23,8 @@ class PosixSerial final : public Transport {
 
   // Opens (or reopens) the device, sets raw mode and the baud, drops stale input. On failure
   // returns false and error() says why.
-  bool open();
-  const std::string& error() const { return error_; }
+  bool open() override;
+  const std::string& error() const override { return error_; }
 
   long read(std::uint8_t* buf, std::size_t n, int timeout_ms) override;
   // read() with a wait in microseconds (ppoll), for loops whose period is a millisecond or two
@@ -36,19 +36,19 @@ class PosixSerial final : public Transport {
   std::string describe() const override;
 
   int fd() const { return fd_; }
-  // read() also returns (with 0) as soon as this descriptor is readable; the caller drains it.
-  // Lets another thread interrupt a wait (an e-stop request). -1: none.
-  void set_wake_fd(int fd) { wake_fd_ = fd; }
+  // A self-pipe in read()'s poll: another thread interrupts a wait (an e-stop request).
+  void wake() override;
 
  private:
   bool configure();
   void fail(const char* what);
+  void make_wake_pipe();
 
   std::string path_;
   long baud_;
   int fd_ = -1;
   bool owns_path_ = true;
-  int wake_fd_ = -1;
+  int wake_[2] = {-1, -1};  // self-pipe, read end polled; lives across open() and close()
   std::string error_;
 };
 

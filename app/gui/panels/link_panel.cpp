@@ -1,0 +1,65 @@
+// The live link panel (a back-end with a LiveLink: the serial robot): statistics, e-stop,
+// which side is in control; gains go to the robot as PARAMS.
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include "../gui_app.hpp"
+#include "panservo/core/capabilities.hpp"
+
+namespace panservo::gui {
+
+std::string GuiApp::robot_summary() const {
+  if (!link_) return "";
+  const LinkStats st = link_->stats();
+  return std::string(" | ") + to_string(st.side) + " in control | link " +
+         (st.link_up ? "up" : "lost");
+}
+
+void GuiApp::estop(bool engage) {
+  if (link_) link_->request_estop(engage);  // any thread (capabilities.hpp)
+  estopped_ = engage;
+  if (engage) sim_->paused = false;  // the link keeps running; the robot brakes
+}
+
+void GuiApp::push_gains_to_robot() {
+  if (link_ && !link_->push_params(lanes_[0].scene.controller))
+    refuse("Gains not sent to the robot: each must be finite and positive.");
+}
+
+void GuiApp::link_panel() {
+  if (ImGui::IsKeyPressed(GLFW_KEY_E, false) && !ImGui::GetIO().WantTextInput) estop(!estopped_);
+  if (!panels_open_) return;
+  const LinkStats st = link_->stats();
+  ImGui::PushStyleColor(ImGuiCol_Button,
+                        estopped_ ? ImVec4(0.2f, 0.5f, 0.2f, 1) : ImVec4(0.75f, 0.1f, 0.1f, 1));
+  if (ImGui::Button(estopped_ ? "Release e-stop (E)" : "E-STOP (E)", {-1, 36})) estop(!estopped_);
+  ImGui::PopStyleColor();
+  ImGui::Text("%s in control", st.side == ControlSide::robot ? "ROBOT (onboard)" : "host");
+  if (st.link_up)
+    ImGui::TextColored({0.3f, 0.8f, 0.3f, 1}, "link up");
+  else
+    ImGui::TextColored({1, 0.35f, 0.3f, 1}, "LINK LOST%s", st.port_open ? "" : " (port closed)");
+  if (st.robot_estopped) ImGui::TextColored({1, 0.35f, 0.3f, 1}, "robot e-stop latched");
+  if (st.robot_watchdog) ImGui::TextColored({1, 0.7f, 0.2f, 1}, "robot watchdog: braking");
+  if (ImGui::BeginTable("link", 2, ImGuiTableFlags_SizingStretchProp)) {
+    const auto row = readout_row;
+    row("measurements", "%.0f /s", st.meas_rate_hz);
+    row("commands", "%.0f /s", st.cmd_rate_hz);
+    row("round trip", "%.2f ms", st.rtt_ms);
+    row("latency p99", "%.0f us", st.cmd_latency_p99_us);
+    row("since heartbeat", "%.3f s", st.heartbeat_age_s);
+    row("CRC errors", "%.0f", static_cast<double>(st.crc_errors));
+    row("dropped seq", "%.0f", static_cast<double>(st.dropped_seq));
+    row("link lost", "%.0f times", static_cast<double>(st.link_lost));
+    row("params acked", "%.0f", static_cast<double>(st.params_acked));
+    if (st.side == ControlSide::robot) {
+      row("robot phi", "%.4f", st.robot_phi);
+      row("robot eta", "%.4f", st.robot_eta);
+    }
+    ImGui::EndTable();
+  }
+  if (!st.event.empty()) ImGui::TextWrapped("last event: %s", st.event.c_str());
+  if (!st.error.empty()) ImGui::TextColored({1, 0.4f, 0.3f, 1}, "%s", st.error.c_str());
+}
+
+}  // namespace panservo::gui

@@ -1,0 +1,327 @@
+#include "panservo/serial/host_link.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "panservo/serial/convert.hpp"
+
+namespace panservo::serial {
+
+namespace {
+
+std::string fmt_ms(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f ms", s * 1e3);
+  return b;
+}
+
+}  // namespace
+
+std::string describe(const HostEvent& e) {
+  char b[256];
+  switch (e.type) {
+    case HostEventType::session:
+      return std::string("robot HELLO: protocol 1, ") +
+             (e.side == ControlSide::robot ? "onboard mode (the robot's controller drives)"
+                                           : "host control");
+    case HostEventType::refused:
+      std::snprintf(b, sizeof b,
+                    "the robot speaks protocol %u schema 0x%08x; this host speaks %u schema "
+                    "0x%08x: refused",
+                    e.version, e.schema, wire::kProtocolVersion, wire::kSchemaHash);
+      return b;
+    case HostEventType::link_up:
+      std::snprintf(b, sizeof b, "link up at t=%.3f s (%s in control)", e.t, to_string(e.side));
+      return b;
+    case HostEventType::link_lost:
+      std::snprintf(b, sizeof b, "link lost at t=%.3f s: %s; ESTOP sent, reconnecting", e.t,
+                    e.why.c_str());
+      return b;
+    case HostEventType::estop:
+      return e.on ? "operator e-stop engaged" : "operator e-stop released";
+    case HostEventType::params:
+      std::snprintf(b, sizeof b, "PARAMS seq %u %s by the robot at t=%.3f s", e.seq,
+                    e.on ? "accepted" : "rejected", e.t);
+      return b;
+  }
+  return "";
+}
+
+HostLink::HostLink(const HostLinkConfig& config, const SensorModel& sensor, FrameSink& out)
+    : config_(config), sensor_(sensor), out_(out) {}
+
+template <class M>
+void HostLink::send(const M& m) {
+  if (!out_.ready()) return;
+  std::uint8_t buf[wire::kMaxWire];
+  const std::size_t n = enc_.encode(m, buf);
+  out_.write(buf, n);
+}
+
+void HostLink::event(HostEvent e) {
+  events_.push_back(std::move(e));
+}
+
+std::vector<HostEvent> HostLink::take_events() {
+  std::vector<HostEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+bool HostLink::take_sequence_reset() {
+  const bool r = seq_reset_;
+  seq_reset_ = false;
+  return r;
+}
+
+void HostLink::hello(double now) {
+  wire::Hello h;
+  h.role = wire::Role::host;
+  send(h);
+  last_hello_ = now;
+}
+
+void HostLink::opened(double now) {
+  hello_ok_ = false;
+  hello(now);
+}
+
+void HostLink::lose(double now, std::string_view why) {
+  if (!link_up_) return;
+  link_up_ = false;
+  hello_ok_ = false;
+  fresh_ = false;
+  cmd_due_ = false;
+  seq_reset_ = true;
+  ++stats_.link_lost;
+  // Stop the robot first, then tell.
+  wire::Estop e;
+  e.action = wire::EstopAction::engage;
+  e.reason = wire::EstopReason::link_lost;
+  send(e);
+  estop_on_robot_ = true;
+  HostEvent ev;
+  ev.type = HostEventType::link_lost;
+  ev.t = now - origin_;
+  ev.why = why;
+  event(std::move(ev));
+}
+
+void HostLink::receive(const wire::Frame& f, double now) {
+  ++counts_.frames;
+  switch (f.type) {
+    case wire::MsgType::hello: {
+      wire::Hello h;
+      if (!decode(f, h) || h.role != wire::Role::robot) break;
+      if (h.version != wire::kProtocolVersion || h.schema != wire::kSchemaHash) {
+        hello_ok_ = false;
+        HostEvent ev;
+        ev.type = HostEventType::refused;
+        ev.t = now - origin_;
+        ev.version = h.version;
+        ev.schema = h.schema;
+        event(std::move(ev));
+        return;
+      }
+      const ControlSide side =
+          (h.flags & wire::kHelloOnboard) ? ControlSide::robot : ControlSide::host;
+      if (!hello_ok_ || side != side_) {
+        HostEvent ev;
+        ev.type = HostEventType::session;
+        ev.t = now - origin_;
+        ev.side = side;
+        event(std::move(ev));
+      }
+      hello_ok_ = true;
+      side_ = side;
+      seq_reset_ = true;
+      stats_.robot_period_us = h.period_us;
+      if (!(h.flags & wire::kHelloReply)) hello(now);  // the robot (re)started: open its session
+      return;
+    }
+    case wire::MsgType::measurement:
+    case wire::MsgType::telemetry:
+      if (!hello_ok_) return;  // not before the handshake: it may be a stranger's layout
+      on_measurement(f, now);
+      return;
+    case wire::MsgType::heartbeat: {
+      wire::Heartbeat h;
+      if (!decode(f, h)) break;
+      last_hb_rx_ = now;
+      have_robot_hb_ = true;
+      robot_hb_us_ = h.time_us;
+      robot_hb_at_ = now;
+      stats_.robot_estopped = (h.state & wire::kStateEstop) != 0;
+      stats_.robot_watchdog = (h.state & wire::kStateWatchdog) != 0;
+      if (h.echo_us != 0) {
+        // NTP-style: our clock now, minus when we sent the echoed heartbeat, minus how long
+        // the robot held it.
+        const std::uint32_t rtt = to_us(now) - h.echo_us - h.echo_age_us;
+        if (rtt < 10'000'000u) stats_.rtt_ms = rtt * 1e-3;
+      }
+      return;
+    }
+    case wire::MsgType::ack: {
+      wire::Ack a;
+      if (!decode(f, a)) break;
+      if (a.acked_type == wire::MsgType::params) {
+        const auto it = std::find(params_unacked_.begin(), params_unacked_.end(), a.acked_seq);
+        if (it == params_unacked_.end()) return;
+        params_unacked_.erase(it);
+        const bool ok = a.result == wire::AckResult::accepted;
+        ++(ok ? stats_.params_acked : stats_.params_rejected);
+        HostEvent ev;
+        ev.type = HostEventType::params;
+        ev.t = now - origin_;
+        ev.seq = a.acked_seq;
+        ev.on = ok;
+        event(std::move(ev));
+      }
+      return;
+    }
+    default:
+      break;
+  }
+  ++stats_.unknown;
+}
+
+void HostLink::on_measurement(const wire::Frame& f, double now) {
+  if (f.type == wire::MsgType::measurement) {
+    wire::MeasurementMsg m;
+    if (!decode(f, m)) {
+      ++stats_.unknown;
+      return;
+    }
+    meas_ = from_wire(m, now - origin_);
+    if (meas_.valid) {
+      const Vec3 z = c_inv(sensor_, meas_.y), zd = J(sensor_, meas_.y) * meas_.ydot;
+      if (z.allFinite() && zd.allFinite()) {
+        state_ = {z[0],
+                  z[1],
+                  meas_.theta,
+                  z[2],
+                  zd[0] * std::cos(meas_.theta) + zd[1] * std::sin(meas_.theta),
+                  zd[2]};
+      }
+    }
+  } else {
+    wire::Telemetry m;
+    if (!decode(f, m)) {
+      ++stats_.unknown;
+      return;
+    }
+    wire::MeasurementMsg mm;
+    mm.t_us = m.t_us;
+    mm.flags = m.flags & (wire::kMeasLandmark | wire::kMeasHeading);
+    mm.y = m.y;
+    mm.ydot = m.ydot;
+    mm.theta = m.theta;
+    mm.thetadot = m.thetadot;
+    meas_ = from_wire(mm, now - origin_);
+    state_ = {m.p1, m.p2, m.theta, m.alpha, m.u1, m.alphadot};
+    stats_.robot_cmd = {m.v1, m.v3, m.u2, (m.flags & wire::kTelBrake) != 0};
+    stats_.robot_phi = (m.flags & wire::kTelPhi) ? m.phi : std::nan("");
+    stats_.robot_eta = (m.flags & wire::kTelPhi) ? m.eta : std::nan("");
+    stats_.robot_estopped = (m.flags & wire::kTelEstop) != 0;
+  }
+  if (fresh_) ++stats_.meas_superseded;
+  meas_seq_ = f.seq;
+  meas_arrival_ = now;
+  last_meas_ = now;
+  fresh_ = true;
+  ++counts_.measurements;
+  if (link_up_) return;
+  link_up_ = true;
+  HostEvent ev;
+  ev.type = HostEventType::link_up;
+  ev.t = now - origin_;
+  ev.side = side_;
+  event(std::move(ev));
+  if (estop_on_robot_ && !estop_wanted_) {
+    wire::Estop e;
+    e.action = wire::EstopAction::release;
+    e.reason = wire::EstopReason::link_lost;
+    send(e);
+    estop_on_robot_ = false;
+  }
+}
+
+void HostLink::poll(double now) {
+  if (estop_wanted_ != estop_applied_) {
+    wire::Estop e;
+    e.action = estop_wanted_ ? wire::EstopAction::engage : wire::EstopAction::release;
+    e.reason = wire::EstopReason::operator_request;
+    send(e);
+    estop_applied_ = estop_wanted_;
+    estop_on_robot_ = estop_wanted_;
+    HostEvent ev;
+    ev.type = HostEventType::estop;
+    ev.t = now - origin_;
+    ev.on = estop_wanted_;
+    event(std::move(ev));
+  }
+  while (!params_queue_.empty()) {
+    params_unacked_.push_back(enc_.next_seq());
+    send(params_queue_.front());
+    ++stats_.params_sent;
+    params_queue_.pop_front();
+  }
+  if (!hello_ok_ && now - last_hello_ >= config_.hello_period) hello(now);
+  if (now - last_hb_tx_ >= config_.heartbeat_period) {
+    wire::Heartbeat h;
+    h.time_us = to_us(now);
+    if (h.time_us == 0) h.time_us = 1;  // 0 means "no echo" to the peer
+    if (have_robot_hb_) {
+      h.echo_us = robot_hb_us_;
+      h.echo_age_us = to_us(now - robot_hb_at_);
+    }
+    h.state = static_cast<std::uint8_t>((estop_applied_ ? wire::kStateEstop : 0) |
+                                        (hello_ok_ ? wire::kStateSession : 0));
+    send(h);
+    last_hb_tx_ = now;
+  }
+  if (link_up_ && now - last_meas_ > config_.timeout)
+    lose(now, "no measurement for " + fmt_ms(now - last_meas_));
+}
+
+Measurement HostLink::take() {
+  fresh_ = false;
+  cmd_due_ = link_up_ && side_ == ControlSide::host;
+  return meas_;
+}
+
+Measurement HostLink::invalid(double now) {
+  Measurement m;
+  m.t = now - origin_;
+  m.theta = state_.theta;
+  m.valid = false;
+  cmd_due_ = false;
+  return m;
+}
+
+bool HostLink::command(const Command& u) {
+  if (!cmd_due_) return false;
+  cmd_due_ = false;
+  if (!link_up_ || side_ != ControlSide::host) return false;
+  Command c = u;
+  if (estop_wanted_ || !std::isfinite(c.v1) || !std::isfinite(c.v3) || !std::isfinite(c.u2))
+    c = Controller::safe_command();
+  send(to_wire(c, meas_seq_, config_.command_expiry));
+  ++counts_.commands;
+  return true;
+}
+
+void HostLink::brake() {
+  if (!link_up_ || side_ != ControlSide::host) return;
+  send(to_wire(Controller::safe_command(), meas_seq_, config_.command_expiry));
+}
+
+void HostLink::reset(double now, const BodyState& start) {
+  origin_ = now;
+  state_ = start;
+  stats_ = {};
+}
+
+}  // namespace panservo::serial
