@@ -11,7 +11,7 @@ add_subdirectory(codec)
 add_library(panservo_serial_transport STATIC transport/src/posix_serial.cpp)
 target_include_directories(panservo_serial_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/transport/include)
 
-add_library(panservo_robot_link STATIC robot/src/robot_link.cpp)
+add_library(panservo_robot_link STATIC robot/src/robot_link.cpp robot/src/params_wire.cpp)
 target_include_directories(panservo_robot_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/robot/include)
 target_link_libraries(panservo_robot_link PUBLIC panservo_core panservo_serial_codec)
 

@@ -2,6 +2,8 @@
 // survives garbage, splits, merges, corruption and random bytes.
 #include <gtest/gtest.h>
 
+#include <type_traits>
+
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -37,9 +39,10 @@ M round_trip(const M& m) {
   Parser p;
   const std::vector<Frame> f = parse_all(p, wire_of(e, m));
   EXPECT_EQ(f.size(), 1u);
-  M back;
+  M back{};
+  if constexpr (std::is_same_v<M, Params>) back.layout = m.layout;
   EXPECT_TRUE(decode(f.at(0), back));
-  EXPECT_EQ(f[0].length, M::kSize);
+  EXPECT_EQ(f[0].length, payload_size(m));
   return back;
 }
 
@@ -87,10 +90,13 @@ TEST(Cobs, LongBlocksRoundTrip) {
   }
 }
 
-TEST(Messages, SchemaHashIsFixed) {
-  // docs/protocol.md quotes this value; a layout change must change both.
-  EXPECT_EQ(kSchemaHash, fnv1a32(kSchema));
-  EXPECT_EQ(kSchemaHash, 0x28B19AC7u);
+TEST(Messages, SizesAreFixed) {
+  // The schema hash is built in parts (the PARAMS fields come from the parameter table):
+  // FNV-1a continues across them. link_test.cpp checks the hash itself.
+  EXPECT_EQ(fnv1a32("PARAMS", fnv1a32("HELLO")), fnv1a32("HELLOPARAMS"));
+  EXPECT_EQ(ParamsLayout({5, 3}).size(), 24u);
+  EXPECT_EQ(ParamsLayout({5, 4}).size(), 24u);
+  EXPECT_EQ(ParamsLayout({5, 5}).size(), 28u);
   EXPECT_EQ(wire_size(MeasurementMsg::kSize), 46u);
   EXPECT_EQ(wire_size(CommandMsg::kSize), 26u);
   EXPECT_EQ(wire_size(Telemetry::kSize), 87u);
@@ -102,11 +108,12 @@ TEST(Messages, RoundTripEveryType) {
   h.role = Role::robot;
   h.flags = kHelloOnboard | kHelloReply;
   h.period_us = 5000;
+  h.schema = 0x28B19AC7u;
   const Hello h2 = round_trip(h);
   EXPECT_EQ(h2.version, kProtocolVersion);
   EXPECT_EQ(h2.role, Role::robot);
   EXPECT_EQ(h2.flags, h.flags);
-  EXPECT_EQ(h2.schema, kSchemaHash);
+  EXPECT_EQ(h2.schema, 0x28B19AC7u);
   EXPECT_EQ(h2.period_us, 5000u);
 
   MeasurementMsg m;
@@ -188,20 +195,19 @@ TEST(Messages, RoundTripEveryType) {
     EXPECT_EQ(a, b);
 
   Params p;
-  p.k1 = 4.5f;
-  p.orientation = 1;
-  p.graph_error = 1;
-  p.angle = 1;
+  p.layout = {5, 3};
+  p.reals = {3, 4.5f, 0.05f, 1, 2};
+  p.choices = {1, 1, 1};
   const Params p2 = round_trip(p);
-  EXPECT_EQ(p2.k0, p.k0);
-  EXPECT_EQ(p2.k1, 4.5f);
-  EXPECT_EQ(p2.eps_angle, p.eps_angle);
-  EXPECT_EQ(p2.kp, p.kp);
-  EXPECT_EQ(p2.kd, p.kd);
-  EXPECT_EQ(p2.orientation, 1);
-  EXPECT_EQ(p2.graph_error, 1);
-  EXPECT_EQ(p2.angle, 1);
-  EXPECT_TRUE(p2.valid());
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(p2.reals[i], p.reals[i]);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(p2.choices[i], 1);
+  // A payload of another layout is not a PARAMS of this one.
+  Params other;
+  other.layout = {4, 3};
+  Encoder enc;
+  Parser parser;
+  const std::vector<Frame> f = parse_all(parser, wire_of(enc, p));
+  EXPECT_FALSE(decode(f.at(0), other));
 
   Ack a{777, MsgType::params, AckResult::rejected};
   const Ack a2 = round_trip(a);

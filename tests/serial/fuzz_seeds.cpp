@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   tel.phi = 0.3f;
   tel.eta = 0.2f;
   Params params;
+  params.layout = {5, 3};  // the layout of the parameter table's PARAMS entries today
   Ack ack;
   ack.acked_seq = 7;
 

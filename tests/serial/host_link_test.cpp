@@ -9,6 +9,7 @@
 #include "panservo/core/plant.hpp"
 #include "panservo/serial/convert.hpp"
 #include "panservo/serial/host_link.hpp"
+#include "panservo/serial/params_wire.hpp"
 #include "panservo/serial/robot_link.hpp"
 
 using namespace panservo;
@@ -78,7 +79,7 @@ struct Bench {
   std::vector<M> sent_of() const {
     std::vector<M> out;
     for (const wire::Frame& f : sent) {
-      M m;
+      M m = empty_message<M>();
       if (decode(f, m)) out.push_back(m);
     }
     return out;
@@ -321,8 +322,8 @@ TEST(HostLink, ParamsAcceptedAndRejected) {
   const wire::Params good = to_wire(cc);
   cc.gains.k1 = -1;
   const wire::Params bad = to_wire(cc);
-  ASSERT_TRUE(good.valid());
-  ASSERT_FALSE(bad.valid());
+  ASSERT_TRUE(params_valid(good));
+  ASSERT_FALSE(params_valid(bad));
   b.host.queue_params(good);
   b.host.queue_params(bad);
   EXPECT_EQ(b.host.params_unanswered(), 0u);  // queued, not sent

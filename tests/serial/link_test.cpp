@@ -14,10 +14,12 @@
 #include <vector>
 
 #include "panservo/app/session.hpp"
+#include "panservo/core/params.hpp"
 #include "panservo/core/plant.hpp"
 #include "panservo/replay/replay_backend.hpp"
 #include "panservo/scene/trace.hpp"
 #include "panservo/serial/convert.hpp"
+#include "panservo/serial/params_wire.hpp"
 #include "panservo/serial/posix_serial.hpp"
 #include "panservo/serial/robot_link.hpp"
 #include "panservo/serial/serial_backend.hpp"
@@ -46,7 +48,7 @@ struct Capture final : ByteSink {
   std::vector<M> all() const {
     std::vector<M> out;
     for (const auto& f : frames) {
-      M m;
+      M m = empty_message<M>();
       if (decode(f, m)) out.push_back(m);
     }
     return out;
@@ -65,6 +67,7 @@ struct FakeHost {
   void hello(RobotLink& r, double now) {
     wire::Hello h;
     h.role = wire::Role::host;
+    h.schema = link_schema_hash();
     send(r, h, now);
   }
 };
@@ -447,3 +450,51 @@ TEST(Replay, PlaysATraceBackAndSeeks) {
     EXPECT_NE(std::string(e.what()).find("not a panservo trace"), std::string::npos);
   }
 }
+
+namespace panservo::serial {
+namespace {
+
+// PARAMS follows the parameter table: its schema is the one robots in the field speak, and every
+// table entry with the flag kWire crosses the link, and is refused outside its range.
+TEST(ParamsWire, SchemaIsTheTablesAndUnchanged) {
+  EXPECT_EQ(link_schema(),
+            std::string(wire::kSchemaHead) +
+                "PARAMS=f32 k0,f32 k1,f32 eps_angle,f32 kp,f32 kd,u8 orientation,u8 graph_error,"
+                "u8 angle,u8 reserved" +
+                wire::kSchemaTail);
+  // docs/protocol.md quotes this value; a layout change must change both.
+  EXPECT_EQ(link_schema_hash(), 0x28B19AC7u);
+  EXPECT_EQ(params_layout().size(), 24u);
+}
+
+TEST(ParamsWire, EveryTableEntryCrossesTheLink) {
+  ASSERT_FALSE(wire_params().empty());
+  for (const Param<SceneConfig>* p : wire_params()) {
+    const ParamInfo& i = p->info;
+    SceneConfig sc;
+    const double v = i.type == ParamType::choice ? (p->get(sc) == 0 ? 1 : 0) : p->get(sc) * 1.5;
+    p->set(sc, v);
+    wire::Encoder e;
+    std::uint8_t b[wire::kMaxWire];
+    const std::size_t n = e.encode(to_wire(sc.controller), b);
+    wire::Parser parser;
+    const wire::Frame* f = nullptr;
+    for (std::size_t k = 0; k < n; ++k)
+      if (parser.push(b[k])) f = &parser.frame();
+    ASSERT_NE(f, nullptr) << i.key;
+    wire::Params back = params_message();
+    ASSERT_TRUE(decode(*f, back)) << i.key;
+    ASSERT_TRUE(params_valid(back)) << i.key;
+    SceneConfig got;
+    got.controller = from_wire(back);
+    EXPECT_NEAR(p->get(got), v, 1e-6 * std::abs(v)) << i.key;
+    // Outside its range: refused.
+    if (i.type != ParamType::choice && std::isfinite(i.range.lo)) {
+      p->set(sc, i.range.lo - 1);
+      EXPECT_FALSE(params_valid(to_wire(sc.controller))) << i.key;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace panservo::serial

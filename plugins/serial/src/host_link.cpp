@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "panservo/serial/convert.hpp"
+#include "panservo/serial/params_wire.hpp"
 
 namespace panservo::serial {
 
@@ -30,7 +31,7 @@ std::string describe(const HostEvent& e) {
       std::snprintf(b, sizeof b,
                     "the robot speaks protocol %u schema 0x%08x; this host speaks %u schema "
                     "0x%08x: refused",
-                    e.version, e.schema, wire::kProtocolVersion, wire::kSchemaHash);
+                    e.version, e.schema, wire::kProtocolVersion, link_schema_hash());
       return b;
     case HostEventType::link_up:
       std::snprintf(b, sizeof b, "link up at t=%.3f s (%s in control)", e.t, to_string(e.side));
@@ -79,6 +80,7 @@ bool HostLink::take_sequence_reset() {
 void HostLink::hello(double now) {
   wire::Hello h;
   h.role = wire::Role::host;
+  h.schema = link_schema_hash();
   send(h);
   last_hello_ = now;
 }
@@ -115,7 +117,7 @@ void HostLink::receive(const wire::Frame& f, double now) {
     case wire::MsgType::hello: {
       wire::Hello h;
       if (!decode(f, h) || h.role != wire::Role::robot) break;
-      if (h.version != wire::kProtocolVersion || h.schema != wire::kSchemaHash) {
+      if (h.version != wire::kProtocolVersion || h.schema != link_schema_hash()) {
         hello_ok_ = false;
         HostEvent ev;
         ev.type = HostEventType::refused;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "panservo/serial/convert.hpp"
+#include "panservo/serial/params_wire.hpp"
 #include "panservo/serial/posix_serial.hpp"
 
 namespace panservo::serial {
@@ -320,7 +321,7 @@ void SerialBackend::request_estop(bool engage) {
 
 bool SerialBackend::push_params(const ControllerConfig& c) {
   const wire::Params p = to_wire(c);
-  if (!p.valid()) return false;
+  if (!params_valid(p)) return false;
   {
     std::lock_guard<std::mutex> lk(mu_);
     params_queue_.push_back(p);

@@ -18,6 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Estop e;
     Telemetry t;
     Params pa;
+    pa.layout = {5, 3};  // the parameter table's PARAMS entries today (params_wire.hpp)
     Ack a;
     (void)(decode(f, h) || decode(f, m) || decode(f, c) || decode(f, hb) || decode(f, e) ||
            decode(f, t) || decode(f, pa) || decode(f, a));

@@ -200,32 +200,20 @@ bool Telemetry::get(const std::uint8_t* p, std::size_t n, Telemetry& m) {
   return true;
 }
 
-// PARAMS: 0 k0, 4 k1, 8 eps_angle, 12 kp, 16 kd, 20 orientation, 21 graph_error, 22 angle,
-// 23 reserved.
+// PARAMS: the reals (f32), the choices (u8), zeros to a multiple of 4 (messages.hpp).
 void Params::put(std::uint8_t* p) const {
-  const float g[5] = {k0, k1, eps_angle, kp, kd};
-  put_floats(p, g, 5);
-  p[20] = orientation;
-  p[21] = graph_error;
-  p[22] = angle;
-  p[23] = 0;
+  put_floats(p, reals.data(), static_cast<int>(layout.reals));
+  std::uint8_t* c = p + 4 * layout.reals;
+  for (std::size_t i = 0; i < layout.choices; ++i) c[i] = choices[i];
+  for (std::size_t i = 4u * layout.reals + layout.choices; i < layout.size(); ++i) p[i] = 0;
 }
 bool Params::get(const std::uint8_t* p, std::size_t n, Params& m) {
-  if (n != kSize) return false;
-  m.k0 = get_f32(p);
-  m.k1 = get_f32(p + 4);
-  m.eps_angle = get_f32(p + 8);
-  m.kp = get_f32(p + 12);
-  m.kd = get_f32(p + 16);
-  m.orientation = p[20];
-  m.graph_error = p[21];
-  m.angle = p[22];
+  if (n != m.layout.size() || m.layout.reals > kMaxReals || m.layout.choices > kMaxChoices)
+    return false;
+  for (std::size_t i = 0; i < m.layout.reals; ++i) m.reals[i] = get_f32(p + 4 * i);
+  const std::uint8_t* c = p + 4 * m.layout.reals;
+  for (std::size_t i = 0; i < m.layout.choices; ++i) m.choices[i] = c[i];
   return true;
-}
-bool Params::valid() const {
-  for (float g : {k0, k1, eps_angle, kp, kd})
-    if (!std::isfinite(g) || !(g > 0)) return false;
-  return orientation <= 1 && graph_error <= 1 && angle <= 1;
 }
 
 // ACK: 0 acked_seq, 2 acked_type, 3 result.

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "panservo/serial/convert.hpp"
+#include "panservo/serial/params_wire.hpp"
 
 namespace panservo::serial {
 
@@ -27,6 +28,7 @@ void RobotLink::send(const M& m) {
 void RobotLink::send_hello(double now, bool reply) {
   wire::Hello h;
   h.role = wire::Role::robot;
+  h.schema = link_schema_hash();
   h.flags = static_cast<std::uint8_t>((config_.onboard ? wire::kHelloOnboard : 0) |
                                       (reply ? wire::kHelloReply : 0));
   h.period_us = to_us(config_.period * (config_.onboard ? config_.telemetry_every : 1));
@@ -45,7 +47,7 @@ void RobotLink::handle(const wire::Frame& f, double now) {
     case wire::MsgType::hello: {
       wire::Hello h;
       if (!decode(f, h) || h.role != wire::Role::host) break;
-      if (h.version != wire::kProtocolVersion || h.schema != wire::kSchemaHash) {
+      if (h.version != wire::kProtocolVersion || h.schema != link_schema_hash()) {
         events_ |= static_cast<unsigned>(RobotEvent::schema_mismatch);
         session_ = false;
         return;
@@ -113,13 +115,13 @@ void RobotLink::handle(const wire::Frame& f, double now) {
       return;
     }
     case wire::MsgType::params: {
-      wire::Params p;
+      wire::Params p = params_message();
       if (!decode(f, p)) break;
       wire::Ack a;
       a.acked_seq = f.seq;
       a.acked_type = wire::MsgType::params;
-      if (p.valid()) {
-        params_ = from_wire(p);
+      if (params_valid(p)) {
+        params_ = from_wire(p, params_);
         if (controller_) controller_->set_config(params_);
         ++stats_.params_accepted;
         events_ |= static_cast<unsigned>(RobotEvent::params);

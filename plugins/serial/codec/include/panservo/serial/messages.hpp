@@ -14,9 +14,11 @@
 
 namespace panservo::wire {
 
-// The layouts below, in words; its FNV-1a hash is HELLO's schema hash, so two ends built from
-// different layouts refuse each other.
-inline constexpr char kSchema[] =
+// The layouts below, in words: kSchemaHead, then "PARAMS=" and the PARAMS fields the
+// parameter table gives (serial/params_wire.hpp builds the whole text), then kSchemaTail. Its
+// FNV-1a hash is HELLO's schema hash, so two ends built from different layouts refuse each
+// other.
+inline constexpr char kSchemaHead[] =
     "panservo-link/1;"
     "HELLO=u8 version,u8 role,u8 flags,u8 reserved,u32 schema,u32 period_us;"
     "MEASUREMENT=u32 t_us,u8 flags,f32 y[3],f32 ydot[3],f32 theta,f32 thetadot;"
@@ -24,17 +26,14 @@ inline constexpr char kSchema[] =
     "HEARTBEAT=u32 time_us,u32 echo_us,u32 echo_age_us,u8 state;"
     "ESTOP=u8 action,u8 reason;"
     "TELEMETRY=u32 t_us,u8 flags,u8 status,f32 y[3],f32 ydot[3],f32 theta,f32 thetadot,"
-    "f32 p1,f32 p2,f32 alpha,f32 u1,f32 alphadot,f32 v1,f32 v3,f32 u2,f32 phi,f32 eta;"
-    "PARAMS=f32 k0,f32 k1,f32 eps_angle,f32 kp,f32 kd,u8 orientation,u8 graph_error,u8 angle,"
-    "u8 reserved;"
-    "ACK=u16 acked_seq,u8 acked_type,u8 result";
+    "f32 p1,f32 p2,f32 alpha,f32 u1,f32 alphadot,f32 v1,f32 v3,f32 u2,f32 phi,f32 eta;";
+inline constexpr char kSchemaTail[] = ";ACK=u16 acked_seq,u8 acked_type,u8 result";
 
-constexpr std::uint32_t fnv1a32(const char* s) {
-  std::uint32_t h = 2166136261u;
+// FNV-1a, continued from h.
+constexpr std::uint32_t fnv1a32(const char* s, std::uint32_t h = 2166136261u) {
   for (; *s; ++s) h = (h ^ static_cast<std::uint8_t>(*s)) * 16777619u;
   return h;
 }
-inline constexpr std::uint32_t kSchemaHash = fnv1a32(kSchema);
 
 enum class Role : std::uint8_t { host = 0, robot = 1 };
 
@@ -48,7 +47,7 @@ struct Hello {
   std::uint8_t version = kProtocolVersion;
   Role role = Role::host;
   std::uint8_t flags = 0;
-  std::uint32_t schema = kSchemaHash;
+  std::uint32_t schema = 0;     // the schema hash (params_wire.hpp: link_schema_hash())
   std::uint32_t period_us = 0;  // robot: its measurement (or telemetry) period; host: 0
   void put(std::uint8_t* p) const;
   static bool get(const std::uint8_t* p, std::size_t n, Hello& m);
@@ -133,18 +132,27 @@ struct Telemetry {
   static bool get(const std::uint8_t* p, std::size_t n, Telemetry& m);
 };
 
+// PARAMS carries the parameter table's PARAMS entries (core/params.hpp, flag kWire): the real
+// ones as f32 in table order, then the choices as u8 (their index), then zero bytes up to a
+// multiple of 4. The codec knows only the counts; the robot library fills them from the table
+// (serial/params_wire.hpp).
+struct ParamsLayout {
+  std::uint8_t reals = 0, choices = 0;
+  constexpr std::size_t size() const { return (4u * reals + choices + 3u) / 4u * 4u; }
+};
+
 struct Params {
   static constexpr MsgType kType = MsgType::params;
-  static constexpr std::size_t kSize = 24;
-  float k0 = 3, k1 = 2, eps_angle = 0.05f, kp = 1, kd = 2;
-  std::uint8_t orientation = 0;  // 0 smooth (eq. 7), 1 nonsmooth
-  std::uint8_t graph_error = 0;  // 0 feedforward (eq. 9), 1 pd
-  std::uint8_t angle = 0;        // 0 lifted, 1 atan2
+  static constexpr std::size_t kMaxReals = 16, kMaxChoices = 16;
+  ParamsLayout layout;
+  std::array<float, kMaxReals> reals{};
+  std::array<std::uint8_t, kMaxChoices> choices{};
+  std::size_t size() const { return layout.size(); }
   void put(std::uint8_t* p) const;
+  // Reads a payload laid out as m.layout (set it first); false when the length differs.
   static bool get(const std::uint8_t* p, std::size_t n, Params& m);
-  // Every gain finite and positive, every mode known.
-  bool valid() const;
 };
+static_assert(ParamsLayout{Params::kMaxReals, Params::kMaxChoices}.size() <= kMaxPayload);
 
 enum class AckResult : std::uint8_t { accepted = 0, rejected = 1 };
 
@@ -161,6 +169,15 @@ struct Ack {
 static_assert(Telemetry::kSize <= kMaxPayload);
 static_assert(wire_size(MeasurementMsg::kSize) == 46 && wire_size(CommandMsg::kSize) == 26);
 
+// A message's payload size: fixed (M::kSize) or, for PARAMS, its layout's.
+template <class M>
+constexpr std::size_t payload_size(const M& m) {
+  if constexpr (requires { m.size(); })
+    return m.size();
+  else
+    return M::kSize;
+}
+
 // Reads a frame's payload as message M; false when the type or the length does not match.
 template <class M>
 bool decode(const Frame& f, M& m) {
@@ -174,9 +191,9 @@ class Encoder {
   // Writes the wire bytes of `m` into `out` (room for kMaxWire); returns their count.
   template <class M>
   std::size_t encode(const M& m, std::uint8_t* out) {
-    std::uint8_t payload[M::kSize];
+    std::uint8_t payload[kMaxPayload];
     m.put(payload);
-    return encode_frame(M::kType, seq_++, payload, M::kSize, out);
+    return encode_frame(M::kType, seq_++, payload, payload_size(m), out);
   }
   // The sequence number the next frame will carry.
   std::uint16_t next_seq() const { return seq_; }

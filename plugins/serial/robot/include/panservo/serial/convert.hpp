@@ -58,27 +58,4 @@ inline Command from_wire(const wire::CommandMsg& w) {
   return {w.v1, w.v3, w.u2, false};
 }
 
-inline wire::Params to_wire(const ControllerConfig& c) {
-  wire::Params p;
-  p.k0 = static_cast<float>(c.gains.k0);
-  p.k1 = static_cast<float>(c.gains.k1);
-  p.eps_angle = static_cast<float>(c.gains.eps_angle);
-  p.kp = static_cast<float>(c.gains.kp);
-  p.kd = static_cast<float>(c.gains.kd);
-  p.orientation = static_cast<std::uint8_t>(c.orientation);
-  p.graph_error = static_cast<std::uint8_t>(c.graph_error);
-  p.angle = static_cast<std::uint8_t>(c.angle);
-  return p;
-}
-
-// Call only with p.valid().
-inline ControllerConfig from_wire(const wire::Params& p) {
-  ControllerConfig c;
-  c.gains = {p.k0, p.k1, p.eps_angle, p.kp, p.kd};
-  c.orientation = static_cast<Orientation>(p.orientation);
-  c.graph_error = static_cast<GraphError>(p.graph_error);
-  c.angle = static_cast<AngleMode>(p.angle);
-  return c;
-}
-
 }  // namespace panservo::serial
