@@ -4,9 +4,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui stb)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 
-target_sources(panservo PRIVATE cmd_gui.cpp gui_app.cpp sim_thread.cpp settings.cpp script.cpp
-                                window.cpp scene_editor.cpp panels/panels.cpp
-                                panels/trace_panel.cpp panels/timeline_panel.cpp
-                                panels/link_panel.cpp)
+target_sources(panservo PRIVATE cmd_gui.cpp gui_app.cpp prediction.cpp sim_thread.cpp settings.cpp
+                                script.cpp window.cpp scene_editor.cpp panels/panels.cpp
+                                panels/widgets.cpp panels/controls_panel.cpp panels/menu.cpp
+                                panels/views_panel.cpp panels/trace_panel.cpp
+                                panels/timeline_panel.cpp panels/link_panel.cpp)
 target_link_libraries(panservo PRIVATE PkgConfig::IMGUI PkgConfig::GLFW panservo_render)
 target_compile_definitions(panservo PRIVATE GL_GLEXT_PROTOTYPES=1)

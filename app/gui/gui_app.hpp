@@ -35,9 +35,6 @@ struct GuiOptions {
   std::string dump_ghost;      // write the final predicted trajectory as CSV here
 };
 
-// One row of a two-column readout table: name, then v printed with fmt.
-void readout_row(const char* name, const char* fmt, double v);
-
 // One compared configuration as the UI sees it.
 struct LaneView {
   std::string label;

@@ -13,16 +13,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 }  // namespace
 
-// Collects a lane's trace rows (every sim.sample_every) until they are published.
-class PendingSink final : public SampleSink {
- public:
-  explicit PendingSink(std::vector<Sample>& v) : v_(v) {}
-  void on_sample(const Sample& s) override { v_.push_back(s); }
-
- private:
-  std::vector<Sample>& v_;
-};
-
 SimThread::SimThread(const std::vector<Scene>& scenes, const std::string& robot_spec)
     : n_lanes_(static_cast<int>(scenes.size())), shared_(scenes.size()) {
   lanes_.resize(scenes.size());
@@ -30,7 +20,7 @@ SimThread::SimThread(const std::vector<Scene>& scenes, const std::string& robot_
     lanes_[i].scene = scenes[i];
     lanes_[i].session = std::make_unique<Session>(scenes[i], i == 0 ? robot_spec : "");
     lanes_[i].pending.reserve(4096);
-    sinks_.push_back(std::make_unique<PendingSink>(lanes_[i].pending));
+    sinks_.push_back(std::make_unique<CollectSink>(lanes_[i].pending));
     lanes_[i].session->runner().add_sink(sinks_.back().get());
   }
   publish();

@@ -19,7 +19,15 @@
 
 namespace panservo::gui {
 
-class PendingSink;
+// Appends every sample to a vector (a lane's pending rows, the predicted trajectory).
+class CollectSink final : public SampleSink {
+ public:
+  explicit CollectSink(std::vector<Sample>& v) : v_(v) {}
+  void on_sample(const Sample& s) override { v_.push_back(s); }
+
+ private:
+  std::vector<Sample>& v_;
+};
 
 // One configuration being simulated (sim-thread side).
 struct Lane {
@@ -76,7 +84,7 @@ class SimThread {
   void publish();
 
   std::vector<Lane> lanes_;  // owned by the simulation thread once it runs
-  std::vector<std::unique_ptr<class PendingSink>> sinks_;
+  std::vector<std::unique_ptr<CollectSink>> sinks_;
   int n_lanes_;
   std::thread thread_;
   std::atomic<bool> stop_{false};

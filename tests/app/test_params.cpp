@@ -8,21 +8,14 @@
 #include <sstream>
 #include <string>
 
+#include "minimal_scene.hpp"
 #include "panservo/scene/docs.hpp"
 #include "panservo/scene/section.hpp"
 
 namespace panservo {
 namespace {
 
-const char* kMinimal = R"(
-[goal]
-p = [0.0, -2.0]
-
-[initial]
-p = [0.8, -3.5]
-theta = 1.5708
-alpha = 0.25
-)";
+const char* const kMinimal = test::kMinimalScene;
 
 std::string read(const std::string& path) {
   std::ifstream in(path);

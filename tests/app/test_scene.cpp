@@ -3,20 +3,13 @@
 
 #include <string>
 
+#include "minimal_scene.hpp"
 #include "panservo/scene/scene.hpp"
 
 namespace panservo {
 namespace {
 
-const char* kMinimal = R"(
-[goal]
-p = [0.0, -2.0]
-
-[initial]
-p = [0.8, -3.5]
-theta = 1.5708
-alpha = 0.25
-)";
+const char* const kMinimal = test::kMinimalScene;
 
 // The message of the SceneError that parsing `text` throws.
 std::string refusal(const std::string& text, const std::vector<std::string>& ov = {}) {

@@ -1,7 +1,7 @@
 // Real-time factor of the Box2D back-end with the controller (docs/box2d.md, "Performance"):
 // good-traction.toml (1 kHz physics, 100 Hz control, 30 Hz camera), 20 s simulated, no trace.
 // Prints the best of N repetitions (default 10) and the cost per physics step.
-//   box2d_bench [repetitions] [scene.toml]
+//   bench_box2d [repetitions] [scene.toml]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

@@ -10,5 +10,5 @@ add_executable(bench_core bench_core.cpp)
 target_link_libraries(bench_core PRIVATE panservo_core benchmark::benchmark)
 
 # Measurement behind docs/controller.md's table (not a test).
-add_executable(stall_table stall_table.cpp)
-target_link_libraries(stall_table PRIVATE panservo_core)
+add_executable(table_stall table_stall.cpp)
+target_link_libraries(table_stall PRIVATE panservo_core)

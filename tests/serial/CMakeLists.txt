@@ -1,12 +1,12 @@
 # Tests of the serial link (docs/protocol.md, docs/link.md): the codec alone, the link in one
 # process over pseudo-terminals, and panservo link / emulate as real processes.
-panservo_test(serial_codec_test codec_test.cpp LIBS panservo_serial_codec)
-panservo_test(serial_link_test link_test.cpp LIBS panservo_app panservo_plugin_serial panservo_plugin_replay util)
-panservo_test(serial_process_test process_test.cpp LIBS panservo_app panservo_plugin_serial util)
-add_dependencies(serial_process_test panservo)
-panservo_test(serial_host_link_test host_link_test.cpp LIBS panservo_plugin_serial)
-panservo_test(serial_link_meters_test link_meters_test.cpp LIBS panservo_plugin_serial)
-panservo_test(serial_transport_test transport_test.cpp LIBS panservo_serial_transport)
+panservo_test(test_serial_codec codec_test.cpp LIBS panservo_serial_codec)
+panservo_test(test_serial_link link_test.cpp LIBS panservo_app panservo_plugin_serial panservo_plugin_replay util)
+panservo_test(test_serial_process process_test.cpp LIBS panservo_app panservo_plugin_serial util)
+add_dependencies(test_serial_process panservo)
+panservo_test(test_serial_host_link host_link_test.cpp LIBS panservo_plugin_serial)
+panservo_test(test_serial_meters link_meters_test.cpp LIBS panservo_plugin_serial)
+panservo_test(test_serial_transport transport_test.cpp LIBS panservo_serial_transport)
 
 # A short libFuzzer run of the frame parser (cmake -DPANSERVO_SERIAL_FUZZ=ON; docs/testing.md):
 # serial_fuzz_seeds writes one valid frame of every type into a fresh seed folder, then the

@@ -5,6 +5,7 @@
 
 #include "../gui_app.hpp"
 #include "panservo/core/capabilities.hpp"
+#include "widgets.hpp"
 
 namespace panservo::gui {
 

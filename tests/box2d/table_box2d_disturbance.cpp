@@ -2,7 +2,7 @@
 // the paper's Fig. 4): good-traction.toml, 20 seeds per level, force_std as given and
 // torque_std = 0.2 m x force_std, tau 0.5 s. A run succeeds when it never loses the landmark
 // and the camera's RMS distance to the goal over the last 5 s is under 5 cm.
-//   box2d_disturbance_table [force_std ...]
+//   table_box2d_disturbance [force_std ...]
 #include <cstdio>
 #include <cstdlib>
 #include <string>

@@ -1,6 +1,6 @@
 // Prints how far short of the goal the ideal closed loop comes to rest, and the largest
 // per-tick rise of eta, against eps_angle and dt, over the 50 random starts of the
-// Propositions test (docs/controller.md). Usage: stall_table [seconds]
+// Propositions test (docs/controller.md). Usage: table_stall [seconds]
 #include <cstdio>
 #include <cstdlib>
 

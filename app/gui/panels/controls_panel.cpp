@@ -1,0 +1,150 @@
+// The Controls window: transport, gains, NF, compared lanes, robot, prediction, readouts.
+#include <imgui.h>
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "../gui_app.hpp"
+#include "../scene_editor.hpp"
+#include "widgets.hpp"
+
+namespace panservo::gui {
+
+void GuiApp::controls_panel() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const float top = ImGui::GetFrameHeight();
+  ImGui::SetNextWindowPos({0, top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({settings_.left_width, io.DisplaySize.y - top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSizeConstraints({240, io.DisplaySize.y - top},
+                                      {io.DisplaySize.x * 0.5f, io.DisplaySize.y - top});
+  ImGui::Begin("Controls", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
+  settings_.left_width = ImGui::GetWindowWidth();
+  ImGui::PushItemWidth(-110);
+
+  // Transport.
+  if (ImGui::Button(sim_->paused ? "Run (Space)" : "Pause (Space)")) toggle_pause();
+  ImGui::SameLine();
+  if (ImGui::Button("Step (S)")) request_step();
+  ImGui::SameLine();
+  if (ImGui::Button("Reset (R)")) reset();
+  double rtf = settings_.rtf;
+  if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx")) set_param("rtf", rtf);
+
+  Scene& s = lanes_[0].scene;
+  if (ImGui::CollapsingHeader("Gains", ImGuiTreeNodeFlags_DefaultOpen))
+    for (const Param<SceneConfig>& p : core_params()) {
+      if (!p.info.live() || p.info.group() != "controller") continue;
+      double v = p.get(s);
+      if (control(p.info, &v)) refuse_if(editor_->set(p.info.key, v));
+    }
+  if (ImGui::CollapsingHeader("Navigation function", ImGuiTreeNodeFlags_DefaultOpen)) {
+    // A drag of eps, k or the goal redraws coarse level sets until it settles.
+    bool settled = false;
+    for (const Param<SceneConfig>& p : core_params()) {
+      if (!p.info.live() || p.info.group() != "nf") continue;
+      const bool choice = p.info.type == ParamType::choice;
+      double v = p.get(s);
+      if (control(p.info, &v)) refuse_if(editor_->set(p.info.key, v, choice));
+      settled |= !choice && ImGui::IsItemDeactivatedAfterEdit();
+    }
+    const Vec3 z = s.nf.z_goal;
+    double goal[3] = {z[0], z[1], z[2]};
+    if (ImGui::DragScalarN("goal p1 p2 alpha", ImGuiDataType_Double, goal, 3, 0.005f))
+      refuse_if(editor_->set_goal({goal[0], goal[1], goal[2]}, false));
+    settled |= ImGui::IsItemDeactivatedAfterEdit();
+    if (settled) editor_->settle_nf();
+  }
+  if (lanes() > 1 &&
+      ImGui::CollapsingHeader("Compared configurations", ImGuiTreeNodeFlags_DefaultOpen)) {
+    for (int i = 1; i < lanes(); ++i) {
+      ImGui::PushID(i);
+      ImGui::Text("%d: %s", i + 1, lanes_[i].label.c_str());
+      static constexpr std::string_view kOrientations[] = {"smooth", "non-smooth"};
+      static constexpr std::string_view kKinds[] = {"new", "KR"};
+      Scene& li = lanes_[i].scene;
+      const ParamInfo& po = find_core_param("controller.orientation")->info;
+      const ParamInfo& pk = find_core_param("nf.kind")->info;
+      double o = *get_param(li, po.key), k = *get_param(li, pk.key);
+      if (combo("orientation", po, &o, kOrientations)) refuse_if(editor_->set_lane(i, po.key, o));
+      if (combo("NF", pk, &k, kKinds)) refuse_if(editor_->set_lane(i, pk.key, k));
+      ImGui::PopID();
+    }
+  }
+  const LaneState& st = lanes_[0].state;
+  if (ImGui::CollapsingHeader("Robot and terrain", ImGuiTreeNodeFlags_DefaultOpen)) {
+    // The back-end's live parameters (their descriptions were read when the lanes were made).
+    for (auto [p, value] : st.params) {
+      double v = value;
+      if (control(*p, &v)) refuse_if(editor_->set(p->key, v));
+    }
+    // The seed of the random disturbance and noise: a new seed restarts the run (simulations
+    // only: a robot or a recording has no seed).
+    int seed = static_cast<int>(base_.sim.seed);
+    if (!link_ && !timeline_) ImGui::InputInt("seed (restarts)", &seed);
+    if (!link_ && !timeline_ && ImGui::IsItemDeactivatedAfterEdit() && seed >= 0) {
+      sync_base();
+      base_.sim.seed = static_cast<std::uint64_t>(seed);
+      rebuild_sim();
+    }
+  }
+  if (ImGui::CollapsingHeader("Prediction", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::Checkbox("show", &settings_.ghost)) ghost_dirty_ = true;
+    ImGui::SameLine();
+    if (ImGui::Checkbox("from now", &settings_.ghost_from_now)) ghost_dirty_ = true;
+    if (slider("horizon [s]", &settings_.ghost_horizon, 1, 60, false, "%.0f")) ghost_dirty_ = true;
+    ImGui::Checkbox("field arrows", &settings_.field_arrows);
+    ImGui::SameLine();
+    ImGui::Checkbox("slice at camera alpha", &settings_.slice_camera);
+  }
+  ImGui::PopItemWidth();
+  capability_panels_ui();
+  readouts();
+  ImGui::End();
+}
+
+void GuiApp::readouts() {
+  if (!ImGui::CollapsingHeader("Readouts", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const LaneState& st = lanes_[0].state;
+  const Sample& c = st.current;
+  const ControllerOutput& o = c.out;
+  const bool ok = o.status == Status::ok;
+  if (ImGui::BeginTable("readouts", 2, ImGuiTableFlags_SizingStretchProp)) {
+    const auto row = readout_row;
+    row("sim time", "%.2f s", c.t);
+    if (!opts_.deterministic && !opts_.lockstep) {
+      row("real-time factor", "%.2fx", sim_->measured_rtf.load());
+      row("frame rate", "%.0f fps", ImGui::GetIO().Framerate);
+      row("frame time", "%.1f ms median", frame_time_median(false));
+    }
+    if (ok) {
+      row("phi", "%.4f", o.phi);
+      row("eta", "%.4f", o.eta);
+      row("|e|", "%.4f", o.e.norm());
+      row("theta_r", "%.3f rad", o.theta_r);
+    }
+    row("v1", "%.3f m/s^2", o.cmd.v1);
+    row("v3", "%.3f rad/s^2", o.cmd.v3);
+    row("u2", "%.3f rad/s", o.cmd.u2);
+    row("Upsilon2", "%.1f", editor_->upsilon2());
+    ImGui::EndTable();
+  }
+  if (ok)
+    ImGui::TextColored({0.3f, 0.8f, 0.3f, 1}, "landmark visible");
+  else
+    ImGui::TextColored({1, 0.35f, 0.3f, 1}, "LANDMARK LOST (%s): safe command",
+                       to_string(o.status));
+  if (st.stats.landmark_lost > 0) ImGui::Text("lost %d times this run", st.stats.landmark_lost);
+  if (!st.saturated.empty())
+    ImGui::TextColored({1, 0.7f, 0.2f, 1}, "command saturates: %s", st.saturated.c_str());
+  if (sim_->paused) ImGui::TextColored({0.9f, 0.8f, 0.3f, 1}, "PAUSED");
+  if (!message_.empty()) {
+    ImGui::Separator();
+    ImGui::PushTextWrapPos(0);
+    ImGui::TextColored({1, 0.45f, 0.35f, 1}, "%s", message_.c_str());
+    ImGui::PopTextWrapPos();
+    if (ImGui::SmallButton("dismiss")) message_.clear();
+  }
+}
+
+}  // namespace panservo::gui

@@ -1,0 +1,105 @@
+// The main menu bar, its shortcuts and the Open and Save scene popups.
+#include <GLFW/glfw3.h>  // key codes (Dear ImGui 1.86 indexes KeysDown by them)
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "../gui_app.hpp"
+
+namespace panservo::gui {
+
+void GuiApp::menu_bar() {
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Open scene...", "Ctrl+O")) open_popup_ = true;
+    if (ImGui::BeginMenu("Open recent", !settings_.recent.empty())) {
+      for (const std::string& r : std::vector<std::string>(settings_.recent))
+        if (ImGui::MenuItem(r.c_str())) open_scene(r);
+      ImGui::EndMenu();
+    }
+    if (ImGui::MenuItem("Save scene as...", "Ctrl+S")) {
+      save_path_ = opts_.scene_path.empty() ? "scene.toml" : opts_.scene_path;
+      save_popup_ = true;
+    }
+    ImGui::Separator();
+    if (ImGui::MenuItem("Screenshot", "F12")) screenshot_ = true;
+    if (ImGui::MenuItem("Record video frames", nullptr, recording_)) set_recording(!recording_);
+    if (ImGui::MenuItem("Record the trace (CSV)", nullptr, trace_recording_))
+      record_trace(!trace_recording_);
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) quit_ = true;
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    ImGui::MenuItem("Reference field arrows", nullptr, &settings_.field_arrows);
+    ImGui::MenuItem("Slice at the camera's alpha", nullptr, &settings_.slice_camera);
+    if (ImGui::MenuItem("Predicted trajectory", nullptr, &settings_.ghost)) ghost_dirty_ = true;
+    if (ImGui::MenuItem("Predict from now", nullptr, &settings_.ghost_from_now))
+      ghost_dirty_ = true;
+    if (ImGui::MenuItem("Reset task view", "F"))
+      for (LaneView& l : lanes_) l.view_set = false;
+    ImGui::Separator();
+    if (ImGui::MenuItem("Comparison mode (Fig. 2)", nullptr, settings_.compare))
+      set_compare(!settings_.compare);
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    ImGui::TextUnformatted(
+        "Space pause/run, S single step, R reset, F reset view, F12 screenshot,\n"
+        "E e-stop (live robot)\n"
+        "Task view: drag to pan, wheel to zoom, double-click to reset the view.\n"
+        "Drag the goal marker to move the goal. Paused: drag the robot to set the start,\n"
+        "Shift+drag to turn it. Running: drag the robot to shove it.");
+    ImGui::EndMenu();
+  }
+  ImGui::EndMainMenuBar();
+  const bool ctrl = ImGui::GetIO().KeyCtrl;
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) open_popup_ = true;
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
+    save_path_ = opts_.scene_path.empty() ? "scene.toml" : opts_.scene_path;
+    save_popup_ = true;
+  }
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_ = true;
+}
+
+void GuiApp::file_popups() {
+  if (open_popup_) ImGui::OpenPopup("Open scene");
+  if (save_popup_) ImGui::OpenPopup("Save scene");
+  open_popup_ = save_popup_ = false;
+  if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::SetNextItemWidth(420);
+    const bool enter = ImGui::InputText("file", &open_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    for (const std::string& r : settings_.recent)
+      if (ImGui::Selectable(r.c_str())) open_path_ = r;
+    if (ImGui::Button("Open") || enter) {
+      open_scene(open_path_);
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+  if (ImGui::BeginPopupModal("Save scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::SetNextItemWidth(420);
+    const bool enter = ImGui::InputText("file", &save_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    if (ImGui::Button("Save") || enter) {
+      std::ofstream out(save_path_);
+      out << "# Saved by panservo gui (docs/scenes.md)\n" << write_scene(lanes_[0].scene);
+      if (!out) {
+        refuse("Could not write " + save_path_);
+      } else {
+        opts_.scene_path = save_path_;
+        settings_.add_recent(save_path_);
+      }
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+}
+
+}  // namespace panservo::gui

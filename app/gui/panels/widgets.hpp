@@ -1,0 +1,21 @@
+// The controls' widgets: a parameter's slider or combo, and a readout table's row.
+#pragma once
+
+#include <span>
+#include <string_view>
+
+#include "panservo/core/params.hpp"
+
+namespace panservo::gui {
+
+bool slider(const char* label, double* v, double lo, double hi, bool log, const char* fmt = "%.4g");
+// A choice of the parameter table, by its labels.
+bool combo(const char* label, const ParamInfo& p, double* v,
+           std::span<const std::string_view> labels);
+bool combo(const ParamInfo& p, double* v);
+// The control of a live table entry: a slider or a combo. Returns true when it changed *v.
+bool control(const ParamInfo& p, double* v);
+// One row of a two-column readout table: name, then v printed with fmt.
+void readout_row(const char* name, const char* fmt, double v);
+
+}  // namespace panservo::gui
