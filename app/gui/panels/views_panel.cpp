@@ -8,6 +8,7 @@
 
 #include "../gui_app.hpp"
 #include "../scene_editor.hpp"
+#include "panservo/render/views.hpp"
 
 namespace panservo::gui {
 
@@ -165,14 +166,17 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
       ghost.label = settings_.ghost_from_now ? "prediction from now" : "prediction from start";
       o.extra.push_back(std::move(ghost));
     }
-    renderer_->draw_task(l.rect, l.snap, o);
+    render::ViewOptions vo;
+    vo.task = std::move(o);
+    render::view_named("task").draw(*renderer_, l.rect, l.snap, vo);
   }
-  renderer_->draw_image(image_rect_, lanes_[0].snap);
-  render::PlotOptions po;
+  // The same views, found by name, as panservo render --view draws them.
+  render::ViewOptions vo;
   const double t = lanes_[0].snap.current.t;
-  po.t_min = std::max(0.0, t - 20.0);
-  po.t_max = std::max(20.0, t);
-  renderer_->draw_plots(plots_rect_, lanes_[0].snap, po);
+  vo.plots.t_min = std::max(0.0, t - 20.0);
+  vo.plots.t_max = std::max(20.0, t);
+  render::view_named("image").draw(*renderer_, image_rect_, lanes_[0].snap, vo);
+  render::view_named("plots").draw(*renderer_, plots_rect_, lanes_[0].snap, vo);
   renderer_->end_frame();
 }
 

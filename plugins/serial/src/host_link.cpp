@@ -24,7 +24,7 @@ std::string describe(const HostEvent& e) {
   char b[256];
   switch (e.type) {
     case HostEventType::session:
-      return std::string("robot HELLO: protocol 1, ") +
+      return "robot HELLO: protocol " + std::to_string(wire::kProtocolVersion) + ", " +
              (e.side == ControlSide::robot ? "onboard mode (the robot's controller drives)"
                                            : "host control");
     case HostEventType::refused:
