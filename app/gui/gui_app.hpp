@@ -70,6 +70,8 @@ class GuiApp {
   // Opens a scene file (menu, recent list, drag and drop). On error the message is shown in
   // the window and the current scene stays.
   bool open_scene(const std::string& path);
+  // Writes lane 1's scene, with the UI's parameters, as TOML (File > Save scene as).
+  bool save_scene(const std::string& path);
   // Sets a parameter by scene key, through the same path as its slider ("controller.k1").
   // Returns false (and shows why) when the key is unknown or the value refused.
   bool set_param(const std::string& key, double value);

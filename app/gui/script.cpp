@@ -56,7 +56,7 @@ Script Script::load(const std::string& path) {
       ok = ok && !e.target.empty();
     } else if (e.command == "scrub") {
       std::istringstream(e.target) >> e.value;
-    } else if (e.command == "drop") {
+    } else if (e.command == "drop" || e.command == "save") {
       ok = ok && !e.target.empty();
     } else if (e.command == "compare" || e.command == "record" || e.command == "video") {
       ok = ok && (e.target == "on" || e.target == "off");
@@ -85,6 +85,8 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       app.open_scene(e.target);  // as File > Open and drag-and-drop do
     } else if (e.command == "scrub" && frame == e.frame) {
       app.scrub_to(e.value);  // as the replay timeline does
+    } else if (e.command == "save" && frame == e.frame) {
+      app.save_scene(e.target);  // as File > Save scene as does
     } else if (e.command == "drop" && frame == e.frame) {
       app.drop_files({e.target});  // as the window's drop callback does
     } else if (e.command == "video" && frame == e.frame) {

@@ -12,6 +12,7 @@
 //   95 record on                      # recording the trace (CSV) on or off
 //   96 video on                       # recording the window's frames (PNG) on or off
 //   97 drop other.toml                # a file dropped on the window
+//   99 save out.toml                  # as File > Save scene as
 #pragma once
 
 #include <string>

@@ -21,6 +21,7 @@
 
 #include "common/golden.hpp"
 #include "common/process.hpp"
+#include "panservo/scene/section.hpp"
 #include "serial/pty_cable.hpp"
 
 namespace {
@@ -316,3 +317,41 @@ TEST(GuiReplay, ScrubsARecordedRun) {
 }
 
 }  // namespace
+
+namespace panservo {
+namespace {
+
+// Every live entry of the parameter table reaches the GUI: set through the path its slider or
+// combo uses, it is in the scene the GUI saves. A new live entry is tested by being added.
+TEST(GuiParams, EveryLiveTableEntryIsSetAndSaved) {
+  const Scene base =
+      load_scene_file(std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/default.toml");
+  std::string script;
+  std::vector<std::pair<std::string, double>> want;
+  for (const ParamRef& p : all_params()) {
+    const ParamInfo& i = p.info();
+    if (!i.live() || !i.scalar()) continue;
+    const double now = *get_param(base, i.key);
+    const double v = i.type == ParamType::choice ? (now == 0 ? 1 : 0)
+                     : i.slider.hi > i.slider.lo ? (i.slider.lo + i.slider.hi) / 2
+                                                 : now + 1;
+    ASSERT_TRUE(i.check(v).empty()) << i.key;
+    want.emplace_back(std::string(i.key), v);
+    script += "3 set " + std::string(i.key) + " " + std::to_string(v) + "\n";
+  }
+  ASSERT_GE(want.size(), 10u);
+  const std::string saved = tmp("gui_params_saved.toml");
+  std::remove(saved.c_str());
+  script += "6 save " + saved + "\n";
+  const std::string path = tmp("gui_params.txt");
+  write(path, script);
+  const CmdRun r =
+      sh(kBin + " gui --headless --deterministic --frames 8 --size 1280x720 --script " + path);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Scene s = load_scene_file(saved);
+  for (const auto& [key, v] : want)
+    EXPECT_NEAR(*get_param(s, key), v, 1e-6) << key << "\n" << r.out;
+}
+
+}  // namespace
+}  // namespace panservo

@@ -11,6 +11,19 @@
 
 namespace panservo::gui {
 
+bool GuiApp::save_scene(const std::string& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << "# Saved by panservo gui (docs/scenes.md)\n" << write_scene(lanes_[0].scene);
+  out.close();
+  if (!out) {
+    refuse("Could not write " + path);
+    return false;
+  }
+  opts_.scene_path = path;
+  settings_.add_recent(path);
+  return true;
+}
+
 void GuiApp::menu_bar() {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
@@ -86,14 +99,7 @@ void GuiApp::file_popups() {
     ImGui::SetNextItemWidth(420);
     const bool enter = ImGui::InputText("file", &save_path_, ImGuiInputTextFlags_EnterReturnsTrue);
     if (ImGui::Button("Save") || enter) {
-      std::ofstream out(save_path_);
-      out << "# Saved by panservo gui (docs/scenes.md)\n" << write_scene(lanes_[0].scene);
-      if (!out) {
-        refuse("Could not write " + save_path_);
-      } else {
-        opts_.scene_path = save_path_;
-        settings_.add_recent(save_path_);
-      }
+      save_scene(save_path_);
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
