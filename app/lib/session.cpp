@@ -9,6 +9,7 @@ namespace {
 
 int stride_of(const Scene& s, double control_dt) {
   const double n = s.sim.sample_every / control_dt;
+  if (n > 1e9) s.fail("sim.sample_every", "must be at most 1e9 controller periods");
   if (n < 1 - 1e-9 || std::abs(n - std::round(n)) > 1e-6) {
     std::ostringstream os;
     os << "must be a whole multiple of the controller period " << control_dt << " s";

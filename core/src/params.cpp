@@ -10,6 +10,10 @@ namespace {
 
 using P = Param<SceneConfig>;
 
+// Every physical value has a finite range: what a robot of this kind can be, with room to spare,
+// and what the arithmetic of the model and the physics stays exact in.
+constexpr ParamRange kGain{0.0, 1e6, true};
+
 constexpr std::string_view kNfKinds[] = {"new", "kr"};
 constexpr std::string_view kNfKindLabels[] = {"new (eq. 18)", "KR (eq. 17)"};
 constexpr std::string_view kOrientations[] = {"smooth", "nonsmooth"};
@@ -32,7 +36,7 @@ constexpr std::string_view kAngleLabels[] = {"lifted (continuous)", "literal ata
 const P kCore[] = {
     {{.key = "beacon.half_spacing",
       .def = 1.0,
-      .range = kPositive,
+      .range = {0.0, 1e3, true},
       .unit = "m",
       .label = "h",
       .equation = "eq. 15",
@@ -55,6 +59,7 @@ const P kCore[] = {
       .flags = kRequired}},
     {{.key = "goal.alpha",
       .def = 0.0,
+      .range = {-1e3, 1e3},
       .unit = "rad",
       .label = "goal alpha",
       .equation = "eq. 18",
@@ -72,7 +77,7 @@ const P kCore[] = {
      PANSERVO_ENUM(nf.kind)},
     {{.key = "nf.eps",
       .def = 0.1,
-      .range = kPositive,
+      .range = {0.0, 1e6, true},
       .label = "eps",
       .equation = "eq. 18",
       .help = "`eps` of eq. 18",
@@ -81,7 +86,7 @@ const P kCore[] = {
      PANSERVO_REAL(nf.eps)},
     {{.key = "nf.k",
       .def = 2.0,
-      .range = {1.0},
+      .range = {1.0, 100.0},
       .label = "k (KR)",
       .equation = "eq. 17",
       .help = "`k` of eq. 17",
@@ -90,7 +95,7 @@ const P kCore[] = {
      PANSERVO_REAL(nf.k)},
     {{.key = "nf.alpha_weight",
       .def = 1.0,
-      .range = kPositive,
+      .range = {0.0, 1e6, true},
       .label = "alpha weight",
       .equation = "eq. 18",
       .help = "`w_alpha` in `gamma`",
@@ -99,7 +104,7 @@ const P kCore[] = {
      PANSERVO_REAL(nf.alpha_weight)},
     {{.key = "controller.k0",
       .def = 3.0,
-      .range = kPositive,
+      .range = kGain,
       .unit = "1/s",
       .label = "k0",
       .equation = "eq. 7",
@@ -109,7 +114,7 @@ const P kCore[] = {
      PANSERVO_REAL(controller.gains.k0)},
     {{.key = "controller.k1",
       .def = 2.0,
-      .range = kPositive,
+      .range = kGain,
       .unit = "1/s",
       .label = "k1",
       .equation = "eq. 9",
@@ -119,7 +124,7 @@ const P kCore[] = {
      PANSERVO_REAL(controller.gains.k1)},
     {{.key = "controller.eps_angle",
       .def = 0.05,
-      .range = kPositive,
+      .range = {0.0, 1e3, true},
       .label = "eps_angle",
       .equation = "eq. 5",
       .help = "saturation of eq. 5",
@@ -128,7 +133,7 @@ const P kCore[] = {
      PANSERVO_REAL(controller.gains.eps_angle)},
     {{.key = "controller.kp",
       .def = 1.0,
-      .range = kPositive,
+      .range = kGain,
       .label = "kp (pd)",
       .equation = "Section III-B",
       .help = "PD variant: `d = kp f - kd zdot`",
@@ -137,7 +142,7 @@ const P kCore[] = {
      PANSERVO_REAL(controller.gains.kp)},
     {{.key = "controller.kd",
       .def = 2.0,
-      .range = kPositive,
+      .range = kGain,
       .label = "kd (pd)",
       .equation = "Section III-B",
       .help = "PD variant: `d = kp f - kd zdot`",
@@ -182,6 +187,7 @@ const P kCore[] = {
       .help = "body (and camera) position; with `initial.alpha` must lie in V",
       .flags = kRequired}},
     {{.key = "initial.theta",
+      .range = {-1e3, 1e3},
       .unit = "rad",
       .label = "start theta",
       .equation = "eq. 1",
@@ -189,6 +195,7 @@ const P kCore[] = {
       .flags = kRequired},
      PANSERVO_REAL(initial.theta)},
     {{.key = "initial.alpha",
+      .range = {-1e3, 1e3},
       .unit = "rad",
       .label = "start alpha",
       .equation = "eq. 2",
@@ -197,6 +204,7 @@ const P kCore[] = {
      PANSERVO_REAL(initial.alpha)},
     {{.key = "initial.u1",
       .def = 0.0,
+      .range = {-20.0, 20.0},
       .unit = "m/s",
       .label = "start u1",
       .equation = "eq. 1",
@@ -204,6 +212,7 @@ const P kCore[] = {
      PANSERVO_REAL(initial.u1)},
     {{.key = "initial.alphadot",
       .def = 0.0,
+      .range = {-100.0, 100.0},
       .unit = "rad/s",
       .label = "start alphadot",
       .equation = "eq. 2",
@@ -216,21 +225,21 @@ const P kCore[] = {
               "(`panservo sim --help` lists them)"}},
     {{.key = "sim.dt",
       .def = 0.002,
-      .range = {0.0, 1.0, true},
+      .range = {1e-6, 1.0},
       .unit = "s",
       .label = "dt",
       .help = "integration step of the ideal plant (and its controller period)"},
      PANSERVO_REAL(sim.dt)},
     {{.key = "sim.duration",
       .def = 20.0,
-      .range = kPositive,
+      .range = {0.0, 1e6, true},
       .unit = "s",
       .label = "duration",
       .help = "simulated time"},
      PANSERVO_REAL(sim.duration)},
     {{.key = "sim.sample_every",
       .def = 0.01,
-      .range = kPositive,
+      .range = {0.0, 1e6, true},
       .unit = "s",
       .label = "sample every",
       .help = "trace row period; a whole multiple of the controller period"},
@@ -238,7 +247,7 @@ const P kCore[] = {
     {{.key = "sim.seed",
       .type = ParamType::integer,
       .def = 0,
-      .range = {0.0, 9007199254740992.0},
+      .range = {0.0, 1e15},
       .label = "seed",
       .help = "seed of the random disturbances and sensor noise"},
      [](const SceneConfig& c) -> double { return static_cast<double>(c.sim.seed); },
@@ -271,6 +280,17 @@ std::string ParamRange::describe() const {
          show_number(hi) + (hi_open ? ")" : "]");
 }
 
+std::string ParamRange::describe(double v) const {
+  if (!std::isfinite(v)) return "must be finite";
+  if (lo_open ? v <= lo : v < lo) {
+    if (lo == 0 && lo_open) return "must be positive";
+    return std::string("must be ") + (lo_open ? "> " : ">= ") + show_number(lo);
+  }
+  if (hi_open ? v >= hi : v > hi)
+    return std::string("must be ") + (hi_open ? "< " : "<= ") + show_number(hi);
+  return {};
+}
+
 int ParamInfo::choice_index(std::string_view name) const {
   for (std::size_t i = 0; i < choices.size(); ++i)
     if (choices[i] == name) return static_cast<int>(i);
@@ -287,7 +307,7 @@ std::string ParamInfo::check(double v) const {
     return "must be one of " + known;
   }
   if (type == ParamType::integer && v != std::floor(v)) return "must be a whole number";
-  if (!range.contains(v)) return range.describe();
+  if (!range.contains(v)) return range.describe(v);
   return {};
 }
 

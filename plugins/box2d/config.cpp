@@ -18,9 +18,6 @@ using P = Param<Box2dConfig>;
   [](const Box2dConfig& c) -> double { return c.path; }, \
       [](Box2dConfig& c, double v) { c.path = v; }
 
-// Box2D's polygon skin and slop are about 1 cm: a smaller body would be mostly skin.
-constexpr ParamRange kBodySize{0.05};
-
 const P kBox2d[] = {
     {{.key = "sim.physics_hz",
       .def = 1000,
@@ -31,49 +28,49 @@ const P kBox2d[] = {
      PANSERVO_B2(physics_hz)},
     {{.key = "controller.rate_hz",
       .def = 100,
-      .range = kPositive,
+      .range = {0.0, 1e6, true},
       .unit = "Hz",
       .label = "control rate",
       .help = "control ticks per second; must divide `sim.physics_hz`"},
      PANSERVO_B2(rate_hz)},
     {{.key = "robot.length",
       .def = 0.50,
-      .range = kBodySize,
+      .range = {0.05, 10.0},
       .unit = "m",
       .label = "length",
       .help = "body box along the heading"},
      PANSERVO_B2(robot.length)},
     {{.key = "robot.width",
       .def = 0.40,
-      .range = kBodySize,
+      .range = {0.05, 10.0},
       .unit = "m",
       .label = "width",
       .help = "body box across it"},
      PANSERVO_B2(robot.width)},
     {{.key = "robot.mass",
       .def = 8.5,
-      .range = kPositive,
+      .range = {0.0, 1e4, true},
       .unit = "kg",
       .label = "mass",
       .help = "body mass"},
      PANSERVO_B2(robot.mass)},
     {{.key = "robot.camera_mass",
       .def = 0.3,
-      .range = kPositive,
+      .range = {0.0, 100.0, true},
       .unit = "kg",
       .label = "camera mass",
       .help = "pan camera mass (a disc on the pan axis)"},
      PANSERVO_B2(robot.camera_mass)},
     {{.key = "robot.camera_radius",
       .def = 0.05,
-      .range = kPositive,
+      .range = {0.0, 1.0, true},
       .unit = "m",
       .label = "camera radius",
       .help = "its radius; inertia 1/2 m r^2"},
      PANSERVO_B2(robot.camera_radius)},
     {{.key = "robot.max_drive_force",
       .def = 40,
-      .range = kPositive,
+      .range = {0.0, 1e5, true},
       .unit = "N",
       .label = "drive force limit",
       .equation = "v1, eq. 1",
@@ -81,7 +78,7 @@ const P kBox2d[] = {
      PANSERVO_B2(robot.max_drive_force)},
     {{.key = "robot.max_yaw_torque",
       .def = 40,
-      .range = kPositive,
+      .range = {0.0, 1e5, true},
       .unit = "N m",
       .label = "yaw torque limit",
       .equation = "u2, eq. 1",
@@ -89,7 +86,7 @@ const P kBox2d[] = {
      PANSERVO_B2(robot.max_yaw_torque)},
     {{.key = "robot.yaw_lever",
       .def = 0.32,
-      .range = kPositive,
+      .range = {0.0, 10.0, true},
       .unit = "m",
       .label = "yaw lever",
       .help = "traction limits the yaw torque to mu m g times this (half the body diagonal: "
@@ -97,7 +94,7 @@ const P kBox2d[] = {
      PANSERVO_B2(robot.yaw_lever)},
     {{.key = "robot.max_pan_torque",
       .def = 0.5,
-      .range = kPositive,
+      .range = {0.0, 1e5, true},
       .unit = "N m",
       .label = "pan torque limit",
       .equation = "v3, eq. 2",
@@ -105,14 +102,14 @@ const P kBox2d[] = {
      PANSERVO_B2(robot.max_pan_torque)},
     {{.key = "robot.brake_tau",
       .def = kBrakeTau,
-      .range = kPositive,
+      .range = {0.0, 100.0, true},
       .unit = "s",
       .label = "brake time constant",
       .help = "time constant of the safe command's brake"},
      PANSERVO_B2(robot.brake_tau)},
     {{.key = "sensor.camera_hz",
       .def = 30,
-      .range = kPositive,
+      .range = {0.0, 1e5, true},
       .unit = "Hz",
       .label = "camera rate",
       .help = "frame rate; a frame is held until the next (zero-order hold); at or above "
@@ -127,7 +124,7 @@ const P kBox2d[] = {
      PANSERVO_B2(camera.latency)},
     {{.key = "sensor.noise",
       .def = 0,
-      .range = kNonNegative,
+      .range = {0.0, 10.0},
       .unit = "image units",
       .label = "y noise",
       .equation = "eq. 15",
@@ -135,20 +132,21 @@ const P kBox2d[] = {
      PANSERVO_B2(camera.noise)},
     {{.key = "sensor.ydot_noise",
       .def = 0,
-      .range = kNonNegative,
+      .range = {0.0, 100.0},
       .unit = "1/s",
       .label = "ydot noise",
       .help = "standard deviation of each `ydot_i`"},
      PANSERVO_B2(camera.ydot_noise)},
     {{.key = "sensor.gyro_drift",
       .def = 0,
+      .range = {-10.0, 10.0},
       .unit = "rad/s",
       .label = "gyro drift",
       .help = "heading sensor drift: the controller sees `theta + drift t`"},
      PANSERVO_B2(camera.gyro_drift)},
     {{.key = "disturbance.force_std",
       .def = 0,
-      .range = kNonNegative,
+      .range = {0.0, 1e4},
       .unit = "N",
       .label = "random force [N]",
       .help = "random force on the body: stationary standard deviation per world axis",
@@ -157,7 +155,7 @@ const P kBox2d[] = {
      PANSERVO_B2(random.force_std)},
     {{.key = "disturbance.torque_std",
       .def = 0,
-      .range = kNonNegative,
+      .range = {0.0, 1e4},
       .unit = "N m",
       .label = "random torque [N m]",
       .help = "random torque",
@@ -166,7 +164,7 @@ const P kBox2d[] = {
      PANSERVO_B2(random.torque_std)},
     {{.key = "disturbance.tau",
       .def = 0.5,
-      .range = kPositive,
+      .range = {0.0, 1e4, true},
       .unit = "s",
       .label = "disturbance correlation time",
       .help = "correlation time of both (Ornstein-Uhlenbeck)"},
@@ -176,12 +174,12 @@ const P kBox2d[] = {
       .label = "pushes",
       .help = "scripted pushes"}},
     {{.key = "disturbance.push[].t",
-      .range = kNonNegative,
+      .range = {0.0, 1e6},
       .unit = "s",
       .help = "start of a scripted push",
       .flags = kRequired}},
     {{.key = "disturbance.push[].duration",
-      .range = kPositive,
+      .range = {0.0, 1e6, true},
       .unit = "s",
       .help = "its length",
       .flags = kRequired}},
@@ -189,7 +187,11 @@ const P kBox2d[] = {
       .type = ParamType::vec2,
       .unit = "N",
       .help = "force, world frame"}},
-    {{.key = "disturbance.push[].torque", .def = 0, .unit = "N m", .help = "torque"}},
+    {{.key = "disturbance.push[].torque",
+      .def = 0,
+      .range = {-1e4, 1e4},
+      .unit = "N m",
+      .help = "torque"}},
 };
 
 #undef PANSERVO_B2
@@ -200,7 +202,12 @@ const ParamInfo& info(std::string_view key) {
   throw std::logic_error("box2d: no parameter " + std::string(key));
 }
 
+// The camera's delay line holds latency * rate frames.
+constexpr double kMaxDelayedFrames = 1e6;
+
 void read_box2d(const SceneReader& r, Box2dConfig& c) {
+  if (c.camera.latency * c.camera.rate_hz > kMaxDelayedFrames)
+    r.fail("sensor.latency", "sensor.latency * sensor.camera_hz must be at most 1e6 frames");
   const double ratio = c.physics_hz / c.rate_hz;
   if (ratio < 1 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9) {
     std::ostringstream os;
@@ -217,6 +224,7 @@ void read_box2d(const SceneReader& r, Box2dConfig& c) {
     p.t = r.number(k + "t", info("disturbance.push[].t"));
     p.duration = r.number(k + "duration", info("disturbance.push[].duration"));
     p.force = r.vec2(k + "force", &zero);
+    if (!(p.force.cwiseAbs().maxCoeff() <= 1e4)) r.fail(k + "force", "must be within 1e4 N");
     p.torque = r.number(k + "torque", info("disturbance.push[].torque"));
     c.pushes.push_back(p);
   }

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "box2d_util.hpp"
 #include "common/process.hpp"
 #include "panservo/scene/scene.hpp"
 #include "panservo/scene/terrain.hpp"
@@ -145,6 +146,25 @@ TEST(Box2dTerrain, BinaryRefusesBadTerrainWithExitTwo) {
             std::string::npos)
       << r.out;
   EXPECT_EQ(r.out.find("nan"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace panservo
+
+namespace panservo {
+namespace {
+
+// Values the physics cannot take are refused before any work, naming the key (they used to
+// reach Box2D's assertions and abort).
+TEST(Box2dCli, ValuesBeyondTheirRangeAreRefusedNotAsserted) {
+  for (const char* set : {"initial.theta=1e300", "initial.u1=1e300", "initial.alphadot=-1e300",
+                          "disturbance.force_std=1e300", "sim.duration=1e300", "sim.dt=1e-300",
+                          "sensor.camera_hz=1e12", "robot.mass=1e300"}) {
+    const test::CmdRun r =
+        test::panservo("sim --scene " + test::scene_path("good-traction.toml") + " --set " + set);
+    EXPECT_EQ(r.status, 2) << set << "\n" << r.out;
+    EXPECT_NE(r.out.find(std::string("--set ") + set + ": "), std::string::npos) << r.out;
+  }
 }
 
 }  // namespace

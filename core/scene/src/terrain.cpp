@@ -18,7 +18,7 @@ using P = Param<Terrain>;
 const P kTerrain[] = {
     {{.key = "terrain.default_friction",
       .def = 0.8,
-      .range = kNonNegative,
+      .range = {0.0, 10.0},
       .label = "ground friction mu",
       .help = "mu where no patch or slab lies (0.8: good traction)",
       .flags = kLive,
@@ -36,7 +36,7 @@ const P kTerrain[] = {
       .flags = kRequired}},
     {{.key = "terrain.patch[].friction",
       .def = 0.8,
-      .range = kNonNegative,
+      .range = {0.0, 10.0},
       .help = "its mu (slippery plastic: about 0.1)"}},
     {{.key = "terrain.slab",
       .type = ParamType::table_array,
@@ -49,15 +49,15 @@ const P kTerrain[] = {
       .flags = kRequired}},
     {{.key = "terrain.slab[].friction",
       .def = 0.8,
-      .range = kNonNegative,
+      .range = {0.0, 10.0},
       .help = "mu between the robot's feet and the slab"}},
     {{.key = "terrain.slab[].ground_friction",
       .def = 0.1,
-      .range = kNonNegative,
+      .range = {0.0, 10.0},
       .help = "mu between the slab and the ground"}},
     {{.key = "terrain.slab[].mass",
       .def = 2.0,
-      .range = kPositive,
+      .range = {0.0, 1e4, true},
       .unit = "kg",
       .help = "its mass"}},
     {{.key = "obstacle",
@@ -94,6 +94,7 @@ double friction(const SceneReader& r, const std::string& key, const ParamInfo& p
   if (!r.has(key)) return p.def;
   const double mu = r.number(key, ParamInfo{.key = p.key, .def = p.def});
   if (mu < 0) r.fail(key, "friction must be >= 0");
+  if (const std::string why = p.check(mu); !why.empty()) r.fail(key, why);
   return mu;
 }
 
@@ -116,6 +117,8 @@ void read_terrain(const SceneReader& r, Terrain& t) {
     if (r.has(mk)) {
       b.mass = r.number(mk, ParamInfo{.key = "terrain.slab[].mass", .def = b.mass});
       if (b.mass <= 0) r.fail(mk, "mass must be positive [kg]");
+      if (const std::string why = info("terrain.slab[].mass").check(b.mass); !why.empty())
+        r.fail(mk, why);
     }
     t.slabs.push_back(std::move(b));
   }

@@ -31,6 +31,9 @@ struct ParamRange {
   bool contains(double v) const;
   // "must be positive", "must be in [1, 1e+06]", ...
   std::string describe() const;
+  // Why v is not in the range, naming the side it is beyond: "must be positive",
+  // "must be >= 1", "must be <= 1e+06", "must be finite".
+  std::string describe(double v) const;
 };
 inline constexpr ParamRange kPositive{0.0, std::numeric_limits<double>::infinity(), true};
 inline constexpr ParamRange kNonNegative{0.0};
