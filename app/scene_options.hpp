@@ -15,7 +15,8 @@ struct SceneOptions {
   std::vector<std::string> overrides;
   long long seed = -1;  // --seed: the same as --set sim.seed=N
 
-  void add_to(CLI::App& sub) {
+  // `with_seed`: also --seed (sim.seed); a command whose --seed means something else says no.
+  void add_to(CLI::App& sub, bool with_seed = true) {
     sub.add_option("--scene", path,
                    "Scene file (TOML, docs/scenes.md); default: the built-in "
                    "assets/scenes/default.toml")
@@ -24,6 +25,7 @@ struct SceneOptions {
                    "Override a scene key, e.g. --set controller.k0=4 --set nf.kind=kr; "
                    "validated like the file")
         ->type_name("KEY=VALUE");
+    if (!with_seed) return;
     sub.add_option("--seed", seed,
                    "Seed of the scene's random disturbances and noise "
                    "(sim.seed); same scene and seed, same trace bytes")

@@ -21,11 +21,12 @@ int stride_of(const Scene& s, double control_dt) {
 }  // namespace
 
 Session::Session(const Scene& scene, std::string_view backend_spec)
-    // The back-end and the checks read `scene`, not the copy: toml++ keeps source lines only
-    // in the parsed document, so messages can name them.
+    : Session(scene, backend_spec, estimate_upsilon2(scene.sensor, scene.nf)) {}
+
+Session::Session(const Scene& scene, std::string_view backend_spec, double upsilon2)
     : scene_(scene),
       backend_(make_backend(scene, backend_spec)),
-      controller_(make_controller(scene)),
+      controller_(scene.sensor, scene.nf, scene.controller, upsilon2),
       ticks_(std::llround(scene.sim.duration / backend_.control_dt)),
       runner_(*backend_.backend, controller_, backend_.control_dt,
               stride_of(scene, backend_.control_dt)) {}

@@ -14,6 +14,8 @@ class Session {
  public:
   // `backend_spec` overrides the scene's sim.plant (e.g. "serial:/dev/ttyUSB0@115200").
   explicit Session(const Scene& scene, std::string_view backend_spec = {});
+  // With Upsilon2 given (computed once for the scene's NF and sensor, e.g. by a sweep).
+  Session(const Scene& scene, std::string_view backend_spec, double upsilon2);
 
   const Scene& scene() const { return scene_; }
   RobotBackend& backend() { return *backend_.backend; }

@@ -1,0 +1,84 @@
+// Sweeps (docs/sweeps.md): runs of a base scene over a grid of parameter values, starts and
+// seeds, each reduced to metrics. A run is a pure function of (base scene, cell, start, seed),
+// numbered in one fixed order, so its row is the same bytes whatever thread or shard ran it.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "panservo/scene/grid.hpp"
+#include "panservo/scene/scene.hpp"
+
+namespace panservo {
+
+struct SweepSpec {
+  std::vector<GridAxis> axes;
+  int starts = 0;           // random starts per cell; 0: the scene's own start
+  int seeds = 1;            // disturbance and noise seeds per start
+  std::uint64_t seed = 0;   // everything random follows from it
+  double max_phi = 0.9;     // starts with phi above this are drawn again
+  double tolerance = 0.05;  // converged: camera within this of the goal [m] (and 0.05 rad)
+  double hold = 2.0;        // settled: within tolerance and at rest for this long [s]
+  int jobs = 1;
+  int shard = 0, shards = 1;  // this process runs the runs r with r % shards == shard
+};
+
+// Everything one run gives (docs/sweeps.md, "Metrics").
+struct RunMetrics {
+  std::uint64_t run = 0, cell = 0;
+  int start = 0, seed_index = 0;
+  std::uint64_t seed = 0;
+  BodyState x0;
+  bool converged = false;
+  double settling_time = 0;  // NaN when never settled
+  double final_error = 0;    // camera position error at the end [m]
+  double final_alpha_error = 0;
+  double max_phi = 0, max_eta_rise = 0;
+  int landmark_lost = 0;
+  double saturated_share = 0;  // share of ticks with a command beyond a limit
+  double effort = 0;           // integral of v1^2 + v3^2 + u2^2 dt
+  double min_margin = 0;       // smallest distance of y to the image boundary over the run
+  double t_end = 0;            // simulated time when the run stopped
+};
+
+class Sweep {
+ public:
+  // Throws SceneError when the grid, the starts or the shards are impossible.
+  Sweep(const Scene& base, const SweepSpec& spec);
+
+  std::uint64_t cells() const { return cells_; }
+  std::uint64_t runs() const { return runs_; }
+  // The start of index i: uniform over a box, at rest, in V with phi <= max_phi (docs).
+  BodyState start(int i) const;
+  // Runs one run (any thread).
+  RunMetrics run(std::uint64_t r) const;
+  // Runs this shard's runs on spec.jobs threads; `row` gets each result in run order (from
+  // one thread at a time) as soon as every earlier one is done. Stops early when `stop` is set.
+  void run_all(const std::function<void(const RunMetrics&)>& row,
+               const std::atomic<bool>* stop = nullptr) const;
+
+  // runs.csv: the header and one row.
+  std::string runs_header() const;
+  std::string runs_row(const RunMetrics& m) const;
+  // cells.csv from a whole sweep's runs (in run order).
+  std::string cells_csv(const std::vector<RunMetrics>& all) const;
+
+ private:
+  double upsilon2(const Scene& s) const;
+  std::string cell_values(std::uint64_t cell) const;
+
+  Scene base_;
+  SweepSpec spec_;
+  mutable std::mutex ups_mu_;
+  mutable std::map<std::array<double, 9>, double> ups_;
+  std::uint64_t cells_ = 0, runs_ = 0;
+  std::vector<BodyState> starts_;
+};
+
+}  // namespace panservo

@@ -1,0 +1,280 @@
+#include "panservo/app/sweep.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "panservo/app/session.hpp"
+
+namespace panservo {
+
+namespace {
+
+// A 64-bit mix (SplitMix64) for seeds derived from the sweep's seed.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// Appends ",text" (a CSV cell).
+void add_cell(std::string& out, const std::string& text) {
+  out += ',';
+  out += text;
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+// The image's distance to the boundary of I: min(1 + y1, y2 - y1, y3 - y2, 1 - y3).
+double margin(const Vec3& y) {
+  return std::min({1 + y[0], y[1] - y[0], y[2] - y[1], 1 - y[2]});
+}
+
+}  // namespace
+
+Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec) {
+  if (spec_.starts < 0 || spec_.starts > 1000000)
+    throw SceneError("--starts " + std::to_string(spec_.starts) + ": must be in [0, 1e6]");
+  if (spec_.seeds < 1 || spec_.seeds > 1000000)
+    throw SceneError("--seeds " + std::to_string(spec_.seeds) + ": must be in [1, 1e6]");
+  if (spec_.shards < 1 || spec_.shard < 0 || spec_.shard >= spec_.shards)
+    throw SceneError("--shard " + std::to_string(spec_.shard) + "/" + std::to_string(spec_.shards) +
+                     ": K must be in 0..N-1");
+  if (spec_.jobs < 1) spec_.jobs = 1;
+  cells_ = grid_cell_count(spec_.axes);
+  const std::uint64_t per_cell = static_cast<std::uint64_t>(std::max(spec_.starts, 1)) *
+                                 static_cast<std::uint64_t>(spec_.seeds);
+  if (cells_ > (std::uint64_t{1} << 40) / per_cell)
+    throw SceneError("the sweep has more than 2^40 runs");
+  runs_ = cells_ * per_cell;
+  // The starts, the same in every cell (common random numbers across the grid).
+  if (spec_.starts == 0) {
+    starts_.push_back(base_.initial);
+  } else {
+    std::mt19937_64 rng(mix(spec_.seed));
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const Vec3 g = base_.nf.z_goal;
+    for (int i = 0; i < spec_.starts; ++i) {
+      for (int tries = 0;; ++tries) {
+        if (tries > 100000)
+          throw SceneError("--starts: no start in V with phi <= " + num(spec_.max_phi) +
+                           " in 100000 draws");
+        BodyState x;
+        x.p1 = g[0] - 2.0 + 4.0 * u(rng);
+        x.p2 = g[1] - 3.0 + 3.0 * u(rng);
+        x.alpha = g[2] - 1.0 + 2.0 * u(rng);
+        x.theta = -kPi + 2 * kPi * u(rng);
+        if (!in_visible_set(base_.sensor, x.z())) continue;
+        if (phi_z_value(base_.sensor, base_.nf, x.z()) > spec_.max_phi) continue;
+        starts_.push_back(x);
+        break;
+      }
+    }
+  }
+}
+
+// Upsilon2 depends on the NF and the sensor only: estimated once per distinct pair.
+double Sweep::upsilon2(const Scene& s) const {
+  const std::array<double, 9> key = {s.sensor.h,
+                                     s.sensor.tan_half_fov,
+                                     static_cast<double>(s.nf.kind),
+                                     s.nf.eps,
+                                     s.nf.k,
+                                     s.nf.alpha_weight,
+                                     s.nf.z_goal[0],
+                                     s.nf.z_goal[1],
+                                     s.nf.z_goal[2]};
+  {
+    std::lock_guard lock(ups_mu_);
+    if (const auto it = ups_.find(key); it != ups_.end()) return it->second;
+  }
+  const double u = estimate_upsilon2(s.sensor, s.nf);
+  std::lock_guard lock(ups_mu_);
+  ups_.emplace(key, u);
+  return u;
+}
+
+BodyState Sweep::start(int i) const {
+  return starts_[static_cast<std::size_t>(i)];
+}
+
+RunMetrics Sweep::run(std::uint64_t r) const {
+  RunMetrics m;
+  m.run = r;
+  m.seed_index = static_cast<int>(r % static_cast<std::uint64_t>(spec_.seeds));
+  const std::uint64_t rest = r / static_cast<std::uint64_t>(spec_.seeds);
+  const std::uint64_t n_starts = starts_.size();
+  m.start = static_cast<int>(rest % n_starts);
+  m.cell = rest / n_starts;
+  m.seed =
+      spec_.seeds == 1 && spec_.starts == 0 ? base_.sim.seed : mix(spec_.seed ^ mix(r + 1)) >> 12;
+  Scene s = apply_grid_cell(base_, spec_.axes, m.cell);
+  s.initial = starts_[static_cast<std::size_t>(m.start)];
+  s.sim.seed = m.seed;
+  m.x0 = s.initial;
+  Session session(s, {}, upsilon2(s));
+  Runner& run = session.runner();
+  const double dt = session.control_dt();
+  const std::int64_t ticks = session.total_ticks();
+  const double tol = spec_.tolerance;
+  double inside_since = -1, min_margin = 1e300, effort = 0;
+  std::int64_t saturated = 0, k = 0;
+  for (; k < ticks; ++k) {
+    run.step();
+    const Sample& smp = run.last();
+    const Command& u = smp.out.cmd;
+    effort += (u.v1 * u.v1 + u.v3 * u.v3 + u.u2 * u.u2) * dt;
+    if (smp.valid) min_margin = std::min(min_margin, margin(smp.y));
+    if (session.backend().saturated()) ++saturated;
+    const GoalError e = goal_error(s, smp.x);
+    const bool inside = e.position <= tol && e.alpha <= 0.05;
+    if (!inside) {
+      inside_since = -1;
+    } else if (inside_since < 0) {
+      inside_since = smp.t;
+    }
+    // Settled: inside the tolerance for `hold` seconds and nearly at rest; the run stops.
+    if (inside_since >= 0 && smp.t - inside_since >= spec_.hold && std::abs(smp.x.u1) < 0.01 &&
+        std::abs(smp.x.alphadot) < 0.01)
+      break;
+  }
+  const RunStats& st = run.stats();
+  const GoalError e = goal_error(s, session.backend().state());
+  m.final_error = e.position;
+  m.final_alpha_error = e.alpha;
+  m.settling_time = inside_since >= 0 ? inside_since : std::nan("");
+  m.converged = inside_since >= 0 && st.landmark_lost == 0 && e.position <= tol;
+  m.max_phi = st.max_phi;
+  m.max_eta_rise = st.max_eta_increase;
+  m.landmark_lost = st.landmark_lost;
+  m.saturated_share =
+      st.ticks > 0 ? static_cast<double>(saturated) / static_cast<double>(st.ticks) : 0;
+  m.effort = effort;
+  m.min_margin = min_margin < 1e300 ? min_margin : std::nan("");
+  m.t_end = session.backend().time();
+  return m;
+}
+
+void Sweep::run_all(const std::function<void(const RunMetrics&)>& row,
+                    const std::atomic<bool>* stop) const {
+  // This shard's runs, in order; workers take the next index, results are handed out in order.
+  std::vector<std::uint64_t> mine;
+  for (std::uint64_t r = static_cast<std::uint64_t>(spec_.shard); r < runs_;
+       r += static_cast<std::uint64_t>(spec_.shards))
+    mine.push_back(r);
+  std::vector<RunMetrics> done(mine.size());
+  std::vector<char> ready(mine.size(), 0);
+  std::size_t next = 0, written = 0;
+  std::mutex mu;
+  auto work = [&] {
+    for (;;) {
+      std::size_t i;
+      {
+        std::lock_guard lock(mu);
+        if (next >= mine.size() || (stop && stop->load())) return;
+        i = next++;
+      }
+      RunMetrics m = run(mine[i]);
+      std::lock_guard lock(mu);
+      done[i] = m;
+      ready[i] = 1;
+      for (; written < mine.size() && ready[written]; ++written) row(done[written]);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < spec_.jobs; ++j) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
+// ",v1,v2,...": the cell's grid values (a choice by its name).
+std::string Sweep::cell_values(std::uint64_t cell) const {
+  std::string out;
+  const auto values = grid_cell(spec_.axes, cell);
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    const ParamInfo& info = *spec_.axes[k].info;
+    const double v = values[k].second;
+    add_cell(out, info.type == ParamType::choice
+                      ? std::string(info.choices[static_cast<std::size_t>(v)])
+                      : num(v));
+  }
+  return out;
+}
+
+std::string Sweep::runs_header() const {
+  std::string h = "run,cell";
+  for (const GridAxis& a : spec_.axes) add_cell(h, a.key);
+  h += ",start,p1_0,p2_0,theta_0,alpha_0,seed,converged,settling_time,final_error,"
+       "final_alpha_error,max_phi,max_eta_rise,landmark_lost,saturated_share,effort,min_margin,"
+       "t_end";
+  return h;
+}
+
+std::string Sweep::runs_row(const RunMetrics& m) const {
+  std::string r = std::to_string(m.run);
+  add_cell(r, std::to_string(m.cell));
+  r += cell_values(m.cell);
+  add_cell(r, std::to_string(m.start));
+  for (double v : {m.x0.p1, m.x0.p2, m.x0.theta, m.x0.alpha}) add_cell(r, num(v));
+  add_cell(r, std::to_string(m.seed));
+  add_cell(r, m.converged ? "1" : "0");
+  for (double v : {m.settling_time, m.final_error, m.final_alpha_error, m.max_phi, m.max_eta_rise})
+    add_cell(r, num(v));
+  add_cell(r, std::to_string(m.landmark_lost));
+  for (double v : {m.saturated_share, m.effort, m.min_margin, m.t_end}) add_cell(r, num(v));
+  return r;
+}
+
+std::string Sweep::cells_csv(const std::vector<RunMetrics>& all) const {
+  std::string out = "cell";
+  for (const GridAxis& a : spec_.axes) add_cell(out, a.key);
+  out +=
+      ",runs,converged,success_rate,success_lo95,success_hi95,settling_median,settling_p90,"
+      "worst_final_error,max_eta_rise,effort_mean\n";
+  std::map<std::uint64_t, std::vector<const RunMetrics*>> by_cell;
+  for (const RunMetrics& m : all) by_cell[m.cell].push_back(&m);
+  for (const auto& [cell, runs] : by_cell) {
+    const double n = static_cast<double>(runs.size());
+    double ok = 0, worst = 0, eta = 0, effort = 0;
+    std::vector<double> settle;
+    for (const RunMetrics* m : runs) {
+      ok += m->converged;
+      worst = std::max(worst, m->final_error);
+      eta = std::max(eta, m->max_eta_rise);
+      effort += m->effort;
+      if (m->converged) settle.push_back(m->settling_time);
+    }
+    // Wilson's 95 % interval of the success rate.
+    const double z = 1.959963984540054, p = ok / n;
+    const double c = (p + z * z / (2 * n)) / (1 + z * z / n);
+    const double h = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
+    std::sort(settle.begin(), settle.end());
+    auto q = [&](double f) {
+      if (settle.empty()) return std::nan("");
+      return settle[static_cast<std::size_t>(std::ceil(f * static_cast<double>(settle.size()))) -
+                    (f > 0 ? 1 : 0)];
+    };
+    out += std::to_string(cell);
+    out += cell_values(cell);
+    add_cell(out, std::to_string(runs.size()));
+    for (double v : {ok, p, std::max(0.0, c - h), std::min(1.0, c + h), q(0.5), q(0.9), worst, eta,
+                     effort / n})
+      add_cell(out, num(v));
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace panservo

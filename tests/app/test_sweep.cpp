@@ -1,0 +1,152 @@
+// panservo sweep as a user runs it: the same bytes whatever the threads or shards, refusals
+// before anything is written, complete rows when interrupted, metrics that mean what they say.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/process.hpp"
+
+namespace panservo {
+namespace {
+
+namespace fs = std::filesystem;
+using test::panservo;
+using test::slurp;
+
+const std::string kScene = std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml";
+const std::string kGrid = " --grid controller.k0=1:8:3 --grid nf.kind=new,kr --starts 3";
+
+std::string fresh(const std::string& name) {
+  const std::string d = (fs::temp_directory_path() / name).string();
+  fs::remove_all(d);
+  return d;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream is(text);
+  for (std::string l; std::getline(is, l);) out.push_back(l);
+  return out;
+}
+
+TEST(Sweep, SameBytesWhateverTheThreadsAndShards) {
+  const std::string a = fresh("sweep_j1"), b = fresh("sweep_j2");
+  ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --jobs 1 --out " + a).status, 0);
+  const test::CmdRun r = panservo("sweep --scene " + kScene + kGrid + " --jobs 2 --out " + b);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string runs = slurp(a + "/runs.csv");
+  EXPECT_EQ(runs, slurp(b + "/runs.csv"));
+  EXPECT_EQ(slurp(a + "/cells.csv"), slurp(b + "/cells.csv"));
+  const std::vector<std::string> rows = lines(runs);
+  ASSERT_EQ(rows.size(), 1u + 3 * 2 * 3);  // header, 3 x 2 cells x 3 starts
+
+  // Three interleaved shards hold every run once, with the same bytes.
+  std::vector<std::string> joined;
+  for (int k = 0; k < 3; ++k) {
+    const std::string d = fresh("sweep_shard" + std::to_string(k));
+    ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --shard " + std::to_string(k) +
+                       "/3 --out " + d)
+                  .status,
+              0);
+    const std::vector<std::string> s = lines(slurp(d + "/runs.csv"));
+    EXPECT_EQ(s[0], rows[0]);
+    joined.insert(joined.end(), s.begin() + 1, s.end());
+  }
+  std::sort(joined.begin(), joined.end(), [](const std::string& x, const std::string& y) {
+    return std::stoull(x) < std::stoull(y);
+  });
+  EXPECT_EQ(joined, std::vector<std::string>(rows.begin() + 1, rows.end()));
+}
+
+TEST(Sweep, MetricsMeanWhatTheySay) {
+  const std::string d = fresh("sweep_metrics");
+  ASSERT_EQ(
+      panservo("sweep --scene " + kScene + " --grid controller.k1=0.5,2 --starts 4 --out " + d)
+          .status,
+      0);
+  const std::vector<std::string> rows = lines(slurp(d + "/runs.csv"));
+  const std::vector<std::string> head = [&] {
+    std::vector<std::string> h;
+    std::istringstream is(rows[0]);
+    for (std::string c; std::getline(is, c, ',');) h.push_back(c);
+    return h;
+  }();
+  auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+  };
+  int converged = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    std::vector<std::string> c;
+    std::istringstream is(rows[i]);
+    for (std::string v; std::getline(is, v, ',');) c.push_back(v);
+    ASSERT_EQ(c.size(), head.size()) << rows[i];
+    if (c[col("converged")] != "1") continue;
+    ++converged;
+    EXPECT_LE(std::stod(c[col("final_error")]), 0.05) << rows[i];
+    EXPECT_LE(std::stod(c[col("settling_time")]), std::stod(c[col("t_end")])) << rows[i];
+    EXPECT_EQ(c[col("landmark_lost")], "0");
+    EXPECT_LT(std::stod(c[col("max_phi")]), 1.0);
+    EXPECT_GT(std::stod(c[col("min_margin")]), 0.0);
+    // A settled run stops early: t_end is 2 s past entering the tolerance, not 20 s.
+    EXPECT_LT(std::stod(c[col("t_end")]), 20.0) << rows[i];
+  }
+  EXPECT_GT(converged, 0);
+}
+
+TEST(Sweep, BadInputIsRefusedBeforeAnythingIsWritten) {
+  const std::string d = fresh("sweep_bad");
+  for (const std::string& bad :
+       {std::string(" --grid controller.k9=1:2:3"), std::string(" --grid controller.k0=1:2:0"),
+        std::string(" --grid nf.eps=-1:1:3:log"), std::string(" --grid sim.plant=a,b"),
+        std::string(" --shard 3/3"), std::string(" --shard 1"), std::string(" --seeds 0")}) {
+    const test::CmdRun r = panservo("sweep --scene " + kScene + bad + " --out " + d);
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(d + "/runs.csv")) << bad;
+  }
+  // An earlier sweep's rows are not written over.
+  ASSERT_EQ(panservo("sweep --scene " + kScene + " --out " + d).status, 0);
+  const std::string before = slurp(d + "/runs.csv");
+  const test::CmdRun again = panservo("sweep --scene " + kScene + " --out " + d);
+  EXPECT_EQ(again.status, 2) << again.out;
+  EXPECT_NE(again.out.find("runs.csv exists"), std::string::npos) << again.out;
+  EXPECT_EQ(slurp(d + "/runs.csv"), before);
+}
+
+TEST(Sweep, InterruptedSweepKeepsCompleteRows) {
+  const std::string d = fresh("sweep_sigint");
+  const std::string log = d + ".log";
+  const pid_t pid = test::spawn_process(
+      {std::string(PANSERVO_BINARY_DIR) + "/panservo", "sweep", "--scene", kScene, "--grid",
+       "controller.k0=1:8:40", "--starts", "50", "--jobs", "1", "--out", d},
+      log);
+  ASSERT_GT(pid, 0);
+  // Wait (bounded) for some rows, then interrupt.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (lines(slurp(d + "/runs.csv")).size() < 4 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(pid, SIGINT);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFEXITED(st)) << slurp(log);
+  EXPECT_EQ(WEXITSTATUS(st), 130) << slurp(log);
+  const std::string runs = slurp(d + "/runs.csv");
+  ASSERT_FALSE(runs.empty());
+  EXPECT_EQ(runs.back(), '\n') << "a row cut in half";
+  const std::vector<std::string> rows = lines(runs);
+  const auto commas = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
+  for (const std::string& r : rows) EXPECT_EQ(commas(r), commas(rows[0])) << r;
+  EXPECT_LT(rows.size(), 1u + 40 * 50) << "it was not interrupted";
+  EXPECT_NE(slurp(log).find("interrupted after"), std::string::npos) << slurp(log);
+}
+
+}  // namespace
+}  // namespace panservo
