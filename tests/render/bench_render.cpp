@@ -35,6 +35,30 @@ void draw_frame(Fixture& f, Renderer& rd, Draw draw) {
   gl_finish();
 }
 
+constexpr Rect kFull{0, 0, kW, kH};
+
+// The task view's options framed on the fixture's snapshot: on the whole framebuffer, or on
+// the task rectangle of the "all" layout.
+TaskViewOptions task_options(const Fixture& f, bool all_layout) {
+  TaskViewOptions o;
+  o.view = default_view(all_layout ? layout_all(kFull).task : kFull, f.snap);
+  return o;
+}
+
+// "all" drawn into the fixture's framebuffer and read back.
+void draw_all_and_read(Fixture& f, const TaskViewOptions& o, std::vector<std::uint8_t>& rgba) {
+  f.fb.bind();
+  f.renderer.begin_frame(kW, kH);
+  f.renderer.draw_all(kFull, f.snap, o);
+  f.renderer.end_frame();
+  f.fb.read_rgba(rgba);
+}
+
+// Benchmarks with one argument, "interactive": 0 and 1.
+void interactive_arg(benchmark::internal::Benchmark* b) {
+  b->ArgName("interactive")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
 void count_fps(benchmark::State& state) {
   state.counters["fps"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -46,10 +70,9 @@ void count_fps(benchmark::State& state) {
 // the level sets and markers (no labels, axes, wedge, trajectory), 0 the whole task view.
 void BM_LevelSetsAfterEpsChange(benchmark::State& state) {
   Fixture& f = fixture();
-  Renderer& rd = testing::renderer();
-  const Rect full{0, 0, kW, kH};
-  TaskViewOptions o;
-  o.view = default_view(full, f.snap);
+  Renderer& rd = f.renderer;
+  const Rect full = kFull;
+  TaskViewOptions o = task_options(f, false);
   o.interactive = state.range(0) != 0;
   if (state.range(1) != 0) o.labels = o.axes = o.fov = o.trajectory = false;
   Snapshot s = f.snap;
@@ -72,10 +95,9 @@ BENCHMARK(BM_LevelSetsAfterEpsChange)
 // The same with the goal moving every frame (a goal drag), interactive or not.
 void BM_LevelSetsAfterGoalMove(benchmark::State& state) {
   Fixture& f = fixture();
-  Renderer& rd = testing::renderer();
-  const Rect full{0, 0, kW, kH};
-  TaskViewOptions o;
-  o.view = default_view(full, f.snap);
+  Renderer& rd = f.renderer;
+  const Rect full = kFull;
+  TaskViewOptions o = task_options(f, false);
   o.interactive = state.range(0) != 0;
   Snapshot s = f.snap;
   const double x0 = s.nf.z_goal[0];
@@ -86,21 +108,15 @@ void BM_LevelSetsAfterGoalMove(benchmark::State& state) {
   }
   count_fps(state);
 }
-BENCHMARK(BM_LevelSetsAfterGoalMove)
-    ->ArgName("interactive")
-    ->Arg(0)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK(BM_LevelSetsAfterGoalMove)->Apply(interactive_arg);
 
 // The task view redrawn with nothing changed: the level sets come from the cache (a blit);
 // the rest is the markers, wedge, trajectory, labels and axes.
 void BM_TaskViewUnchanged(benchmark::State& state) {
   Fixture& f = fixture();
-  Renderer& rd = testing::renderer();
-  const Rect full{0, 0, kW, kH};
-  TaskViewOptions o;
-  o.view = default_view(full, f.snap);
+  Renderer& rd = f.renderer;
+  const Rect full = kFull;
+  TaskViewOptions o = task_options(f, false);
   for (auto _ : state) {
     draw_frame(f, rd, [&] { rd.draw_task(full, f.snap, o); });
   }
@@ -111,10 +127,9 @@ BENCHMARK(BM_TaskViewUnchanged)->Unit(benchmark::kMillisecond)->UseRealTime();
 // not (no read-back).
 void BM_AllViewsAfterEpsChange(benchmark::State& state) {
   Fixture& f = fixture();
-  Renderer& rd = testing::renderer();
-  const Rect full{0, 0, kW, kH};
-  TaskViewOptions o;
-  o.view = default_view(layout_all(full).task, f.snap);
+  Renderer& rd = f.renderer;
+  const Rect full = kFull;
+  TaskViewOptions o = task_options(f, true);
   o.interactive = state.range(0) != 0;
   Snapshot s = f.snap;
   int i = 0;
@@ -124,27 +139,15 @@ void BM_AllViewsAfterEpsChange(benchmark::State& state) {
   }
   count_fps(state);
 }
-BENCHMARK(BM_AllViewsAfterEpsChange)
-    ->ArgName("interactive")
-    ->Arg(0)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK(BM_AllViewsAfterEpsChange)->Apply(interactive_arg);
 
 // --view all drawn and read back (no PNG).
 void BM_AllViewsDrawAndRead(benchmark::State& state) {
   Fixture& f = fixture();
-  Renderer& rd = testing::renderer();
-  const Rect full{0, 0, kW, kH};
-  TaskViewOptions o;
-  o.view = default_view(layout_all(full).task, f.snap);
+  TaskViewOptions o = task_options(f, true);
   std::vector<std::uint8_t> rgba;
   for (auto _ : state) {
-    f.fb.bind();
-    rd.begin_frame(kW, kH);
-    rd.draw_all(full, f.snap, o);
-    rd.end_frame();
-    f.fb.read_rgba(rgba);
+    draw_all_and_read(f, o, rgba);
     benchmark::DoNotOptimize(rgba.data());
   }
 }
@@ -153,16 +156,9 @@ BENCHMARK(BM_AllViewsDrawAndRead)->Unit(benchmark::kMillisecond)->UseRealTime();
 // One 1280x720 PNG as the headless mode writes it (libspng, no filter, level 1).
 void BM_PngEncode(benchmark::State& state) {
   Fixture& f = fixture();
-  Renderer& rd = testing::renderer();
-  const Rect full{0, 0, kW, kH};
-  TaskViewOptions o;
-  o.view = default_view(layout_all(full).task, f.snap);
-  f.fb.bind();
-  rd.begin_frame(kW, kH);
-  rd.draw_all(full, f.snap, o);
-  rd.end_frame();
+  TaskViewOptions o = task_options(f, true);
   std::vector<std::uint8_t> rgba;
-  f.fb.read_rgba(rgba);
+  draw_all_and_read(f, o, rgba);
   const auto path = (std::filesystem::temp_directory_path() / "panservo_bench.png").string();
   for (auto _ : state) write_png_rgb(path, rgba.data(), kW, kH);
   std::filesystem::remove(path);
@@ -172,10 +168,7 @@ BENCHMARK(BM_PngEncode)->Unit(benchmark::kMillisecond)->UseRealTime();
 // The headless pipeline: draw, read back, PNG on worker threads; frames per second sustained.
 void BM_HeadlessAllWithPng(benchmark::State& state) {
   Fixture& f = fixture();
-  Renderer& rd = testing::renderer();
-  const Rect full{0, 0, kW, kH};
-  TaskViewOptions o;
-  o.view = default_view(layout_all(full).task, f.snap);
+  TaskViewOptions o = task_options(f, true);
   const auto dir = std::filesystem::temp_directory_path() / "panservo_bench_frames";
   std::filesystem::create_directories(dir);
   FrameWriter::Options wo;
@@ -186,11 +179,7 @@ void BM_HeadlessAllWithPng(benchmark::State& state) {
   int k = 0;
   std::vector<std::uint8_t> rgba;
   for (auto _ : state) {
-    f.fb.bind();
-    rd.begin_frame(kW, kH);
-    rd.draw_all(full, f.snap, o);
-    rd.end_frame();
-    f.fb.read_rgba(rgba);
+    draw_all_and_read(f, o, rgba);
     writer.submit(k++ % 32, std::move(rgba));
     rgba = {};
   }

@@ -17,7 +17,7 @@ using namespace panservo::serial;
 
 namespace {
 
-const SensorModel kSensor{};  // h = 1 m, 45 degrees: MODEL.md's example
+const SensorModel kSensor{};  // h = 1 m, 45 degrees: docs/model.md's example
 const BodyState kStart{0.8, -3.5, 1.5708, 0.25, 0, 0};
 
 Measurement meas(double t) {

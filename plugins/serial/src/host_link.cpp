@@ -61,8 +61,11 @@ void HostLink::send(const M& m) {
   out_.write(buf, n);
 }
 
-void HostLink::event(HostEvent e) {
-  events_.push_back(std::move(e));
+HostEvent& HostLink::event(HostEventType type, double now) {
+  HostEvent& e = events_.emplace_back();
+  e.type = type;
+  e.t = now - origin_;
+  return e;
 }
 
 std::vector<HostEvent> HostLink::take_events() {
@@ -104,11 +107,7 @@ void HostLink::lose(double now, std::string_view why) {
   e.reason = wire::EstopReason::link_lost;
   send(e);
   estop_on_robot_ = true;
-  HostEvent ev;
-  ev.type = HostEventType::link_lost;
-  ev.t = now - origin_;
-  ev.why = why;
-  event(std::move(ev));
+  event(HostEventType::link_lost, now).why = why;
 }
 
 void HostLink::receive(const wire::Frame& f, double now) {
@@ -119,22 +118,15 @@ void HostLink::receive(const wire::Frame& f, double now) {
       if (!decode(f, h) || h.role != wire::Role::robot) break;
       if (h.version != wire::kProtocolVersion || h.schema != link_schema_hash()) {
         hello_ok_ = false;
-        HostEvent ev;
-        ev.type = HostEventType::refused;
-        ev.t = now - origin_;
+        HostEvent& ev = event(HostEventType::refused, now);
         ev.version = h.version;
         ev.schema = h.schema;
-        event(std::move(ev));
         return;
       }
       const ControlSide side =
           (h.flags & wire::kHelloOnboard) ? ControlSide::robot : ControlSide::host;
       if (!hello_ok_ || side != side_) {
-        HostEvent ev;
-        ev.type = HostEventType::session;
-        ev.t = now - origin_;
-        ev.side = side;
-        event(std::move(ev));
+        event(HostEventType::session, now).side = side;
       }
       hello_ok_ = true;
       side_ = side;
@@ -174,12 +166,9 @@ void HostLink::receive(const wire::Frame& f, double now) {
         params_unacked_.erase(it);
         const bool ok = a.result == wire::AckResult::accepted;
         ++(ok ? stats_.params_acked : stats_.params_rejected);
-        HostEvent ev;
-        ev.type = HostEventType::params;
-        ev.t = now - origin_;
+        HostEvent& ev = event(HostEventType::params, now);
         ev.seq = a.acked_seq;
         ev.on = ok;
-        event(std::move(ev));
       }
       return;
     }
@@ -236,11 +225,7 @@ void HostLink::on_measurement(const wire::Frame& f, double now) {
   ++counts_.measurements;
   if (link_up_) return;
   link_up_ = true;
-  HostEvent ev;
-  ev.type = HostEventType::link_up;
-  ev.t = now - origin_;
-  ev.side = side_;
-  event(std::move(ev));
+  event(HostEventType::link_up, now).side = side_;
   if (estop_on_robot_ && !estop_wanted_) {
     wire::Estop e;
     e.action = wire::EstopAction::release;
@@ -258,11 +243,7 @@ void HostLink::poll(double now) {
     send(e);
     estop_applied_ = estop_wanted_;
     estop_on_robot_ = estop_wanted_;
-    HostEvent ev;
-    ev.type = HostEventType::estop;
-    ev.t = now - origin_;
-    ev.on = estop_wanted_;
-    event(std::move(ev));
+    event(HostEventType::estop, now).on = estop_wanted_;
   }
   while (!params_queue_.empty()) {
     params_unacked_.push_back(enc_.next_seq());

@@ -144,7 +144,8 @@ class HostLink {
   template <class M>
   void send(const M& m);
   void hello(double now);
-  void event(HostEvent e);
+  // A new event of `type` at `now`, for its fields to be filled.
+  HostEvent& event(HostEventType type, double now);
   void on_measurement(const wire::Frame& f, double now);
 
   HostLinkConfig config_;
