@@ -1,11 +1,13 @@
 // panservo sweep: a scene's runs over a grid of parameter values, starts and seeds, reduced to
 // metrics in runs.csv and cells.csv (docs/sweeps.md).
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -39,6 +41,124 @@ void put(std::FILE* f, const std::string& path, const std::string& text) {
     throw std::runtime_error(path + ": cannot write");
 }
 
+// A whole file written and closed, both checked.
+void write_file(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(path + ": cannot write");
+}
+
+std::string read_file(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw SceneError(path + ": cannot read");
+  std::string s;
+  char b[65536];
+  for (std::size_t n; (n = std::fread(b, 1, sizeof b, f)) > 0;) s.append(b, n);
+  std::fclose(f);
+  return s;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  for (std::size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+    out.push_back(text.substr(at, nl - at));
+  return out;  // a last line without its newline is not a complete row
+}
+
+// The output folder, made; refused when it holds a sweep already.
+void prepare_out(const std::string& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw std::runtime_error(out + ": cannot make the folder: " + ec.message());
+  const std::string runs = (fs::path(out) / "runs.csv").string();
+  if (fs::exists(runs)) throw SceneError(runs + " exists: remove it or choose another --out");
+}
+
+// panservo sweep merge: shards of one sweep joined into the files one unsharded run writes.
+int run_merge(const std::string& out, const std::vector<std::string>& dirs) {
+  namespace fs = std::filesystem;
+  if (out.empty()) throw SceneError("sweep merge: --out DIR is required");
+  if (dirs.empty()) throw SceneError("sweep merge: name the shards' folders");
+  std::string identity, header, first;
+  std::uint64_t runs = 0;
+  int shards = 0;
+  std::vector<int> seen;
+  std::vector<std::pair<std::uint64_t, std::string>> rows;
+  for (const std::string& d : dirs) {
+    const std::string mpath = (fs::path(d) / "sweep.txt").string();
+    if (!fs::exists(mpath)) throw SceneError(d + ": no sweep.txt (not a sweep's folder)");
+    std::string id;
+    int shard = -1, n = -1;
+    for (const std::string& l : split_lines(read_file(mpath))) {
+      if (l.rfind("shard = ", 0) == 0) {
+        shard = std::stoi(l.substr(8));
+        continue;
+      }
+      if (l.rfind("shards = ", 0) == 0) n = std::stoi(l.substr(9));
+      if (l.rfind("runs = ", 0) == 0) runs = std::stoull(l.substr(7));
+      id += l + "\n";
+    }
+    if (first.empty()) {
+      first = d;
+      identity = id;
+      shards = n;
+      seen.assign(static_cast<std::size_t>(std::max(n, 1)), 0);
+    } else if (id != identity) {
+      throw SceneError("sweep merge: " + d + " and " + first + " are shards of different sweeps");
+    }
+    if (shard < 0 || shard >= shards) throw SceneError(mpath + ": no valid shard");
+    if (seen[static_cast<std::size_t>(shard)]++)
+      throw SceneError("sweep merge: shard " + std::to_string(shard) + " given twice (" + d + ")");
+    const std::string rpath = (fs::path(d) / "runs.csv").string();
+    const std::vector<std::string> lines = split_lines(read_file(rpath));
+    if (lines.empty()) throw SceneError(rpath + ": empty");
+    if (header.empty()) header = lines[0];
+    if (lines[0] != header) throw SceneError(rpath + ": another header than " + first + "'s");
+    for (std::size_t i = 1; i < lines.size(); ++i)
+      rows.emplace_back(parse_runs_row(header, lines[i], rpath + ":" + std::to_string(i + 1)).run,
+                        lines[i]);
+  }
+  for (int k = 0; k < shards; ++k)
+    if (!seen[static_cast<std::size_t>(k)])
+      throw SceneError("sweep merge: shard " + std::to_string(k) + " of " + std::to_string(shards) +
+                       " is missing");
+  std::sort(rows.begin(), rows.end());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (rows[i].first != i)
+      throw SceneError("sweep merge: run " + std::to_string(i) +
+                       " is missing or twice (a shard was interrupted?)");
+  if (rows.size() != runs)
+    throw SceneError("sweep merge: " + std::to_string(rows.size()) + " runs of " +
+                     std::to_string(runs));
+  // The grid again, for cells.csv's values.
+  std::vector<GridAxis> axes;
+  for (const std::string& l : split_lines(identity))
+    if (l.rfind("grid =", 0) == 0) {
+      std::istringstream is(l.substr(6));
+      for (std::string spec; is >> spec;) axes.push_back(parse_grid_axis(spec));
+    }
+  prepare_out(out);
+  std::string manifest, runs_text = header + "\n";
+  std::vector<RunMetrics> all;
+  // One unsharded run's manifest: shards = 1, shard = 0.
+  for (const std::string& l : split_lines(identity))
+    manifest += (l.rfind("shards = ", 0) == 0 ? std::string("shards = 1") : l) + "\n";
+  manifest += "shard = 0\n";
+  for (const auto& [run, row] : rows) {
+    runs_text += row + "\n";
+    all.push_back(parse_runs_row(header, row, "merged run " + std::to_string(run)));
+  }
+  write_file((fs::path(out) / "sweep.txt").string(), manifest);
+  write_file((fs::path(out) / "runs.csv").string(), runs_text);
+  write_file((fs::path(out) / "cells.csv").string(), cells_csv(axes, all));
+  std::printf("sweep merge: %zu runs from %zu shards into %s\n", rows.size(), dirs.size(),
+              out.c_str());
+  return kExitOk;
+}
+
 int run_sweep(const SweepOptions& o) {
   const Scene base = o.scene.load();
   SweepSpec spec;
@@ -61,13 +181,11 @@ int run_sweep(const SweepOptions& o) {
   const Sweep sweep(base, spec);  // refuses an impossible grid before anything is written
 
   namespace fs = std::filesystem;
+  if (o.out.empty()) throw SceneError("sweep: --out DIR is required");
   const std::string runs_path = (fs::path(o.out) / "runs.csv").string();
   const std::string cells_path = (fs::path(o.out) / "cells.csv").string();
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) throw std::runtime_error(o.out + ": cannot make the folder: " + ec.message());
-  if (fs::exists(runs_path))
-    throw SceneError(runs_path + " exists: remove it or choose another --out");
+  prepare_out(o.out);
+  write_file((fs::path(o.out) / "sweep.txt").string(), sweep.manifest());
   std::FILE* f = std::fopen(runs_path.c_str(), "w");
   if (!f) throw std::runtime_error(runs_path + ": cannot write");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(f, &std::fclose);
@@ -84,8 +202,10 @@ int run_sweep(const SweepOptions& o) {
   std::vector<RunMetrics> all;
   sweep.run_all(
       [&](const RunMetrics& m) {
-        put(f, runs_path, sweep.runs_row(m) + "\n");
-        all.push_back(m);
+        const std::string row = sweep.runs_row(m);
+        put(f, runs_path, row + "\n");
+        // cells.csv from the rows as written, so that merged shards give the same bytes.
+        all.push_back(parse_runs_row(sweep.runs_header(), row, runs_path));
         ++done;
         const auto now = std::chrono::steady_clock::now();
         if (now - last > std::chrono::milliseconds(500) || done == mine) {
@@ -139,12 +259,20 @@ const Subcommand sweep_command(
       sub.add_option("--tolerance", o->tolerance,
                      "Converged: the camera within this of the goal [m]")
           ->check(CLI::Range(1e-6, 10.0));
-      sub.add_option("--out", o->out, "Folder for runs.csv and cells.csv")->required();
+      sub.add_option("--out", o->out, "Folder for sweep.txt, runs.csv and cells.csv");
       sub.add_option("--jobs", o->jobs, "Threads (default: every core)")
           ->check(CLI::Range(0, 1024));
       sub.add_option("--shard", o->shard, "Run only the K-th of N interleaved shares of the runs")
           ->type_name("K/N");
-      return [o] { return run_sweep(*o); };
+      auto merge_out = std::make_shared<std::string>();
+      auto merge_dirs = std::make_shared<std::vector<std::string>>();
+      CLI::App* merge = sub.add_subcommand(
+          "merge", "Join the folders of a sweep's shards into the files of one unsharded run");
+      merge->add_option("--out", *merge_out, "Folder for the merged sweep")->required();
+      merge->add_option("shards", *merge_dirs, "The shards' folders")->required();
+      return [o, merge, merge_out, merge_dirs] {
+        return merge->parsed() ? run_merge(*merge_out, *merge_dirs) : run_sweep(*o);
+      };
     });
 
 }  // namespace

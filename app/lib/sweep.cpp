@@ -54,6 +54,9 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
                      ": K must be in 0..N-1");
   if (spec_.jobs < 1) spec_.jobs = 1;
   cells_ = grid_cell_count(spec_.axes);
+  scene_hash_ = 1469598103934665603ull;  // FNV-1a 64 of the scene as written
+  for (const char ch : write_scene(base_))
+    scene_hash_ = (scene_hash_ ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
   const std::uint64_t per_cell = static_cast<std::uint64_t>(std::max(spec_.starts, 1)) *
                                  static_cast<std::uint64_t>(spec_.seeds);
   if (cells_ > (std::uint64_t{1} << 40) / per_cell)
@@ -200,11 +203,11 @@ void Sweep::run_all(const std::function<void(const RunMetrics&)>& row,
 }
 
 // ",v1,v2,...": the cell's grid values (a choice by its name).
-std::string Sweep::cell_values(std::uint64_t cell) const {
+std::string cell_values(const std::vector<GridAxis>& axes, std::uint64_t cell) {
   std::string out;
-  const auto values = grid_cell(spec_.axes, cell);
+  const auto values = grid_cell(axes, cell);
   for (std::size_t k = 0; k < values.size(); ++k) {
-    const ParamInfo& info = *spec_.axes[k].info;
+    const ParamInfo& info = *axes[k].info;
     const double v = values[k].second;
     add_cell(out, info.type == ParamType::choice
                       ? std::string(info.choices[static_cast<std::size_t>(v)])
@@ -225,7 +228,7 @@ std::string Sweep::runs_header() const {
 std::string Sweep::runs_row(const RunMetrics& m) const {
   std::string r = std::to_string(m.run);
   add_cell(r, std::to_string(m.cell));
-  r += cell_values(m.cell);
+  r += cell_values(spec_.axes, m.cell);
   add_cell(r, std::to_string(m.start));
   for (double v : {m.x0.p1, m.x0.p2, m.x0.theta, m.x0.alpha}) add_cell(r, num(v));
   add_cell(r, std::to_string(m.seed));
@@ -238,8 +241,24 @@ std::string Sweep::runs_row(const RunMetrics& m) const {
 }
 
 std::string Sweep::cells_csv(const std::vector<RunMetrics>& all) const {
+  return panservo::cells_csv(spec_.axes, all);
+}
+
+std::string Sweep::manifest() const {
+  std::string m = "# panservo sweep manifest (docs/sweeps.md); sweep merge checks it\n";
+  m += "version = 1\nscene = " + std::to_string(scene_hash_) + "\ngrid =";
+  for (const GridAxis& a : spec_.axes) m += " " + a.spec;
+  m += "\nstarts = " + std::to_string(spec_.starts) + "\nseeds = " + std::to_string(spec_.seeds) +
+       "\nseed = " + std::to_string(spec_.seed) + "\nmax_phi = " + num(spec_.max_phi) +
+       "\ntolerance = " + num(spec_.tolerance) + "\nruns = " + std::to_string(runs_) +
+       "\nshards = " + std::to_string(spec_.shards) + "\nshard = " + std::to_string(spec_.shard) +
+       "\n";
+  return m;
+}
+
+std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMetrics>& all) {
   std::string out = "cell";
-  for (const GridAxis& a : spec_.axes) add_cell(out, a.key);
+  for (const GridAxis& a : axes) add_cell(out, a.key);
   out +=
       ",runs,converged,success_rate,success_lo95,success_hi95,settling_median,settling_p90,"
       "worst_final_error,max_eta_rise,effort_mean\n";
@@ -267,7 +286,7 @@ std::string Sweep::cells_csv(const std::vector<RunMetrics>& all) const {
                     (f > 0 ? 1 : 0)];
     };
     out += std::to_string(cell);
-    out += cell_values(cell);
+    out += cell_values(axes, cell);
     add_cell(out, std::to_string(runs.size()));
     for (double v : {ok, p, std::max(0.0, c - h), std::min(1.0, c + h), q(0.5), q(0.9), worst, eta,
                      effort / n})
@@ -275,6 +294,42 @@ std::string Sweep::cells_csv(const std::vector<RunMetrics>& all) const {
     out += '\n';
   }
   return out;
+}
+
+RunMetrics parse_runs_row(const std::string& header, const std::string& row,
+                          const std::string& where) {
+  const auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::size_t at = 0;
+    for (std::size_t next; (next = s.find(',', at)) != std::string::npos; at = next + 1)
+      out.push_back(s.substr(at, next - at));
+    out.push_back(s.substr(at));
+    return out;
+  };
+  const std::vector<std::string> h = split(header), c = split(row);
+  if (c.size() != h.size())
+    throw SceneError(where + ": " + std::to_string(c.size()) + " columns, the header has " +
+                     std::to_string(h.size()));
+  const auto get = [&](const char* name) {
+    const auto it = std::find(h.begin(), h.end(), name);
+    if (it == h.end()) throw SceneError(where + ": no column " + name);
+    const std::string& text = c[static_cast<std::size_t>(it - h.begin())];
+    if (text == "nan") return std::nan("");
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0')
+      throw SceneError(where + ": column " + name + ": '" + text + "' is not a number");
+    return v;
+  };
+  RunMetrics m;
+  m.run = static_cast<std::uint64_t>(get("run"));
+  m.cell = static_cast<std::uint64_t>(get("cell"));
+  m.converged = get("converged") != 0;
+  m.settling_time = get("settling_time");
+  m.final_error = get("final_error");
+  m.max_eta_rise = get("max_eta_rise");
+  m.effort = get("effort");
+  return m;
 }
 
 }  // namespace panservo

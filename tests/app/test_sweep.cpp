@@ -67,6 +67,37 @@ TEST(Sweep, SameBytesWhateverTheThreadsAndShards) {
   EXPECT_EQ(joined, std::vector<std::string>(rows.begin() + 1, rows.end()));
 }
 
+TEST(Sweep, MergedShardsAreTheUnshardedSweepByteForByte) {
+  const std::string all = fresh("merge_all"), out = fresh("merge_out");
+  ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --out " + all).status, 0);
+  std::vector<std::string> shards;
+  for (int k = 0; k < 3; ++k) {
+    shards.push_back(fresh("merge_s" + std::to_string(k)));
+    ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --shard " + std::to_string(k) +
+                       "/3 --out " + shards.back())
+                  .status,
+              0);
+  }
+  const test::CmdRun m =
+      panservo("sweep merge --out " + out + " " + shards[2] + " " + shards[0] + " " + shards[1]);
+  ASSERT_EQ(m.status, 0) << m.out;
+  for (const char* f : {"/sweep.txt", "/runs.csv", "/cells.csv"})
+    EXPECT_EQ(slurp(out + f), slurp(all + f)) << f;
+
+  // A missing shard, a shard twice, shards of another sweep: refused, nothing written.
+  const std::string other = fresh("merge_other"), bad = fresh("merge_bad");
+  ASSERT_EQ(
+      panservo("sweep --scene " + kScene + kGrid + " --seed 7 --shard 0/3 --out " + other).status,
+      0);
+  for (const std::string& dirs :
+       {shards[0] + " " + shards[1], shards[0] + " " + shards[0] + " " + shards[1],
+        other + " " + shards[1] + " " + shards[2]}) {
+    const test::CmdRun r = panservo("sweep merge --out " + bad + " " + dirs);
+    EXPECT_EQ(r.status, 2) << dirs << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(bad + "/runs.csv")) << dirs;
+  }
+}
+
 TEST(Sweep, MetricsMeanWhatTheySay) {
   const std::string d = fresh("sweep_metrics");
   ASSERT_EQ(

@@ -32,10 +32,13 @@ bool number(const std::string& text, double* v) {
 }  // namespace
 
 GridAxis parse_grid_axis(std::string_view spec) {
+  if (spec.find_first_of(" \t\n") != std::string_view::npos)
+    refuse(spec, "write it without spaces, e.g. nf.kind=new,kr");
   const auto eq = spec.find('=');
   if (eq == std::string_view::npos || eq == 0)
     refuse(spec, "expected KEY=LO:HI:N, KEY=LO:HI:N:log or KEY=V1,V2,...");
   GridAxis a;
+  a.spec = std::string(spec);
   a.key = std::string(spec.substr(0, eq));
   const std::string_view rhs = spec.substr(eq + 1);
   const auto ref = find_param(a.key);

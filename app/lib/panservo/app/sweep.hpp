@@ -68,17 +68,27 @@ class Sweep {
   std::string runs_row(const RunMetrics& m) const;
   // cells.csv from a whole sweep's runs (in run order).
   std::string cells_csv(const std::vector<RunMetrics>& all) const;
+  // sweep.txt: what makes two shards parts of one sweep (all but `shard`), and the shard.
+  std::string manifest() const;
 
  private:
   double upsilon2(const Scene& s) const;
-  std::string cell_values(std::uint64_t cell) const;
 
   Scene base_;
   SweepSpec spec_;
   mutable std::mutex ups_mu_;
   mutable std::map<std::array<double, 9>, double> ups_;
   std::uint64_t cells_ = 0, runs_ = 0;
+  std::uint64_t scene_hash_ = 0;  // of the base scene as written (write_scene)
   std::vector<BodyState> starts_;
 };
+
+// cells.csv of runs over `axes`.
+std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMetrics>& all);
+
+// One runs.csv row read back (the columns cells.csv needs); throws SceneError naming the file
+// and line when it is not a row of `header`.
+RunMetrics parse_runs_row(const std::string& header, const std::string& row,
+                          const std::string& where);
 
 }  // namespace panservo

@@ -14,6 +14,7 @@
 namespace panservo {
 
 struct GridAxis {
+  std::string spec;  // as given, "controller.k0=1:8:32"
   std::string key;
   const ParamInfo* info = nullptr;
   std::vector<double> values;  // a choice's values are its indices
