@@ -5,6 +5,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -32,7 +33,7 @@ struct SweepOptions {
   int starts = 0, seeds = 1, jobs = 0;
   long long seed = 0;
   double max_phi = 0.9, tolerance = 0.05;
-  std::string out, shard;
+  std::string out, shard, shard_from_env;
 };
 
 // Writes and checks; a failed write is a runtime failure naming the file.
@@ -170,11 +171,33 @@ int run_sweep(const SweepOptions& o) {
   spec.tolerance = o.tolerance;
   spec.jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (!o.shard.empty()) {
+  // The shard: --shard K/N; else the scheduler's variables (--shard-from-env K_VAR,N_VAR, or
+  // Slurm's array task id and count when they are set).
+  std::string shard = o.shard, from = "--shard " + o.shard;
+  if (shard.empty()) {
+    std::string kv = "SLURM_ARRAY_TASK_ID", nv = "SLURM_ARRAY_TASK_COUNT";
+    if (!o.shard_from_env.empty()) {
+      const auto comma = o.shard_from_env.find(',');
+      if (comma == std::string::npos)
+        throw SceneError("--shard-from-env " + o.shard_from_env +
+                         ": expected K_VAR,N_VAR, e.g. PBS_ARRAYID,NTASKS");
+      kv = o.shard_from_env.substr(0, comma);
+      nv = o.shard_from_env.substr(comma + 1);
+    }
+    const char* k = std::getenv(kv.c_str());
+    const char* n = std::getenv(nv.c_str());
+    if (!o.shard_from_env.empty() && !(k && n))
+      throw SceneError("--shard-from-env: " + kv + " and " + nv + " must both be set");
+    if (k && n) {
+      shard = std::string(k) + "/" + n;
+      from = kv + "/" + nv + " = " + shard;
+    }
+  }
+  if (!shard.empty()) {
     int k = -1, n = -1;
     char tail = 0;
-    if (std::sscanf(o.shard.c_str(), "%d/%d%c", &k, &n, &tail) != 2)
-      throw SceneError("--shard " + o.shard + ": expected K/N, e.g. 0/4");
+    if (std::sscanf(shard.c_str(), "%d/%d%c", &k, &n, &tail) != 2)
+      throw SceneError(from + ": expected K/N, e.g. 0/4");
     spec.shard = k;
     spec.shards = n;
   }
@@ -262,8 +285,13 @@ const Subcommand sweep_command(
       sub.add_option("--out", o->out, "Folder for sweep.txt, runs.csv and cells.csv");
       sub.add_option("--jobs", o->jobs, "Threads (default: every core)")
           ->check(CLI::Range(0, 1024));
-      sub.add_option("--shard", o->shard, "Run only the K-th of N interleaved shares of the runs")
+      sub.add_option("--shard", o->shard,
+                     "Run only the K-th of N interleaved shares of the runs (default: "
+                     "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set)")
           ->type_name("K/N");
+      sub.add_option("--shard-from-env", o->shard_from_env,
+                     "Take K and N from these environment variables (other schedulers)")
+          ->type_name("K_VAR,N_VAR");
       auto merge_out = std::make_shared<std::string>();
       auto merge_dirs = std::make_shared<std::vector<std::string>>();
       CLI::App* merge = sub.add_subcommand(

@@ -5,6 +5,8 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <stdlib.h>
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -24,6 +26,13 @@ using test::slurp;
 
 const std::string kScene = std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml";
 const std::string kGrid = " --grid controller.k0=1:8:3 --grid nf.kind=new,kr --starts 3";
+
+// These tests choose their shards themselves, even when they run inside a Slurm job.
+const bool kNoSchedulerShard = [] {
+  unsetenv("SLURM_ARRAY_TASK_ID");
+  unsetenv("SLURM_ARRAY_TASK_COUNT");
+  return true;
+}();
 
 std::string fresh(const std::string& name) {
   const std::string d = (fs::temp_directory_path() / name).string();
@@ -96,6 +105,28 @@ TEST(Sweep, MergedShardsAreTheUnshardedSweepByteForByte) {
     EXPECT_EQ(r.status, 2) << dirs << "\n" << r.out;
     EXPECT_FALSE(fs::exists(bad + "/runs.csv")) << dirs;
   }
+}
+
+TEST(Sweep, ShardFromTheSchedulersEnvironment) {
+  const std::string a = fresh("env_flag"), b = fresh("env_slurm"), c = fresh("env_other");
+  ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --shard 1/3 --out " + a).status, 0);
+  ASSERT_EQ(test::run_command("SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_COUNT=3 " +
+                              std::string(PANSERVO_BINARY_DIR) + "/panservo sweep --scene " +
+                              kScene + kGrid + " --out " + b)
+                .status,
+            0);
+  ASSERT_EQ(test::run_command("MY_K=1 MY_N=3 " + std::string(PANSERVO_BINARY_DIR) +
+                              "/panservo sweep --scene " + kScene + kGrid +
+                              " --shard-from-env MY_K,MY_N --out " + c)
+                .status,
+            0);
+  EXPECT_EQ(slurp(b + "/runs.csv"), slurp(a + "/runs.csv"));
+  EXPECT_EQ(slurp(c + "/runs.csv"), slurp(a + "/runs.csv"));
+  EXPECT_EQ(slurp(b + "/sweep.txt"), slurp(a + "/sweep.txt"));
+  const test::CmdRun bad = test::run_command(
+      "SLURM_ARRAY_TASK_ID=5 SLURM_ARRAY_TASK_COUNT=3 " + std::string(PANSERVO_BINARY_DIR) +
+      "/panservo sweep --scene " + kScene + " --out " + fresh("env_bad"));
+  EXPECT_EQ(bad.status, 2) << bad.out;
 }
 
 TEST(Sweep, MetricsMeanWhatTheySay) {
