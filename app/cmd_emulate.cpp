@@ -180,7 +180,7 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
       sc.controller = link.params();
       std::string b;
       for (const Param<SceneConfig>* p : wire_params()) {
-        const std::string_view key = p->info.key.substr(p->info.key.find('.') + 1);
+        const std::string_view key = p->info.name();
         char v[32];
         std::snprintf(v, sizeof v, "%g", p->get(sc));
         b += (b.empty() ? "" : " ") + std::string(key) + "=" + v;

@@ -104,14 +104,14 @@ struct ParamChange {
 // "controller.k1" or its short form "k1": an entry PARAMS carries (table flag kWire).
 const Param<SceneConfig>* wire_param(std::string_view key) {
   for (const Param<SceneConfig>* p : wire_params())
-    if (p->info.key == key || p->info.key.substr(p->info.key.find('.') + 1) == key) return p;
+    if (p->info.key == key || p->info.name() == key) return p;
   return nullptr;
 }
 
 std::string wire_names() {
   std::string out;
   for (const Param<SceneConfig>* p : wire_params())
-    out += (out.empty() ? "" : ", ") + std::string(p->info.key.substr(p->info.key.find('.') + 1));
+    out += (out.empty() ? "" : ", ") + std::string(p->info.name());
   return out;
 }
 

@@ -1,12 +1,11 @@
 // panservo params: the parameter table, as text or as docs/scenes.md's Markdown tables.
 #include <cstdio>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "command.hpp"
+#include "files.hpp"
 #include "panservo/scene/docs.hpp"
 #include "panservo/scene/section.hpp"
 
@@ -14,27 +13,16 @@ namespace panservo {
 
 namespace {
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 int run_params(bool markdown, const std::string& check, const std::string& update) {
   if (!check.empty()) {
-    const auto problems = check_params_doc(read_file(check));
+    const auto problems = check_params_doc(read_text_file(check));
     for (const std::string& p : problems)
       std::fprintf(stderr, "%s: %s\n", check.c_str(), p.c_str());
     return problems.empty() ? kExitOk : kExitRuntime;
   }
   if (!update.empty()) {
-    const std::string page = update_params_doc(read_file(update));
-    std::ofstream out(update, std::ios::binary | std::ios::trunc);
-    out << page;
-    out.close();
-    if (!out) throw std::runtime_error(update + ": cannot write");
+    const std::string page = update_params_doc(read_text_file(update));
+    write_text_file(update, page);
     return kExitOk;
   }
   for (const auto& s : sections()) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "files.hpp"
 #include "panservo/app/sweep.hpp"
 #include "scene_options.hpp"
 
@@ -40,24 +41,6 @@ struct SweepOptions {
 void put(std::FILE* f, const std::string& path, const std::string& text) {
   if (std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fflush(f) != 0)
     throw std::runtime_error(path + ": cannot write");
-}
-
-// A whole file written and closed, both checked.
-void write_file(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error(path + ": cannot write");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(path + ": cannot write");
-}
-
-std::string read_file(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw SceneError(path + ": cannot read");
-  std::string s;
-  char b[65536];
-  for (std::size_t n; (n = std::fread(b, 1, sizeof b, f)) > 0;) s.append(b, n);
-  std::fclose(f);
-  return s;
 }
 
 std::vector<std::string> split_lines(const std::string& text) {
@@ -93,7 +76,7 @@ int run_merge(const std::string& out, const std::vector<std::string>& dirs) {
     if (!fs::exists(mpath)) throw SceneError(d + ": no sweep.txt (not a sweep's folder)");
     std::string id;
     int shard = -1, n = -1;
-    for (const std::string& l : split_lines(read_file(mpath))) {
+    for (const std::string& l : split_lines(read_text_file(mpath))) {
       if (l.rfind("shard = ", 0) == 0) {
         shard = std::stoi(l.substr(8));
         continue;
@@ -114,7 +97,7 @@ int run_merge(const std::string& out, const std::vector<std::string>& dirs) {
     if (seen[static_cast<std::size_t>(shard)]++)
       throw SceneError("sweep merge: shard " + std::to_string(shard) + " given twice (" + d + ")");
     const std::string rpath = (fs::path(d) / "runs.csv").string();
-    const std::vector<std::string> lines = split_lines(read_file(rpath));
+    const std::vector<std::string> lines = split_lines(read_text_file(rpath));
     if (lines.empty()) throw SceneError(rpath + ": empty");
     if (header.empty()) header = lines[0];
     if (lines[0] != header) throw SceneError(rpath + ": another header than " + first + "'s");
@@ -152,9 +135,9 @@ int run_merge(const std::string& out, const std::vector<std::string>& dirs) {
     runs_text += row + "\n";
     all.push_back(parse_runs_row(header, row, "merged run " + std::to_string(run)));
   }
-  write_file((fs::path(out) / "sweep.txt").string(), manifest);
-  write_file((fs::path(out) / "runs.csv").string(), runs_text);
-  write_file((fs::path(out) / "cells.csv").string(), cells_csv(axes, all));
+  write_text_file((fs::path(out) / "sweep.txt").string(), manifest);
+  write_text_file((fs::path(out) / "runs.csv").string(), runs_text);
+  write_text_file((fs::path(out) / "cells.csv").string(), cells_csv(axes, all));
   std::printf("sweep merge: %zu runs from %zu shards into %s\n", rows.size(), dirs.size(),
               out.c_str());
   return kExitOk;
@@ -208,7 +191,7 @@ int run_sweep(const SweepOptions& o) {
   const std::string runs_path = (fs::path(o.out) / "runs.csv").string();
   const std::string cells_path = (fs::path(o.out) / "cells.csv").string();
   prepare_out(o.out);
-  write_file((fs::path(o.out) / "sweep.txt").string(), sweep.manifest());
+  write_text_file((fs::path(o.out) / "sweep.txt").string(), sweep.manifest());
   std::FILE* f = std::fopen(runs_path.c_str(), "w");
   if (!f) throw std::runtime_error(runs_path + ": cannot write");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(f, &std::fclose);

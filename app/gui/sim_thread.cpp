@@ -22,6 +22,11 @@ SimThread::SimThread(const std::vector<Scene>& scenes, const std::string& robot_
     lanes_[i].pending.reserve(4096);
     sinks_.push_back(std::make_unique<CollectSink>(lanes_[i].pending));
     lanes_[i].session->runner().add_sink(sinks_.back().get());
+    // The back-end's live parameters: the table's live entries outside the core it takes.
+    for (const ParamRef& p : all_params())
+      if (p.info().live() && p.section->name() != "core" &&
+          lanes_[i].session->backend().param(p.info().key))
+        lanes_[i].live.push_back(&p.info());
   }
   publish();
 }
@@ -192,10 +197,9 @@ void SimThread::publish() {
     for (int k = 0; k < b.movable_count(); ++k) s.slab_poses[k] = b.movable_pose(k);
     const char* sat = b.saturated();
     s.saturated = sat ? sat : "";
-    s.params.clear();
-    for (const ParamRef& p : all_params())
-      if (p.info().live() && p.section->name() != "core")
-        if (const auto v = b.param(p.info().key)) s.params.push_back({&p.info(), *v});
+    s.params.resize(l.live.size());
+    for (std::size_t k = 0; k < l.live.size(); ++k)
+      s.params[k] = {l.live[k], b.param(l.live[k]->key).value_or(0.0)};
   }
 }
 

@@ -36,6 +36,7 @@ struct Lane {
   std::vector<Sample> pending;               // samples not yet published
   int generation = 0;                        // bumped on every reset: the UI drops its old trace
   std::unique_ptr<CsvTraceWriter> recorder;  // the trace being recorded (CsvTraceWriter), if any
+  std::vector<const ParamInfo*> live;        // the back-end's live parameters, found once
 };
 
 // What the UI reads of a lane.

@@ -270,16 +270,6 @@ bool ParamRange::contains(double v) const {
   return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
 }
 
-std::string ParamRange::describe() const {
-  const bool lo_inf = std::isinf(lo), hi_inf = std::isinf(hi);
-  if (lo_inf && hi_inf) return "must be finite";
-  if (hi_inf && lo == 0 && lo_open) return "must be positive";
-  if (hi_inf) return std::string("must be ") + (lo_open ? "> " : ">= ") + show_number(lo);
-  if (lo_inf) return std::string("must be ") + (hi_open ? "< " : "<= ") + show_number(hi);
-  return "must be in " + std::string(lo_open ? "(" : "[") + show_number(lo) + ", " +
-         show_number(hi) + (hi_open ? ")" : "]");
-}
-
 std::string ParamRange::describe(double v) const {
   if (!std::isfinite(v)) return "must be finite";
   if (lo_open ? v <= lo : v < lo) {
@@ -316,9 +306,7 @@ std::span<const Param<SceneConfig>> core_params() {
 }
 
 const Param<SceneConfig>* find_core_param(std::string_view key) {
-  for (const P& p : kCore)
-    if (p.info.key == key) return &p;
-  return nullptr;
+  return find_entry(core_params(), key);
 }
 
 std::span<const Param<SceneConfig>* const> wire_params() {

@@ -197,9 +197,7 @@ const P kBox2d[] = {
 #undef PANSERVO_B2
 
 const ParamInfo& info(std::string_view key) {
-  for (const P& p : kBox2d)
-    if (p.info.key == key) return p.info;
-  throw std::logic_error("box2d: no parameter " + std::string(key));
+  return find_entry(std::span<const P>(kBox2d), key)->info;
 }
 
 // The camera's delay line holds latency * rate frames.
@@ -259,26 +257,15 @@ Box2dConfig box2d_config(const Scene& s) {
   return c;
 }
 
+// The back-end takes the live entries of its own section and of the terrain's.
 std::optional<double> Box2dBackend::param(std::string_view key) const {
-  if (key == "terrain.default_friction") return cfg_.terrain.default_friction;
-  for (const P& p : kBox2d)
-    if (p.info.key == key && p.info.live()) return p.get(cfg_);
-  return std::nullopt;
+  if (auto v = live_value(std::span<const P>(kBox2d), cfg_, key)) return v;
+  return live_value(terrain_params(), cfg_.terrain, key);
 }
 
 bool Box2dBackend::set_param(std::string_view key, double v) {
-  if (key == "terrain.default_friction") {
-    if (!find_param(key)->info().check(v).empty()) return false;
-    cfg_.terrain.default_friction = v;
-    return true;
-  }
-  for (const P& p : kBox2d)
-    if (p.info.key == key && p.info.live()) {
-      if (!p.info.check(v).empty()) return false;
-      p.set(cfg_, v);
-      return true;
-    }
-  return false;
+  return set_live_value(std::span<const P>(kBox2d), cfg_, key, v) ||
+         set_live_value(terrain_params(), cfg_.terrain, key, v);
 }
 
 }  // namespace panservo

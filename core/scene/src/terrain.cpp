@@ -72,9 +72,7 @@ const P kTerrain[] = {
 };
 
 const ParamInfo& info(std::string_view key) {
-  for (const P& p : kTerrain)
-    if (p.info.key == key) return p.info;
-  throw std::logic_error("terrain: no parameter " + std::string(key));
+  return find_entry(terrain_params(), key)->info;
 }
 
 // Shortest edge and smallest area a polygon may have; below these it is degenerate.
@@ -131,6 +129,10 @@ Terrain& terrain_slot(Scene& s) {
 }
 
 }  // namespace
+
+std::span<const Param<Terrain>> terrain_params() {
+  return kTerrain;
+}
 
 const SectionSpec<Terrain>& terrain_section() {
   static const SectionSpec<Terrain> spec{"terrain", "Terrain (the Box2D back-end and the views)",

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -29,8 +30,6 @@ struct ParamRange {
   bool lo_open = false, hi_open = false;
 
   bool contains(double v) const;
-  // "must be positive", "must be in [1, 1e+06]", ...
-  std::string describe() const;
   // Why v is not in the range, naming the side it is beyond: "must be positive",
   // "must be >= 1", "must be <= 1e+06", "must be finite".
   std::string describe(double v) const;
@@ -68,8 +67,9 @@ struct ParamInfo {
   bool scalar() const {
     return type == ParamType::real || type == ParamType::integer || type == ParamType::choice;
   }
-  // The key's first part, its TOML table ("controller").
+  // The key's first part, its TOML table ("controller"), and the rest ("k0").
   std::string_view group() const { return key.substr(0, key.find('.')); }
+  std::string_view name() const { return key.substr(key.find('.') + 1); }
   // A choice's index by name; -1 when unknown.
   int choice_index(std::string_view name) const;
   // Why v cannot be this parameter's value, or empty when it can.
@@ -84,6 +84,31 @@ struct Param {
   double (*get)(const C&) = nullptr;
   void (*set)(C&, double) = nullptr;
 };
+
+// The entry of `table` with this key, or null.
+template <class C>
+const Param<C>* find_entry(std::span<const Param<C>> table, std::string_view key) {
+  for (const Param<C>& p : table)
+    if (p.info.key == key) return &p;
+  return nullptr;
+}
+
+// A live entry's value in `c`, or nullopt when `table` has no live entry of this key.
+template <class C>
+std::optional<double> live_value(std::span<const Param<C>> table, const C& c,
+                                 std::string_view key) {
+  const Param<C>* p = find_entry(table, key);
+  if (!p || !p->info.live() || !p->get) return std::nullopt;
+  return p->get(c);
+}
+// Sets a live entry in `c`; false when there is none of this key or v is outside its range.
+template <class C>
+bool set_live_value(std::span<const Param<C>> table, C& c, std::string_view key, double v) {
+  const Param<C>* p = find_entry(table, key);
+  if (!p || !p->info.live() || !p->set || !p->info.check(v).empty()) return false;
+  p->set(c, v);
+  return true;
+}
 
 struct SimSettings {
   std::string plant = "ideal";

@@ -9,10 +9,6 @@ namespace {
 bool is_choice(const Param<SceneConfig>* p) {
   return p->info.type == ParamType::choice;
 }
-// The field's name: the key without its table ("k0" for "controller.k0").
-std::string field(const Param<SceneConfig>* p) {
-  return std::string(p->info.key.substr(p->info.key.find('.') + 1));
-}
 
 }  // namespace
 
@@ -26,9 +22,10 @@ const std::string& link_schema() {
   static const std::string schema = [] {
     std::string fields;
     for (const Param<SceneConfig>* p : wire_params())
-      if (!is_choice(p)) fields += (fields.empty() ? "f32 " : ",f32 ") + field(p);
+      if (!is_choice(p))
+        fields += (fields.empty() ? "f32 " : ",f32 ") + std::string(p->info.name());
     for (const Param<SceneConfig>* p : wire_params())
-      if (is_choice(p)) fields += (fields.empty() ? "u8 " : ",u8 ") + field(p);
+      if (is_choice(p)) fields += (fields.empty() ? "u8 " : ",u8 ") + std::string(p->info.name());
     const wire::ParamsLayout l = params_layout();
     for (std::size_t i = 4u * l.reals + l.choices; i < l.size(); ++i) fields += ",u8 reserved";
     return std::string(wire::kSchemaHead) + "PARAMS=" + fields + wire::kSchemaTail;

@@ -3,8 +3,10 @@
 // back-end and the views.
 #pragma once
 
+#include <span>
 #include <vector>
 
+#include "panservo/core/params.hpp"
 #include "panservo/core/types.hpp"
 
 namespace panservo {
@@ -32,5 +34,8 @@ struct Terrain {
   std::vector<TerrainSlab> slabs;
   std::vector<Obstacle> obstacles;
 };
+
+// The terrain's entries of the parameter table (section "terrain").
+std::span<const Param<Terrain>> terrain_params();
 
 }  // namespace panservo
