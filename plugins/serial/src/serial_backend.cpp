@@ -109,19 +109,7 @@ void SerialBackend::sync() {
   {
     const HostLinkStats& h = link_.stats();
     std::lock_guard<std::mutex> lk(mu_);
-    LinkStats& s = stats_;
-    s.robot_estopped = h.robot_estopped;
-    s.robot_watchdog = h.robot_watchdog;
-    s.link_lost = h.link_lost;
-    s.rtt_ms = h.rtt_ms;
-    s.unknown = h.unknown;
-    s.params_sent = h.params_sent;
-    s.params_acked = h.params_acked;
-    s.params_rejected = h.params_rejected;
-    s.robot_period_us = h.robot_period_us;
-    s.robot_cmd = h.robot_cmd;
-    s.robot_phi = h.robot_phi;
-    s.robot_eta = h.robot_eta;
+    static_cast<LinkReport&>(stats_) = h;
   }
   if (!link_.has_events()) return;
   for (const HostEvent& e : link_.take_events()) {

@@ -42,18 +42,29 @@ inline const char* to_string(ControlSide s) {
 }
 
 // A snapshot of a live link, for a link panel and the trace.
-struct LinkStats {
+// What the protocol itself counts and hears from the robot (the serial link's state machine
+// keeps these; the back-end adds the port, rates and latency of LinkStats).
+struct LinkReport {
+  bool robot_estopped = false;  // the robot says its e-stop is latched
+  bool robot_watchdog = false;  // the robot says it brakes for want of commands
+  int link_lost = 0;            // times the link was lost
+  double rtt_ms = -1;           // HEARTBEAT round trip, last (-1: none yet)
+  std::uint64_t unknown = 0;    // intact frames of an unknown type or wrong length
+  int params_sent = 0, params_acked = 0, params_rejected = 0;
+  std::uint32_t robot_period_us = 0;  // from the robot's HELLO
+  // Onboard mode: the robot's own last command and phi, eta.
+  Command robot_cmd;
+  double robot_phi = 0, robot_eta = 0;
+};
+
+struct LinkStats : LinkReport {
   bool port_open = false;  // the device is open
   bool link_up = false;    // HELLO accepted and measurements arriving within the timeout
   ControlSide side = ControlSide::host;
   bool estop_requested = false;   // an operator e-stop is held (request_estop(true))
-  bool robot_estopped = false;    // the robot says its e-stop is latched
-  bool robot_watchdog = false;    // the robot says it brakes for want of commands
-  int link_lost = 0;              // times the link was lost
   double meas_rate_hz = 0;        // MEASUREMENTs (onboard: TELEMETRYs) per second, last second
   double cmd_rate_hz = 0;         // COMMANDs sent per second
   double rx_rate_hz = 0;          // intact frames received per second
-  double rtt_ms = -1;             // HEARTBEAT round trip, last (-1: none yet)
   double cmd_latency_us = 0;      // measurement arrival -> its command written, last
   double cmd_latency_p99_us = 0;  // 99th percentile over the last 1000 commands
   // Over every command since reset(), from a histogram of 1 us bins (docs/performance.md):
@@ -68,12 +79,6 @@ struct LinkStats {
   double measurement_age_s = -1;  // since the last measurement
   std::uint64_t frames_rx = 0, frames_tx = 0, bytes_rx = 0;
   std::uint64_t crc_errors = 0, oversize = 0, malformed = 0, dropped_seq = 0;
-  std::uint64_t unknown = 0;  // intact frames of an unknown type or wrong length
-  int params_sent = 0, params_acked = 0, params_rejected = 0;
-  std::uint32_t robot_period_us = 0;  // from the robot's HELLO
-  // Onboard mode: the robot's own last command and phi, eta.
-  Command robot_cmd;
-  double robot_phi = 0, robot_eta = 0;
   std::string event;  // the last thing that happened ("link lost", "reconnected", ...)
   std::string error;  // the last port error, if any
 };

@@ -72,18 +72,8 @@ struct HostEvent {
 std::string describe(const HostEvent& e);
 
 // Counters since reset(); the running totals are in counts().
-struct HostLinkStats {
-  bool robot_estopped = false;  // the robot says its e-stop is latched
-  bool robot_watchdog = false;  // the robot says it brakes for want of commands
-  int link_lost = 0;
-  double rtt_ms = -1;                 // HEARTBEAT round trip, last (-1: none yet)
-  std::uint64_t unknown = 0;          // intact frames of an unknown type or wrong length
+struct HostLinkStats : LinkReport {
   std::uint64_t meas_superseded = 0;  // arrived while an earlier one still waited for take()
-  int params_sent = 0, params_acked = 0, params_rejected = 0;
-  std::uint32_t robot_period_us = 0;  // from the robot's HELLO
-  // Onboard mode: the robot's own last command and phi, eta.
-  Command robot_cmd;
-  double robot_phi = 0, robot_eta = 0;
 };
 
 class HostLink {
