@@ -1,5 +1,6 @@
 #include "panservo/core/controller.hpp"
 
+#include <Eigen/LU>
 #include <cmath>
 
 namespace panservo {
@@ -28,7 +29,8 @@ ControllerOutput Controller::evaluate(const Measurement& m) const {
   if (!finite(m.y) || !finite(m.ydot) || !std::isfinite(m.theta)) return safe(Status::non_finite);
   if (!in_image_simplex(m.y)) return safe(Status::outside_visible);
   const Vec3 z = c_inv(sensor_, m.y);
-  return evaluate_task(z, J(sensor_, m.y) * m.ydot, m.theta);
+  // zdot = J(y) ydot with J(y) = Dc(c^-1(y))^-1, from the z already inverted.
+  return evaluate_task(z, Dc(sensor_, z).inverse() * m.ydot, m.theta);
 }
 
 ControllerOutput Controller::evaluate_task(const Vec3& z, const Vec3& zdot, double theta) const {

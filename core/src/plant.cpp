@@ -22,13 +22,13 @@ BodyState plant_rates(const BodyState& x, const Command& u) {
 }
 
 Measurement measure_state(const SensorModel& m, const BodyState& x, double t) {
-  const Vec3 z = x.z();
+  const SensorEval e = c_with_Dc(m, x.z());
   Measurement meas;
   meas.t = t;
-  meas.y = c(m, z);
-  meas.ydot = Dc(m, z) * x.zdot();
+  meas.y = e.y;
+  meas.ydot = e.Dc * x.zdot();
   meas.theta = x.theta;
-  meas.valid = in_visible_set(m, z);
+  meas.valid = e.visible;
   return meas;
 }
 

@@ -37,9 +37,10 @@ Vec3 c(const SensorModel& m, const Vec3& z) {
   return {y[0], y[1], y[2]};
 }
 
-Mat3 Dc(const SensorModel& m, const Vec3& z) {
-  const FeatureFrame<double> f = feature_frame(m, z[0], z[1], z[2]);
-  const double ca = std::cos(z[2]), sa = std::sin(z[2]);
+namespace {
+
+Mat3 Dc_of_frame(const SensorModel& m, const FeatureFrame<double>& f) {
+  const double ca = f.cos_alpha, sa = f.sin_alpha;
   Mat3 d;
   for (int i = 0; i < 3; ++i) {
     // dX/dq = (-ca, -sa, D), dD/dq = (sa, -ca, -X) with q = p / h; y = X / (t D).
@@ -50,6 +51,25 @@ Mat3 Dc(const SensorModel& m, const Vec3& z) {
     d(i, 2) = k * (D * D + X * X);
   }
   return d;
+}
+
+}  // namespace
+
+Mat3 Dc(const SensorModel& m, const Vec3& z) {
+  return Dc_of_frame(m, feature_frame(m, z[0], z[1], z[2]));
+}
+
+SensorEval c_with_Dc(const SensorModel& m, const Vec3& z) {
+  const FeatureFrame<double> f = feature_frame(m, z[0], z[1], z[2]);
+  SensorEval e;
+  bool depths_positive = true;
+  for (int i = 0; i < 3; ++i) {
+    e.y[i] = f.X[i] / (f.D[i] * m.tan_half_fov);
+    if (!(f.D[i] > 0)) depths_positive = false;
+  }
+  e.Dc = Dc_of_frame(m, f);
+  e.visible = depths_positive && in_image_simplex(e.y);
+  return e;
 }
 
 bool in_image_simplex(const Vec3& y) {

@@ -1,8 +1,9 @@
-// Navigation functions: docs/model.md reference values, exact derivatives vs finite differences,
-// and phi = 1 outside V.
+// Navigation functions: docs/model.md reference values, the analytic derivatives against finite
+// differences and forward-mode differentiation, and phi = 1 outside V.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <vector>
 
 #include "panservo/core/nav.hpp"
 #include "util.hpp"
@@ -79,35 +80,77 @@ TEST(NavigationFunction, TendsToOneAtTheBoundaryOfV) {
   }
 }
 
+// phi_z's analytic gradient and Hessian (nav.cpp) against central differences, with a
+// half-spacing and a field of view other than 1 so that every h and tan(half_fov) counts.
 TEST(NavigationFunction, GradientAndHessianMatchFiniteDifferences) {
   std::mt19937_64 rng(2);
-  const SensorModel m = SensorModel::from_degrees(1.0, 45.0);
-  for (NfKind kind : {NfKind::eq18, NfKind::kr}) {
-    NfParams nf = reference_nf(kind);
-    nf.alpha_weight = 1.7;
-    nf.k = kind == NfKind::kr ? 3.0 : 2.0;
-    int checked = 0;
-    for (int n = 0; n < 1000; ++n) {
-      const Vec3 z = test::random_visible(rng, m);
-      const NfEval e = phi_z(m, nf, z);
-      ASSERT_TRUE(e.inside);
-      const double h = 1e-5;
-      bool near_edge = false;
-      Vec3 g_fd;
-      Mat3 H_fd;
-      for (int k = 0; k < 3; ++k) {
-        const Vec3 dz = Vec3::Unit(k) * h;
-        if (!in_visible_set(m, z + dz) || !in_visible_set(m, z - dz)) near_edge = true;
-        g_fd[k] = (phi_z_value(m, nf, z + dz) - phi_z_value(m, nf, z - dz)) / (2 * h);
-        H_fd.col(k) = (phi_z(m, nf, z + dz).grad - phi_z(m, nf, z - dz).grad) / (2 * h);
+  for (const SensorModel& m :
+       {SensorModel::from_degrees(1.0, 45.0), SensorModel::from_degrees(1.3, 30.0)}) {
+    for (NfKind kind : {NfKind::eq18, NfKind::kr}) {
+      NfParams nf = reference_nf(kind);
+      nf.alpha_weight = 1.7;
+      nf.k = kind == NfKind::kr ? 3.0 : 2.0;
+      int checked = 0;
+      for (int n = 0; n < 1000; ++n) {
+        const Vec3 z = test::random_visible(rng, m);
+        const NfEval e = phi_z(m, nf, z);
+        ASSERT_TRUE(e.inside);
+        const double h = 1e-5;
+        bool near_edge = false;
+        Vec3 g_fd;
+        Mat3 H_fd;
+        for (int k = 0; k < 3; ++k) {
+          const Vec3 dz = Vec3::Unit(k) * h;
+          if (!in_visible_set(m, z + dz) || !in_visible_set(m, z - dz)) near_edge = true;
+          g_fd[k] = (phi_z_value(m, nf, z + dz) - phi_z_value(m, nf, z - dz)) / (2 * h);
+          H_fd.col(k) = (phi_z(m, nf, z + dz).grad - phi_z(m, nf, z - dz).grad) / (2 * h);
+        }
+        if (near_edge) continue;
+        ++checked;
+        EXPECT_LT((e.grad - g_fd).norm(), 1e-6 * std::max(1.0, e.grad.norm())) << z.transpose();
+        EXPECT_LT((e.hess - H_fd).norm(), 1e-5 * std::max(1.0, e.hess.norm())) << z.transpose();
+        EXPECT_LT((e.hess - e.hess.transpose()).norm(), 1e-9 * std::max(1.0, e.hess.norm()));
       }
-      if (near_edge) continue;
-      ++checked;
-      EXPECT_LT((e.grad - g_fd).norm(), 1e-6 * std::max(1.0, e.grad.norm())) << z.transpose();
-      EXPECT_LT((e.hess - H_fd).norm(), 1e-5 * std::max(1.0, e.hess.norm())) << z.transpose();
-      EXPECT_LT((e.hess - e.hess.transpose()).norm(), 1e-9 * std::max(1.0, e.hess.norm()));
+      EXPECT_GT(checked, 950);
     }
-    EXPECT_GT(checked, 950);
+  }
+}
+
+// phi_z by second-order forward-mode differentiation (jet.hpp) through the same templates c,
+// beta, gamma and eq. 17 or 18: the reference for the analytic derivatives in nav.cpp.
+NfEval phi_z_forward_mode(const SensorModel& m, const NfParams& nf, const Vec3& z) {
+  const Jet p1 = Jet::variable(z[0], 0), p2 = Jet::variable(z[1], 1), al = Jet::variable(z[2], 2);
+  const Jet phi = phi_of(nf, gamma(nf, p1, p2, al), beta(sensor_map(m, p1, p2, al)));
+  NfEval e;
+  e.phi = phi.v;
+  e.grad = phi.g;
+  e.hess = phi.H;
+  return e;
+}
+
+TEST(NavigationFunction, AnalyticDerivativesMatchForwardMode) {
+  std::mt19937_64 rng(5);
+  const SensorModel m = SensorModel::from_degrees(1.3, 30.0);
+  struct Case {
+    NfKind kind;
+    double k;
+  };
+  for (const Case& c : {Case{NfKind::eq18, 2}, Case{NfKind::kr, 1}, Case{NfKind::kr, 2},
+                        Case{NfKind::kr, 3}, Case{NfKind::kr, 2.5}}) {
+    NfParams nf = reference_nf(c.kind);
+    nf.k = c.k;
+    nf.alpha_weight = 1.7;
+    nf.eps = 0.07;
+    nf.z_goal = {0.3, -2.6, 0.1};
+    std::vector<Vec3> points = {nf.z_goal};  // the goal, where gamma = 0
+    for (int n = 0; n < 2000; ++n) points.push_back(test::random_visible(rng, m));
+    for (const Vec3& z : points) {
+      const NfEval a = phi_z(m, nf, z), f = phi_z_forward_mode(m, nf, z);
+      ASSERT_TRUE(a.inside);
+      EXPECT_LT(std::abs(a.phi - f.phi), 1e-12) << z.transpose();
+      EXPECT_LT((a.grad - f.grad).norm(), 1e-10 * std::max(1.0, f.grad.norm())) << z.transpose();
+      EXPECT_LT((a.hess - f.hess).norm(), 1e-10 * std::max(1.0, f.hess.norm())) << z.transpose();
+    }
   }
 }
 

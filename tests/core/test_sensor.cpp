@@ -60,6 +60,23 @@ TEST(SensorMap, RoundTripAndJacobiansAtRandomPoints) {
   }
 }
 
+TEST(SensorMap, CWithDcEqualsItsParts) {
+  // One feature frame gives exactly what c, Dc and in_visible_set give, in V and outside it.
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-4, 4), ua(-kPi, kPi);
+  const SensorModel m = SensorModel::from_degrees(1.3, 40.0);
+  int visible = 0;
+  for (int n = 0; n < 2000; ++n) {
+    const Vec3 z = n % 2 ? test::random_visible(rng, m) : Vec3(u(rng), u(rng), ua(rng));
+    const SensorEval e = c_with_Dc(m, z);
+    EXPECT_EQ(e.y, c(m, z));
+    EXPECT_EQ(e.Dc, Dc(m, z));
+    EXPECT_EQ(e.visible, in_visible_set(m, z));
+    visible += e.visible;
+  }
+  EXPECT_GT(visible, 1000);
+}
+
 TEST(SensorMap, VisibleSetEdges) {
   const SensorModel m = unit_sensor();
   EXPECT_FALSE(in_visible_set(m, {0, 2, kPi}));   // behind the beacon line: sees its back

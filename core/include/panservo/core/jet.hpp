@@ -1,6 +1,6 @@
 // Second-order forward-mode automatic differentiation in three variables: a value with its
-// exact gradient and Hessian. Used to get grad and Hessian of phi_z exactly (docs/model.md,
-// "Navigation functions") without hand-expanding the chain rule through the sensor map.
+// exact gradient and Hessian. The templates of sensor.hpp and nav.hpp accept it; the tests use
+// it as the reference for phi_z's analytic gradient and Hessian (nav.cpp).
 #pragma once
 
 #include <cmath>

@@ -62,7 +62,8 @@ T phi_of(const NfParams& nf, const T& g, const T& b) {
   return sigma(g / sigma(b * (1.0 / nf.eps)));
 }
 
-// phi_z(z) = phi(c(z)) with its exact task-space gradient and Hessian.
+// phi_z(z) = phi(c(z)) with its exact task-space gradient and Hessian, by the chain rule
+// through c, beta, gamma and eq. 17 or 18 written out (nav.cpp).
 // Outside V, phi = 1 and the derivatives are zero (the formulas mean nothing there).
 struct NfEval {
   double phi = 1;

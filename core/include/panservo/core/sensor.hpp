@@ -21,6 +21,7 @@ struct SensorModel {
 template <class T>
 struct FeatureFrame {
   std::array<T, 3> X, D;
+  T cos_alpha, sin_alpha;  // of the pan angle, kept for the derivatives
 };
 
 template <class T>
@@ -33,6 +34,8 @@ FeatureFrame<T> feature_frame(const SensorModel& m, const T& p1, const T& p2, co
   const T a = -(q1 * ca) - q2 * sa;
   const T b = q1 * sa - q2 * ca;
   FeatureFrame<T> f;
+  f.cos_alpha = ca;
+  f.sin_alpha = sa;
   for (int i = 0; i < 3; ++i) {
     const double s = i - 1.0;
     f.X[i] = a + s * ca;
@@ -53,6 +56,15 @@ std::array<T, 3> sensor_map(const SensorModel& m, const T& p1, const T& p2, cons
 Vec3 c(const SensorModel& m, const Vec3& z);
 // Dc(z), analytic.
 Mat3 Dc(const SensorModel& m, const Vec3& z);
+
+// c(z), Dc(z) and whether z is in V from one evaluation of the feature frame: the same values
+// as c, Dc and in_visible_set (the ideal plant's measurement).
+struct SensorEval {
+  Vec3 y = Vec3::Zero();
+  Mat3 Dc = Mat3::Zero();
+  bool visible = false;
+};
+SensorEval c_with_Dc(const SensorModel& m, const Vec3& z);
 
 // y in the open simplex I = {-1 < y1 < y2 < y3 < 1}.
 bool in_image_simplex(const Vec3& y);
