@@ -14,6 +14,7 @@ PACKAGES=(
   libopencv-dev libspng-dev fonts-dejavu-core
   xvfb xauth socat clang-format
   clang-14 libclang-rt-14-dev
+  slurm-wlm munge parallel
 )
 
 install_missing() {
