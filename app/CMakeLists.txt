@@ -5,8 +5,9 @@ target_link_libraries(panservo PRIVATE panservo_app panservo_plugins CLI11::CLI1
 set_target_properties(panservo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 if(TARGET panservo_render)
-  target_sources(panservo PRIVATE cmd_render.cpp)
-  target_link_libraries(panservo PRIVATE panservo_render)
+  target_sources(panservo PRIVATE cmd_render.cpp cmd_check.cpp check_baseline.cpp run_frames.cpp)
+  target_link_libraries(panservo PRIVATE panservo_render opencv_imgproc tomlplusplus::tomlplusplus)
+  target_compile_definitions(panservo PRIVATE PANSERVO_VERSION="${PROJECT_VERSION}")
 endif()
 if(TARGET panservo_plugin_serial)
   target_sources(panservo PRIVATE cmd_link.cpp cmd_emulate.cpp)

@@ -17,6 +17,7 @@
 #include "command.hpp"
 #include "files.hpp"
 #include "panservo/app/sweep.hpp"
+#include "progress.hpp"
 #include "scene_options.hpp"
 
 namespace panservo {
@@ -200,11 +201,11 @@ int run_sweep(const SweepOptions& o) {
   std::signal(SIGINT, on_sweep_signal);
   std::signal(SIGTERM, on_sweep_signal);
   const auto t0 = std::chrono::steady_clock::now();
-  auto last = t0;
-  std::uint64_t done = 0;
   const std::uint64_t mine = (sweep.runs() - static_cast<std::uint64_t>(spec.shard) +
                               static_cast<std::uint64_t>(spec.shards) - 1) /
                              static_cast<std::uint64_t>(spec.shards);
+  Progress progress(mine, "runs");
+  std::uint64_t done = 0;
   std::vector<RunMetrics> all;
   sweep.run_all(
       [&](const RunMetrics& m) {
@@ -212,19 +213,9 @@ int run_sweep(const SweepOptions& o) {
         put(f, runs_path, row + "\n");
         // cells.csv from the rows as written, so that merged shards give the same bytes.
         all.push_back(parse_runs_row(sweep.runs_header(), row, runs_path));
-        ++done;
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last > std::chrono::milliseconds(500) || done == mine) {
-          last = now;
-          const double s = std::chrono::duration<double>(now - t0).count();
-          const double rate = s > 0 ? static_cast<double>(done) / s : 0;
-          std::fprintf(stderr, "\rsweep: %llu/%llu runs, %.1f runs/s, ETA %.0f s   ",
-                       static_cast<unsigned long long>(done), static_cast<unsigned long long>(mine),
-                       rate, rate > 0 ? static_cast<double>(mine - done) / rate : 0.0);
-        }
+        progress.update(++done);
       },
       &g_stop);
-  std::fprintf(stderr, "\n");
   if (std::fclose(file.release()) != 0) throw std::runtime_error(runs_path + ": cannot close");
   if (g_stop) {
     std::fprintf(stderr, "sweep: interrupted after %llu complete rows in %s\n",

@@ -54,9 +54,7 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
                      ": K must be in 0..N-1");
   if (spec_.jobs < 1) spec_.jobs = 1;
   cells_ = grid_cell_count(spec_.axes);
-  scene_hash_ = 1469598103934665603ull;  // FNV-1a 64 of the scene as written
-  for (const char ch : write_scene(base_))
-    scene_hash_ = (scene_hash_ ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
+  scene_hash_ = scene_hash(base_);
   const std::uint64_t per_cell = static_cast<std::uint64_t>(std::max(spec_.starts, 1)) *
                                  static_cast<std::uint64_t>(spec_.seeds);
   if (cells_ > (std::uint64_t{1} << 40) / per_cell)

@@ -125,7 +125,8 @@ void FrameWriter::png_worker() {
     }
     std::optional<std::string> err;
     try {
-      write_png_rgb(png_path(job.index), job.rgba.data(), o_.width, o_.height);
+      write_png_rgb(png_path(job.index), job.rgba.data(), o_.width, o_.height,
+                    o_.compression_level);
     } catch (const std::exception& e) {
       err = e.what();
     }

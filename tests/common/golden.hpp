@@ -1,7 +1,7 @@
-// Golden-image comparison shared by the image tests: a per-pixel threshold and a maximum
-// fraction of differing pixels (llvmpipe's output differs by a few levels between CPUs and
-// Mesa versions). On failure the actual image and a diff are written to `out_dir` and the
-// message says where; PANSERVO_UPDATE_BASELINES=1 rewrites the baseline instead.
+// Golden-image comparison shared by the image tests (render::compare_images): a per-pixel
+// threshold and a maximum fraction of differing pixels (llvmpipe's output differs by a few
+// levels between CPUs and Mesa versions). On failure the actual image and a diff are written to
+// `out_dir` and the message says where; PANSERVO_UPDATE_BASELINES=1 rewrites the baseline instead.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -14,6 +14,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "panservo/render/image_compare.hpp"
 
 namespace panservo::test {
 
@@ -45,21 +47,14 @@ inline void expect_matches_baseline(const std::string& name, const cv::Mat& actu
     FAIL() << name << ": size " << actual.cols << "x" << actual.rows << " but the baseline is "
            << expected.cols << "x" << expected.rows << "; actual written to " << a;
   }
-  cv::Mat diff;
-  cv::absdiff(actual, expected, diff);
-  std::vector<cv::Mat> ch;
-  cv::split(diff, ch);
-  const cv::Mat bad = cv::max(cv::max(ch[0], ch[1]), ch[2]) > tol.pixel_threshold;
-  const double fraction = cv::countNonZero(bad) / static_cast<double>(bad.total());
-  if (fraction > tol.max_fraction) {
-    // The diff image: the baseline greyed, the differing pixels red.
-    cv::Mat vis;
-    cv::cvtColor(expected, vis, cv::COLOR_BGR2GRAY);
-    cv::cvtColor(vis / 3 + 170, vis, cv::COLOR_GRAY2BGR);
-    vis.setTo(cv::Scalar(0, 0, 255), bad);
+  render::ImageTolerance t;
+  t.threshold = tol.pixel_threshold;
+  t.max_share = tol.max_fraction;
+  const render::ImageComparison c = render::compare_images(expected, actual, t);
+  if (!c.passed) {
     cv::imwrite(a.string(), actual);
-    cv::imwrite(d.string(), vis);
-    ADD_FAILURE() << name << ": " << fraction * 100 << "% of pixels differ by more than "
+    cv::imwrite(d.string(), render::diff_image(expected, c, t.threshold));
+    ADD_FAILURE() << name << ": " << c.share * 100 << "% of pixels differ by more than "
                   << tol.pixel_threshold << " levels (allowed " << tol.max_fraction * 100
                   << "%); actual image " << a << ", diff (differing pixels red) " << d;
   }

@@ -336,6 +336,12 @@ Scene load_scene_file(const std::string& path, const std::vector<std::string>& o
   return parse_scene(text.str(), path, overrides);
 }
 
+std::uint64_t scene_hash(const Scene& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const char ch : write_scene(s)) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
+  return h;
+}
+
 std::string write_scene(const Scene& s) {
   toml::table t = s.document ? s.document->table : toml::table{};
   for (const ParamRef& p : all_params()) {

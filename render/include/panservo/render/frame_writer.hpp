@@ -26,6 +26,7 @@ class FrameWriter {
     int width = 0, height = 0;  // frame size
     int threads = 0;            // PNG encoders; 0: from the number of cores
     int queue_frames = 8;       // frames waiting before submit() blocks
+    int compression_level = 1;  // deflate, 0-9
   };
   // Opens the video when asked; throws std::runtime_error when it cannot.
   explicit FrameWriter(const Options& o);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <any>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -54,6 +55,8 @@ std::string_view default_scene_text();
 // The scene as TOML: its document with every scalar parameter that differs from its default,
 // or was given, written back from the typed configurations (and the goal and start).
 std::string write_scene(const Scene& s);
+// FNV-1a 64 of write_scene(s): which scene a sweep or a baseline was made from.
+std::uint64_t scene_hash(const Scene& s);
 
 // A scalar parameter by key, read from or written into the scene's typed configurations.
 // set_param checks the value against the table and returns why it refused, or empty.
