@@ -14,11 +14,19 @@
 #include <thread>
 #include <vector>
 
+#include <toml++/toml.h>
+#include <limits>
+#include <map>
+#include <regex>
+
 #include "command.hpp"
 #include "files.hpp"
 #include "panservo/app/sweep.hpp"
 #include "progress.hpp"
 #include "scene_options.hpp"
+#ifdef PANSERVO_WITH_RENDER
+#include "sweep_figures.hpp"
+#endif
 
 namespace panservo {
 
@@ -36,6 +44,20 @@ struct SweepOptions {
   long long seed = 0;
   double max_phi = 0.9, tolerance = 0.05;
   std::string out, shard, shard_from_env;
+  bool resume = false;
+  std::string file;                           // --file SWEEP.toml
+  std::vector<std::string> heatmaps, plots;   // --heatmap, --plot
+  std::map<std::string, CLI::Option*> given;  // options, to tell given from default
+  bool was_given(const std::string& name) const {
+    const auto it = given.find(name);
+    return it != given.end() && it->second->count() > 0;
+  }
+};
+
+// One base scene of a sweep file's [[series]] (or the sweep's only one).
+struct SeriesSpec {
+  std::string name, scene;  // scene: a path, empty: the built-in default
+  std::vector<std::string> set;
 };
 
 // Writes and checks; a failed write is a runtime failure naming the file.
@@ -59,7 +81,42 @@ void prepare_out(const std::string& out) {
   fs::create_directories(out, ec);
   if (ec) throw std::runtime_error(out + ": cannot make the folder: " + ec.message());
   const std::string runs = (fs::path(out) / "runs.csv").string();
-  if (fs::exists(runs)) throw SceneError(runs + " exists: remove it or choose another --out");
+  if (fs::exists(runs))
+    throw SceneError(runs +
+                     " exists: --resume continues that sweep; or remove it, or choose "
+                     "another --out");
+}
+
+// --resume: the complete rows of an earlier run of the same sweep in `out`, checked, and the
+// file cut after the last of them (a row cut by the interruption goes).
+std::vector<RunMetrics> resume_rows(const Sweep& sweep, const SweepSpec& spec,
+                                    const std::string& out) {
+  namespace fs = std::filesystem;
+  const std::string mpath = (fs::path(out) / "sweep.txt").string();
+  const std::string rpath = (fs::path(out) / "runs.csv").string();
+  if (!fs::exists(rpath)) return {};
+  if (!fs::exists(mpath) || read_text_file(mpath) != sweep.manifest())
+    throw SceneError("--resume: " + out +
+                     " holds another sweep (its sweep.txt differs from this "
+                     "one's); give the same scene, grid, starts, seeds, seed and shard");
+  const std::string text = read_text_file(rpath);
+  const std::vector<std::string> lines = split_lines(text);
+  if (lines.empty() || lines[0] != sweep.runs_header())
+    throw SceneError("--resume: " + rpath + " has another header than this sweep's");
+  std::vector<RunMetrics> rows;
+  std::size_t keep = lines[0].size() + 1;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const RunMetrics m = parse_runs_row(lines[0], lines[i], rpath + ":" + std::to_string(i + 1));
+    const std::uint64_t want =
+        static_cast<std::uint64_t>(spec.shard) + (i - 1) * static_cast<std::uint64_t>(spec.shards);
+    if (m.run != want)
+      throw SceneError(rpath + ":" + std::to_string(i + 1) + ": run " + std::to_string(m.run) +
+                       " where run " + std::to_string(want) + " belongs");
+    rows.push_back(m);
+    keep += lines[i].size() + 1;
+  }
+  if (keep < text.size()) fs::resize_file(rpath, keep);
+  return rows;
 }
 
 // panservo sweep merge: shards of one sweep joined into the files one unsharded run writes.
@@ -144,8 +201,8 @@ int run_merge(const std::string& out, const std::vector<std::string>& dirs) {
   return kExitOk;
 }
 
-int run_sweep(const SweepOptions& o) {
-  const Scene base = o.scene.load();
+// The sweep's spec from the options (the shard from the scheduler's variables when not given).
+SweepSpec spec_of(const SweepOptions& o) {
   SweepSpec spec;
   for (const std::string& g : o.grid) spec.axes.push_back(parse_grid_axis(g));
   spec.starts = o.starts;
@@ -185,28 +242,35 @@ int run_sweep(const SweepOptions& o) {
     spec.shard = k;
     spec.shards = n;
   }
-  const Sweep sweep(base, spec);  // refuses an impossible grid before anything is written
+  return spec;
+}
 
+// One sweep of one base scene into `out`; 0, or 130 when interrupted.
+int run_one(const Sweep& sweep, const SweepSpec& spec, const std::string& out, bool resume) {
   namespace fs = std::filesystem;
-  if (o.out.empty()) throw SceneError("sweep: --out DIR is required");
-  const std::string runs_path = (fs::path(o.out) / "runs.csv").string();
-  const std::string cells_path = (fs::path(o.out) / "cells.csv").string();
-  prepare_out(o.out);
-  write_text_file((fs::path(o.out) / "sweep.txt").string(), sweep.manifest());
-  std::FILE* f = std::fopen(runs_path.c_str(), "w");
+  const std::string runs_path = (fs::path(out) / "runs.csv").string();
+  const std::string cells_path = (fs::path(out) / "cells.csv").string();
+  std::vector<RunMetrics> all;
+  if (resume) all = resume_rows(sweep, spec, out);
+  const bool resumed = resume && fs::exists(runs_path);
+  if (!resumed) {
+    prepare_out(out);
+    write_text_file((fs::path(out) / "sweep.txt").string(), sweep.manifest());
+  }
+  std::FILE* f = std::fopen(runs_path.c_str(), resumed ? "a" : "w");
   if (!f) throw std::runtime_error(runs_path + ": cannot write");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(f, &std::fclose);
-  put(f, runs_path, sweep.runs_header() + "\n");
+  if (!resumed) put(f, runs_path, sweep.runs_header() + "\n");
+  if (resumed)
+    std::fprintf(stderr, "sweep: resuming after %zu complete runs in %s\n", all.size(),
+                 runs_path.c_str());
 
   std::signal(SIGINT, on_sweep_signal);
   std::signal(SIGTERM, on_sweep_signal);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::uint64_t mine = (sweep.runs() - static_cast<std::uint64_t>(spec.shard) +
-                              static_cast<std::uint64_t>(spec.shards) - 1) /
-                             static_cast<std::uint64_t>(spec.shards);
-  Progress progress(mine, "runs");
+  const std::uint64_t skip = all.size();
+  Progress progress(sweep.shard_runs() - skip, "runs");
   std::uint64_t done = 0;
-  std::vector<RunMetrics> all;
   sweep.run_all(
       [&](const RunMetrics& m) {
         const std::string row = sweep.runs_row(m);
@@ -215,7 +279,7 @@ int run_sweep(const SweepOptions& o) {
         all.push_back(parse_runs_row(sweep.runs_header(), row, runs_path));
         progress.update(++done);
       },
-      &g_stop);
+      &g_stop, skip);
   if (std::fclose(file.release()) != 0) throw std::runtime_error(runs_path + ": cannot close");
   if (g_stop) {
     std::fprintf(stderr, "sweep: interrupted after %llu complete rows in %s\n",
@@ -234,29 +298,319 @@ int run_sweep(const SweepOptions& o) {
   return kExitOk;
 }
 
+std::vector<std::string> grid_keys(const SweepSpec& spec) {
+  std::vector<std::string> keys;
+  for (const GridAxis& a : spec.axes) keys.push_back(a.key);
+  return keys;
+}
+
+// The figures asked for, from the cells.csv of each series (each in its folder).
+int draw_figures(const SweepOptions& o, const SweepSpec& spec,
+                 const std::vector<std::pair<std::string, std::string>>& dirs) {
+  namespace fs = std::filesystem;
+  if (o.heatmaps.empty() && o.plots.empty()) return kExitOk;
+#ifdef PANSERVO_WITH_RENDER
+  const int per_cell = std::max(spec.starts, 1) * spec.seeds;
+  std::vector<Series> series;
+  for (const auto& [name, dir] : dirs)
+    series.push_back({name, read_cells_csv((fs::path(dir) / "cells.csv").string())});
+  try {
+    for (const std::string& h : o.heatmaps) {
+      const HeatmapSpec hs = parse_heatmap_spec(h);
+      for (const Series& se : series) {
+        const std::string png =
+            (fs::path(dirs[&se - series.data()].second) / ("heatmap_" + hs.metric + ".png"))
+                .string();
+        write_heatmap(png, se.cells, grid_keys(spec), hs, per_cell,
+                      hs.metric + (se.name.empty() ? "" : " (" + se.name + ")"));
+        std::printf("sweep: heatmap %s\n", png.c_str());
+      }
+    }
+    for (const std::string& p : o.plots) {
+      const PlotSpec ps = parse_plot_spec(p);
+      const std::string png = (fs::path(o.out) / ("plot_" + ps.metric + ".png")).string();
+      write_curves(png, series, grid_keys(spec), ps, "");
+      std::printf("sweep: plot %s\n", png.c_str());
+    }
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sweep: the figures were not drawn: %s (the CSVs are complete)\n",
+                 e.what());
+    return kExitRuntime;
+  }
+  return kExitOk;
+#else
+  (void)spec;
+  (void)dirs;
+  throw SceneError("--heatmap and --plot need the render library (this build has none)");
+#endif
+}
+
+// A sweep file (docs/sweeps.md, "Sweep files"): what the command line says, as TOML; the
+// options given on the command line win.
+std::vector<SeriesSpec> read_sweep_file(SweepOptions& o);
+
+int run_sweep(SweepOptions o) {
+  namespace fs = std::filesystem;
+  std::vector<SeriesSpec> series;
+  if (!o.file.empty())
+    series = read_sweep_file(o);
+  else
+    series.push_back({"", o.scene.path, o.scene.overrides});
+  if (o.out.empty()) throw SceneError("sweep: --out DIR is required");
+  const SweepSpec spec = spec_of(o);
+#ifdef PANSERVO_WITH_RENDER
+  // The figures' metrics and keys are columns of cells.csv, checked before any run.
+  const std::string header = cells_csv(spec.axes, {});
+  const std::string columns = "," + header.substr(0, header.find('\n')) + ",";
+  const auto known = [&](const std::string& what, const std::string& name) {
+    if (!name.empty() && columns.find("," + name + ",") == std::string::npos)
+      throw SceneError(what + " '" + name + "' is not a column of cells.csv (" +
+                       columns.substr(1, columns.size() - 2) + ")");
+  };
+  for (const std::string& h : o.heatmaps) {
+    const HeatmapSpec hs = parse_heatmap_spec(h);
+    known("--heatmap", hs.metric);
+    known("--heatmap", hs.x);
+    known("--heatmap", hs.y);
+    if (hs.x.empty() && spec.axes.size() < 2)
+      throw SceneError("--heatmap " + h + ": a heatmap needs two grid keys");
+  }
+  for (const std::string& p : o.plots) {
+    const PlotSpec ps = parse_plot_spec(p);
+    known("--plot", ps.metric);
+    known("--plot", ps.x);
+    known("--plot", ps.curves);
+    if (ps.x.empty() && spec.axes.empty()) throw SceneError("--plot " + p + ": no grid key");
+  }
+#else
+  if (!o.heatmaps.empty() || !o.plots.empty())
+    throw SceneError("--heatmap and --plot need the render library (this build has none)");
+#endif
+  // Every series' scene and grid checked before anything runs.
+  std::vector<std::unique_ptr<Sweep>> sweeps;
+  std::vector<std::pair<std::string, std::string>> dirs;
+  for (const SeriesSpec& se : series) {
+    const Scene base = se.scene.empty()
+                           ? parse_scene(default_scene_text(), "<default scene>", se.set)
+                           : load_scene_file(se.scene, se.set);
+    sweeps.push_back(std::make_unique<Sweep>(base, spec));
+    dirs.emplace_back(se.name, se.name.empty() ? o.out : (fs::path(o.out) / se.name).string());
+  }
+  for (std::size_t i = 0; i < sweeps.size(); ++i) {
+    if (!series[i].name.empty()) std::printf("sweep: series %s\n", series[i].name.c_str());
+    const int st = run_one(*sweeps[i], spec, dirs[i].second, o.resume);
+    if (st != kExitOk) return st;
+  }
+  if (spec.shards > 1 && (!o.heatmaps.empty() || !o.plots.empty())) {
+    std::printf("sweep: a shard draws no figures; `panservo sweep plot` after the merge does\n");
+    return kExitOk;
+  }
+  return draw_figures(o, spec, dirs);
+}
+
+std::vector<SeriesSpec> read_sweep_file(SweepOptions& o) {
+  namespace fs = std::filesystem;
+  toml::table doc;
+  try {
+    doc = toml::parse(read_text_file(o.file), o.file);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(o.file + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
+  }
+  const auto fail = [&](const toml::node* n, const std::string& key, const std::string& why) {
+    std::string where = o.file;
+    if (n && n->source().begin.line > 0) where += ":" + std::to_string(n->source().begin.line);
+    return SceneError(where + ": " + key + ": " + why + " (docs/sweeps.md, \"Sweep files\")");
+  };
+  const auto strings = [&](const toml::node& n, const std::string& key) {
+    std::vector<std::string> out;
+    if (const auto v = n.value<std::string>()) return std::vector<std::string>{*v};
+    const toml::array* a = n.as_array();
+    if (!a) throw fail(&n, key, "expected a string or an array of strings");
+    for (const toml::node& e : *a) {
+      const auto v = e.value<std::string>();
+      if (!v) throw fail(&e, key, "expected strings");
+      out.push_back(*v);
+    }
+    return out;
+  };
+  const auto relative = [&](const std::string& path) {
+    return fs::path(path).is_absolute()
+               ? path
+               : (fs::path(o.file).parent_path() / path).lexically_normal().string();
+  };
+  const auto integer = [&](const toml::node& n, const std::string& key, long long lo,
+                           long long hi) {
+    const auto v = n.value<std::int64_t>();
+    if (!v || *v < lo || *v > hi)
+      throw fail(
+          &n, key,
+          "expected a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return static_cast<long long>(*v);
+  };
+  const auto real = [&](const toml::node& n, const std::string& key, double lo, double hi) {
+    const auto v = n.value<double>();
+    if (!v || !(*v >= lo && *v <= hi))
+      throw fail(&n, key,
+                 "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return *v;
+  };
+  std::string scene = o.scene.path;
+  std::vector<std::string> set;
+  std::vector<SeriesSpec> series;
+  for (const auto& [k, node] : doc) {
+    const std::string key(k.str());
+    const bool cli = o.was_given("--" + (key == "max_phi" ? std::string("max-phi") : key));
+    if (key == "scene") {
+      const auto v = node.value<std::string>();
+      if (!v) throw fail(&node, key, "expected a file name");
+      if (!cli) scene = relative(*v);
+    } else if (key == "set") {
+      set = strings(node, key);
+    } else if (key == "grid") {
+      const std::vector<std::string> grid = strings(node, key);
+      for (const std::string& g : grid) {
+        try {
+          parse_grid_axis(g);
+        } catch (const SceneError& e) {
+          throw fail(&node, key, e.what());
+        }
+      }
+      if (!cli) o.grid = grid;
+    } else if (key == "starts") {
+      const auto v = integer(node, key, 0, 1000000);
+      if (!cli) o.starts = static_cast<int>(v);
+    } else if (key == "seeds") {
+      const auto v = integer(node, key, 1, 1000000);
+      if (!cli) o.seeds = static_cast<int>(v);
+    } else if (key == "seed") {
+      const auto v = integer(node, key, 0, std::numeric_limits<std::int64_t>::max());
+      if (!cli) o.seed = v;
+    } else if (key == "max_phi") {
+      const double v = real(node, key, 0, 1);
+      if (!cli) o.max_phi = v;
+    } else if (key == "tolerance") {
+      const double v = real(node, key, 1e-6, 10);
+      if (!cli) o.tolerance = v;
+    } else if (key == "heatmap") {
+      const auto v = strings(node, key);
+      if (!cli) o.heatmaps = v;
+    } else if (key == "plot") {
+      const auto v = strings(node, key);
+      if (!cli) o.plots = v;
+    } else if (key == "series") {
+      const toml::array* a = node.as_array();
+      if (!a || !a->is_array_of_tables()) throw fail(&node, key, "expected [[series]] tables");
+      for (const toml::node& e : *a) {
+        const toml::table& t = *e.as_table();
+        SeriesSpec se;
+        for (const auto& [sk, sn] : t) {
+          const std::string skey = "series." + std::string(sk.str());
+          if (sk.str() == "name") {
+            const auto v = sn.value<std::string>();
+            static const std::regex ok("[A-Za-z0-9_.-]+");
+            if (!v || !std::regex_match(*v, ok) || *v == "." || *v == "..")
+              throw fail(&sn, skey, "expected a folder name of letters, digits, '_', '-', '.'");
+            se.name = *v;
+          } else if (sk.str() == "scene") {
+            const auto v = sn.value<std::string>();
+            if (!v) throw fail(&sn, skey, "expected a file name");
+            se.scene = relative(*v);
+          } else if (sk.str() == "set") {
+            se.set = strings(sn, skey);
+          } else {
+            throw fail(&sn, skey, "unknown key (name, scene, set)");
+          }
+        }
+        if (se.name.empty()) throw fail(&e, "series", "needs a name (its folder under --out)");
+        for (const SeriesSpec& other : series)
+          if (other.name == se.name) throw fail(&e, "series.name", "'" + se.name + "' twice");
+        series.push_back(se);
+      }
+    } else {
+      throw fail(&node, key,
+                 "unknown key (scene, set, grid, starts, seeds, seed, max_phi, tolerance, "
+                 "heatmap, plot, [[series]])");
+    }
+  }
+  if (series.empty()) series.push_back({"", "", {}});
+  for (SeriesSpec& se : series) {
+    if (se.scene.empty()) se.scene = scene;
+    std::vector<std::string> all = set;
+    all.insert(all.end(), se.set.begin(), se.set.end());
+    all.insert(all.end(), o.scene.overrides.begin(), o.scene.overrides.end());
+    se.set = all;
+  }
+  return series;
+}
+
+// panservo sweep plot DIR: the figures of a finished sweep, its grid from DIR/sweep.txt.
+int run_plot(SweepOptions o, const std::string& dir) {
+  namespace fs = std::filesystem;
+  if (o.heatmaps.empty() && o.plots.empty())
+    throw SceneError("sweep plot: name a figure with --heatmap or --plot");
+  const std::string mpath = (fs::path(dir) / "sweep.txt").string();
+  if (!fs::exists(mpath)) throw SceneError(dir + ": no sweep.txt (not a sweep's folder)");
+  SweepSpec spec;
+  for (const std::string& l : split_lines(read_text_file(mpath))) {
+    if (l.rfind("grid =", 0) == 0) {
+      std::istringstream is(l.substr(6));
+      for (std::string g; is >> g;) spec.axes.push_back(parse_grid_axis(g));
+    }
+    if (l.rfind("starts = ", 0) == 0) spec.starts = std::stoi(l.substr(9));
+    if (l.rfind("seeds = ", 0) == 0) spec.seeds = std::stoi(l.substr(8));
+  }
+  o.out = dir;
+  return draw_figures(o, spec, {{"", dir}});
+}
+
 const Subcommand sweep_command(
     "sweep", "Run a scene over a grid of parameters, starts and seeds; write runs.csv, cells.csv",
     [](CLI::App& sub) {
       auto o = std::make_shared<SweepOptions>();
       o->scene.add_to(sub, false);
-      sub.add_option("--grid", o->grid,
-                     "A grid axis: KEY=LO:HI:N, KEY=LO:HI:N:log or KEY=V1,V2,... (any number; "
-                     "their product); keys as panservo params lists them")
-          ->type_name("KEY=RANGE");
-      sub.add_option("--starts", o->starts,
-                     "Random starts per cell, at rest in V with phi <= --max-phi (0: the "
-                     "scene's start)")
-          ->check(CLI::Range(0, 1000000));
-      sub.add_option("--seeds", o->seeds, "Disturbance and noise seeds per start")
-          ->check(CLI::Range(1, 1000000));
-      sub.add_option("--seed", o->seed, "Seed of the starts and the run seeds")
-          ->check(CLI::NonNegativeNumber);
-      sub.add_option("--max-phi", o->max_phi, "Largest phi of a start")
-          ->check(CLI::Range(0.0, 1.0));
-      sub.add_option("--tolerance", o->tolerance,
-                     "Converged: the camera within this of the goal [m]")
-          ->check(CLI::Range(1e-6, 10.0));
+      sub.add_option("--file", o->file,
+                     "A sweep file (TOML, docs/sweeps.md): the options below as keys, and "
+                     "[[series]] of base scenes; options given here win")
+          ->type_name("SWEEP.toml")
+          ->check(CLI::ExistingFile);
+      sub.add_option("--heatmap", o->heatmaps,
+                     "Draw DIR/heatmap_METRIC.png: a cells.csv column over two grid keys (default "
+                     "the first two)")
+          ->type_name("METRIC[:X,Y]");
+      sub.add_option("--plot", o->plots,
+                     "Draw DIR/plot_METRIC.png: a cells.csv column against a grid key, one curve "
+                     "per series or per value of CURVES")
+          ->type_name("METRIC:X[,CURVES]");
+      o->given["--heatmap"] = sub.get_option("--heatmap");
+      o->given["--plot"] = sub.get_option("--plot");
+      o->given["--scene"] = sub.get_option("--scene");
+      o->given["--grid"] =
+          sub.add_option("--grid", o->grid,
+                         "A grid axis: KEY=LO:HI:N, KEY=LO:HI:N:log or KEY=V1,V2,... (any number; "
+                         "their product); keys as panservo params lists them")
+              ->type_name("KEY=RANGE");
+      o->given["--starts"] =
+          sub.add_option("--starts", o->starts,
+                         "Random starts per cell, at rest in V with phi <= --max-phi (0: the "
+                         "scene's start)")
+              ->check(CLI::Range(0, 1000000));
+      o->given["--seeds"] =
+          sub.add_option("--seeds", o->seeds, "Disturbance and noise seeds per start")
+              ->check(CLI::Range(1, 1000000));
+      o->given["--seed"] = sub.add_option("--seed", o->seed, "Seed of the starts and the run seeds")
+                               ->check(CLI::NonNegativeNumber);
+      o->given["--max-phi"] = sub.add_option("--max-phi", o->max_phi, "Largest phi of a start")
+                                  ->check(CLI::Range(0.0, 1.0));
+      o->given["--tolerance"] = sub.add_option("--tolerance", o->tolerance,
+                                               "Converged: the camera within this of the goal [m]")
+                                    ->check(CLI::Range(1e-6, 10.0));
       sub.add_option("--out", o->out, "Folder for sweep.txt, runs.csv and cells.csv");
+      sub.add_flag("--resume", o->resume,
+                   "Continue an interrupted sweep in --out: its complete rows are kept and "
+                   "their runs skipped");
       sub.add_option("--jobs", o->jobs, "Threads (default: every core)")
           ->check(CLI::Range(0, 1024));
       sub.add_option("--shard", o->shard,
@@ -272,8 +626,16 @@ const Subcommand sweep_command(
           "merge", "Join the folders of a sweep's shards into the files of one unsharded run");
       merge->add_option("--out", *merge_out, "Folder for the merged sweep")->required();
       merge->add_option("shards", *merge_dirs, "The shards' folders")->required();
-      return [o, merge, merge_out, merge_dirs] {
-        return merge->parsed() ? run_merge(*merge_out, *merge_dirs) : run_sweep(*o);
+      auto plot_dir = std::make_shared<std::string>();
+      CLI::App* plot = sub.add_subcommand(
+          "plot", "Draw a finished (or merged) sweep's figures from its cells.csv");
+      plot->add_option("dir", *plot_dir, "The sweep's folder")->required();
+      plot->add_option("--heatmap", o->heatmaps, "As for sweep")->type_name("METRIC[:X,Y]");
+      plot->add_option("--plot", o->plots, "As for sweep")->type_name("METRIC:X[,CURVES]");
+      return [o, merge, merge_out, merge_dirs, plot, plot_dir] {
+        if (merge->parsed()) return run_merge(*merge_out, *merge_dirs);
+        if (plot->parsed()) return run_plot(*o, *plot_dir);
+        return run_sweep(*o);
       };
     });
 

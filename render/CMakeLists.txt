@@ -22,7 +22,8 @@ add_library(panservo_render STATIC
   src/plots_view.cpp
   src/headless.cpp
   src/frame_writer.cpp
-  src/image_compare.cpp)
+  src/image_compare.cpp
+  src/charts.cpp)
 target_include_directories(panservo_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${STB_TRUETYPE_INCLUDE})
 target_link_libraries(panservo_render

@@ -84,6 +84,9 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
       }
     }
   }
+  // The back-end's saturation kinds, from one instance of the base scene.
+  for (const char* kind : Session(base_, {}, upsilon2(base_)).backend().saturation_kinds())
+    saturation_kinds_.emplace_back(kind);
 }
 
 // Upsilon2 depends on the NF and the sensor only: estimated once per distinct pair.
@@ -132,13 +135,18 @@ RunMetrics Sweep::run(std::uint64_t r) const {
   const double tol = spec_.tolerance;
   double inside_since = -1, min_margin = 1e300, effort = 0;
   std::int64_t saturated = 0, k = 0;
+  std::vector<std::int64_t> by_kind(saturation_kinds_.size(), 0);
   for (; k < ticks; ++k) {
     run.step();
     const Sample& smp = run.last();
     const Command& u = smp.out.cmd;
     effort += (u.v1 * u.v1 + u.v3 * u.v3 + u.u2 * u.u2) * dt;
     if (smp.valid) min_margin = std::min(min_margin, margin(smp.y));
-    if (session.backend().saturated()) ++saturated;
+    if (const char* kind = session.backend().saturated()) {
+      ++saturated;
+      for (std::size_t j = 0; j < by_kind.size(); ++j)
+        if (saturation_kinds_[j] == kind) ++by_kind[j];
+    }
     const GoalError e = goal_error(s, smp.x);
     const bool inside = e.position <= tol && e.alpha <= 0.05;
     if (!inside) {
@@ -160,20 +168,30 @@ RunMetrics Sweep::run(std::uint64_t r) const {
   m.max_phi = st.max_phi;
   m.max_eta_rise = st.max_eta_increase;
   m.landmark_lost = st.landmark_lost;
-  m.saturated_share =
-      st.ticks > 0 ? static_cast<double>(saturated) / static_cast<double>(st.ticks) : 0;
+  const auto share = [&](std::int64_t n) {
+    return st.ticks > 0 ? static_cast<double>(n) / static_cast<double>(st.ticks) : 0.0;
+  };
+  m.saturated_share = share(saturated);
+  for (const std::int64_t n : by_kind) m.saturated_by_kind.push_back(share(n));
   m.effort = effort;
   m.min_margin = min_margin < 1e300 ? min_margin : std::nan("");
   m.t_end = session.backend().time();
   return m;
 }
 
+std::uint64_t Sweep::shard_runs() const {
+  const auto k = static_cast<std::uint64_t>(spec_.shard),
+             n = static_cast<std::uint64_t>(spec_.shards);
+  return (runs_ - k + n - 1) / n;
+}
+
 void Sweep::run_all(const std::function<void(const RunMetrics&)>& row,
-                    const std::atomic<bool>* stop) const {
+                    const std::atomic<bool>* stop, std::uint64_t skip) const {
   // This shard's runs, in order; workers take the next index, results are handed out in order.
   std::vector<std::uint64_t> mine;
-  for (std::uint64_t r = static_cast<std::uint64_t>(spec_.shard); r < runs_;
-       r += static_cast<std::uint64_t>(spec_.shards))
+  for (std::uint64_t r = static_cast<std::uint64_t>(spec_.shard) +
+                         skip * static_cast<std::uint64_t>(spec_.shards);
+       r < runs_; r += static_cast<std::uint64_t>(spec_.shards))
     mine.push_back(r);
   std::vector<RunMetrics> done(mine.size());
   std::vector<char> ready(mine.size(), 0);
@@ -218,8 +236,13 @@ std::string Sweep::runs_header() const {
   std::string h = "run,cell";
   for (const GridAxis& a : spec_.axes) add_cell(h, a.key);
   h += ",start,p1_0,p2_0,theta_0,alpha_0,seed,converged,settling_time,final_error,"
-       "final_alpha_error,max_phi,max_eta_rise,landmark_lost,saturated_share,effort,min_margin,"
-       "t_end";
+       "final_alpha_error,max_phi,max_eta_rise,landmark_lost,saturated_share";
+  for (const std::string& kind : saturation_kinds_) {
+    std::string col = "sat_" + kind;
+    std::replace(col.begin(), col.end(), ' ', '_');
+    add_cell(h, col);
+  }
+  h += ",effort,min_margin,t_end";
   return h;
 }
 
@@ -234,7 +257,9 @@ std::string Sweep::runs_row(const RunMetrics& m) const {
   for (double v : {m.settling_time, m.final_error, m.final_alpha_error, m.max_phi, m.max_eta_rise})
     add_cell(r, num(v));
   add_cell(r, std::to_string(m.landmark_lost));
-  for (double v : {m.saturated_share, m.effort, m.min_margin, m.t_end}) add_cell(r, num(v));
+  add_cell(r, num(m.saturated_share));
+  for (const double v : m.saturated_by_kind) add_cell(r, num(v));
+  for (double v : {m.effort, m.min_margin, m.t_end}) add_cell(r, num(v));
   return r;
 }
 
@@ -258,16 +283,18 @@ std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMe
   std::string out = "cell";
   for (const GridAxis& a : axes) add_cell(out, a.key);
   out +=
-      ",runs,converged,success_rate,success_lo95,success_hi95,settling_median,settling_p90,"
+      ",runs,converged,success_rate,success_lo95,success_hi95,lost_rate,settling_median,"
+      "settling_p90,"
       "worst_final_error,max_eta_rise,effort_mean\n";
   std::map<std::uint64_t, std::vector<const RunMetrics*>> by_cell;
   for (const RunMetrics& m : all) by_cell[m.cell].push_back(&m);
   for (const auto& [cell, runs] : by_cell) {
     const double n = static_cast<double>(runs.size());
-    double ok = 0, worst = 0, eta = 0, effort = 0;
+    double ok = 0, lost = 0, worst = 0, eta = 0, effort = 0;
     std::vector<double> settle;
     for (const RunMetrics* m : runs) {
       ok += m->converged;
+      lost += m->landmark_lost > 0;
       worst = std::max(worst, m->final_error);
       eta = std::max(eta, m->max_eta_rise);
       effort += m->effort;
@@ -286,8 +313,8 @@ std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMe
     out += std::to_string(cell);
     out += cell_values(axes, cell);
     add_cell(out, std::to_string(runs.size()));
-    for (double v : {ok, p, std::max(0.0, c - h), std::min(1.0, c + h), q(0.5), q(0.9), worst, eta,
-                     effort / n})
+    for (double v : {ok, p, std::max(0.0, c - h), std::min(1.0, c + h), lost / n, q(0.5), q(0.9),
+                     worst, eta, effort / n})
       add_cell(out, num(v));
     out += '\n';
   }
@@ -327,6 +354,7 @@ RunMetrics parse_runs_row(const std::string& header, const std::string& row,
   m.final_error = get("final_error");
   m.max_eta_rise = get("max_eta_rise");
   m.effort = get("effort");
+  m.landmark_lost = static_cast<int>(get("landmark_lost"));
   return m;
 }
 

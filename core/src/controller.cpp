@@ -48,6 +48,7 @@ ControllerOutput Controller::evaluate_task(const Vec3& z, const Vec3& zdot, doub
   o.f = -nav.grad;              // f = -grad_z phi_z
   const Mat3 Df = -nav.hess;    // Df = -Hessian of phi_z
   const Vec3 fdot = Df * zdot;  // fdot = Df zdot
+  o.fdot = fdot;
   o.e = zdot - o.f;
 
   // Eq. 5 on Pf = (f1, f2), with angle(Pf) lifted to the branch nearest the last one.
@@ -64,13 +65,14 @@ ControllerOutput Controller::evaluate_task(const Vec3& z, const Vec3& zdot, doub
   const double s = std::sin(o.theta_r);
   o.eta0 = 1 - std::cos(o.theta_r);
 
+  // phidot = d(phi_dir)/dPf . Pfdot, with d(phi_dir)/dPf = 2 e2 ang Pf / (r2 + e2)^2
+  // + (-f2, f1) / (r2 + e2).
+  const double q = r2 + e2;
+  const Vec2 dphi = (2 * e2 * ang / (q * q)) * Pf + Vec2(-Pf[1], Pf[0]) / q;
+  o.phidot = dphi.dot(fdot.head<2>());
   double u2;
   if (config_.orientation == Orientation::smooth) {
-    // phidot = d(phi_dir)/dPf . Pfdot, with d(phi_dir)/dPf = 2 e2 ang Pf / (r2 + e2)^2
-    // + (-f2, f1) / (r2 + e2).
-    const double q = r2 + e2;
-    const Vec2 dphi = (2 * e2 * ang / (q * q)) * Pf + Vec2(-Pf[1], Pf[0]) / q;
-    u2 = dphi.dot(fdot.head<2>()) - k.k0 * s;  // eq. 7
+    u2 = o.phidot - k.k0 * s;  // eq. 7
   } else {
     u2 = std::abs(o.theta_r) < kPi / 2 ? -k.k0 * s : k.k0 * s;
   }

@@ -250,11 +250,11 @@ void Box2dBackend::physics_step(const Command& u) {
   u1_ref_ += h * (u.brake ? -u1_ref_ / r.brake_tau : u.v1);
   const double f_drive = m_long * (u1_ref_ - vr_long) / h;
   double f_long = clamp_abs(f_drive, r.max_drive_force);
-  saturated_ = std::abs(f_drive) > r.max_drive_force ? "drive force" : nullptr;
+  saturated_ = std::abs(f_drive) > r.max_drive_force ? kSaturationKinds[0] : nullptr;
   // Traction: the drive takes what it needs up to mu m g, the sideways grip gets the rest
   // of the friction circle (a foot that slips fore-aft holds nothing sideways).
   const double f_max = mu * normal;
-  if (std::abs(f_long) > f_max) saturated_ = "traction";
+  if (std::abs(f_long) > f_max) saturated_ = kSaturationKinds[1];
   f_long = clamp_abs(f_long, f_max);
   const double f_lat_max = std::sqrt(std::max(0.0, f_max * f_max - f_long * f_long));
   const double f_lat = clamp_abs(-m_lat * vr_lat / h, f_lat_max);
@@ -268,7 +268,7 @@ void Box2dBackend::physics_step(const Command& u) {
   const double w_cam = camera_->GetAngularVelocity();
   double tau_pan = i_cam_ * (alphadot_ref_ - w_cam) / h;
   if (std::abs(tau_pan) > r.max_pan_torque) {
-    saturated_ = "pan torque";
+    saturated_ = kSaturationKinds[2];
     tau_pan = clamp_abs(tau_pan, r.max_pan_torque);
     alphadot_ref_ = w_cam + tau_pan * h / i_cam_;
   }
@@ -279,7 +279,7 @@ void Box2dBackend::physics_step(const Command& u) {
   const double tau_limit = std::min(r.max_yaw_torque, mu * normal * r.yaw_lever);
   const double tau_need = i_yaw * (u.u2 - w_rel) / h + tau_pan;
   if (std::abs(tau_need) > tau_limit)
-    saturated_ = tau_limit < r.max_yaw_torque ? "yaw traction" : "yaw torque";
+    saturated_ = tau_limit < r.max_yaw_torque ? kSaturationKinds[3] : kSaturationKinds[4];
   const double tau_yaw = clamp_abs(tau_need, tau_limit);
 
   // Disturbances: Ornstein-Uhlenbeck force and torque, exact discretisation, plus pushes.

@@ -104,6 +104,9 @@ class Box2dBackend final : public RobotBackend {
   // A mouse joint pulls the body towards the target (the GUI's shove).
   bool drag_to(const Vec2* target) override;
   const char* saturated() const override { return saturated_; }
+  std::span<const char* const> saturation_kinds() const override { return kSaturationKinds; }
+  static constexpr const char* kSaturationKinds[] = {"drive force", "traction", "pan torque",
+                                                     "yaw traction", "yaw torque"};
   // Live: ground friction, random disturbance force and torque.
   std::optional<double> param(std::string_view key) const override;
   bool set_param(std::string_view key, double value) override;

@@ -188,7 +188,7 @@ TEST(Sweep, InterruptedSweepKeepsCompleteRows) {
   const std::string log = d + ".log";
   const pid_t pid = test::spawn_process(
       {std::string(PANSERVO_BINARY_DIR) + "/panservo", "sweep", "--scene", kScene, "--grid",
-       "controller.k0=1:8:40", "--starts", "50", "--jobs", "1", "--out", d},
+       "controller.k0=1:8:20", "--starts", "20", "--jobs", "1", "--out", d},
       log);
   ASSERT_GT(pid, 0);
   // Wait (bounded) for some rows, then interrupt.
@@ -206,8 +206,149 @@ TEST(Sweep, InterruptedSweepKeepsCompleteRows) {
   const std::vector<std::string> rows = lines(runs);
   const auto commas = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
   for (const std::string& r : rows) EXPECT_EQ(commas(r), commas(rows[0])) << r;
-  EXPECT_LT(rows.size(), 1u + 40 * 50) << "it was not interrupted";
+  EXPECT_LT(rows.size(), 1u + 20 * 20) << "it was not interrupted";
   EXPECT_NE(slurp(log).find("interrupted after"), std::string::npos) << slurp(log);
+
+  // --resume keeps those rows, runs the rest, and gives the bytes of an uninterrupted sweep,
+  // also after a row cut in half.
+  std::FILE* f = std::fopen((d + "/runs.csv").c_str(), "a");
+  ASSERT_NE(f, nullptr);
+  std::fputs("9999,0,1.5", f);
+  ASSERT_EQ(std::fclose(f), 0);
+  const std::string args =
+      "sweep --scene " + kScene + " --grid controller.k0=1:8:20 --starts 20 --jobs 2 --out ";
+  const test::CmdRun resumed = panservo(args + d + " --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.out;
+  EXPECT_NE(resumed.out.find("resuming after " + std::to_string(rows.size() - 1)),
+            std::string::npos)
+      << resumed.out;
+  const std::string full = fresh("sweep_sigint_full");
+  ASSERT_EQ(panservo(args + full).status, 0);
+  EXPECT_EQ(slurp(d + "/runs.csv"), slurp(full + "/runs.csv"));
+  EXPECT_EQ(slurp(d + "/cells.csv"), slurp(full + "/cells.csv"));
+  // Another sweep in the folder is not resumed.
+  const test::CmdRun other =
+      panservo("sweep --scene " + kScene + " --grid controller.k0=1:8:21 --starts 20 --out " + d +
+               " --resume");
+  EXPECT_EQ(other.status, 2) << other.out;
+  EXPECT_NE(other.out.find("holds another sweep"), std::string::npos) << other.out;
+}
+
+// On Box2D every tick's saturation is counted by kind; the kinds add up to the total.
+TEST(Sweep, SaturationIsCountedPerKind) {
+  const std::string d = fresh("sweep_saturation");
+  const test::CmdRun r = panservo("sweep --scene " + std::string(PANSERVO_SOURCE_DIR) +
+                                  "/assets/scenes/pushed.toml --set sim.duration=6 --seeds 4 "
+                                  "--out " +
+                                  d);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::vector<std::string> rows = lines(slurp(d + "/runs.csv"));
+  std::vector<std::string> head;
+  {
+    std::istringstream is(rows[0]);
+    for (std::string c; std::getline(is, c, ',');) head.push_back(c);
+  }
+  const auto at = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    EXPECT_NE(it, head.end()) << name;
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  const std::size_t total = at("saturated_share");
+  std::vector<std::size_t> kinds;
+  for (const char* k :
+       {"sat_drive_force", "sat_traction", "sat_pan_torque", "sat_yaw_traction", "sat_yaw_torque"})
+    kinds.push_back(at(k));
+  double any = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    std::vector<std::string> c;
+    std::istringstream is(rows[i]);
+    for (std::string v; std::getline(is, v, ',');) c.push_back(v);
+    double sum = 0;
+    for (const std::size_t k : kinds) sum += std::stod(c[k]);
+    EXPECT_NEAR(sum, std::stod(c[total]), 1e-9) << rows[i];
+    any += std::stod(c[total]);
+  }
+  EXPECT_GT(any, 0) << "the shove saturates something";
+}
+
+// A sweep file says what the command line says; options given on the command line win; its
+// mistakes are named by file, line and key, before anything is written.
+TEST(Sweep, ASweepFileIsTheCommandLineAsToml) {
+  const std::string d = fresh("sweep_file");
+  fs::create_directories(d);
+  std::FILE* f = std::fopen((d + "/s.toml").c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs(("scene = \"" + kScene +
+              "\"\ngrid = [\"controller.k0=1:8:3\", \"nf.kind=new,kr\"]\nstarts = 3\n")
+                 .c_str(),
+             f);
+  ASSERT_EQ(std::fclose(f), 0);
+  ASSERT_EQ(panservo("sweep --file " + d + "/s.toml --out " + d + "/a").status, 0);
+  ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --out " + d + "/b").status, 0);
+  EXPECT_EQ(slurp(d + "/a/runs.csv"), slurp(d + "/b/runs.csv"));
+  // --starts on the command line wins over the file's.
+  ASSERT_EQ(panservo("sweep --file " + d + "/s.toml --starts 1 --out " + d + "/c").status, 0);
+  EXPECT_EQ(lines(slurp(d + "/c/runs.csv")).size(), 1u + 3 * 2 * 1);
+
+  const auto refused = [&](const std::string& body, const std::string& says) {
+    std::FILE* g = std::fopen((d + "/bad.toml").c_str(), "w");
+    ASSERT_NE(g, nullptr);
+    std::fputs(body.c_str(), g);
+    ASSERT_EQ(std::fclose(g), 0);
+    const test::CmdRun r = panservo("sweep --file " + d + "/bad.toml --out " + d + "/bad");
+    EXPECT_EQ(r.status, 2) << body << "\n" << r.out;
+    EXPECT_NE(r.out.find(says), std::string::npos) << body << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(d + "/bad")) << body;
+  };
+  refused("starts = 2\ncolour = 1\n", "bad.toml:2: colour: unknown key");
+  refused("grid = [\"controller.k0=1:8:3\"]\nstarts = -1\n", "bad.toml:2: starts:");
+  refused("grid = [\"controller.k9=1:8:3\"]\n", "bad.toml:1: grid:");
+  refused("[[series]]\nscene = \"x.toml\"\n", "needs a name");
+  refused("grid = [\"controller.k0=1:8:3\"\n", "bad.toml:");
+}
+
+// Figures: a heatmap over two keys and curves against one, as PNGs; a figure of a key that is
+// not in the sweep is refused before any run.
+TEST(Sweep, HeatmapAndCurvesAreDrawn) {
+  const std::string d = fresh("sweep_figures");
+  test::CmdRun r = panservo("sweep --scene " + kScene + kGrid +
+                            " --heatmap success_rate --plot settling_median:controller.k0,nf.kind "
+                            "--out " +
+                            d);
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* png : {"/heatmap_success_rate.png", "/plot_settling_median.png"}) {
+    ASSERT_TRUE(fs::exists(d + png)) << r.out;
+    EXPECT_GT(fs::file_size(d + png), 5000u) << png;
+  }
+  r = panservo("sweep plot " + d + " --heatmap max_eta_rise:nf.kind,controller.k0");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::exists(d + "/heatmap_max_eta_rise.png"));
+  const std::string e = fresh("sweep_figures_bad");
+  r = panservo("sweep --scene " + kScene + kGrid + " --heatmap nosuch --out " + e);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("'nosuch' is not a column"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(e));
+  r = panservo("sweep plot " + d + " --heatmap success_rate:controller.k1,nf.kind");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("'controller.k1' is not a column"), std::string::npos) << r.out;
+}
+
+// The Fig. 4 preset runs as shipped (here with fewer levels and seeds) and draws its curves,
+// one folder per series.
+TEST(Sweep, TheFig4PresetRuns) {
+  const std::string d = fresh("sweep_fig4");
+  const test::CmdRun r = panservo("sweep --file " + std::string(PANSERVO_SOURCE_DIR) +
+                                  "/assets/sweeps/fig4.toml --grid disturbance.force_std=0,40 "
+                                  "--seeds 3 --out " +
+                                  d);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::exists(d + "/plot_success_rate.png")) << r.out;
+  for (const char* s : {"/good-traction/cells.csv", "/shifting-slabs/cells.csv"}) {
+    const std::vector<std::string> rows = lines(slurp(d + s));
+    ASSERT_EQ(rows.size(), 3u) << s;
+    // No disturbance: every seed reaches the goal on either ground.
+    EXPECT_EQ(rows[1].rfind("0,0,3,3,1,", 0), 0u) << rows[1];
+  }
 }
 
 }  // namespace

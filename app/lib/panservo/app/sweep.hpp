@@ -41,10 +41,11 @@ struct RunMetrics {
   double final_alpha_error = 0;
   double max_phi = 0, max_eta_rise = 0;
   int landmark_lost = 0;
-  double saturated_share = 0;  // share of ticks with a command beyond a limit
-  double effort = 0;           // integral of v1^2 + v3^2 + u2^2 dt
-  double min_margin = 0;       // smallest distance of y to the image boundary over the run
-  double t_end = 0;            // simulated time when the run stopped
+  double saturated_share = 0;             // share of ticks with a command beyond a limit
+  std::vector<double> saturated_by_kind;  // the same per saturation kind of the back-end
+  double effort = 0;                      // integral of v1^2 + v3^2 + u2^2 dt
+  double min_margin = 0;  // smallest distance of y to the image boundary over the run
+  double t_end = 0;       // simulated time when the run stopped
 };
 
 class Sweep {
@@ -53,15 +54,18 @@ class Sweep {
   Sweep(const Scene& base, const SweepSpec& spec);
 
   std::uint64_t cells() const { return cells_; }
+  // This shard's runs.
+  std::uint64_t shard_runs() const;
   std::uint64_t runs() const { return runs_; }
   // The start of index i: uniform over a box, at rest, in V with phi <= max_phi (docs).
   BodyState start(int i) const;
   // Runs one run (any thread).
   RunMetrics run(std::uint64_t r) const;
-  // Runs this shard's runs on spec.jobs threads; `row` gets each result in run order (from
-  // one thread at a time) as soon as every earlier one is done. Stops early when `stop` is set.
+  // Runs this shard's runs on spec.jobs threads, but its first `skip` (done before: --resume);
+  // `row` gets each result in run order (from one thread at a time) as soon as every earlier
+  // one is done. Stops early when `stop` is set.
   void run_all(const std::function<void(const RunMetrics&)>& row,
-               const std::atomic<bool>* stop = nullptr) const;
+               const std::atomic<bool>* stop = nullptr, std::uint64_t skip = 0) const;
 
   // runs.csv: the header and one row.
   std::string runs_header() const;
@@ -81,6 +85,7 @@ class Sweep {
   std::uint64_t cells_ = 0, runs_ = 0;
   std::uint64_t scene_hash_ = 0;  // of the base scene as written (write_scene)
   std::vector<BodyState> starts_;
+  std::vector<std::string> saturation_kinds_;  // the base scene's back-end's
 };
 
 // cells.csv of runs over `axes`.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <string_view>
 
 #include "panservo/core/types.hpp"
@@ -57,6 +58,8 @@ class RobotBackend {
   // The name of a limit the last step's command hit ("traction", "drive force", "pan torque",
   // ...), or null when none did.
   virtual const char* saturated() const { return nullptr; }
+  // Every name saturated() can return, in a fixed order (a sweep's columns).
+  virtual std::span<const char* const> saturation_kinds() const { return {}; }
 
   // Live parameters (the parameter table's kLive entries of the back-end's scene section, by
   // key): the value now, or nullopt when the back-end does not take `key`. set_param returns

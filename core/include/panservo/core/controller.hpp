@@ -39,9 +39,11 @@ struct ControllerOutput {
   Status status = Status::invalid_measurement;
   Vec3 z = Vec3::Zero(), zdot = Vec3::Zero();
   Vec3 f = Vec3::Zero(), e = Vec3::Zero();  // reference field and graph error e = zdot - f
+  Vec3 fdot = Vec3::Zero();                 // Df zdot, the field's rate along the motion
   double phi = 1, beta = 0;
   double angle_Pf = 0;  // angle of Pf on the branch in use (the lifted angle's next value)
   double phi_dir = 0;   // eq. 5
+  double phidot = 0;    // d(phi_dir)/dt = d(phi_dir)/dPf . (fdot1, fdot2), for either law
   double theta_r = 0, eta0 = 0, eta1 = 0, eta = 0;  // eq. 6, Proposition 1
 };
 

@@ -13,6 +13,9 @@
 
 namespace panservo::render {
 
+struct HeatmapChart;
+struct CurveChart;
+
 class View;
 
 // A drawing failure that the caller should report (shader, font or GL context problems).
@@ -109,6 +112,9 @@ class Renderer {
   // Task view, image view and plots in layout_all(r).
   void draw_all(const Rect& r, const Snapshot& s, const TaskViewOptions& task,
                 const ImageViewOptions& image = {}, const PlotOptions& plots = {});
+  // A sweep's figures (charts.hpp) filling r.
+  void draw_heatmap(const Rect& r, const HeatmapChart& c);
+  void draw_curves(const Rect& r, const CurveChart& c);
   // Flushes queued geometry; the GL state afterwards: blending on, scissor and depth test off,
   // program, vertex array and textures unbound, viewport the whole framebuffer.
   void end_frame();

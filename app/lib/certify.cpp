@@ -1,0 +1,252 @@
+#include "panservo/app/certify.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+namespace panservo {
+
+namespace {
+
+// SplitMix64, as the sweep derives its seeds.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+// Consecutive draws outside V (or above max_phi) after which the box counts as empty.
+constexpr int kMaxTries = 100000;
+
+// A state in the box, in V, with phi <= max_phi; false after kMaxTries misses.
+bool draw_z(std::mt19937_64& rng, const Scene& s, const CertifyBox& b, double max_phi, Vec3& z,
+            long long& draws) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int tries = 0; tries < kMaxTries; ++tries) {
+    ++draws;
+    z[0] = b.p1_lo + (b.p1_hi - b.p1_lo) * u(rng);
+    z[1] = b.p2_lo + (b.p2_hi - b.p2_lo) * u(rng);
+    z[2] = b.alpha_lo + (b.alpha_hi - b.alpha_lo) * u(rng);
+    if (!in_visible_set(s.sensor, z)) continue;
+    if (max_phi < 1 && phi_z_value(s.sensor, s.nf, z) > max_phi) continue;
+    return true;
+  }
+  return false;
+}
+
+void add_to_bound(DisturbanceBound& b, const CertifySample& s) {
+  ++b.samples;
+  const EtaRate& r = s.r;
+  if (r.etadot >= 0) {
+    ++b.nonnegative;
+    if (!b.blocked || r.etadot > b.at.r.etadot) b.at = s;
+    b.blocked = true;
+    b.fore = b.both = 0;
+    return;
+  }
+  if (b.blocked) return;
+  // etadot + fore d < 0 for every |d| < -etadot / |fore|, whatever the sign of d.
+  if (r.fore != 0) {
+    const double d = -r.etadot / std::abs(r.fore);
+    if (d < b.fore) {
+      b.fore = d;
+      b.at = s;
+    }
+  }
+  const double n = std::hypot(r.fore, r.pan);
+  if (n > 0) b.both = std::min(b.both, -r.etadot / n);
+}
+
+// The spec, or SceneError naming what cannot be honoured.
+const CertifySpec& checked(const CertifySpec& spec) {
+  if (spec.samples < 1 || spec.samples > kCertifyMaxSamples)
+    throw SceneError("--samples " + std::to_string(spec.samples) + ": must be in 1.." +
+                     std::to_string(kCertifyMaxSamples));
+  if (spec.cols < 1 || spec.cols > 1000 || spec.rows < 1 || spec.rows > 1000)
+    throw SceneError("--grid " + std::to_string(spec.cols) + "x" + std::to_string(spec.rows) +
+                     ": N and M must be in 1..1000");
+  if (!(spec.eta_level >= 0) || !std::isfinite(spec.eta_level))
+    throw SceneError("--eta-level " + num(spec.eta_level) + ": must be a finite number >= 0");
+  if (!(spec.max_phi > 0 && spec.max_phi <= 1))
+    throw SceneError("--max-phi " + num(spec.max_phi) + ": must be in (0, 1]");
+  if (!(spec.max_speed >= 0 && spec.max_speed <= 100))
+    throw SceneError("--max-speed " + num(spec.max_speed) + ": must be in [0, 100]");
+  if (!(spec.max_pan_rate >= 0 && spec.max_pan_rate <= 100))
+    throw SceneError("--max-pan-rate " + num(spec.max_pan_rate) + ": must be in [0, 100]");
+  return spec;
+}
+
+}  // namespace
+
+void parse_certify_grid(const std::string& text, int& cols, int& rows) {
+  int n = 0, m = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%dx%d%c", &n, &m, &tail) != 2 ||
+      text.find_first_of("+-") != std::string::npos)
+    throw SceneError("--grid " + text + ": expected NxM, e.g. 60x50");
+  if (n < 1 || n > 1000 || m < 1 || m > 1000)
+    throw SceneError("--grid " + text + ": N and M must be in 1..1000");
+  cols = n;
+  rows = m;
+}
+
+EtaRate eta_rate(const Controller& c, const BodyState& x) {
+  EtaRate r;
+  const Vec3 zdot = x.zdot();
+  const ControllerOutput o = c.evaluate_task(x.z(), zdot, x.theta);
+  if (o.status != Status::ok) return r;
+  r.ok = true;
+  r.phi = o.phi;
+  r.theta_r = o.theta_r;
+  r.eta0 = o.eta0;
+  r.eta1 = o.eta1;
+  r.eta = o.eta;
+  const Command& u = o.cmd;
+  const double ct = std::cos(x.theta), st = std::sin(x.theta);
+  // The ideal plant under the command (eqs. 1-4): thetadot = u2, u1dot = v1, alphaddot = v3,
+  // so zddot = B (v1, v3) + u1 u2 b (eq. 12 with eq. 10's command).
+  const Vec3 zddot(u.v1 * ct - x.u1 * st * u.u2, u.v1 * st + x.u1 * ct * u.u2, u.v3);
+  // eta0 = 1 - cos(theta - phi_dir): eta0dot = sin(theta_r) (thetadot - phidot).
+  r.eta0dot = std::sin(o.theta_r) * (u.u2 - o.phidot);
+  // eta1 = phi + |e|^2 / 2: eta1dot = grad phi . zdot + e . (zddot - fdot), grad phi = -f.
+  r.eta1dot = -o.f.dot(zdot) + o.e.dot(zddot - o.fdot);
+  r.etadot = c.upsilon2() * r.eta0dot + r.eta1dot;
+  // A disturbance d on u1dot adds d B1 to zddot, w on alphaddot adds (0, 0, w); neither moves
+  // theta or fdot, so only e . zddot changes.
+  r.fore = o.e[0] * ct + o.e[1] * st;
+  r.pan = o.e[2];
+  return r;
+}
+
+Certify::Certify(const Scene& scene, const CertifySpec& spec)
+    : scene_(scene), spec_(checked(spec)), controller_(make_controller(scene)) {
+  const Vec3 g = scene_.nf.z_goal;
+  if (!(g[1] < 0))
+    throw SceneError("goal.p: p2 = " + num(g[1]) +
+                     " is not in front of the beacon (V needs p2 < 0)");
+  box_ = {g[0] - 3, g[0] + 3, g[1] - 3, 0.0, -kPi / 2, kPi / 2};
+  // Refuse a box (or a max_phi) that holds no state of V before any work: one try.
+  std::mt19937_64 probe(mix(spec_.seed) ^ 0x5DEECE66Dull);
+  Vec3 z;
+  long long draws = 0;
+  if (!draw_z(probe, scene_, box_, spec_.max_phi, z, draws))
+    throw SceneError("no state of V with phi <= " + num(spec_.max_phi) + " in " +
+                     std::to_string(kMaxTries) + " draws of the box");
+  controller_.reset();
+}
+
+CertifyResult Certify::run(const std::function<void(const CertifySample&)>& each) const {
+  CertifyResult res;
+  res.upsilon2 = controller_.upsilon2();
+  res.map.assign(static_cast<std::size_t>(spec_.cols) * static_cast<std::size_t>(spec_.rows), {});
+  std::mt19937_64 rng(mix(spec_.seed));
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double c = spec_.eta_level;
+  res.band_top = std::min(1.0, spec_.max_phi);
+  for (long long i = 0; i < spec_.samples; ++i) {
+    CertifySample s;
+    s.index = i;
+    Vec3 z;
+    if (!draw_z(rng, scene_, box_, spec_.max_phi, z, res.draws))
+      throw SceneError("no state of V with phi <= " + num(spec_.max_phi) + " in " +
+                       std::to_string(kMaxTries) + " draws of the box");
+    s.x.p1 = z[0];
+    s.x.p2 = z[1];
+    s.x.alpha = z[2];
+    s.x.u1 = spec_.max_speed * (2 * u(rng) - 1);
+    s.x.alphadot = spec_.max_pan_rate * (2 * u(rng) - 1);
+    // Half the headings uniform, half within 1e-6..1 rad of phi_dir (log-uniform, either
+    // side): Upsilon2 eta0 makes etadot very negative unless theta_r is small.
+    const double pick = u(rng), uniform = u(rng), mag = u(rng), side = u(rng);
+    s.aligned = pick < 0.5;
+    if (s.aligned) {
+      const double phi_dir = controller_.evaluate_task(z, Vec3::Zero(), 0).phi_dir;
+      const double r = std::pow(10.0, -6 * mag);
+      s.x.theta = phi_dir + (side < 0.5 ? -r : r);
+    } else {
+      s.x.theta = -kPi + 2 * kPi * uniform;
+    }
+    s.r = eta_rate(controller_, s.x);
+    if (!s.r.ok) continue;  // not reached: every state drawn is in V
+    ++res.samples;
+    const EtaRate& r = s.r;
+    if (r.etadot > res.max_etadot) {
+      res.max_etadot = r.etadot;
+      res.argmax = s;
+    }
+    if (r.etadot > 0) ++res.positive;
+    if (r.etadot >= 0 && r.eta > res.c0) {
+      res.c0 = r.eta;
+      res.c0_at = s;
+    }
+    if (r.etadot >= 0 && r.eta < res.c_low) {
+      res.c_low = r.eta;
+      res.c_low_at = s;
+    }
+    res.max_eta = std::max(res.max_eta, r.eta);
+    const int col =
+        std::clamp(static_cast<int>((z[0] - box_.p1_lo) / (box_.p1_hi - box_.p1_lo) * spec_.cols),
+                   0, spec_.cols - 1);
+    const int row =
+        std::clamp(static_cast<int>((z[1] - box_.p2_lo) / (box_.p2_hi - box_.p2_lo) * spec_.rows),
+                   0, spec_.rows - 1);
+    CertifyCell& cell = res.map[static_cast<std::size_t>(row) * spec_.cols + col];
+    ++cell.count;
+    if (r.etadot > 0) ++cell.positive;
+    cell.max_etadot = std::max(cell.max_etadot, r.etadot);
+    if (r.eta > c) {
+      add_to_bound(res.outside, s);
+      if (r.eta < res.band_top) add_to_bound(res.band, s);
+    }
+    if (each) each(s);
+  }
+  return res;
+}
+
+std::string Certify::csv_header() {
+  return "sample,p1,p2,theta,alpha,u1,alphadot,aligned,theta_r,phi,eta0,eta1,eta,eta0dot,eta1dot,"
+         "etadot,fore,pan";
+}
+
+std::string Certify::csv_row(const CertifySample& s) {
+  std::string row = std::to_string(s.index);
+  const EtaRate& r = s.r;
+  for (double v : {s.x.p1, s.x.p2, s.x.theta, s.x.alpha, s.x.u1, s.x.alphadot}) {
+    row += ',';
+    row += num(v);
+  }
+  row += s.aligned ? ",1" : ",0";
+  for (double v :
+       {r.theta_r, r.phi, r.eta0, r.eta1, r.eta, r.eta0dot, r.eta1dot, r.etadot, r.fore, r.pan}) {
+    row += ',';
+    row += num(v);
+  }
+  return row;
+}
+
+std::string Certify::map_csv(const CertifyResult& r) const {
+  std::string out = "col,row,p1_lo,p1_hi,p2_lo,p2_hi,samples,positive,max_etadot\n";
+  const double w = (box_.p1_hi - box_.p1_lo) / spec_.cols;
+  const double h = (box_.p2_hi - box_.p2_lo) / spec_.rows;
+  for (int row = 0; row < spec_.rows; ++row)
+    for (int col = 0; col < spec_.cols; ++col) {
+      const CertifyCell& cell = r.map[static_cast<std::size_t>(row) * spec_.cols + col];
+      out += std::to_string(col) + "," + std::to_string(row) + "," + num(box_.p1_lo + col * w) +
+             "," + num(box_.p1_lo + (col + 1) * w) + "," + num(box_.p2_lo + row * h) + "," +
+             num(box_.p2_lo + (row + 1) * h) + "," + std::to_string(cell.count) + "," +
+             std::to_string(cell.positive) + "," +
+             (cell.count > 0 ? num(cell.max_etadot) : std::string("nan")) + "\n";
+    }
+  return out;
+}
+
+}  // namespace panservo
