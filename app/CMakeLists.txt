@@ -1,6 +1,7 @@
 # The panservo executable. Each subcommand is one cmd_*.cpp that registers itself; the
 # optional ones are built when their library is.
-add_executable(panservo main.cpp cmd_sim.cpp cmd_params.cpp cmd_sweep.cpp cmd_certify.cpp)
+add_executable(panservo main.cpp cmd_sim.cpp cmd_params.cpp cmd_sweep.cpp cmd_certify.cpp
+                        cmd_basin.cpp)
 target_link_libraries(panservo PRIVATE panservo_app panservo_plugins CLI11::CLI11
                                        tomlplusplus::tomlplusplus)
 set_target_properties(panservo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

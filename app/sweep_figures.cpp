@@ -182,6 +182,51 @@ void write_heatmap(const std::string& png, const CellsTable& cells,
            [&](render::Renderer& rd, const render::Rect& r) { rd.draw_heatmap(r, c); });
 }
 
+void write_basin(const std::string& png, const std::vector<double>& p1s,
+                 const std::vector<double>& p2s, const std::vector<double>& outcome,
+                 const std::vector<double>& settling, const std::string& title) {
+  const auto labels = [](const std::vector<double>& v) {
+    std::vector<std::string> out;
+    for (const double x : v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.3g", x);
+      out.emplace_back(b);
+    }
+    return out;
+  };
+  render::HeatmapChart a;
+  a.title = title + ": outcome";
+  a.x_key = "p1 [m]";
+  a.y_key = "p2 [m]";
+  a.metric = "outcome";
+  a.x_values = labels(p1s);
+  a.y_values = labels(p2s);
+  a.value.resize(outcome.size());
+  for (std::size_t i = 0; i < outcome.size(); ++i) a.value[i] = outcome[i] < 0 ? NAN : outcome[i];
+  a.runs.assign(outcome.size(), 1);
+  a.categories = {{"converged", 0.20f, 0.62f, 0.30f},
+                  {"landmark lost", 0.80f, 0.15f, 0.12f},
+                  {"not settled", 0.95f, 0.70f, 0.15f},
+                  {"grey: not a start", 0.85f, 0.85f, 0.85f}};
+  render::HeatmapChart b = a;
+  b.title = title + ": settling time [s]";
+  b.metric = "settling [s]";
+  b.categories.clear();
+  b.value = settling;
+  double lo = 1e300, hi = -1e300;
+  for (const double v : settling)
+    if (std::isfinite(v)) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  b.lo = lo <= hi ? lo : 0;
+  b.hi = lo <= hi ? hi : 1;
+  draw_png(png, 1600, 700, [&](render::Renderer& rd, const render::Rect& r) {
+    rd.draw_heatmap({r.x, r.y, r.w / 2, r.h}, a);
+    rd.draw_heatmap({r.x + r.w / 2, r.y, r.w / 2, r.h}, b);
+  });
+}
+
 void write_curves(const std::string& png, const std::vector<Series>& series,
                   const std::vector<std::string>& grid_keys, PlotSpec spec,
                   const std::string& title) {

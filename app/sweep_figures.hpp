@@ -37,6 +37,13 @@ void write_curves(const std::string& png, const std::vector<Series>& series,
                   const std::vector<std::string>& grid_keys, PlotSpec spec,
                   const std::string& title);
 
+// A basin map (panservo basin): starts over a grid of the task plane, nx x ny values of p1 and
+// p2, coloured by outcome (0 converged, 1 landmark lost, 2 not settled, -1 not a start: outside
+// V or above the phi limit) and by settling time (NaN when not converged); two panels.
+void write_basin(const std::string& png, const std::vector<double>& p1s,
+                 const std::vector<double>& p2s, const std::vector<double>& outcome,
+                 const std::vector<double>& settling, const std::string& title);
+
 // "METRIC[:X,Y]" and "METRIC:X[,CURVES]" as the options give them.
 HeatmapSpec parse_heatmap_spec(const std::string& s);
 PlotSpec parse_plot_spec(const std::string& s);

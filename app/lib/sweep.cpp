@@ -45,6 +45,8 @@ double margin(const Vec3& y) {
 }  // namespace
 
 Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec) {
+  if (!spec_.start_list.empty())
+    spec_.starts = static_cast<int>(std::min<std::size_t>(spec_.start_list.size(), 1u << 30));
   if (spec_.starts < 0 || spec_.starts > 1000000)
     throw SceneError("--starts " + std::to_string(spec_.starts) + ": must be in [0, 1e6]");
   if (spec_.seeds < 1 || spec_.seeds > 1000000)
@@ -61,7 +63,9 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
     throw SceneError("the sweep has more than 2^40 runs");
   runs_ = cells_ * per_cell;
   // The starts, the same in every cell (common random numbers across the grid).
-  if (spec_.starts == 0) {
+  if (!spec_.start_list.empty()) {
+    starts_ = spec_.start_list;
+  } else if (spec_.starts == 0) {
     starts_.push_back(base_.initial);
   } else {
     std::mt19937_64 rng(mix(spec_.seed));

@@ -63,7 +63,12 @@ void Renderer::draw_heatmap(const Rect& r, const HeatmapChart& c) {
       const Rect cell{plot.x + ix * cw, plot.y + plot.h - (iy + 1) * ch, cw, ch};
       const double v = k < c.value.size() ? c.value[k] : NAN;
       const int runs = k < c.runs.size() ? c.runs[k] : 0;
-      if (!std::isfinite(v)) {
+      const bool category = !c.categories.empty() && std::isfinite(v) && v >= 0 &&
+                            v < static_cast<double>(c.categories.size());
+      if (category) {
+        const auto& cat = c.categories[static_cast<std::size_t>(v)];
+        cv.fill_rect(cell, Color{cat.r, cat.g, cat.b, 1});
+      } else if (!std::isfinite(v) || !c.categories.empty()) {
         cv.fill_rect(cell, Color{0.85f, 0.85f, 0.85f, 1});
       } else {
         cv.fill_rect(cell, colour_of((v - c.lo) / span));
@@ -76,7 +81,7 @@ void Renderer::draw_heatmap(const Rect& r, const HeatmapChart& c) {
                   Color{1, 1, 1, 0.8f});
         cv.clip_none();
       }
-      if (cw >= 34 && ch >= 16 && std::isfinite(v)) {
+      if (cw >= 34 && ch >= 16 && std::isfinite(v) && c.categories.empty()) {
         const double t = (v - c.lo) / span;
         cv.text(cell.centre(), format("%.2g", v), FontSize::small,
                 t > 0.6 ? kText : Color{1, 1, 1, 1}, Align::centre, VAlign::middle);
@@ -99,6 +104,19 @@ void Renderer::draw_heatmap(const Rect& r, const HeatmapChart& c) {
           Align::centre, VAlign::top);
   cv.text({plot.x, plot.y - 6}, c.y_key + " (up)", FontSize::normal, kText, Align::left,
           VAlign::bottom);
+  if (!c.categories.empty()) {
+    // A legend of the categories instead of the colour bar.
+    double y = plot.y;
+    for (const auto& cat : c.categories) {
+      cv.fill_rect({plot.x + plot.w + 14, y, 14, 14}, Color{cat.r, cat.g, cat.b, 1});
+      cv.stroke_rect({plot.x + plot.w + 14, y, 14, 14}, 1, kBorder);
+      cv.text({plot.x + plot.w + 14, y + 18}, cat.name, FontSize::small, kText, Align::left,
+              VAlign::top);
+      y += 40;
+    }
+    im.border(r);
+    return;
+  }
   // The colour bar, with the metric's name and ticks.
   const Rect bar{plot.x + plot.w + 18, plot.y, 16, plot.h};
   constexpr int kSteps = 64;

@@ -351,5 +351,31 @@ TEST(Sweep, TheFig4PresetRuns) {
   }
 }
 
+// A basin map: every grid point is a start or says why not, the outcomes are the runs', and
+// the map is drawn; a bad grid is refused.
+TEST(Sweep, BasinMapCoversTheGrid) {
+  const std::string d = fresh("sweep_basin");
+  test::CmdRun r = panservo("basin --scene " + kScene + " --grid 8x6 --out " + d);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::vector<std::string> rows = lines(slurp(d + "/basin.csv"));
+  ASSERT_EQ(rows.size(), 1u + 8 * 6);
+  int starts = 0, converged = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const bool start = rows[i].find(",not_a_start,") == std::string::npos;
+    starts += start;
+    converged += rows[i].find(",converged,") != std::string::npos;
+    if (!start) EXPECT_NE(rows[i].find(",nan,nan,0"), std::string::npos) << rows[i];
+  }
+  EXPECT_GT(converged, 0);
+  EXPECT_LT(starts, 8 * 6) << "the grid's corners lie outside V";
+  EXPECT_NE(r.out.find(std::to_string(starts) + " starts of 48"), std::string::npos) << r.out;
+  EXPECT_GT(fs::file_size(d + "/basin.png"), 5000u);
+  for (const char* bad : {" --grid 1x5", " --grid 10", " --x 2:1", " --max-phi 2"}) {
+    r = panservo("basin --scene " + kScene + bad + " --out " + d + "_bad");
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(d + "_bad")) << bad;
+  }
+}
+
 }  // namespace
 }  // namespace panservo

@@ -26,7 +26,8 @@ struct SweepSpec {
   double tolerance = 0.05;  // converged: camera within this of the goal [m] (and 0.05 rad)
   double hold = 2.0;        // settled: within tolerance and at rest for this long [s]
   int jobs = 1;
-  int shard = 0, shards = 1;  // this process runs the runs r with r % shards == shard
+  int shard = 0, shards = 1;          // this process runs the runs r with r % shards == shard
+  std::vector<BodyState> start_list;  // given starts instead of random ones (a basin map)
 };
 
 // Everything one run gives (docs/sweeps.md, "Metrics").

@@ -14,6 +14,13 @@ struct HeatmapChart {
   std::vector<int> runs;                        // runs of each cell, same layout
   int min_runs = 1;                             // cells with fewer runs are hatched
   double lo = 0, hi = 1;                        // the colour bar's range
+  // Non-empty: each value is the index of a category, drawn in its colour with a legend
+  // instead of the colour bar.
+  struct Category {
+    std::string name;
+    float r, g, b;
+  };
+  std::vector<Category> categories;
 };
 
 struct CurveChart {
