@@ -59,8 +59,8 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   const Scene scene = so.load();
   const std::string plant_name = scene.sim.plant.substr(0, scene.sim.plant.find(':'));
   if (plant_name == "serial" || plant_name == "replay")
-    throw std::runtime_error("emulate needs a simulated plant; the scene's sim.plant is '" +
-                             scene.sim.plant + "'");
+    throw std::invalid_argument("emulate needs a simulated plant; the scene's sim.plant is '" +
+                                scene.sim.plant + "'");
   BackendInstance plant = make_backend(scene);
   Controller controller = make_controller(scene);
 
@@ -68,9 +68,10 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   const double rate = o.rate > 0 ? o.rate : lc.rate;
   const double watchdog = o.watchdog > 0 ? o.watchdog : lc.watchdog;
   if (!serial::baud_supported(o.baud))
-    throw std::runtime_error("--baud " + std::to_string(o.baud) + " is not a supported rate");
+    throw std::invalid_argument("--baud " + std::to_string(o.baud) + " is not a supported rate");
   serial::PosixSerial port(o.port, o.baud);
-  if (!port.open()) throw std::runtime_error(port.error());
+  // A port missing or not a terminal at the start is a mistake in the command (exit 2).
+  if (!port.open()) throw std::invalid_argument(port.error());
   PortSink sink(port);
 
   serial::RobotLinkConfig cfg;
@@ -241,16 +242,17 @@ const Subcommand emulate_command(
       so->add_to(sub);
       sub.add_flag("--onboard", o->onboard,
                    "Run the controller on the robot side; send TELEMETRY, accept PARAMS");
+      // The ranges of link.rate and link.watchdog (panservo params).
       sub.add_option("--rate", o->rate, "Measurement rate [Hz] (default: link.rate or 200)")
-          ->check(CLI::PositiveNumber);
+          ->check(finite_in(0, 1e5, true));
       sub.add_option("--duration", o->duration,
                      "Stop after this many seconds (default: run "
                      "until SIGINT/SIGTERM)")
-          ->check(CLI::NonNegativeNumber);
+          ->check(finite_in(0, 1e6));
       sub.add_option("--watchdog", o->watchdog,
                      "Brake when no valid command came for this long [s] (default: "
                      "link.watchdog or 0.2)")
-          ->check(CLI::PositiveNumber);
+          ->check(finite_in(0, 60, true));
       sub.add_option("--trace", o->trace, "Write the robot's true state as CSV (docs/link.md)")
           ->type_name("OUT.csv");
       return [=] { return run_emulate(*so, *o); };

@@ -153,16 +153,17 @@ ParamChange parse_param_at(const std::string& s) {
 int run_link(const SceneOptions& so, const std::string& robot, double duration,
              const std::string& trace_path, const std::vector<ParamChange>& changes) {
   if (robot.rfind("serial:", 0) != 0)
-    throw std::runtime_error(
+    throw std::invalid_argument(
         "--robot " + robot +
         ": link drives a robot over a serial line: --robot serial:PATH[@BAUD]");
   Scene scene = so.load();
   scene.sim.duration = duration;
   Session session(scene, robot);
   LiveLink* link = session.backend().live_link();
-  if (!link) throw std::runtime_error("--robot " + robot + " is not a live link");
-  // A port missing at the start is a mistake in the command; later it is an unplugged cable.
-  if (!link->stats().port_open) throw std::runtime_error(link->stats().error);
+  if (!link) throw std::invalid_argument("--robot " + robot + " is not a live link");
+  // A port missing (or not a terminal) at the start is a mistake in the command (exit 2); later
+  // it is an unplugged cable.
+  if (!link->stats().port_open) throw std::invalid_argument(link->stats().error);
   std::unique_ptr<BackgroundTrace> bg;
   if (!trace_path.empty()) {
     bg = std::make_unique<BackgroundTrace>(trace_path, session.backend());
@@ -240,7 +241,7 @@ const Subcommand link_command(
           ->type_name("serial:PATH[@BAUD]");
       sub.add_option("--duration", *duration, "Run this many seconds of wall time")
           ->required()
-          ->check(CLI::PositiveNumber);
+          ->check(finite_in(0, 1e6, true));
       sub.add_option("--trace", *trace,
                      "Write the trace to this CSV file as the run goes (flushed every 50 ms)")
           ->type_name("OUT.csv");

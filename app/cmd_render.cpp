@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "command.hpp"
 #include "panservo/render/frame_writer.hpp"
+#include "panservo/scene/backends.hpp"
 #include "progress.hpp"
 #include "run_frames.hpp"
 #include "scene_options.hpp"
@@ -28,6 +30,16 @@ struct RenderOptions {
   bool verbose = false;
 };
 
+// Bounds of what a render may ask for (docs/rendering.md): the frames it writes, the simulated
+// time (sim.duration's range), the trace rows it keeps for the plots, the control ticks it runs.
+constexpr double kMaxFps = 1000, kMaxTime = 1e6, kMaxFrames = 100000, kMaxRows = 1e6,
+                 kMaxTicks = 1e9;
+
+int refuse(const std::string& why) {
+  std::fprintf(stderr, "panservo render: %s\n", why.c_str());
+  return kExitUsage;
+}
+
 int run_render(const RenderOptions& o) {
   int w = 0, h = 0;
   if (!parse_frame_size(o.size, w, h)) {
@@ -38,7 +50,30 @@ int run_render(const RenderOptions& o) {
     return kExitUsage;
   }
   const bool single = o.at >= 0;
+  const double frames_asked = single ? 1 : std::floor(o.duration * o.fps + 1e-9) + 1;
+  if (frames_asked > kMaxFrames) {
+    std::ostringstream os;
+    os << "--duration " << o.duration << " at --fps " << o.fps << " is " << frames_asked
+       << " frames: at most " << kMaxFrames;
+    return refuse(os.str());
+  }
   const Scene scene = o.scene.load();
+  // The run to the last instant drawn: its trace is kept whole for the plots.
+  const double t_end = single ? std::max(o.at, 1.0) : o.duration;
+  const double rows = std::ceil(t_end / scene.sim.sample_every);
+  if (rows > kMaxRows) {
+    std::ostringstream os;
+    os << (single ? "--at " : "--duration ") << (single ? o.at : o.duration) << " s keeps " << rows
+       << " trace rows of sim.sample_every = " << scene.sim.sample_every << " s: at most "
+       << kMaxRows;
+    return refuse(os.str());
+  }
+  if (const double ticks = t_end / make_backend(scene).control_dt; ticks > kMaxTicks) {
+    std::ostringstream os;
+    os << (single ? "--at " : "--duration ") << (single ? o.at : o.duration) << " s is " << ticks
+       << " control ticks: at most " << kMaxTicks;
+    return refuse(os.str());
+  }
 
   try {
     render::ensure_writable_dir(o.out);
@@ -107,11 +142,11 @@ const Subcommand render_command(
           ->type_name("DIR")
           ->capture_default_str();
       sub.add_option("--fps", o->fps, "Frames per second of simulated time")
-          ->check(CLI::PositiveNumber)
+          ->check(finite_in(0, kMaxFps, true))
           ->capture_default_str();
       sub.add_option("--duration", o->duration, "Simulated time to render [s]")
           ->type_name("T")
-          ->check(CLI::PositiveNumber)
+          ->check(finite_in(0, kMaxTime, true))
           ->capture_default_str();
       sub.add_option("--size", o->size, "Image size in pixels")
           ->type_name("WxH")
@@ -124,7 +159,7 @@ const Subcommand render_command(
           ->type_name("OUT.mp4");
       sub.add_option("--at", o->at, "Render one image at simulated time T [s] instead")
           ->type_name("T")
-          ->check(CLI::NonNegativeNumber);
+          ->check(finite_in(0, kMaxTime));
       sub.add_flag("--verbose", o->verbose, "Say which OpenGL renderer and EGL platform it got");
       return [o] { return run_render(*o); };
     });

@@ -2,12 +2,45 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <functional>
+#include <sstream>
+#include <string>
 
 namespace panservo {
 
-// Exit statuses of every subcommand.
+// Exit statuses of every subcommand (README.md): 0 success, 1 a runtime failure (the run could
+// not be done or finished as asked: a write failed, no EGL, a port failed mid-run), 2 bad usage
+// or input (an option, a scene, a --set, a port that is missing or not a terminal, a trace to
+// replay), refused before any work. `check` adds its own 1 and 3 (docs/regression.md).
 inline constexpr int kExitOk = 0, kExitRuntime = 1, kExitUsage = 2;
+
+// A number option's check: finite and in [lo, hi], or (lo, hi] when `open_lo`. CLI11's
+// PositiveNumber and NonNegativeNumber let nan and inf through.
+inline CLI::Validator finite_in(double lo, double hi, bool open_lo = false) {
+  std::ostringstream desc;
+  desc << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
+  return CLI::Validator(
+      [=](std::string& text) {
+        double v = 0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        std::ostringstream os;
+        os << "'" << text.substr(0, 40) << (text.size() > 40 ? "...'" : "'");
+        if (used == 0 || used != text.size() || !std::isfinite(v))
+          return os.str() + " is not a finite number";
+        if (v < lo || v > hi || (open_lo && v == lo)) {
+          os << " is outside " << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
+          return os.str();
+        }
+        return std::string();
+      },
+      desc.str());
+}
 
 struct Subcommand {
   // Adds the subcommand's options to `sub`; returns the function to run once parsed.

@@ -8,6 +8,7 @@
 
 #include "command.hpp"
 #include "panservo/scene/scene.hpp"
+#include "panservo/scene/trace.hpp"
 
 namespace panservo {
 
@@ -68,6 +69,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "panservo: %s\n", e.what());
     return kExitUsage;
   } catch (const std::invalid_argument& e) {  // a bad option value found after parsing
+    std::fprintf(stderr, "panservo: %s\n", e.what());
+    return kExitUsage;
+  } catch (const TraceError& e) {  // a trace to read (replay) that is missing or malformed
     std::fprintf(stderr, "panservo: %s\n", e.what());
     return kExitUsage;
   } catch (const std::exception& e) {

@@ -57,6 +57,56 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(panservo("frobnicate").status, 2);
 }
 
+// A scene file whose first line is a key of 50,000 dotted parts crashed the TOML parser.
+TEST(Cli, DeepKeyFileExitsTwo) {
+  const std::string path = ::testing::TempDir() + "cli_deep.toml";
+  {
+    std::ofstream out(path);
+    out << "a";
+    for (int i = 1; i < 50000; ++i) out << ".a";
+    out << " = 1\n";
+  }
+  const CmdRun r = panservo("sim --scene " + path);
+  EXPECT_EQ(r.status, 2) << r.out.substr(0, 300);
+  EXPECT_NE(r.out.find(path + ":1: a line of 100003 characters"), std::string::npos)
+      << r.out.substr(0, 300);
+  EXPECT_LT(r.out.size(), 400u);
+  std::string key = "a";
+  for (int i = 1; i < 4000; ++i) key += ".a";
+  const CmdRun s = panservo("sim --set " + key + "=1");
+  EXPECT_EQ(s.status, 2) << s.out.substr(0, 300);
+  EXPECT_NE(s.out.find("the key has 4000 dotted parts (at most 32)"), std::string::npos)
+      << s.out.substr(0, 300);
+}
+
+// Values within each key's range that together ask for an absurd run: refused with exit 2
+// before any work, not run for hours or reported as a success.
+TEST(Cli, SimRunBoundsExitTwo) {
+  const CmdRun ticks =
+      panservo("sim --scene " + kExample + " --set sim.duration=1e6 --set sim.dt=1e-6");
+  EXPECT_EQ(ticks.status, 2) << ticks.out;
+  EXPECT_NE(ticks.out.find("--set sim.duration=1e6: sim.duration = 1000000: is 1e+12 control "
+                           "ticks of 1e-06 s: at most 1e+09"),
+            std::string::npos)
+      << ticks.out;
+  const std::string trace = ::testing::TempDir() + "cli_rows.csv";
+  const CmdRun rows = panservo("sim --scene " + kExample +
+                               " --set sim.duration=1e6 --set sim.dt=0.01 --trace " + trace);
+  EXPECT_EQ(rows.status, 2) << rows.out;
+  EXPECT_NE(rows.out.find("the trace would have 1e+08 rows: at most 1e+07"), std::string::npos)
+      << rows.out;
+  // Out of a key's own range: each refused, none run.
+  for (const char* set :
+       {"sim.duration=1e300", "sim.dt=1e-300", "sim.sample_every=4.4e6", "sensor.camera_hz=1e12",
+        "disturbance.force_std=1e300", "sim.duration=nan", "initial.theta=1e300"}) {
+    const CmdRun r = panservo(std::string("sim --set ") + set);
+    EXPECT_EQ(r.status, 2) << set << ": " << r.out;
+    EXPECT_EQ(r.out.find("simulated"), std::string::npos) << set << ": " << r.out;
+  }
+  const CmdRun lat = panservo("sim --set sensor.camera_hz=1e5 --set sensor.latency=10.5");
+  EXPECT_EQ(lat.status, 2) << lat.out;
+}
+
 TEST(Cli, UnwritableTraceIsARuntimeFailure) {
   const CmdRun r = panservo("sim --scene " + kExample + " --trace /nonexistent/dir/t.csv");
   EXPECT_EQ(r.status, 1);

@@ -90,6 +90,56 @@ TEST(Scene, StartOutsideTheVisibleSetIsRefusedWithItsImage) {
   EXPECT_NE(refusal(kMinimal, {"goal.p=[0, 3]"}).find("the goal is outside"), std::string::npos);
 }
 
+// Key depth and line length are bounded before the TOML parser sees the text: a key of 50,000
+// dotted parts overflowed its stack (SIGSEGV), a --set of 60,000 parts check_keys'. Each is
+// refused naming the file and line (or the --set), with the key cut short.
+TEST(Scene, DeepKeysAndLongLinesAreRefusedBeforeParsing) {
+  const std::string base = kMinimal;
+  auto dotted = [](std::size_t parts) {
+    std::string k = "a";
+    for (std::size_t i = 1; i < parts; ++i) k += ".a";
+    return k;
+  };
+  // 50,000 parts: 100,000 characters, so the line bound says it first.
+  std::string m = refusal(dotted(50000) + " = 1\n" + base);
+  EXPECT_EQ(m.rfind("s.toml:1: a line of 100003 characters (at most 8192): a.a.a.a", 0), 0u) << m;
+  EXPECT_LT(m.size(), 200u);
+  // A key within the line bound but of 4,000 parts: the depth bound, on its line.
+  m = refusal(base + dotted(4000) + " = 1\n");
+  EXPECT_EQ(m.rfind("s.toml:9: key a.a.a.a", 0), 0u) << m;
+  EXPECT_NE(m.find("..."), std::string::npos) << m;
+  EXPECT_NE(m.find("has more than 32 dotted parts"), std::string::npos) << m;
+  EXPECT_LT(m.size(), 200u);
+  // In a table header, and spread over a header and its keys or nested inline tables.
+  EXPECT_NE(refusal(base + "[" + dotted(40) + "]\nx = 1\n").find("s.toml:9: key a.a"),
+            std::string::npos);
+  std::string nested = "x = ";
+  for (int i = 0; i < 20; ++i) nested += "{b.c = ";
+  nested += "1" + std::string(20, '}') + "\n";
+  m = refusal(base + nested);
+  EXPECT_NE(m.find("is nested deeper than 32 tables"), std::string::npos) << m;
+  // 32 parts is a key like any other: refused only as unknown.
+  EXPECT_NE(refusal(dotted(32) + " = 1\n" + base).find("unknown key"), std::string::npos);
+  // ... but not under a table: the depth counts from the document's root.
+  EXPECT_NE(refusal(base + dotted(32) + " = 1\n").find("initial.a.a"), std::string::npos);
+  // Dots in strings, numbers and comments are not key parts.
+  EXPECT_EQ(
+      refusal(base + "# " + dotted(100) + "\n[sim]\nplant = \"ideal\" # " + dotted(40) + "\n"),
+      "(accepted)");
+  EXPECT_NE(refusal(base + "[sim]\nplant = \"" + dotted(40) + "\"\n").find("unknown plant"),
+            std::string::npos);
+  // --set: the key's parts, the whole length, and a value of nested inline tables.
+  m = refusal(base, {dotted(60000) + "=1"});
+  EXPECT_EQ(m.rfind("--set a.a.a.a", 0), 0u) << m;
+  EXPECT_NE(m.find("120001 characters (at most 8192)"), std::string::npos) << m;
+  EXPECT_LT(m.size(), 200u);
+  m = refusal(base, {dotted(1000) + "=1"});
+  EXPECT_NE(m.find("the key has 1000 dotted parts (at most 32)"), std::string::npos) << m;
+  m = refusal(base, {"x={" + dotted(100) + "=1}"});
+  EXPECT_NE(m.find("has more than 32 dotted parts"), std::string::npos) << m;
+  EXPECT_EQ(refusal(base, {"controller.k0=4"}), "(accepted)");
+}
+
 TEST(Scene, MissingFileIsNamed) {
   try {
     load_scene_file("no/such/scene.toml");

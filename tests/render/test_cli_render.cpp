@@ -80,6 +80,37 @@ TEST(RenderCommand, BadSizeIsRefused) {
   }
 }
 
+// Numbers that asked for nothing or for everything (frames: -2147483647, bad_alloc, a hang)
+// are refused with exit 2 before any work, naming the option and its range
+// (docs/rendering.md).
+TEST(RenderCommand, AbsurdTimesAndRatesAreRefused) {
+  const std::string out = scratch("absurd").string();
+  struct Case {
+    const char* args;
+    const char* says;
+  };
+  for (const Case& c : {Case{"--fps 1e9", "--fps: '1e9' is outside (0, 1000]"},
+                        Case{"--fps nan", "--fps: 'nan' is not a finite number"},
+                        Case{"--fps inf", "--fps: 'inf' is not a finite number"},
+                        Case{"--fps 0", "--fps: '0' is outside (0, 1000]"},
+                        Case{"--duration 1e300", "--duration: '1e300' is outside (0, 1e+06]"},
+                        Case{"--duration 1e9", "--duration: '1e9' is outside (0, 1e+06]"},
+                        Case{"--duration nan", "not a finite number"},
+                        Case{"--at 1e9", "--at: '1e9' is outside [0, 1e+06]"},
+                        Case{"--at 1e300", "--at: '1e300' is outside [0, 1e+06]"},
+                        Case{"--at nan", "--at: 'nan' is not a finite number"},
+                        Case{"--at -1", "--at: '-1' is outside [0, 1e+06]"},
+                        Case{"--duration 10000", "is 300001 frames: at most 100000"},
+                        Case{"--duration 200 --fps 1000", "is 200001 frames: at most 100000"},
+                        Case{"--at 1e6", "keeps 1e+08 trace rows"}}) {
+    const Result r = run(std::string("render ") + c.args + " --out " + out);
+    EXPECT_EQ(r.status, 2) << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << ": " << r.output;
+    EXPECT_EQ(r.output.find("wrote"), std::string::npos) << c.args << ": " << r.output;
+  }
+  EXPECT_TRUE(fs::is_empty(out));
+}
+
 TEST(RenderCommand, UnwritableFolderIsRefused) {
   const fs::path d = scratch("unwritable");
   std::ofstream(d / "a-file") << "x";

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "panservo/core/plant.hpp"
@@ -437,15 +438,25 @@ TEST(HostLink, SupersededMeasurements) {
   EXPECT_EQ(b.host.counts().measurements, 4u);
 }
 
+// A robot running the controller on board, sending TELEMETRY every tick, its link up.
+struct OnboardBench {
+  static RobotLinkConfig config() {
+    RobotLinkConfig rc;
+    rc.onboard = true;
+    rc.telemetry_every = 1;
+    return rc;
+  }
+  OnboardBench() {
+    b.host.opened(0);
+    b.exchange(0);
+  }
+  Controller ctl{kSensor, NfParams{}, ControllerConfig{}, 1.0};
+  Bench b{config(), &ctl};
+};
+
 TEST(HostLink, OnboardRobotIsMonitored) {
-  ControllerConfig cc;
-  Controller ctl(kSensor, NfParams{}, cc, 1.0);
-  RobotLinkConfig rc;
-  rc.onboard = true;
-  rc.telemetry_every = 1;
-  Bench b(rc, &ctl);
-  b.host.opened(0);
-  b.exchange(0);
+  OnboardBench ob;
+  Bench& b = ob.b;
   EXPECT_EQ(b.host.side(), ControlSide::robot);
   auto ev = b.host.take_events();
   ASSERT_EQ(ev.size(), 1u);
@@ -462,4 +473,143 @@ TEST(HostLink, OnboardRobotIsMonitored) {
   EXPECT_FLOAT_EQ(static_cast<float>(b.host.stats().robot_cmd.v1), static_cast<float>(applied.v1));
   EXPECT_NEAR(b.host.state().p1, kStart.p1, 1e-6);  // the robot's own estimate
   EXPECT_EQ(b.host.stats().robot_period_us, 5000u);
+}
+
+// A MEASUREMENT with valid flags and an absurd value (3.4e38 fits in float32) is
+// refused as invalid: the controller gets no y, ydot or theta of it, the host's state keeps the
+// last plausible one, and no huge command goes out (docs/link.md, "Plausibility").
+TEST(HostLink, ImplausibleMeasurementsAreRefusedAsInvalid) {
+  Bench b;
+  b.connect(1.0);
+  ASSERT_TRUE(b.host.take().valid);
+  const BodyState before = b.host.state();
+  const float huge = 3.4e38f;
+  struct Case {
+    const char* what;
+    Measurement m;
+    double thetadot;
+  };
+  std::vector<Case> cases;
+  for (int i = 0; i < 3; ++i) {
+    Measurement m = meas(1.0);
+    m.ydot[i] = (i % 2 ? -1.0 : 1.0) * huge;
+    cases.push_back({"ydot", m, 0});
+  }
+  for (double theta : {double(huge), -double(huge), 2e6}) {
+    Measurement m = meas(1.0);
+    m.theta = theta;
+    cases.push_back({"theta", m, 0});
+  }
+  {
+    Measurement m = meas(1.0);
+    m.y[1] = 1e30;
+    cases.push_back({"y", m, 0});
+    cases.push_back({"thetadot", meas(1.0), -double(huge)});
+  }
+  double t = 1.0;
+  std::uint64_t refused = 0;
+  for (Case& c : cases) {
+    t += 0.005;
+    c.m.t = t;
+    ASSERT_TRUE(c.m.valid) << c.what;
+    b.robot.control(c.m, c.thetadot, kStart, t);
+    b.to_host(t);
+    ASSERT_TRUE(b.host.fresh()) << c.what;
+    EXPECT_TRUE(b.host.link_up()) << c.what;  // an answer came: the link is not lost
+    const Measurement got = b.host.take();
+    EXPECT_FALSE(got.valid) << c.what;
+    EXPECT_TRUE(got.y.isZero() && got.ydot.isZero()) << c.what;
+    EXPECT_DOUBLE_EQ(got.theta, before.theta) << c.what;
+    EXPECT_EQ(b.host.stats().meas_implausible, ++refused) << c.what;
+    const BodyState s = b.host.state();
+    EXPECT_EQ(s.p1, before.p1) << c.what;
+    EXPECT_EQ(s.u1, before.u1) << c.what;
+    EXPECT_EQ(s.theta, before.theta) << c.what;
+    // What a controller might make of it: beyond the limit, out goes the safe command.
+    ASSERT_TRUE(b.host.command(Command{2e40, 0, 0, false})) << c.what;
+    b.to_robot(t + 0.001);
+    EXPECT_TRUE(b.sent_of<wire::CommandMsg>().back().flags & wire::kCmdBrake) << c.what;
+  }
+  // A plausible one after them is used again.
+  t += 0.005;
+  b.robot.control(meas(t), 0, kStart, t);
+  b.to_host(t);
+  EXPECT_TRUE(b.host.take().valid);
+  EXPECT_EQ(b.host.stats().meas_implausible, refused);
+  // A NaN never crosses the wire: the codec drops the flag that vouched for it, so the
+  // measurement is invalid, and its heading not passed on.
+  Measurement nan_heading = meas(t + 0.002);
+  nan_heading.theta = std::nan("");
+  b.robot.control(nan_heading, 0, kStart, t + 0.002);
+  b.to_host(t + 0.002);
+  const Measurement no_heading = b.host.take();
+  EXPECT_FALSE(no_heading.valid);
+  EXPECT_TRUE(std::isfinite(no_heading.theta));
+  // Values the flags do not vouch for are not looked at: a lost landmark may carry anything.
+  Measurement lost = meas(t + 0.005);
+  lost.valid = false;
+  lost.y[0] = huge;
+  b.robot.control(lost, 0, kStart, t + 0.005);
+  b.to_host(t + 0.005);
+  const Measurement got = b.host.take();
+  EXPECT_FALSE(got.valid);
+  EXPECT_TRUE(got.y.isZero());  // nor passed on
+  EXPECT_EQ(b.host.stats().meas_implausible, refused);
+}
+
+// The limits themselves, one value at a time, for both frames that carry measurements.
+TEST(HostLink, PlausibilityLimits) {
+  wire::MeasurementMsg m;
+  m.flags = wire::kMeasLandmark | wire::kMeasHeading;
+  EXPECT_TRUE(plausible(m));
+  m.y[2] = static_cast<float>(limits::kY);
+  EXPECT_TRUE(plausible(m));
+  m.y[2] = static_cast<float>(limits::kY * 1.01);
+  EXPECT_FALSE(plausible(m));
+  m.flags = wire::kMeasHeading;  // the landmark not seen: y is not looked at
+  EXPECT_TRUE(plausible(m));
+  m.theta = std::numeric_limits<float>::infinity();
+  EXPECT_FALSE(plausible(m));
+  m = {};
+  m.flags = wire::kMeasLandmark | wire::kMeasHeading;
+  m.thetadot = static_cast<float>(limits::kThetadot * 2);
+  EXPECT_FALSE(plausible(m));
+  m.thetadot = 0;
+  m.ydot[0] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(plausible(m));
+
+  wire::Telemetry t;
+  t.flags = wire::kMeasLandmark | wire::kMeasHeading | wire::kTelPhi;
+  EXPECT_TRUE(plausible(t));
+  for (float wire::Telemetry::*f :
+       {&wire::Telemetry::p1, &wire::Telemetry::p2, &wire::Telemetry::alpha, &wire::Telemetry::u1,
+        &wire::Telemetry::alphadot, &wire::Telemetry::v1, &wire::Telemetry::v3,
+        &wire::Telemetry::u2, &wire::Telemetry::phi, &wire::Telemetry::eta, &wire::Telemetry::theta,
+        &wire::Telemetry::thetadot}) {
+    wire::Telemetry bad = t;
+    bad.*f = -3.4e38f;
+    EXPECT_FALSE(plausible(bad));
+    bad.*f = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_FALSE(plausible(bad));
+  }
+}
+
+// TELEMETRY of an onboard robot with an absurd estimate: refused too, so the trace keeps the
+// last plausible state and robot command.
+TEST(HostLink, ImplausibleTelemetryIsRefused) {
+  OnboardBench ob;
+  Bench& b = ob.b;
+  b.robot.control(meas(0.005), 0, kStart, 0.005);
+  b.to_host(0.006);
+  ASSERT_TRUE(b.host.take().valid);
+  const BodyState before = b.host.state();
+  const double v1 = b.host.stats().robot_cmd.v1;
+  BodyState absurd = kStart;
+  absurd.u1 = 3.4e38;
+  b.robot.control(meas(0.010), 0, absurd, 0.010);
+  b.to_host(0.011);
+  EXPECT_FALSE(b.host.take().valid);
+  EXPECT_EQ(b.host.stats().meas_implausible, 1u);
+  EXPECT_EQ(b.host.state().u1, before.u1);
+  EXPECT_EQ(b.host.stats().robot_cmd.v1, v1);
 }

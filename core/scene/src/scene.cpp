@@ -58,19 +58,109 @@ const ParamInfo* schema_entry(std::string_view key) {
   return nullptr;
 }
 
-// Refuses any key the table does not list, or a value of the wrong type.
-void check_keys(const Scene& s, const toml::table& t, const std::string& prefix) {
+// At most `n` characters of `text`, for a message: "abc..." when cut.
+std::string truncated(std::string_view text, std::size_t n = 60) {
+  return text.size() <= n ? std::string(text) : std::string(text.substr(0, n)) + "...";
+}
+
+// Refuses, before the TOML parser sees it, a line longer than kMaxSceneLine or a dotted key of
+// more than kMaxKeyParts parts: the parser recurses on each part (and check_keys on each
+// table), so a key of 50,000 parts would overflow the stack. `where` names the text in the
+// message ("file.toml", or "--set KEY=VALUE" with no line number). Strings and
+// comments are skipped, so a dot inside a value's string does not count.
+void check_bounds(std::string_view text, const std::string& where, bool with_line = true) {
+  const auto refuse = [&](std::size_t line, const std::string& why) {
+    throw SceneError(with_line ? where + ":" + std::to_string(line) + ": " + why
+                               : where + ": " + why);
+  };
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i <= text.size(); ++i) {
+    if (i < text.size() && text[i] != '\n') continue;
+    if (i - line_start > kMaxSceneLine)
+      refuse(line, "a line of " + std::to_string(i - line_start) + " characters (at most " +
+                       std::to_string(kMaxSceneLine) +
+                       "): " + truncated(text.substr(line_start, i - line_start)));
+    ++line;
+    line_start = i + 1;
+  }
+  // A run of bare-key characters, quoted strings, blanks and dots: a key (or a number).
+  const auto bare = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == ' ' || c == '\t';
+  };
+  line = 1;
+  std::size_t run_start = std::string_view::npos, run_line = 1, parts = 1;
+  const auto end_run = [&] {
+    run_start = std::string_view::npos;
+    parts = 1;
+  };
+  const auto in_run = [&](std::size_t at) {
+    if (run_start == std::string_view::npos) {
+      run_start = at;
+      run_line = line;
+    }
+  };
+  std::size_t i = 0;
+  // Skips a string opened at i by `q` (one quote, or three for a multi-line one).
+  const auto skip_string = [&](char q) {
+    const bool multi = text.substr(i, 3) == std::string(3, q);
+    i += multi ? 3 : 1;
+    for (; i < text.size(); ++i) {
+      const char c = text[i];
+      if (c == '\n') {
+        if (!multi) return;  // unterminated: the parser says so
+        ++line;
+      } else if (c == '\\' && q == '"') {
+        if (i + 1 < text.size() && text[i + 1] == '\n') ++line;
+        ++i;
+      } else if (c == q && (!multi || text.substr(i, 3) == std::string(3, q))) {
+        i += multi ? 3 : 1;
+        return;
+      }
+    }
+  };
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c == '"' || c == '\'') {
+      in_run(i);
+      skip_string(c);
+      continue;
+    }
+    if (c == '.') {
+      in_run(i);
+      if (++parts > kMaxKeyParts)
+        refuse(run_line, "key " + truncated(text.substr(run_start, i - run_start)) +
+                             " has more than " + std::to_string(kMaxKeyParts) + " dotted parts");
+    } else if (bare(c)) {
+      if (c != ' ' && c != '\t') in_run(i);
+    } else {
+      end_run();
+      if (c == '#')
+        while (i < text.size() && text[i] != '\n') ++i;
+      if (i < text.size() && text[i] == '\n') ++line;
+    }
+    ++i;
+  }
+}
+
+// Refuses any key the table does not list, or a value of the wrong type; and tables nested
+// deeper than kMaxKeyParts (inline tables can nest a dotted key in another's value).
+void check_keys(const Scene& s, const toml::table& t, const std::string& prefix,
+                std::size_t depth = 1) {
   for (const auto& [k, node] : t) {
     const std::string path =
         prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (depth > kMaxKeyParts)
+      throw SceneError(s.source + ": key " + truncated(path) + " is nested deeper than " +
+                       std::to_string(kMaxKeyParts) + " tables");
     if (const ParamInfo* p = schema_entry(path)) {
       if (!has_type(node, p->type)) s.fail(path, std::string("expected ") + type_name(p->type));
       if (p->type == ParamType::table_array)
-        for (const auto& e : *node.as_array()) check_keys(s, *e.as_table(), path + "[]");
+        for (const auto& e : *node.as_array()) check_keys(s, *e.as_table(), path + "[]", depth + 1);
       continue;
     }
     if (const toml::table* sub = node.as_table()) {
-      check_keys(s, *sub, path);
+      check_keys(s, *sub, path, depth + 1);
       continue;
     }
     s.fail(path, "unknown key (see docs/scenes.md)");
@@ -83,6 +173,15 @@ void apply_override(toml::table& root, const std::string& ov) {
   if (eq == std::string::npos || eq == 0)
     throw SceneError("--set " + ov + ": expected key=value, e.g. --set controller.k0=4");
   const std::string key = ov.substr(0, eq), text = ov.substr(eq + 1);
+  const std::string where = "--set " + truncated(ov);
+  if (ov.size() > kMaxSceneLine)
+    throw SceneError(where + ": " + std::to_string(ov.size()) + " characters (at most " +
+                     std::to_string(kMaxSceneLine) + ")");
+  if (const auto parts = std::count(key.begin(), key.end(), '.') + 1;
+      static_cast<std::size_t>(parts) > kMaxKeyParts)
+    throw SceneError(where + ": the key has " + std::to_string(parts) + " dotted parts (at most " +
+                     std::to_string(kMaxKeyParts) + ")");
+  check_bounds("v = " + text, where, false);
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + text);
@@ -312,6 +411,7 @@ Scene parse_scene(std::string_view text, const std::string& source,
   Scene s;
   s.source = source;
   s.overrides = overrides;
+  check_bounds(text, source);
   auto doc = std::make_shared<SceneDocument>();
   try {
     doc->table = toml::parse(text, source);

@@ -4,13 +4,14 @@
 #include "panservo/replay/replay_backend.hpp"
 #include "panservo/scene/backends.hpp"
 #include "panservo/scene/scene.hpp"
+#include "panservo/scene/trace.hpp"
 
 namespace panservo {
 
 namespace {
 
 BackendInstance make_replay(const Scene& scene, std::string_view arg) {
-  if (arg.empty()) throw std::runtime_error("the replay back-end needs a trace: replay:FILE.csv");
+  if (arg.empty()) throw TraceError("the replay back-end needs a trace: replay:FILE.csv");
   auto r = std::make_unique<ReplayBackend>(std::string(arg), scene.sensor);
   const double period = r->row_period();
   return {std::move(r), period};

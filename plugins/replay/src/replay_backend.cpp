@@ -48,19 +48,18 @@ ReplayBackend::ReplayBackend(const std::string& path, const SensorModel& sensor)
     r.eta = row[crec[4]];
     for (int c : cextra) r.extra.push_back(row[c]);
     if (!std::isfinite(r.t) || (!rows_.empty() && r.t < rows_.back().t))
-      throw std::runtime_error(path + ":" + std::to_string(tf.lines[k]) +
-                               ": time goes backwards or is not a number");
+      throw TraceError(path + ":" + std::to_string(tf.lines[k]) +
+                       ": time goes backwards or is not a number");
     rows_.push_back(std::move(r));
   }
   if (rows_.size() < 2)
-    throw std::runtime_error(path + ": a replay needs at least two rows, the trace has " +
-                             std::to_string(rows_.size()));
+    throw TraceError(path + ": a replay needs at least two rows, the trace has " +
+                     std::to_string(rows_.size()));
   std::vector<double> gaps;
   for (std::size_t i = 1; i < rows_.size(); ++i) gaps.push_back(rows_[i].t - rows_[i - 1].t);
   std::nth_element(gaps.begin(), gaps.begin() + static_cast<long>(gaps.size() / 2), gaps.end());
   period_ = gaps[gaps.size() / 2];
-  if (!(period_ > 0))
-    throw std::runtime_error(path + ": rows are not spaced in time (median spacing 0)");
+  if (!(period_ > 0)) throw TraceError(path + ": rows are not spaced in time (median spacing 0)");
   t_ = start_time();
 }
 

@@ -18,7 +18,38 @@ std::string fmt_ms(double s) {
   return b;
 }
 
+bool within(double v, double limit) {
+  return std::abs(v) <= limit;  // false for NaN
+}
+
+bool within(const std::array<float, 3>& v, double limit) {
+  return within(v[0], limit) && within(v[1], limit) && within(v[2], limit);
+}
+
 }  // namespace
+
+bool plausible(const wire::MeasurementMsg& m) {
+  using namespace limits;
+  if ((m.flags & wire::kMeasLandmark) && !(within(m.y, kY) && within(m.ydot, kYdot))) return false;
+  if ((m.flags & wire::kMeasHeading) && !(within(m.theta, kTheta) && within(m.thetadot, kThetadot)))
+    return false;
+  return true;
+}
+
+bool plausible(const wire::Telemetry& m) {
+  using namespace limits;
+  wire::MeasurementMsg mm;
+  mm.flags = m.flags & (wire::kMeasLandmark | wire::kMeasHeading);
+  mm.y = m.y;
+  mm.ydot = m.ydot;
+  mm.theta = m.theta;
+  mm.thetadot = m.thetadot;
+  if (!plausible(mm)) return false;
+  if ((m.flags & wire::kTelPhi) && !(within(m.phi, kPhi) && within(m.eta, kPhi))) return false;
+  return within(m.p1, kPosition) && within(m.p2, kPosition) && within(m.alpha, kAlpha) &&
+         within(m.u1, kSpeed) && within(m.alphadot, kAlphadot) && within(m.v1, kMaxCommand) &&
+         within(m.v3, kMaxCommand) && within(m.u2, kMaxCommand);
+}
 
 std::string describe(const HostEvent& e) {
   char b[256];
@@ -185,7 +216,11 @@ void HostLink::on_measurement(const wire::Frame& f, double now) {
       ++stats_.unknown;
       return;
     }
-    meas_ = from_wire(m, now - origin_);
+    if (!plausible(m)) {
+      refuse_implausible(now);
+    } else {
+      accept(m, now);
+    }
     if (meas_.valid) {
       const Vec3 z = c_inv(sensor_, meas_.y), zd = J(sensor_, meas_.y) * meas_.ydot;
       if (z.allFinite() && zd.allFinite()) {
@@ -203,18 +238,22 @@ void HostLink::on_measurement(const wire::Frame& f, double now) {
       ++stats_.unknown;
       return;
     }
-    wire::MeasurementMsg mm;
-    mm.t_us = m.t_us;
-    mm.flags = m.flags & (wire::kMeasLandmark | wire::kMeasHeading);
-    mm.y = m.y;
-    mm.ydot = m.ydot;
-    mm.theta = m.theta;
-    mm.thetadot = m.thetadot;
-    meas_ = from_wire(mm, now - origin_);
-    state_ = {m.p1, m.p2, m.theta, m.alpha, m.u1, m.alphadot};
-    stats_.robot_cmd = {m.v1, m.v3, m.u2, (m.flags & wire::kTelBrake) != 0};
-    stats_.robot_phi = (m.flags & wire::kTelPhi) ? m.phi : std::nan("");
-    stats_.robot_eta = (m.flags & wire::kTelPhi) ? m.eta : std::nan("");
+    if (!plausible(m)) {
+      refuse_implausible(now);
+    } else {
+      wire::MeasurementMsg mm;
+      mm.t_us = m.t_us;
+      mm.flags = m.flags & (wire::kMeasLandmark | wire::kMeasHeading);
+      mm.y = m.y;
+      mm.ydot = m.ydot;
+      mm.theta = m.theta;
+      mm.thetadot = m.thetadot;
+      accept(mm, now);
+      state_ = {m.p1, m.p2, m.theta, m.alpha, m.u1, m.alphadot};
+      stats_.robot_cmd = {m.v1, m.v3, m.u2, (m.flags & wire::kTelBrake) != 0};
+      stats_.robot_phi = (m.flags & wire::kTelPhi) ? m.phi : std::nan("");
+      stats_.robot_eta = (m.flags & wire::kTelPhi) ? m.eta : std::nan("");
+    }
     stats_.robot_estopped = (m.flags & wire::kTelEstop) != 0;
   }
   if (fresh_) ++stats_.meas_superseded;
@@ -233,6 +272,23 @@ void HostLink::on_measurement(const wire::Frame& f, double now) {
     send(e);
     estop_on_robot_ = false;
   }
+}
+
+void HostLink::accept(const wire::MeasurementMsg& m, double now) {
+  meas_ = from_wire(m, now - origin_);
+  // What the flags do not vouch for is not passed on (a lost landmark's y may be anything).
+  if (!(m.flags & wire::kMeasLandmark)) {
+    meas_.y.setZero();
+    meas_.ydot.setZero();
+  }
+  if (!(m.flags & wire::kMeasHeading)) meas_.theta = state_.theta;
+}
+
+void HostLink::refuse_implausible(double now) {
+  ++stats_.meas_implausible;
+  meas_ = Measurement{};  // nothing of the frame: y = ydot = 0, not valid
+  meas_.t = now - origin_;
+  meas_.theta = state_.theta;
 }
 
 void HostLink::poll(double now) {
@@ -289,8 +345,9 @@ bool HostLink::command(const Command& u) {
   cmd_due_ = false;
   if (!link_up_ || side_ != ControlSide::host) return false;
   Command c = u;
-  if (estop_wanted_ || !std::isfinite(c.v1) || !std::isfinite(c.v3) || !std::isfinite(c.u2))
-    c = Controller::safe_command();
+  // Not finite (NaN fails every comparison) or beyond the limit, which float32 also holds.
+  const auto sane = [](double v) { return std::abs(v) <= limits::kMaxCommand; };
+  if (estop_wanted_ || !sane(c.v1) || !sane(c.v3) || !sane(c.u2)) c = Controller::safe_command();
   send(to_wire(c, meas_seq_, config_.command_expiry));
   ++counts_.commands;
   return true;

@@ -180,6 +180,15 @@ void SerialBackend::service(double t) {
     stats_.cmd_latency_p99_us = meters_.recent_p99_us();
     update_latency_locked();
   }
+  // Refused measurements are counted, and said at most once a meter window (0.5 s).
+  if (const std::uint64_t n = link_.stats().meas_implausible;
+      n > implausible_said_ && t - implausible_said_at_ >= 0.5) {
+    implausible_said_ = n;
+    implausible_said_at_ = t;
+    log(std::to_string(n) +
+        " measurement(s) refused as invalid so far: a value not finite or beyond the "
+        "plausibility limits (docs/link.md)");
+  }
 }
 
 void SerialBackend::update_latency_locked() {
@@ -289,6 +298,7 @@ void SerialBackend::send_brake() {
 
 void SerialBackend::reset(const BodyState& start) {
   link_.reset(now(), start);
+  implausible_said_ = 0;
   meters_.clear_latency();
   parser_.clear_stats();
   std::lock_guard<std::mutex> lk(mu_);

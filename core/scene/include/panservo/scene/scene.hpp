@@ -4,6 +4,7 @@
 #pragma once
 
 #include <any>
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -23,6 +24,12 @@ class SceneError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// Bounds checked before the TOML parser sees a scene file or a --set (docs/scenes.md): a key
+// of at most this many dotted parts (tables included: `[a.b]` then `c.d = 1` is 4), a line of
+// at most this many characters. Beyond them the parser's recursion would overflow the stack.
+inline constexpr std::size_t kMaxKeyParts = 32;
+inline constexpr std::size_t kMaxSceneLine = 8192;
 
 struct SceneDocument;  // the parsed TOML, with source lines (scene layer only)
 

@@ -37,6 +37,29 @@ struct HostLinkConfig {
 
 using panservo::ControlSide;
 
+// Plausibility limits of what a robot reports (docs/link.md, "Plausibility"): far beyond any
+// real robot, but finite, so that a corrupt or hostile frame with valid flags and a value like
+// 3.4e38 never reaches the controller, a command, the trace or the wire. A MEASUREMENT or
+// TELEMETRY with a flagged value not finite or beyond its limit is used as an invalid
+// measurement (HostLinkStats::meas_implausible); a command beyond kMaxCommand is sent as the
+// safe one.
+namespace limits {
+inline constexpr double kY = 100;           // |y_i|, image units (the visible set is |y| < 1)
+inline constexpr double kYdot = 1e4;        // |ydot_i| [1/s]
+inline constexpr double kTheta = 1e6;       // |theta| [rad] (unwrapped heading)
+inline constexpr double kThetadot = 1e3;    // |thetadot| [rad/s]
+inline constexpr double kPosition = 1e6;    // |p1|, |p2| [m] (TELEMETRY)
+inline constexpr double kAlpha = 1e6;       // |alpha| [rad] (TELEMETRY, unwrapped)
+inline constexpr double kSpeed = 1e3;       // |u1| [m/s] (TELEMETRY)
+inline constexpr double kAlphadot = 1e4;    // |alphadot| [rad/s] (TELEMETRY)
+inline constexpr double kMaxCommand = 1e6;  // |v1|, |v3|, |u2| of a command, sent or reported
+inline constexpr double kPhi = 1e12;        // |phi|, |eta| (TELEMETRY)
+}  // namespace limits
+
+// True when every value the frame's flags vouch for is finite and within `limits`.
+bool plausible(const wire::MeasurementMsg& m);
+bool plausible(const wire::Telemetry& m);
+
 // Where the host link writes its frames: a Transport in SerialBackend.
 class FrameSink {
  public:
@@ -73,7 +96,8 @@ std::string describe(const HostEvent& e);
 
 // Counters since reset(); the running totals are in counts().
 struct HostLinkStats : LinkReport {
-  std::uint64_t meas_superseded = 0;  // arrived while an earlier one still waited for take()
+  std::uint64_t meas_superseded = 0;   // arrived while an earlier one still waited for take()
+  std::uint64_t meas_implausible = 0;  // refused as invalid: a value beyond `limits`
 };
 
 class HostLink {
@@ -137,6 +161,10 @@ class HostLink {
   // A new event of `type` at `now`, for its fields to be filled.
   HostEvent& event(HostEventType type, double now);
   void on_measurement(const wire::Frame& f, double now);
+  // A plausible measurement becomes meas_ (only the values its flags vouch for).
+  void accept(const wire::MeasurementMsg& m, double now);
+  // The frame's values are not used: the measurement is invalid, at the last heading.
+  void refuse_implausible(double now);
 
   HostLinkConfig config_;
   SensorModel sensor_;

@@ -112,6 +112,8 @@ class SerialBackend final : public RobotBackend, public LiveLink {
   HostLink link_;
   LinkMeters meters_;
   double last_reopen_ = -1e9;
+  std::uint64_t implausible_said_ = 0;  // HostLinkStats::meas_implausible last logged
+  double implausible_said_at_ = -1e9;
 
   std::atomic<ControlSide> side_{ControlSide::host};  // link_.side(), for any thread
   std::atomic<bool> estop_req_{false};
