@@ -30,15 +30,18 @@ install_missing() {
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# build [TARGET...]: configure, then build the targets (default: everything, tests included).
 build() {
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPANSERVO_SERIAL_FUZZ=ON >/dev/null
-  cmake --build build -j"${JOBS:-2}"
+  local targets=()
+  [ $# -gt 0 ] && targets=(--target "$@")
+  cmake --build build -j"${JOBS:-2}" "${targets[@]}"
 }
 
 case "${1:-}" in
   run)
     install_missing
-    build
+    build panservo panservo_video   # the main job only, not the tests
     shift
     exec build/panservo "$@"
     ;;

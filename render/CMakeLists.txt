@@ -28,6 +28,15 @@ target_include_directories(panservo_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
                                            PRIVATE ${STB_TRUETYPE_INCLUDE})
 target_link_libraries(panservo_render
   PUBLIC panservo_scene panservo_core opencv_core OpenGL::OpenGL OpenGL::EGL
-  PRIVATE opencv_imgproc opencv_videoio PkgConfig::SPNG Threads::Threads)
+  PRIVATE opencv_imgproc PkgConfig::SPNG Threads::Threads ${CMAKE_DL_LIBS})
 target_include_directories(panservo_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(panservo_render PRIVATE GL_GLEXT_PROTOTYPES=1)
+
+# The video encoder, loaded by FrameWriter only when a video is asked for (its OpenCV videoio
+# brings some 200 shared libraries that no other start of panservo needs).
+add_library(panservo_video MODULE src/video_module.cpp)
+target_link_libraries(panservo_video PRIVATE opencv_core opencv_imgproc opencv_videoio)
+target_include_directories(panservo_video SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(panservo_video PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+                                                PREFIX "lib")
+add_dependencies(panservo_render panservo_video)

@@ -1,11 +1,13 @@
 #include "panservo/render/frame_writer.hpp"
 
+#include <dlfcn.h>
 #include <spng.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
+#include <memory>
 #include <stdexcept>
 
 namespace panservo::render {
@@ -40,23 +42,46 @@ void write_png_rgb(const std::string& path, const std::uint8_t* rgba, int width,
   if (!closed) throw std::runtime_error("cannot write " + path + " (disk full?)");
 }
 
+// The video module (video_module.cpp), loaded on first use: beside the executable, or where
+// PANSERVO_VIDEO_MODULE says.
 struct FrameWriter::Video {
-  cv::VideoWriter writer;
+  void* (*open)(const char*, double, int, int, char*, std::size_t) = nullptr;
+  int (*write)(void*, const std::uint8_t*, int, int) = nullptr;
+  void (*close)(void*) = nullptr;
+  void* writer = nullptr;
 };
+
+namespace {
+
+std::string video_module_path() {
+  if (const char* env = std::getenv("PANSERVO_VIDEO_MODULE"); env && *env) return env;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::string name = "libpanservo_video.so";
+  if (ec) return name;
+  for (const auto& dir : {exe.parent_path(), exe.parent_path().parent_path() / "lib"})
+    if (std::filesystem::exists(dir / name)) return (dir / name).string();
+  return name;  // the loader's search path
+}
+
+}  // namespace
 
 FrameWriter::FrameWriter(const Options& o) : o_(o) {
   if (!o_.video.empty()) {
-    const std::string ext = std::filesystem::path(o_.video).extension().string();
-    const int fourcc = (ext == ".avi" || ext == ".AVI")
-                           ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
-                           : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-    video_ = new Video;
-    if (!video_->writer.open(o_.video, fourcc, o_.fps, cv::Size(o_.width, o_.height), true)) {
-      delete video_;
-      video_ = nullptr;
-      throw std::runtime_error("cannot open the video " + o_.video +
-                               " for writing (use .mp4 or .avi in a writable folder)");
-    }
+    const std::string path = video_module_path();
+    void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!lib)
+      throw std::runtime_error("video output needs " + path + ", which did not load: " + dlerror());
+    auto v = std::make_unique<Video>();
+    v->open = reinterpret_cast<decltype(v->open)>(dlsym(lib, "panservo_video_open"));
+    v->write = reinterpret_cast<decltype(v->write)>(dlsym(lib, "panservo_video_write"));
+    v->close = reinterpret_cast<decltype(v->close)>(dlsym(lib, "panservo_video_close"));
+    if (!v->open || !v->write || !v->close)
+      throw std::runtime_error(path + " is not panservo's video module");
+    char err[512] = "";
+    v->writer = v->open(o_.video.c_str(), o_.fps, o_.width, o_.height, err, sizeof err);
+    if (!v->writer) throw std::runtime_error(err);
+    video_ = v.release();
     video_thread_ = std::thread([this] { video_worker(); });
   }
   if (!o_.dir.empty()) {
@@ -75,6 +100,7 @@ FrameWriter::~FrameWriter() {
   cv_space_.notify_all();
   for (std::thread& t : workers_) t.join();
   if (video_thread_.joinable()) video_thread_.join();
+  if (video_) video_->close(video_->writer);
   delete video_;
 }
 
@@ -150,13 +176,11 @@ void FrameWriter::video_worker() {
       video_q_.pop_front();
       ++busy_;
     }
-    const cv::Mat m(o_.height, o_.width, CV_8UC4, job.rgba.data());
-    cv::Mat bgr;
-    cv::cvtColor(m, bgr, cv::COLOR_RGBA2BGR);
-    video_->writer.write(bgr);
+    const int rc = video_->write(video_->writer, job.rgba.data(), o_.width, o_.height);
     {
       std::lock_guard<std::mutex> lk(m_);
       --busy_;
+      if (rc != 0 && !error_) error_ = "cannot write a frame to the video " + o_.video;
     }
     cv_space_.notify_all();
   }

@@ -15,3 +15,10 @@ file(GLOB_RECURSE cxx_files CONFIGURE_DEPENDS
 add_test(NAME Habits.Format
          COMMAND ${PANSERVO_CLANG_FORMAT} --style=file --dry-run -Werror ${cxx_files}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# Start-up: no codec or video library is mapped before a subcommand asks for one.
+if(TARGET panservo)
+  add_test(NAME Habits.StartupLibraries
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:panservo> -P
+                   ${CMAKE_CURRENT_SOURCE_DIR}/check_startup_libs.cmake)
+endif()
