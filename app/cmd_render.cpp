@@ -13,6 +13,7 @@
 #include "progress.hpp"
 #include "run_frames.hpp"
 #include "scene_options.hpp"
+#include "stop_signal.hpp"
 
 namespace panservo {
 
@@ -109,13 +110,23 @@ int run_render(const RenderOptions& o) {
   Progress progress(static_cast<std::uint64_t>(total), "frames");
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::uint8_t> rgba;
-  for (int k = first; k <= last; ++k) {
+  // Ctrl-C or SIGTERM: the frame in hand is written, the PNGs and the video closed validly.
+  StopSignal::install();
+  int written = 0;
+  for (int k = first; k <= last && !StopSignal::requested(); ++k, ++written) {
     frames->draw(single ? o.at : k / o.fps, rgba);
     writer.submit(k, std::move(rgba));
     rgba = {};
     progress.update(static_cast<std::uint64_t>(k - first + 1));
   }
   writer.finish();
+  if (StopSignal::requested()) {
+    std::fprintf(stderr,
+                 "panservo render: interrupted after %d frames (frame_%05d.png .. "
+                 "frame_%05d.png in %s, each complete)\n",
+                 written, first, first + written - 1, o.out.c_str());
+    return StopSignal::exit_status();
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (single) {
     std::printf("panservo render: wrote %s (%dx%d, view %s, t = %.3f s)\n",

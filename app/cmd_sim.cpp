@@ -11,6 +11,7 @@
 #include "panservo/core/capabilities.hpp"
 #include "panservo/scene/trace.hpp"
 #include "scene_options.hpp"
+#include "stop_signal.hpp"
 
 namespace panservo {
 
@@ -50,7 +51,13 @@ int run_sim(const SceneOptions& opts, const std::string& trace_path, const std::
     session.runner().add_sink(csv.get());
   }
   const auto t0 = std::chrono::steady_clock::now();
-  session.run_to_end();
+  // Ctrl-C or SIGTERM: the tick in hand is finished and the trace ends with a whole row.
+  StopSignal::install();
+  Runner& run = session.runner();
+  for (std::int64_t i = run.stats().ticks; i < session.total_ticks() && !StopSignal::requested();
+       ++i)
+    run.step();
+  run.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (csv) csv->flush();
 
@@ -64,6 +71,11 @@ int run_sim(const SceneOptions& opts, const std::string& trace_path, const std::
       session.backend().name(), r.time(), err.position, err.alpha, st.max_phi,
       st.max_eta_increase <= kEtaTolerance ? "yes" : "no", st.max_eta_increase, st.landmark_lost,
       wall, wall > 0 ? r.time() / wall : 0.0);
+  if (StopSignal::requested()) {
+    std::fprintf(stderr, "sim: interrupted at t = %.3f s%s%s\n", r.time(),
+                 csv ? "; the trace is complete up to there: " : "", trace_path.c_str());
+    return StopSignal::exit_status();
+  }
   return kExitOk;
 }
 

@@ -9,6 +9,7 @@
 
 #include "panels/panels.hpp"
 #include "scene_editor.hpp"
+#include "sweep_ui.hpp"
 
 namespace panservo::gui {
 
@@ -47,6 +48,7 @@ Scene lane_scene(const Scene& base, int i, std::string* label) {
 GuiApp::GuiApp(const Scene& scene, const GuiOptions& opts, Settings& settings)
     : base_(scene), opts_(opts), settings_(settings) {
   renderer_ = std::make_unique<render::Renderer>();
+  sweep_ui_ = std::make_unique<SweepUi>();
   rebuild_sim();
 }
 
@@ -237,6 +239,11 @@ std::string GuiApp::summary() {
   out += " | lanes " + std::to_string(lanes()) + " | backend " + backend;
   out += robot_summary();
   if (estopped_) out += " | e-stop engaged";
+  if (sweep_ui_->basin_on && sweep_ui_->have_overlay) {
+    std::string b = sweep_ui_->overlay.label;
+    std::replace(b.begin(), b.end(), '\n', ' ');
+    out += " | " + b + (sweep_ui_->overlay.stale ? " (stale)" : "");
+  }
   if (!message_.empty()) {
     std::string m = message_;
     std::replace(m.begin(), m.end(), '\n', ' ');
@@ -258,6 +265,7 @@ void GuiApp::build(float fb_scale) {
     if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) reset();
     if (ImGui::IsKeyPressed(GLFW_KEY_F, false))
       for (LaneView& l : lanes_) l.view_set = false;
+    if (ImGui::IsKeyPressed(GLFW_KEY_B, false)) set_basin(!sweep_ui_->basin_on);
   }
   if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) screenshot_ = true;
 
@@ -267,12 +275,14 @@ void GuiApp::build(float fb_scale) {
   image_panel();
   plots_panel();
   file_popups();
+  sweep_panel();
 
   interactive_ = dragging_ == 1 || ImGui::IsAnyItemActive();
   if (settings_.ghost &&
       (ghost_dirty_ || settings_.ghost_from_now || (ghost_coarse_ && !interactive_)))
     predict(interactive_);
   if (!settings_.ghost) ghost_samples_.clear();
+  basin_update(false);
 }
 
 }  // namespace panservo::gui

@@ -13,11 +13,13 @@
 #include "panservo/scene/scene.hpp"
 #include "settings.hpp"
 #include "sim_thread.hpp"
+#include "sweep_job.hpp"
 
 struct ImGuiIO;
 
 namespace panservo::gui {
 class SceneEditor;
+struct SweepUi;
 }  // namespace panservo::gui
 
 namespace panservo {
@@ -98,6 +100,27 @@ class GuiApp {
   // Writes the predicted trajectory as drawn, as a trace (the columns of panservo sim).
   void dump_ghost(const std::string& path);
 
+  // The Sweep panel (panels/sweep_panel.cpp): shown or hidden; a sweep of lane 1's scene over
+  // grid specs ("controller.k0=1:8:3", at most two) with `starts` starts and `seeds` seeds,
+  // as the panel's Run button starts it (false and a message when refused).
+  void show_sweep_panel(bool on);
+  bool run_sweep(const std::vector<std::string>& axes, int starts, int seeds, int seed);
+  void cancel_sweep();
+  // The heatmap's metric by name (success_rate, lost_rate, settling_median, final_error,
+  // effort); false when there is none of that name.
+  bool set_sweep_metric(const std::string& name);
+  // The centre of the heatmap's cell (ix along axis 1, iy along axis 2) as drawn in the last
+  // frame, in ImGui's coordinates; false when there is no such cell on screen.
+  bool sweep_cell_centre(int ix, int iy, float* x, float* y) const;
+  // Loads a cell of the finished sweep: its values into the sliders, its worst run into the
+  // views (as clicking the cell does).
+  void load_sweep_cell(long cell);
+  // The basin overlay of the task view on or off (key B).
+  void set_basin(bool on);
+  // Blocks until the sweep ("sweep") or a fresh basin map ("basin") is done (scripts' wait);
+  // false on time-out.
+  bool wait_for(const std::string& what, double timeout_s = 600);
+
   // Capability panels (app/gui/panels/panels.hpp), drawn when lane 1's back-end has theirs.
   void trace_panel();
   void timeline_panel();
@@ -115,6 +138,12 @@ class GuiApp {
   void image_panel();
   void plots_panel();
   void file_popups();
+  void sweep_panel();
+  void sweep_heatmap();
+  void poll_sweep();
+  void basin_update(bool force);
+  void start_basin();
+  void finish_basin(SweepJob::Result r);
   void capability_panels_ui();
   void find_robot();
   std::string robot_summary() const;
@@ -160,6 +189,8 @@ class GuiApp {
   bool trace_recording_ = false, scrubbed_ = false;
   std::string trace_path_;
   std::shared_ptr<req::SharedText> trace_error_ = std::make_shared<req::SharedText>();
+
+  std::unique_ptr<SweepUi> sweep_ui_;  // the Sweep panel and the basin overlay
 };
 
 }  // namespace panservo::gui

@@ -20,6 +20,7 @@ int key_code(const std::string& k) {
   if (k == "f") return GLFW_KEY_F;
   if (k == "f12") return GLFW_KEY_F12;
   if (k == "e") return GLFW_KEY_E;
+  if (k == "b") return GLFW_KEY_B;
   return -1;
 }
 
@@ -58,8 +59,28 @@ Script Script::load(const std::string& path) {
       std::istringstream(e.target) >> e.value;
     } else if (e.command == "drop" || e.command == "save") {
       ok = ok && !e.target.empty();
-    } else if (e.command == "compare" || e.command == "record" || e.command == "video") {
+    } else if (e.command == "compare" || e.command == "record" || e.command == "video" ||
+               e.command == "basin") {
       ok = ok && (e.target == "on" || e.target == "off");
+    } else if (e.command == "sweep") {
+      for (std::string a; is >> a;) e.args.push_back(a);
+      ok = ok &&
+           (e.target == "on" || e.target == "off" || e.target == "cancel" ||
+            (e.target == "run" && !e.args.empty()) || (e.target == "metric" && e.args.size() == 1));
+      for (const std::string& a : e.args)  // starts=N, seeds=N, seed=N: whole numbers
+        if (const auto eq = a.find('=');
+            eq != std::string::npos && a.find(':') == std::string::npos &&
+            a.find(',') == std::string::npos &&
+            (a.rfind("starts=", 0) == 0 || a.rfind("seeds=", 0) == 0 || a.rfind("seed=", 0) == 0))
+          ok = ok && a.size() > eq + 1 &&
+               a.find_first_not_of("0123456789", eq + 1) == std::string::npos && a.size() - eq < 9;
+    } else if (e.command == "wait") {
+      ok = ok && (e.target == "sweep" || e.target == "basin");
+    } else if (e.command == "click") {
+      int ix = -1, iy = -1;
+      ok = ok && e.target == "cell" && static_cast<bool>(is >> ix >> iy) && ix >= 0 && iy >= 0;
+      e.args = {std::to_string(ix), std::to_string(iy)};
+      e.frames = 2;
     } else {
       ok = false;
     }
@@ -95,6 +116,35 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       app.record_trace(e.target == "on");  // as the Record the trace button does
     } else if (e.command == "compare" && frame == e.frame) {
       app.set_compare(e.target == "on");  // as View > Comparison mode does
+    } else if (e.command == "basin" && frame == e.frame) {
+      app.set_basin(e.target == "on");  // as key B and View > Basin overlay do
+    } else if (e.command == "wait" && frame == e.frame) {
+      app.wait_for(e.target);
+    } else if (e.command == "sweep" && frame == e.frame) {
+      if (e.target == "on" || e.target == "off") app.show_sweep_panel(e.target == "on");
+      if (e.target == "cancel") app.cancel_sweep();               // as the panel's Cancel
+      if (e.target == "metric") app.set_sweep_metric(e.args[0]);  // as the metric combo
+      if (e.target == "run") {  // the panel's fields, then its Run
+        std::vector<std::string> axes;
+        int starts = 0, seeds = 1, seed = 0;
+        for (const std::string& a : e.args) {
+          if (a.rfind("starts=", 0) == 0)
+            starts = std::stoi(a.substr(7));
+          else if (a.rfind("seeds=", 0) == 0)
+            seeds = std::stoi(a.substr(6));
+          else if (a.rfind("seed=", 0) == 0)
+            seed = std::stoi(a.substr(5));
+          else
+            axes.push_back(a);
+        }
+        app.run_sweep(axes, starts, seeds, seed);
+      }
+    } else if (e.command == "click" && frame >= e.frame && frame <= e.frame + 2) {
+      // Frame f: hover the cell's centre; f+1: press; f+2: release.
+      float x = 0, y = 0;
+      if (app.sweep_cell_centre(std::stoi(e.args[0]), std::stoi(e.args[1]), &x, &y))
+        io.MousePos = {x, y};
+      io.MouseDown[0] = frame == e.frame + 1;
     } else if (e.command == "press") {
       const int k = key_code(e.target);
       if (frame == e.frame) io.KeysDown[k] = true;

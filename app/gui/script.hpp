@@ -13,6 +13,17 @@
 //   96 video on                       # recording the window's frames (PNG) on or off
 //   97 drop other.toml                # a file dropped on the window
 //   99 save out.toml                  # as File > Save scene as
+//   100 sweep on                      # the Sweep panel shown (off: hidden)
+//   101 sweep run controller.k0=1:8:3 controller.k1=0.5:4:3 starts=2 seeds=1 seed=0
+//                                     # the panel's fields set to that sweep, and Run pressed
+//   102 sweep cancel                  # the panel's Cancel
+//   102 sweep metric settling_median  # the heatmap's metric (success_rate, lost_rate,
+//                                     # settling_median, final_error, effort)
+//   103 wait sweep                    # this frame waits until the sweep has finished
+//   110 click cell 2 1                # the mouse clicks the heatmap's cell (axis 1 index 2,
+//                                     # axis 2 index 1): hover, press, release over 3 frames
+//   120 basin on                      # the task view's basin overlay on or off (as key B)
+//   121 wait basin                    # this frame waits until the basin map is fresh
 #pragma once
 
 #include <string>
@@ -35,6 +46,7 @@ struct ScriptEvent {
   int frames = 1;
   bool shift = false;
   int line = 0;
+  std::vector<std::string> args;  // the rest of the line (sweep run's specs, click's cell)
 };
 
 class Script {

@@ -247,7 +247,7 @@ const P kCore[] = {
     {{.key = "sim.seed",
       .type = ParamType::integer,
       .def = 0,
-      .range = {0.0, 1e15},
+      .range = {0.0, 9007199254740992.0},  // 2^53: every whole number below is a double
       .label = "seed",
       .help = "seed of the random disturbances and sensor noise"},
      [](const SceneConfig& c) -> double { return static_cast<double>(c.sim.seed); },

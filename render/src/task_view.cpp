@@ -2,6 +2,8 @@
 // the trajectory and extra polylines, the beacon, the goal, the robot, axes and legend.
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "panservo/render/style.hpp"
 #include "renderer_impl.hpp"
@@ -65,6 +67,32 @@ void task_axes(Canvas& canvas, const Rect& r, const ViewTransform& v) {
   canvas.text({r.x + r.w - 8, r.y + r.h - 8}, "x [m]", FontSize::small, kMuted, Align::right,
               VAlign::bottom);
   canvas.text({r.x + 8, r.y + 36}, "y [m]", FontSize::small, kMuted, Align::left, VAlign::top);
+}
+
+constexpr Color kBasinColour[3] = {
+    {0.10f, 0.72f, 0.22f, 1}, {0.88f, 0.16f, 0.12f, 1}, {1.00f, 0.68f, 0.05f, 1}};
+constexpr const char* kBasinName[3] = {"basin: converged", "basin: landmark lost",
+                                       "basin: not settled"};
+
+// The basin map's cells, translucent, each a rectangle about its grid point.
+void basin_cells(Canvas& cv, const Rect& r, const ViewTransform& v, const BasinOverlay& b) {
+  const std::size_t nx = b.p1.size(), ny = b.p2.size();
+  if (nx < 2 || ny < 2 || b.outcome.size() != nx * ny) return;
+  const double hx = (b.p1.back() - b.p1.front()) / static_cast<double>(nx - 1) / 2;
+  const double hy = (b.p2.back() - b.p2.front()) / static_cast<double>(ny - 1) / 2;
+  const float a = b.stale ? 0.18f : 0.42f;
+  for (std::size_t j = 0; j < ny; ++j)
+    for (std::size_t i = 0; i < nx; ++i) {
+      const int oc = b.outcome[j * nx + i];
+      if (oc < 0 || oc > 2) continue;
+      const Vec2 lo = v.world_to_pixel(r, {b.p1[i] - hx, b.p2[j] - hy});
+      const Vec2 hi = v.world_to_pixel(r, {b.p1[i] + hx, b.p2[j] + hy});
+      Color c = kBasinColour[oc];
+      c.a = a;
+      cv.fill_rect({std::min(lo.x(), hi.x()), std::min(lo.y(), hi.y()), std::abs(hi.x() - lo.x()),
+                    std::abs(hi.y() - lo.y())},
+                   c);
+    }
 }
 
 class TaskView final : public View {
@@ -170,6 +198,8 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
     }
   }
 
+  if (o.basin) basin_cells(cv, r, v, *o.basin);
+
   if (o.field_arrows && o.arrow_spacing_px >= 8) {
     const double sp = o.arrow_spacing_px;
     for (double py = r.y + sp / 2; py < r.y + r.h; py += sp) {
@@ -224,6 +254,8 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
     if (!pl.label.empty()) legend_items.emplace_back(pl.label, pl.color);
   }
   if (o.visible_boundary) legend_items.emplace_back("boundary of V", kBoundary);
+  if (o.basin && !o.basin->outcome.empty())
+    for (int k = 0; k < 3; ++k) legend_items.emplace_back(kBasinName[k], kBasinColour[k]);
 
   // Beacon: the bar and its three features at (s h, 0).
   const double h = s.sensor.h;
@@ -277,6 +309,23 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
     Rect lr = r;
     lr.y += 30;
     im.legend(lr, legend_items, false);
+  }
+  if (o.basin && !o.basin->label.empty()) {
+    // What the basin map was computed for (lines split at '\n'), above the metre ticks.
+    std::vector<std::string> lines;
+    for (std::size_t a = 0, b; a <= o.basin->label.size(); a = b + 1) {
+      b = std::min(o.basin->label.find('\n', a), o.basin->label.size());
+      lines.push_back(o.basin->label.substr(a, b - a));
+    }
+    if (o.basin->stale) lines.back() += "   (stale)";
+    double tw = 0;
+    for (const std::string& l : lines) tw = std::max<double>(tw, cv.text_width(l, FontSize::small));
+    const double lh = 16, y = r.y + r.h - 30 - lh * static_cast<double>(lines.size());
+    cv.fill_rect({r.x + 30, y, tw + 12, lh * static_cast<double>(lines.size()) + 4},
+                 Color{1, 1, 1, 0.82f});
+    for (std::size_t k = 0; k < lines.size(); ++k)
+      cv.text({r.x + 36, y + 2 + lh * (static_cast<double>(k) + 0.5)}, lines[k], FontSize::small,
+              o.basin->stale ? kWarn : kText, Align::left, VAlign::middle);
   }
   im.border(r);
   cv.clip_none();

@@ -1,11 +1,16 @@
 // The panservo executable as a user runs it: exit statuses, summary, trace file.
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/process.hpp"
@@ -122,6 +127,43 @@ TEST(Cli, HelpExplainsEveryOption) {
   EXPECT_EQ(sim.status, 0);
   for (const char* opt : {"--scene", "--trace", "--set", "--seed", "--robot"})
     EXPECT_NE(sim.out.find(opt), std::string::npos) << opt;
+}
+
+// SIGTERM in the middle of a long sim: the trace ends with a whole row, exit 143.
+TEST(Cli, SimEndsTheTraceWithAWholeRowOnSigterm) {
+  const std::string trace = std::string(PANSERVO_BINARY_DIR) + "/tests/app/sigterm_trace.csv";
+  const std::string log = trace + ".log";
+  std::remove(trace.c_str());
+  const pid_t pid = panservo::test::spawn_process(
+      {std::string(PANSERVO_BINARY_DIR) + "/panservo", "sim", "--scene", kExample, "--set",
+       "sim.duration=20000", "--set", "sim.sample_every=0.002", "--trace", trace},
+      log);
+  ASSERT_GT(pid, 0);
+  // Bounded wait for rows, then the signal; the child is ended whatever happens.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (panservo::test::slurp(trace).size() < 20000 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(pid, SIGTERM);
+  int st = 0;
+  const auto killer = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (waitpid(pid, &st, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > killer) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &st, 0);
+      FAIL() << "sim did not stop on SIGTERM";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(WIFEXITED(st)) << panservo::test::slurp(log);
+  EXPECT_EQ(WEXITSTATUS(st), 143) << panservo::test::slurp(log);
+  EXPECT_NE(panservo::test::slurp(log).find("interrupted at t = "), std::string::npos);
+  const std::string text = panservo::test::slurp(trace);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n') << "a row cut in half";
+  const std::vector<std::string> rows = lines(trace);
+  ASSERT_GT(rows.size(), 2u);
+  const auto commas = [](const std::string& r) { return std::count(r.begin(), r.end(), ','); };
+  for (const std::string& r : rows) ASSERT_EQ(commas(r), commas(rows[0])) << r;
 }
 
 }  // namespace

@@ -316,6 +316,139 @@ TEST(GuiReplay, ScrubsARecordedRun) {
   EXPECT_NEAR(field(r.out, R"(sim t ([0-9.]+) s)"), 3.0, 0.02) << r.out;  // paused at the scrub
 }
 
+// The Sweep panel as a user drives it: a 3 x 3 sweep of k0 and k1 with 2 starts runs in the
+// background, a click on a heatmap cell puts its gains into the sliders (the saved scene) and
+// its worst run (largest final_error, as panservo sweep's runs.csv says) into the views.
+TEST(GuiSweep, PanelRunsASweepAndAClickLoadsACellAndItsWorstRun) {
+  const std::string dir = tmp("gui_sweep");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string saved = dir + "/saved.toml", shot = dir + "/sweep.png";
+  write(dir + "/script.txt",
+        "2 sweep on\n"
+        "3 sweep run controller.k0=1:8:3 controller.k1=0.5:4:3 starts=2\n"
+        "4 wait sweep\n"
+        "8 click cell 2 1\n"  // k0 = 8, k1 = 2.25: cell 2 * 3 + 1 = 7
+        "14 save " +
+            saved + "\n");
+  const CmdRun r =
+      sh(kBin + " gui --headless --deterministic --frames 18 --size 1280x720 --scene " + kScene +
+         " --script " + dir + "/script.txt --screenshot " + shot);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("gui: sweep done: 18 runs over 9 cells"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gui: loaded sweep cell 7: controller.k0 = 8, controller.k1 = 2.25"),
+            std::string::npos)
+      << r.out;
+  // The sliders' scene, and the simulation's controller, have the cell's gains; the saved
+  // scene, with the run's seed, loads again.
+  const panservo::Scene s = panservo::load_scene_file(saved);
+  const std::string saved_seed =
+      std::to_string(static_cast<std::uint64_t>(*panservo::get_param(s, "sim.seed")));
+  EXPECT_DOUBLE_EQ(*panservo::get_param(s, "controller.k0"), 8.0);
+  EXPECT_DOUBLE_EQ(*panservo::get_param(s, "controller.k1"), 2.25);
+  EXPECT_DOUBLE_EQ(field(r.out, R"(k0 ([0-9.]+))"), 8.0) << r.out;
+  EXPECT_DOUBLE_EQ(field(r.out, R"(k1 ([0-9.]+))"), 2.25) << r.out;
+
+  // The same sweep from the command line: the cell's run with the largest final error is the
+  // start and seed the GUI restarted from.
+  const CmdRun cli = sh(kBin + " sweep --scene " + kScene +
+                        " --grid controller.k0=1:8:3 --grid controller.k1=0.5:4:3 --starts 2 "
+                        "--out " +
+                        dir + "/cli");
+  ASSERT_EQ(cli.status, 0) << cli.out;
+  std::istringstream runs(slurp(dir + "/cli/runs.csv"));
+  std::string line;
+  std::getline(runs, line);
+  std::vector<std::string> head;
+  for (std::stringstream hs(line); std::getline(hs, line, ',');) head.push_back(line);
+  auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+  };
+  double worst = -1, p1 = 0, p2 = 0, theta = 0;
+  std::string seed;
+  while (std::getline(runs, line)) {
+    std::vector<std::string> c;
+    for (std::stringstream ls(line); std::getline(ls, line, ',');) c.push_back(line);
+    if (c.size() != head.size() || c[col("cell")] != "7") continue;
+    if (const double e = std::stod(c[col("final_error")]); e > worst) {
+      worst = e;
+      p1 = std::stod(c[col("p1_0")]);
+      p2 = std::stod(c[col("p2_0")]);
+      theta = std::stod(c[col("theta_0")]);
+      seed = c[col("seed")];
+    }
+  }
+  ASSERT_GE(worst, 0) << "no runs of cell 7 in " << dir << "/cli/runs.csv";
+  EXPECT_NEAR(s.initial.p1, p1, 1e-6);
+  EXPECT_NEAR(s.initial.p2, p2, 1e-6);
+  EXPECT_NEAR(s.initial.theta, theta, 1e-6);
+  EXPECT_EQ(saved_seed, seed);
+  // The panel is drawn: its heatmap's colours are on screen.
+  EXPECT_GT(colours(cv::imread(shot)), 200);
+}
+
+// Pixels of the task view (1280 x 720 with the default panel sizes) that differ between a and b
+// by more than 24 in some channel, and the mean change of (G - R) over them.
+int changed_pixels(const cv::Mat& a, const cv::Mat& b, double* green_shift) {
+  int n = 0;
+  double shift = 0;
+  for (int y = 50; y < 690; ++y)
+    for (int x = 345; x < 750; ++x) {
+      const cv::Vec3b p = a.at<cv::Vec3b>(y, x), q = b.at<cv::Vec3b>(y, x);
+      if (std::abs(p[0] - q[0]) <= 24 && std::abs(p[1] - q[1]) <= 24 && std::abs(p[2] - q[2]) <= 24)
+        continue;
+      ++n;
+      shift += (p[1] - p[2]) - (q[1] - q[2]);
+    }
+  *green_shift = n ? shift / n : 0;
+  return n;
+}
+
+// The basin overlay: toggled on, it is computed in the background for the current gains and
+// drawn in the task view (mostly green on the example: most starts converge); a gain changed
+// afterwards makes it stale until it is computed again.
+TEST(GuiBasin, OverlayIsDrawnForTheCurrentGainsAndGoesStale) {
+  const std::string dir = tmp("gui_basin");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto run = [&](const std::string& name, const std::string& script) {
+    write(dir + "/" + name + ".txt", script);
+    return sh(kBin + " gui --headless --deterministic --frames 10 --size 1280x720 --scene " +
+              kScene + " --script " + dir + "/" + name + ".txt --screenshot " + dir + "/" + name +
+              ".png");
+  };
+  const CmdRun off = run("off", "2 press space\n");
+  const CmdRun on = run("on", "2 press space\n3 press b\n4 wait basin\n");
+  ASSERT_EQ(off.status, 0) << off.out;
+  ASSERT_EQ(on.status, 0) << on.out;
+  const std::regex label(
+      R"(basin 25x19 for k0 3 k1 2 [^|]*: ([0-9]+) converged, ([0-9]+) lost, ([0-9]+) not settled)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(on.out, m, label)) << on.out;
+  const int converged = std::stoi(m[1]), total = converged + std::stoi(m[2]) + std::stoi(m[3]);
+  EXPECT_GT(total, 300) << on.out;  // of the 475 grid points, those in V
+  EXPECT_GT(converged, total / 2) << on.out;
+  EXPECT_EQ(on.out.find("(stale)"), std::string::npos) << on.out;
+  EXPECT_EQ(off.out.find("basin"), std::string::npos) << off.out;
+  double green = 0;
+  const int n = changed_pixels(cv::imread(dir + "/on.png"), cv::imread(dir + "/off.png"), &green);
+  EXPECT_GT(n, 405 * 640 / 10) << "the overlay changed too little of the task view";
+  EXPECT_GT(green, 10) << "the overlay's cells are not mostly green";
+
+  // k1 changed after the map: it says so, and is not recomputed before the change settles.
+  const CmdRun stale =
+      run("stale", "2 press space\n3 basin on\n4 wait basin\n6 set controller.k1 3.5\n");
+  ASSERT_EQ(stale.status, 0) << stale.out;
+  EXPECT_NE(stale.out.find("basin 25x19 for k0 3 k1 2 "), std::string::npos) << stale.out;
+  EXPECT_NE(stale.out.find("(stale)"), std::string::npos) << stale.out;
+  // Waited for: a fresh map for the new k1.
+  const CmdRun fresh = run(
+      "fresh", "2 press space\n3 basin on\n4 wait basin\n6 set controller.k1 3.5\n7 wait basin\n");
+  ASSERT_EQ(fresh.status, 0) << fresh.out;
+  EXPECT_NE(fresh.out.find("| basin 25x19 for k0 3 k1 3.5 "), std::string::npos) << fresh.out;
+  EXPECT_EQ(fresh.out.find("(stale)"), std::string::npos) << fresh.out;
+}
+
 }  // namespace
 
 namespace panservo {

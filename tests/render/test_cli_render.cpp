@@ -1,12 +1,19 @@
 // panservo render end to end: defaults, one image, and the refusals (bad size, unwritable
 // folder, no EGL platform), each with a clear message and a non-zero exit.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
+
+#include <chrono>
+#include <thread>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include "common/process.hpp"
+#include "panservo/render/image_compare.hpp"
 
 namespace {
 
@@ -128,6 +135,43 @@ TEST(RenderCommand, MissingEglPlatformIsReported) {
                         "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json");
   EXPECT_EQ(r2.status, 1) << r2.output;
   EXPECT_NE(r2.output.find("EGL"), std::string::npos) << r2.output;
+}
+
+// Ctrl-C in the middle of a render: every PNG written is whole, the video is closed, exit 130.
+TEST(RenderCommand, InterruptLeavesWholeFilesAndExits130) {
+  const fs::path d = scratch("sigint");
+  const std::string log = (d / "log").string();
+  const pid_t pid = panservo::test::spawn_process(
+      {std::string(PANSERVO_BINARY_DIR) + "/panservo", "render", "--duration", "1000", "--fps",
+       "30", "--size", "320x240", "--out", (d / "f").string(), "--video", (d / "v.avi").string()},
+      log);
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(d / "f" / "frame_00010.png") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(pid, SIGINT);
+  int st = 0;
+  const auto killer = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (waitpid(pid, &st, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > killer) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &st, 0);
+      FAIL() << "render did not stop on SIGINT";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(WIFEXITED(st)) << panservo::test::slurp(log);
+  EXPECT_EQ(WEXITSTATUS(st), 130) << panservo::test::slurp(log);
+  EXPECT_NE(panservo::test::slurp(log).find("interrupted after"), std::string::npos);
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(d / "f")) {
+    if (e.path().extension() != ".png") continue;
+    ++n;
+    EXPECT_NO_THROW(panservo::render::read_png_bgr(e.path().string())) << e.path();
+  }
+  EXPECT_GE(n, 11);
+  EXPECT_LT(n, 30001) << "it was not interrupted";
+  EXPECT_GT(fs::file_size(d / "v.avi"), 1000u);
 }
 
 }  // namespace

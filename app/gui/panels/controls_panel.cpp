@@ -80,11 +80,17 @@ void GuiApp::controls_panel() {
     }
     // The seed of the random disturbance and noise: a new seed restarts the run (simulations
     // only: a robot or a recording has no seed).
-    int seed = static_cast<int>(base_.sim.seed);
-    if (!link_ && !timeline_) ImGui::InputInt("seed (restarts)", &seed);
-    if (!link_ && !timeline_ && ImGui::IsItemDeactivatedAfterEdit() && seed >= 0) {
+    // Shown and edited whole (64 bits: a sweep's run seeds are up to 2^52), within the table's
+    // range.
+    std::uint64_t seed = base_.sim.seed;
+    const std::uint64_t step = 1;
+    if (!link_ && !timeline_)
+      ImGui::InputScalar("seed (restarts)", ImGuiDataType_U64, &seed, &step, nullptr, "%llu");
+    const Param<SceneConfig>* info = find_core_param("sim.seed");
+    if (!link_ && !timeline_ && ImGui::IsItemDeactivatedAfterEdit() && info &&
+        info->info.range.contains(static_cast<double>(seed))) {
       sync_base();
-      base_.sim.seed = static_cast<std::uint64_t>(seed);
+      base_.sim.seed = seed;
       rebuild_sim();
     }
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../gui_app.hpp"
+#include "../sweep_ui.hpp"
 
 namespace panservo::gui {
 
@@ -52,6 +53,9 @@ void GuiApp::menu_bar() {
     if (ImGui::MenuItem("Predicted trajectory", nullptr, &settings_.ghost)) ghost_dirty_ = true;
     if (ImGui::MenuItem("Predict from now", nullptr, &settings_.ghost_from_now))
       ghost_dirty_ = true;
+    if (ImGui::MenuItem("Basin overlay", "B", sweep_ui_->basin_on)) set_basin(!sweep_ui_->basin_on);
+    if (ImGui::MenuItem("Sweep panel", nullptr, sweep_ui_->open))
+      show_sweep_panel(!sweep_ui_->open);
     if (ImGui::MenuItem("Reset task view", "F"))
       for (LaneView& l : lanes_) l.view_set = false;
     ImGui::Separator();
@@ -62,7 +66,7 @@ void GuiApp::menu_bar() {
   if (ImGui::BeginMenu("Help")) {
     ImGui::TextUnformatted(
         "Space pause/run, S single step, R reset, F reset view, F12 screenshot,\n"
-        "E e-stop (live robot)\n"
+        "B basin overlay, E e-stop (live robot)\n"
         "Task view: drag to pan, wheel to zoom, double-click to reset the view.\n"
         "Drag the goal marker to move the goal. Paused: drag the robot to set the start,\n"
         "Shift+drag to turn it. Running: drag the robot to shove it.");

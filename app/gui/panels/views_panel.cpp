@@ -8,6 +8,7 @@
 
 #include "../gui_app.hpp"
 #include "../scene_editor.hpp"
+#include "../sweep_ui.hpp"
 #include "panservo/render/views.hpp"
 
 namespace panservo::gui {
@@ -152,6 +153,15 @@ void GuiApp::plots_panel() {
 
 void GuiApp::draw_views(int fb_w, int fb_h) {
   renderer_->begin_frame(fb_w, fb_h, true);
+  // The basin overlay (lane 1's parameters): the last map, or while the first is computed, a
+  // note saying so.
+  const SweepUi& su = *sweep_ui_;
+  render::BasinOverlay computing;
+  const render::BasinOverlay* basin = nullptr;
+  if (su.basin_on) {
+    computing.label = su.basin_status.empty() ? "basin: computing" : "basin: " + su.basin_status;
+    basin = su.have_overlay ? &su.overlay : &computing;
+  }
   for (int i = 0; i < lanes(); ++i) {
     LaneView& l = lanes_[i];
     render::TaskViewOptions o;
@@ -159,6 +169,7 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
     o.slice = settings_.slice_camera ? render::Slice::camera : render::Slice::goal;
     o.field_arrows = settings_.field_arrows;
     o.interactive = interactive_;
+    if (i == 0) o.basin = basin;
     if (i == 0 && !ghost_samples_.empty()) {
       render::Polyline ghost;
       ghost.points.reserve(ghost_samples_.size());

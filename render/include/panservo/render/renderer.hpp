@@ -32,6 +32,17 @@ struct Polyline {
   std::string label;  // shown in the task view's legend when not empty
 };
 
+// A basin map (docs/sweeps.md, "Basin maps") drawn under the trajectory: one translucent cell
+// per grid point of the task plane, coloured by the outcome of the run started there at rest.
+struct BasinOverlay {
+  std::vector<double> p1, p2;  // the grid [m], increasing (at least 2 each)
+  // outcome[j * p1.size() + i] at (p1[i], p2[j]): 0 converged, 1 landmark lost, 2 not
+  // settled, -1 not a start (outside V or phi too high; not drawn).
+  std::vector<signed char> outcome;
+  std::string label;   // what it was computed for, shown in the view's corner ('\n': lines)
+  bool stale = false;  // computed for other parameters than the view's: drawn faded
+};
+
 enum class Slice {
   goal,    // phi on alpha = the goal's alpha (the default)
   camera,  // phi on alpha = the camera's current alpha
@@ -53,6 +64,7 @@ struct TaskViewOptions {
   bool axes = true;    // metre ticks along the left and bottom edges
   bool labels = true;  // title, legend and marker labels
   std::vector<Polyline> extra;
+  const BasinOverlay* basin = nullptr;  // not owned; null: none (the default)
   float contour_width_px = 1.5f;
   // Set while a parameter that changes phi is being dragged (an eps slider, the goal): phi is
   // then evaluated on a coarse grid, one sample every interactive_step_px pixels per axis, and

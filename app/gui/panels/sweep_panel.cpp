@@ -1,0 +1,736 @@
+// The Sweep panel (a sweep of lane 1's scene over up to two keys on a thread of its own, its
+// heatmap, a click loading a cell into the sliders and its worst run into the views) and the
+// task view's basin overlay (docs/gui.md, "Sweeps and basin maps").
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include "../gui_app.hpp"
+#include "../scene_editor.hpp"
+#include "../sweep_ui.hpp"
+#include "panservo/core/nav.hpp"
+#include "panservo/core/sensor.hpp"
+#include "panservo/render/charts.hpp"
+#include "panservo/scene/section.hpp"
+
+namespace panservo::gui {
+
+namespace {
+
+struct Metric {
+  const char* name;
+  const char* unit;
+  bool unit_range;  // the colour map spans [0, 1]; else the cells' own range
+};
+constexpr Metric kMetrics[] = {{"success_rate", "", true},
+                               {"lost_rate", "", true},
+                               {"settling_median", "s", false},
+                               {"worst final_error", "m", false},
+                               {"mean effort", "", false}};
+constexpr int kMetricCount = sizeof kMetrics / sizeof kMetrics[0];
+
+struct BasinGrid {
+  const char* name;
+  int nx, ny;
+};
+constexpr BasinGrid kBasinGrids[] = {{"13x10", 13, 10}, {"25x19", 25, 19}, {"41x31", 41, 31}};
+
+std::string num(double v, const char* fmt = "%.4g") {
+  char b[48];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+// Every key a sweep takes as a grid axis (parse_grid_axis): the table's numbers and choices of
+// the sections the scene has.
+std::vector<std::string> sweep_keys(const Scene& s) {
+  std::vector<std::string> keys;
+  for (const ParamRef& p : all_params()) {
+    const ParamInfo& i = p.info();
+    if (!i.scalar() || i.key.find("[]") != std::string_view::npos) continue;
+    const std::string section(p.section->name());
+    if (section != "core" && section != "terrain" && !s.sections.count(section)) continue;
+    keys.emplace_back(i.key);
+  }
+  return keys;
+}
+
+// A key's value as the heatmap and the tooltips print it (a choice by its name).
+std::string value_text(const std::string& key, double v) {
+  if (const auto ref = find_param(key); ref && ref->info().type == ParamType::choice) {
+    const auto& c = ref->info().choices;
+    const auto i = static_cast<std::size_t>(v);
+    if (v >= 0 && i < c.size()) return std::string(c[i]);
+  }
+  return num(v);
+}
+
+// The axis's defaults when its key is chosen: the slider's range, else about the value.
+void axis_defaults(SweepAxisUi& a, const std::string& key, const Scene& s) {
+  const auto ref = find_param(key);
+  if (!ref) return;
+  const ParamInfo& i = ref->info();
+  const double v = get_param(s, key).value_or(i.def);
+  a.log = i.slider.log;
+  if (i.slider.hi > i.slider.lo) {
+    a.lo = i.slider.lo;
+    a.hi = i.slider.hi;
+  } else if (v > 0) {
+    a.lo = v / 2;
+    a.hi = v * 2;
+  } else {
+    a.lo = v - 1;
+    a.hi = v + 1;
+  }
+  a.n = i.type == ParamType::choice ? static_cast<int>(i.choices.size()) : 5;
+}
+
+// The grid spec of an axis, as panservo sweep --grid takes it.
+std::string axis_spec(const SweepAxisUi& a, const std::string& key) {
+  const auto ref = find_param(key);
+  if (ref && ref->info().type == ParamType::choice) {
+    std::string s = key + "=";
+    for (std::size_t k = 0; k < ref->info().choices.size(); ++k)
+      s += (k ? "," : "") + std::string(ref->info().choices[k]);
+    return s;
+  }
+  return key + "=" + num(a.lo, "%.10g") + ":" + num(a.hi, "%.10g") + ":" + std::to_string(a.n) +
+         (a.log ? ":log" : "");
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+double metric_of(const SweepCell& c, int metric) {
+  if (c.runs == 0) return NAN;
+  switch (metric) {
+    case 0:
+      return static_cast<double>(c.converged) / c.runs;
+    case 1:
+      return static_cast<double>(c.lost) / c.runs;
+    case 2:
+      return c.settling_median;
+    case 3:
+      return c.worst_error;
+    default:
+      return c.mean_effort;
+  }
+}
+
+// The parameters a basin map depends on: the whole scene but the start (write_scene's text).
+std::string basin_signature(const Scene& s) {
+  Scene c = s;
+  c.initial = BodyState{};
+  return write_scene(c);
+}
+
+// "k0 3 k1 2 ...": the real gains of the controller, as the overlay's label names them.
+std::string gains_text(const Scene& s) {
+  std::string out;
+  for (const Param<SceneConfig>& p : core_params()) {
+    if (!p.info.live() || p.info.group() != "controller" || p.info.type == ParamType::choice)
+      continue;
+    out += (out.empty() ? "" : " ") + std::string(p.info.name()) + " " + num(p.get(s));
+  }
+  return out;
+}
+
+ImU32 colour_of(double t) {
+  const render::Rgb c = render::chart_colour(std::clamp(t, 0.0, 1.0));
+  return IM_COL32(static_cast<int>(c.r * 255), static_cast<int>(c.g * 255),
+                  static_cast<int>(c.b * 255), 255);
+}
+
+}  // namespace
+
+void GuiApp::show_sweep_panel(bool on) {
+  sweep_ui_->open = on;
+}
+
+bool GuiApp::set_sweep_metric(const std::string& name) {
+  for (int i = 0; i < kMetricCount; ++i)
+    if (std::string(kMetrics[i].name).find(name) != std::string::npos) {
+      sweep_ui_->metric = i;
+      return true;
+    }
+  refuse("No sweep metric " + name);
+  return false;
+}
+
+void GuiApp::cancel_sweep() {
+  sweep_ui_->job.cancel();
+}
+
+bool GuiApp::run_sweep(const std::vector<std::string>& axes, int starts, int seeds, int seed) {
+  SweepUi& u = *sweep_ui_;
+  u.error.clear();
+  const Scene& s = lanes_[0].scene;
+  if (u.keys.empty()) u.keys = sweep_keys(s);
+  if (axes.empty() || axes.size() > 2) {
+    u.error = "A sweep of the panel has one or two keys.";
+    refuse(u.error);
+    return false;
+  }
+  std::vector<GridAxis> grid;
+  try {
+    for (const std::string& a : axes) grid.push_back(parse_grid_axis(a));
+    (void)grid_cell_count(grid, 100000);
+  } catch (const std::exception& e) {
+    u.error = e.what();
+    refuse(u.error);
+    return false;
+  }
+  // The panel's fields show the sweep that runs.
+  u.axis[1].key = -1;
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    SweepAxisUi& a = u.axis[k];
+    const auto it = std::find(u.keys.begin(), u.keys.end(), grid[k].key);
+    a.key = it == u.keys.end() ? -1 : static_cast<int>(it - u.keys.begin());
+    a.n = static_cast<int>(grid[k].values.size());
+    a.lo = grid[k].values.front();
+    a.hi = grid[k].values.back();
+    a.log =
+        grid[k].spec.size() > 4 && grid[k].spec.compare(grid[k].spec.size() - 4, 4, ":log") == 0;
+  }
+  SweepSpec spec;
+  spec.axes = std::move(grid);
+  spec.starts = std::max(0, starts);
+  spec.seeds = std::max(1, seeds);
+  spec.seed = static_cast<std::uint64_t>(std::max(0, seed));
+  // As panservo sweep's defaults: the same runs as `panservo sweep --grid ...` of this scene.
+  spec.max_phi = 0.9;
+  spec.tolerance = 0.05;
+  spec.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const std::uint64_t runs = grid_cell_count(spec.axes) *
+                             static_cast<std::uint64_t>(std::max(spec.starts, 1) * spec.seeds);
+  if (runs > 200000) {
+    u.error = std::to_string(runs) +
+              " runs are more than the panel runs (200000): use panservo "
+              "sweep (docs/sweeps.md).";
+    refuse(u.error);
+    return false;
+  }
+  u.starts = spec.starts;
+  u.seeds = spec.seeds;
+  u.seed = static_cast<int>(spec.seed);
+  u.job.start(s, spec);
+  std::printf("gui: sweep started: %llu runs\n", static_cast<unsigned long long>(runs));
+  std::fflush(stdout);
+  return true;
+}
+
+// A finished sweep: its runs reduced per cell.
+void GuiApp::poll_sweep() {
+  SweepUi& u = *sweep_ui_;
+  std::optional<SweepJob::Result> r = u.job.take();
+  if (!r) return;
+  if (!r->error.empty()) {
+    u.error = r->error;
+    refuse("The sweep did not run: " + r->error);
+    return;
+  }
+  u.result = std::move(r);
+  const SweepJob::Result& res = *u.result;
+  const std::vector<GridAxis>& axes = res.spec.axes;
+  u.nx = static_cast<int>(axes[0].values.size());
+  u.ny = axes.size() > 1 ? static_cast<int>(axes[1].values.size()) : 1;
+  u.cells.assign(static_cast<std::size_t>(u.nx * u.ny), SweepCell{});
+  u.selected = -1;
+  u.loaded.clear();
+  std::vector<std::vector<double>> settling(u.cells.size());
+  for (std::size_t c = 0; c < u.cells.size(); ++c) u.cells[c].values = grid_cell(axes, c);
+  for (std::size_t k = 0; k < res.runs.size(); ++k) {
+    const RunMetrics& m = res.runs[k];
+    SweepCell& c = u.cells[static_cast<std::size_t>(m.cell)];
+    ++c.runs;
+    c.converged += m.converged;
+    c.lost += m.landmark_lost > 0;
+    if (m.converged) settling[m.cell].push_back(m.settling_time);
+    c.mean_effort += m.effort;
+    // The worst run: the largest final error (NaN counts as the worst).
+    const double e = std::isnan(m.final_error) ? INFINITY : m.final_error;
+    if (c.worst < 0 || e > c.worst_error) {
+      c.worst = static_cast<int>(k);
+      c.worst_error = e;
+    }
+  }
+  for (std::size_t c = 0; c < u.cells.size(); ++c) {
+    SweepCell& cell = u.cells[c];
+    cell.settling_median = median(settling[c]);
+    cell.mean_effort = cell.runs ? cell.mean_effort / cell.runs : NAN;
+    if (cell.runs == 0) cell.worst_error = NAN;
+  }
+  std::printf("gui: sweep %s: %zu runs over %zu cells in %.2f s\n",
+              res.cancelled ? "cancelled" : "done", res.runs.size(), u.cells.size(), res.seconds);
+  std::fflush(stdout);
+}
+
+bool GuiApp::sweep_cell_centre(int ix, int iy, float* x, float* y) const {
+  const SweepUi& u = *sweep_ui_;
+  if (!u.heat_drawn || ix < 0 || iy < 0 || ix >= u.nx || iy >= u.ny) return false;
+  *x = u.heat_x + (static_cast<float>(ix) + 0.5f) * u.cell_w;
+  *y = u.heat_y + (static_cast<float>(u.ny - 1 - iy) + 0.5f) * u.cell_h;
+  return true;
+}
+
+void GuiApp::load_sweep_cell(long cell) {
+  SweepUi& u = *sweep_ui_;
+  if (!u.result || cell < 0 || cell >= static_cast<long>(u.cells.size())) return;
+  const SweepJob::Result& res = *u.result;
+  const SweepCell& c = u.cells[static_cast<std::size_t>(cell)];
+  // The sweep ran on the scene as it was then: its gains first (they may have moved since),
+  // then the cell's values, each through the path its slider uses.
+  std::vector<std::pair<std::string, double>> values;
+  for (const Param<SceneConfig>& p : core_params()) {
+    if (!p.info.live() || !p.info.scalar()) continue;
+    const auto was = get_param(res.base, p.info.key), now = get_param(lanes_[0].scene, p.info.key);
+    if (was && now && *was != *now) values.emplace_back(std::string(p.info.key), *was);
+  }
+  if (res.base.nf.z_goal != lanes_[0].scene.nf.z_goal)
+    refuse_if(editor_->set_goal(res.base.nf.z_goal, true));
+  values.insert(values.end(), c.values.begin(), c.values.end());
+  std::vector<std::pair<std::string, double>> not_live;
+  std::string text;
+  for (const auto& [key, v] : values) {
+    const auto ref = find_param(key);
+    if (ref && ref->info().live())
+      set_param(key, v);
+    else
+      not_live.emplace_back(key, v);
+  }
+  for (const auto& [key, v] : c.values)
+    text += (text.empty() ? "" : ", ") + key + " = " + value_text(key, v);
+  u.selected = cell;
+  // Its worst run into the views: the simulation restarts from that run's start and seed (a
+  // simulation only: a robot or a recording has neither).
+  if (c.worst >= 0 && !link_ && !timeline_) {
+    const RunMetrics& m = res.runs[static_cast<std::size_t>(c.worst)];
+    base_ = lanes_[0].scene;
+    for (const auto& [key, v] : not_live) refuse_if(panservo::set_param(base_, key, v));
+    base_.initial = res.sweep->start(m.start);
+    base_.sim.seed = m.seed;
+    rebuild_sim();
+    text += "; the views: its worst run (start " + std::to_string(m.start) + ", seed " +
+            std::to_string(m.seed) + ", final error " + num(m.final_error) + " m)";
+  }
+  u.loaded = text;
+  std::printf("gui: loaded sweep cell %ld: %s\n", cell, text.c_str());
+  std::fflush(stdout);
+}
+
+void GuiApp::sweep_panel() {
+  SweepUi& u = *sweep_ui_;
+  poll_sweep();
+  u.heat_drawn = false;
+  if (!u.open) return;
+  const Scene& s = lanes_[0].scene;
+  if (u.keys.empty()) {
+    u.keys = sweep_keys(s);
+    for (int k = 0; k < 2; ++k) {
+      const char* want = k == 0 ? "controller.k0" : "controller.k1";
+      const auto it = std::find(u.keys.begin(), u.keys.end(), want);
+      if (it == u.keys.end()) continue;
+      u.axis[k].key = static_cast<int>(it - u.keys.begin());
+      axis_defaults(u.axis[k], *it, s);
+    }
+  }
+  const ImGuiIO& io = ImGui::GetIO();
+  // At first over the plots (the task view stays in sight); it moves and resizes.
+  const float top = ImGui::GetFrameHeight() + settings_.image_height;
+  ImGui::SetNextWindowPos({io.DisplaySize.x - settings_.right_width, top}, ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize({settings_.right_width, std::max(300.0f, io.DisplaySize.y - top)},
+                           ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowBgAlpha(1.0f);
+  if (!ImGui::Begin("Sweep", &u.open)) {
+    ImGui::End();
+    return;
+  }
+  const bool busy = u.job.busy();
+  ImGui::BeginDisabled(busy);
+  for (int k = 0; k < 2; ++k) {
+    ImGui::PushID(k);
+    SweepAxisUi& a = u.axis[k];
+    ImGui::AlignTextToFramePadding();
+    ImGui::TextUnformatted(k == 0 ? "x" : "y");
+    ImGui::SameLine();
+    const char* shown = a.key >= 0 ? u.keys[static_cast<std::size_t>(a.key)].c_str() : "(none)";
+    ImGui::SetNextItemWidth(170);
+    if (ImGui::BeginCombo("##key", shown)) {
+      if (k == 1 && ImGui::Selectable("(none)", a.key < 0)) a.key = -1;
+      for (int i = 0; i < static_cast<int>(u.keys.size()); ++i)
+        if (ImGui::Selectable(u.keys[static_cast<std::size_t>(i)].c_str(), a.key == i)) {
+          a.key = i;
+          axis_defaults(a, u.keys[static_cast<std::size_t>(i)], s);
+        }
+      ImGui::EndCombo();
+    }
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(k == 0 ? "The first key: the heatmap's columns"
+                               : "The second key: the heatmap's rows (or none)");
+    if (a.key >= 0) {
+      const auto ref = find_param(u.keys[static_cast<std::size_t>(a.key)]);
+      ImGui::SameLine();
+      if (ref && ref->info().type == ParamType::choice) {
+        ImGui::TextDisabled("every choice");
+      } else {
+        ImGui::SetNextItemWidth(64);
+        ImGui::InputDouble("##lo", &a.lo, 0, 0, "%.4g");
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("LO");
+        ImGui::SameLine();
+        ImGui::TextUnformatted("..");
+        ImGui::SameLine();
+        ImGui::SetNextItemWidth(64);
+        ImGui::InputDouble("##hi", &a.hi, 0, 0, "%.4g");
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("HI");
+        ImGui::SameLine();
+        ImGui::SetNextItemWidth(36);
+        ImGui::InputInt("N", &a.n, 0);
+        a.n = std::clamp(a.n, 1, 100);
+        ImGui::SameLine();
+        ImGui::Checkbox("log", &a.log);
+      }
+    }
+    ImGui::PopID();
+  }
+  ImGui::SetNextItemWidth(50);
+  ImGui::InputInt("starts", &u.starts, 0);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Random starts per cell (0: the scene's own start), as panservo sweep's");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(50);
+  ImGui::InputInt("seeds", &u.seeds, 0);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(70);
+  ImGui::InputInt("seed", &u.seed, 0);
+  u.starts = std::clamp(u.starts, 0, 10000);
+  u.seeds = std::clamp(u.seeds, 1, 10000);
+  u.seed = std::max(u.seed, 0);
+  ImGui::EndDisabled();
+
+  if (!busy) {
+    if (ImGui::Button("Run")) {
+      std::vector<std::string> axes;
+      for (const SweepAxisUi& a : u.axis)
+        if (a.key >= 0) axes.push_back(axis_spec(a, u.keys[static_cast<std::size_t>(a.key)]));
+      run_sweep(axes, u.starts, u.seeds, u.seed);
+    }
+  } else {
+    if (ImGui::Button(u.job.cancelling() ? "Cancelling..." : "Cancel")) cancel_sweep();
+    ImGui::SameLine();
+    const double total = static_cast<double>(std::max<std::uint64_t>(1, u.job.total()));
+    const std::string over = std::to_string(u.job.done()) + " / " +
+                             (u.job.total() ? std::to_string(u.job.total()) : "?") + " runs";
+    ImGui::ProgressBar(static_cast<float>(u.job.done() / total), {-1, 0}, over.c_str());
+  }
+  if (!u.error.empty()) {
+    ImGui::PushTextWrapPos(0);
+    ImGui::TextColored({1, 0.45f, 0.35f, 1}, "%s", u.error.c_str());
+    ImGui::PopTextWrapPos();
+  }
+  if (u.result) sweep_heatmap();
+
+  ImGui::Separator();
+  if (ImGui::Checkbox("basin overlay (B)", &u.basin_on)) set_basin(u.basin_on);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(80);
+  if (ImGui::BeginCombo("grid", kBasinGrids[u.basin_grid].name)) {
+    for (int i = 0; i < 3; ++i)
+      if (ImGui::Selectable(kBasinGrids[i].name, u.basin_grid == i) && u.basin_grid != i) {
+        u.basin_grid = i;
+        u.recompute = true;
+      }
+    ImGui::EndCombo();
+  }
+  if (u.basin_on) {
+    ImGui::SameLine();
+    if (ImGui::SmallButton("at the heading now")) u.recompute = true;
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Compute it again at the robot's current heading and pan angle");
+    ImGui::PushTextWrapPos(0);
+    if (!u.basin_status.empty()) ImGui::TextDisabled("%s", u.basin_status.c_str());
+    if (u.have_overlay)
+      ImGui::TextColored(u.overlay.stale ? ImVec4{1, 0.6f, 0.3f, 1} : ImVec4{0.6f, 0.9f, 0.6f, 1},
+                         "%s%s", u.overlay.label.c_str(),
+                         u.overlay.stale ? " (stale: the parameters changed)" : "");
+    ImGui::PopTextWrapPos();
+  }
+  ImGui::End();
+}
+
+void GuiApp::sweep_heatmap() {
+  SweepUi& u = *sweep_ui_;
+  const SweepJob::Result& res = *u.result;
+  const std::vector<GridAxis>& axes = res.spec.axes;
+  ImGui::Separator();
+  ImGui::Text(
+      "%s%s: %zu runs, %zu cells, %.2f s", res.cancelled ? "cancelled, partial " : "",
+      axes.size() > 1 ? ("x " + axes[0].key + ", y " + axes[1].key).c_str() : axes[0].key.c_str(),
+      res.runs.size(), u.cells.size(), res.seconds);
+  ImGui::SetNextItemWidth(160);
+  ImGui::Combo(
+      "metric", &u.metric,
+      [](void*, int i, const char** out) {
+        *out = kMetrics[i].name;
+        return true;
+      },
+      nullptr, kMetricCount);
+  const Metric& mt = kMetrics[u.metric];
+  double lo = 0, hi = 1;
+  if (!mt.unit_range) {
+    lo = INFINITY;
+    hi = -INFINITY;
+    for (const SweepCell& c : u.cells)
+      if (const double v = metric_of(c, u.metric); std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    if (!(lo <= hi)) lo = 0, hi = 1;
+    if (hi - lo < 1e-12) hi = lo + 1;
+  }
+  // Lost rate and errors are better low: the map's bright end is the good one either way.
+  const bool low_good = u.metric != 0;
+
+  const float left = 62, bottom = 40;
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const float w = std::max(120.0f, avail.x - left - 8);
+  const float h = std::clamp(avail.y - bottom - 110, 80.0f, w * 0.75f);
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  const ImVec2 o{p.x + left, p.y + 4};
+  const float cw = w / static_cast<float>(u.nx), ch = h / static_cast<float>(u.ny);
+  ImGui::InvisibleButton("heatmap", {left + w, h + bottom});
+  const bool hovered = ImGui::IsItemHovered();
+  const bool clicked = ImGui::IsItemClicked(ImGuiMouseButton_Left);
+  u.heat_drawn = true;
+  u.heat_x = o.x;
+  u.heat_y = o.y;
+  u.cell_w = cw;
+  u.cell_h = ch;
+
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 m = ImGui::GetIO().MousePos;
+  long hover = -1;
+  if (hovered && m.x >= o.x && m.x < o.x + w && m.y >= o.y && m.y < o.y + h) {
+    const int ix = std::clamp(static_cast<int>((m.x - o.x) / cw), 0, u.nx - 1);
+    const int iy = u.ny - 1 - std::clamp(static_cast<int>((m.y - o.y) / ch), 0, u.ny - 1);
+    hover = static_cast<long>(ix) * u.ny + iy;
+  }
+  for (int ix = 0; ix < u.nx; ++ix)
+    for (int iy = 0; iy < u.ny; ++iy) {
+      const long cell = static_cast<long>(ix) * u.ny + iy;  // the last axis varies fastest
+      const double v = metric_of(u.cells[static_cast<std::size_t>(cell)], u.metric);
+      const ImVec2 a{o.x + ix * cw, o.y + (u.ny - 1 - iy) * ch}, b{a.x + cw, a.y + ch};
+      double t = std::isfinite(v) ? (v - lo) / (hi - lo) : 0;
+      if (low_good) t = 1 - t;
+      dl->AddRectFilled(a, b, std::isfinite(v) ? colour_of(t) : IM_COL32(90, 90, 90, 255));
+      if (cw > 38 && ch > 16 && std::isfinite(v)) {
+        const std::string label = num(v, "%.3g");
+        const ImVec2 ts = ImGui::CalcTextSize(label.c_str());
+        dl->AddText({a.x + (cw - ts.x) / 2, a.y + (ch - ts.y) / 2},
+                    t > 0.6 ? IM_COL32(20, 20, 30, 255) : IM_COL32(240, 240, 240, 255),
+                    label.c_str());
+      }
+      if (cell == u.selected)
+        dl->AddRect({a.x + 1, a.y + 1}, {b.x - 1, b.y - 1}, IM_COL32(255, 255, 255, 255), 0, 0, 3);
+      else if (cell == hover)
+        dl->AddRect(a, b, IM_COL32(255, 255, 255, 160), 0, 0, 1.5f);
+    }
+  dl->AddRect(o, {o.x + w, o.y + h}, IM_COL32(160, 160, 170, 255));
+  // Tick labels: axis 1's values below, axis 2's on the left.
+  const ImU32 text = ImGui::GetColorU32(ImGuiCol_Text);
+  const int xstep = std::max(1, static_cast<int>(std::ceil(52.0f / cw)));
+  for (int ix = 0; ix < u.nx; ix += xstep) {
+    const std::string l = value_text(axes[0].key, axes[0].values[static_cast<std::size_t>(ix)]);
+    const ImVec2 ts = ImGui::CalcTextSize(l.c_str());
+    dl->AddText({o.x + (ix + 0.5f) * cw - ts.x / 2, o.y + h + 2}, text, l.c_str());
+  }
+  const std::string xk = axes[0].key;
+  dl->AddText({o.x + w / 2 - ImGui::CalcTextSize(xk.c_str()).x / 2, o.y + h + 20}, text,
+              xk.c_str());
+  if (axes.size() > 1) {
+    const int ystep = std::max(1, static_cast<int>(std::ceil(16.0f / ch)));
+    for (int iy = 0; iy < u.ny; iy += ystep) {
+      const std::string l = value_text(axes[1].key, axes[1].values[static_cast<std::size_t>(iy)]);
+      const ImVec2 ts = ImGui::CalcTextSize(l.c_str());
+      dl->AddText({o.x - ts.x - 4, o.y + (u.ny - 1 - iy + 0.5f) * ch - ts.y / 2}, text, l.c_str());
+    }
+  }
+  // The colour map's range.
+  {
+    const ImVec2 c0 = ImGui::GetCursorScreenPos();
+    const float bw = 160, bh = 10;
+    for (int k = 0; k < 32; ++k)
+      dl->AddRectFilled({c0.x + bw * k / 32, c0.y + 3}, {c0.x + bw * (k + 1) / 32, c0.y + 3 + bh},
+                        colour_of(low_good ? 1 - k / 31.0 : k / 31.0));
+    ImGui::Dummy({bw, bh + 4});
+    ImGui::SameLine();
+    ImGui::Text("%s %s .. %s %s", mt.name, num(lo, "%.3g").c_str(), num(hi, "%.3g").c_str(),
+                mt.unit);
+  }
+
+  if (hover >= 0) {
+    const SweepCell& c = u.cells[static_cast<std::size_t>(hover)];
+    ImGui::BeginTooltip();
+    for (const auto& [key, v] : c.values)
+      ImGui::Text("%s = %s", key.c_str(), value_text(key, v).c_str());
+    ImGui::Separator();
+    ImGui::Text("runs %d, converged %d", c.runs, c.converged);
+    ImGui::Text("success_rate %.3f", metric_of(c, 0));
+    ImGui::Text("lost_rate %.3f", metric_of(c, 1));
+    ImGui::Text("settling_median %.3g s", c.settling_median);
+    ImGui::Text("worst final_error %.3g m", c.worst_error);
+    ImGui::Text("mean effort %.3g", c.mean_effort);
+    ImGui::TextDisabled("click: load these values and the worst run");
+    ImGui::EndTooltip();
+  }
+  if (clicked && hover >= 0) load_sweep_cell(hover);
+  if (!u.loaded.empty()) {
+    ImGui::PushTextWrapPos(0);
+    ImGui::TextDisabled("loaded: %s", u.loaded.c_str());
+    ImGui::PopTextWrapPos();
+  }
+}
+
+// ---- The basin overlay ----
+
+void GuiApp::set_basin(bool on) {
+  SweepUi& u = *sweep_ui_;
+  u.basin_on = on;
+  if (on) {
+    u.wanted_sig = basin_signature(lanes_[0].scene);
+    u.wanted_since = -1e9;  // the first map starts at once
+  } else {
+    u.basin_job.cancel();
+  }
+}
+
+void GuiApp::start_basin() {
+  SweepUi& u = *sweep_ui_;
+  const Scene& s = lanes_[0].scene;
+  const LaneView& l = lanes_[0];
+  // The robot's heading and pan angle now (before its first sample: the start's).
+  const BodyState& x = l.snap.trace.empty() ? s.initial : l.state.current.x;
+  const BasinGrid& g = kBasinGrids[u.basin_grid];
+  const Vec3 goal = s.nf.z_goal;
+  SweepUi::Pending p;
+  p.sig = u.wanted_sig;
+  for (int i = 0; i < g.nx; ++i) p.p1.push_back(goal[0] - 2 + 4.0 * i / (g.nx - 1));
+  for (int j = 0; j < g.ny; ++j) p.p2.push_back(goal[1] - 3 + 3.0 * j / (g.ny - 1));
+  // As panservo basin: starts at rest, in V with phi <= 1.
+  SweepSpec spec;
+  spec.tolerance = 0.05;
+  spec.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  p.start_of.assign(static_cast<std::size_t>(g.nx * g.ny), -1);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      BodyState b;
+      b.p1 = p.p1[static_cast<std::size_t>(i)];
+      b.p2 = p.p2[static_cast<std::size_t>(j)];
+      b.theta = x.theta;
+      b.alpha = x.alpha;
+      if (!in_visible_set(s.sensor, b.z()) || phi_z_value(s.sensor, s.nf, b.z()) > 1.0) continue;
+      p.start_of[static_cast<std::size_t>(j * g.nx + i)] = static_cast<int>(spec.start_list.size());
+      spec.start_list.push_back(b);
+    }
+  p.label = "basin " + std::string(g.name) + " for " + gains_text(s) + "\nat theta " +
+            num(x.theta, "%.2f") + ", alpha " + num(x.alpha, "%.2f") + " rad";
+  u.recompute = false;
+  if (spec.start_list.empty()) {
+    u.basin_status = "No point of the basin's grid is a start (in V with phi <= 1).";
+    u.have_overlay = true;
+    u.overlay_sig = p.sig;
+    u.overlay = render::BasinOverlay{};
+    u.overlay.label = p.label + ": no starts";
+    return;
+  }
+  u.pending = std::move(p);
+  u.basin_job.start(s, spec);
+}
+
+void GuiApp::finish_basin(SweepJob::Result r) {
+  SweepUi& u = *sweep_ui_;
+  if (!r.error.empty()) {
+    u.basin_status = "The basin map failed: " + r.error;
+    u.have_overlay = true;  // not tried again until the parameters change
+    u.overlay_sig = u.pending.sig;
+    u.overlay = render::BasinOverlay{};
+    return;
+  }
+  if (r.cancelled) return;  // the parameters moved on: a new one follows
+  const SweepUi::Pending& p = u.pending;
+  render::BasinOverlay b;
+  b.p1 = p.p1;
+  b.p2 = p.p2;
+  b.outcome.assign(p.start_of.size(), -1);
+  int n[3] = {0, 0, 0};
+  for (std::size_t k = 0; k < p.start_of.size(); ++k) {
+    if (p.start_of[k] < 0) continue;
+    const RunMetrics& m = r.runs[static_cast<std::size_t>(p.start_of[k])];
+    const int oc = m.converged ? 0 : m.landmark_lost > 0 ? 1 : 2;
+    b.outcome[k] = static_cast<signed char>(oc);
+    ++n[oc];
+  }
+  b.label = p.label + ": " + std::to_string(n[0]) + " converged, " + std::to_string(n[1]) +
+            " lost, " + std::to_string(n[2]) + " not settled";
+  std::copy(n, n + 3, u.counts);
+  u.overlay = std::move(b);
+  u.overlay_sig = p.sig;
+  u.have_overlay = true;
+  u.basin_status = "computed in " + num(r.seconds, "%.1f") + " s";
+  std::string line = u.overlay.label;
+  std::replace(line.begin(), line.end(), '\n', ' ');
+  std::printf("gui: %s (%.1f s)\n", line.c_str(), r.seconds);
+  std::fflush(stdout);
+}
+
+// Once per frame: a fresh map when the parameters have not moved for half a second (or at
+// once when forced), the running one cancelled when they move again.
+void GuiApp::basin_update(bool force) {
+  SweepUi& u = *sweep_ui_;
+  if (auto r = u.basin_job.take()) finish_basin(std::move(*r));
+  if (!u.basin_on) return;
+  const std::string sig = basin_signature(lanes_[0].scene);
+  const double now = ImGui::GetTime();
+  if (sig != u.wanted_sig) {
+    u.wanted_sig = sig;
+    u.wanted_since = now;
+  }
+  const bool fresh = u.have_overlay && u.overlay_sig == sig;
+  u.overlay.stale = u.have_overlay && !fresh;
+  if (u.basin_job.busy()) {
+    if (u.pending.sig != sig) u.basin_job.cancel();
+    if (!u.basin_job.cancelling())
+      u.basin_status = "computing: " + std::to_string(u.basin_job.done()) + " / " +
+                       std::to_string(u.basin_job.total()) + " starts";
+    return;
+  }
+  if (fresh && !u.recompute) return;
+  if (!force && !u.recompute && (interactive_ || now - u.wanted_since < 0.5)) return;
+  start_basin();
+}
+
+bool GuiApp::wait_for(const std::string& what, double timeout_s) {
+  SweepUi& u = *sweep_ui_;
+  bool ok = true;
+  if (what == "sweep") {
+    ok = u.job.wait(timeout_s);
+    poll_sweep();
+  } else if (what == "basin" && u.basin_on) {
+    // A map for parameters that moved meanwhile is cancelled and started again.
+    for (int k = 0; k < 4 && ok; ++k) {
+      basin_update(true);
+      if (!u.basin_job.busy()) break;
+      ok = u.basin_job.wait(timeout_s);
+    }
+  }
+  if (!ok) refuse("gave up waiting for the " + what + " after " + num(timeout_s) + " s");
+  return ok;
+}
+
+}  // namespace panservo::gui

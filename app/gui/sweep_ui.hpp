@@ -1,0 +1,68 @@
+// The Sweep panel's and the basin overlay's state (app/gui/panels/sweep_panel.cpp): the
+// panel's fields, the background sweeps, and what they gave, reduced per cell.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "panservo/render/renderer.hpp"
+#include "sweep_job.hpp"
+
+namespace panservo::gui {
+
+// One grid axis as the panel edits it.
+struct SweepAxisUi {
+  int key = -1;  // index into SweepUi::keys; -1: none (the second axis only)
+  double lo = 1, hi = 2;
+  int n = 3;
+  bool log = false;
+};
+
+// One cell of a finished sweep, reduced from its runs (docs/sweeps.md, "Cells").
+struct SweepCell {
+  std::vector<std::pair<std::string, double>> values;  // the cell's keys
+  int runs = 0, converged = 0, lost = 0;
+  double settling_median = 0, worst_error = 0, mean_effort = 0;  // NaN: none
+  int worst = -1;  // index in the result's runs of the run with the largest final_error
+};
+
+struct SweepUi {
+  bool open = false;
+  std::vector<std::string> keys;  // every number or choice a sweep accepts (parse_grid_axis)
+  SweepAxisUi axis[2];
+  int starts = 4, seeds = 1, seed = 0;
+  int metric = 0;  // kMetrics in sweep_panel.cpp
+  SweepJob job;
+  std::optional<SweepJob::Result> result;
+  std::vector<SweepCell> cells;
+  int nx = 0, ny = 0;  // cells along axis 1 and axis 2 (1 without a second axis)
+  std::string error;
+  long selected = -1;  // the cell whose values were loaded
+  std::string loaded;  // what loading it did
+  // The heatmap as drawn in the last frame (ImGui's coordinates), for scripted clicks.
+  bool heat_drawn = false;
+  float heat_x = 0, heat_y = 0, cell_w = 0, cell_h = 0;
+
+  // The basin overlay.
+  bool basin_on = false;
+  int basin_grid = 1;  // kBasinGrids in sweep_panel.cpp
+  SweepJob basin_job;
+  std::string wanted_sig;  // the current parameters (what a fresh overlay is computed for)
+  double wanted_since = 0;
+  bool recompute = false;  // the user asked for it (the robot's heading now)
+  struct Pending {
+    std::string sig, label;
+    std::vector<double> p1, p2;
+    std::vector<int> start_of;  // grid point -> start index, -1: not a start
+  } pending;
+  bool have_overlay = false;
+  std::string overlay_sig;
+  render::BasinOverlay overlay;
+  int counts[3] = {0, 0, 0};
+  std::string basin_status;  // computing ..., or the last error
+};
+
+}  // namespace panservo::gui
