@@ -143,17 +143,8 @@ TEST(Cli, SimEndsTheTraceWithAWholeRowOnSigterm) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (panservo::test::slurp(trace).size() < 20000 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  kill(pid, SIGTERM);
-  int st = 0;
-  const auto killer = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (waitpid(pid, &st, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > killer) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &st, 0);
-      FAIL() << "sim did not stop on SIGTERM";
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  const int st = panservo::test::signal_and_wait(pid, SIGTERM, std::chrono::seconds(30));
+  ASSERT_NE(st, -1) << "sim did not stop on SIGTERM";
   ASSERT_TRUE(WIFEXITED(st)) << panservo::test::slurp(log);
   EXPECT_EQ(WEXITSTATUS(st), 143) << panservo::test::slurp(log);
   EXPECT_NE(panservo::test::slurp(log).find("interrupted at t = "), std::string::npos);

@@ -364,7 +364,9 @@ TEST(Sweep, BasinMapCoversTheGrid) {
     const bool start = rows[i].find(",not_a_start,") == std::string::npos;
     starts += start;
     converged += rows[i].find(",converged,") != std::string::npos;
-    if (!start) EXPECT_NE(rows[i].find(",nan,nan,0"), std::string::npos) << rows[i];
+    if (!start) {
+      EXPECT_NE(rows[i].find(",nan,nan,0"), std::string::npos) << rows[i];
+    }
   }
   EXPECT_GT(converged, 0);
   EXPECT_LT(starts, 8 * 6) << "the grid's corners lie outside V";

@@ -5,10 +5,14 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <signal.h>
+
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 extern char** environ;
@@ -50,6 +54,23 @@ inline pid_t spawn_process(const std::vector<std::string>& args, const std::stri
   if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
   return pid;
+}
+
+// Sends `sig` to `pid` and waits up to `timeout` for it to exit; past that it is killed
+// (SIGKILL) and reaped. The wait status, or -1 when it had to be killed.
+inline int signal_and_wait(pid_t pid, int sig, std::chrono::seconds timeout) {
+  kill(pid, sig);
+  int st = 0;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (waitpid(pid, &st, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &st, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return st;
 }
 
 inline std::string slurp(const std::string& path) {

@@ -149,17 +149,8 @@ TEST(RenderCommand, InterruptLeavesWholeFilesAndExits130) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!fs::exists(d / "f" / "frame_00010.png") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  kill(pid, SIGINT);
-  int st = 0;
-  const auto killer = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (waitpid(pid, &st, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > killer) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &st, 0);
-      FAIL() << "render did not stop on SIGINT";
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  const int st = panservo::test::signal_and_wait(pid, SIGINT, std::chrono::seconds(30));
+  ASSERT_NE(st, -1) << "render did not stop on SIGINT";
   ASSERT_TRUE(WIFEXITED(st)) << panservo::test::slurp(log);
   EXPECT_EQ(WEXITSTATUS(st), 130) << panservo::test::slurp(log);
   EXPECT_NE(panservo::test::slurp(log).find("interrupted after"), std::string::npos);
