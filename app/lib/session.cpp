@@ -1,7 +1,10 @@
 #include "panservo/app/session.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+
+#include "panservo/core/capabilities.hpp"
 
 namespace panservo {
 
@@ -18,6 +21,14 @@ int stride_of(const Scene& s, double control_dt) {
   return static_cast<int>(std::round(n));
 }
 
+// Control ticks in sim.duration; a recording ends where it ends, not at sim.duration.
+std::int64_t ticks_for(const Scene& s, const BackendInstance& b) {
+  double d = s.sim.duration;
+  if (const Timeline* tl = b.backend->timeline())
+    d = std::min(d, tl->end_time() - b.backend->time());
+  return std::max<std::int64_t>(0, std::llround(d / b.control_dt));
+}
+
 }  // namespace
 
 Session::Session(const Scene& scene, std::string_view backend_spec)
@@ -27,7 +38,7 @@ Session::Session(const Scene& scene, std::string_view backend_spec, double upsil
     : scene_(scene),
       backend_(make_backend(scene, backend_spec)),
       controller_(scene.sensor, scene.nf, scene.controller, upsilon2),
-      ticks_(std::llround(scene.sim.duration / backend_.control_dt)),
+      ticks_(ticks_for(scene, backend_)),
       runner_(*backend_.backend, controller_, backend_.control_dt,
               stride_of(scene, backend_.control_dt)) {}
 

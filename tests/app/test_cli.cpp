@@ -157,4 +157,25 @@ TEST(Cli, SimEndsTheTraceWithAWholeRowOnSigterm) {
   for (const std::string& r : rows) ASSERT_EQ(commas(r), commas(rows[0])) << r;
 }
 
+// A replay ends with its recording (not at sim.duration, repeating its last row), and a trace
+// with CRLF line ends replays the same.
+TEST(Cli, ReplayEndsWithTheRecordingAndReadsCrlf) {
+  const std::string dir = std::string(PANSERVO_BINARY_DIR) + "/tests/app/";
+  const std::string rec = dir + "replay_rec.csv", crlf = dir + "replay_crlf.csv";
+  ASSERT_EQ(panservo("sim --set sim.duration=3 --trace " + rec).status, 0);
+  std::string text = panservo::test::slurp(rec), dos;
+  for (const char c : text) dos += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  std::ofstream(crlf, std::ios::binary) << dos;
+  for (const std::string& in : {rec, crlf}) {
+    const std::string out = dir + "replay_out.csv";
+    const CmdRun r = panservo("sim --robot replay:" + in + " --trace " + out);
+    ASSERT_EQ(r.status, 0) << in << "\n" << r.out;
+    const std::vector<std::string> rows = lines(out);
+    // The recording's rows t = 0 .. 3 s, every 0.01 s: 301 rows and the header.
+    EXPECT_EQ(rows.size(), lines(rec).size()) << in;
+    ASSERT_FALSE(rows.empty());
+    EXPECT_EQ(rows.back().rfind("3,", 0), 0u) << rows.back();
+  }
+}
+
 }  // namespace

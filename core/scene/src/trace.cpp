@@ -149,13 +149,19 @@ TraceFile read_trace_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw TraceError(path + ": cannot open the trace");
   std::string line;
-  if (!std::getline(in, line) || line.rfind("t,", 0) != 0)
+  // CRLF line ends (a trace edited on Windows) read as LF.
+  const auto chomp = [](std::string& l) {
+    if (!l.empty() && l.back() == '\r') l.pop_back();
+  };
+  if (std::getline(in, line)) chomp(line);
+  if (line.rfind("t,", 0) != 0)
     throw TraceError(path + ":1: not a panservo trace (the header must start with 't,')");
   tf.header = split(line);
   const int status = tf.column("status", false);
   int lineno = 1;
   while (std::getline(in, line)) {
     ++lineno;
+    chomp(line);
     if (line.empty()) continue;
     // A trace cut by a crash or kill -9 ends in a row without its newline: keep what came
     // before it.
