@@ -178,4 +178,17 @@ TEST(Cli, ReplayEndsWithTheRecordingAndReadsCrlf) {
   }
 }
 
+// A refusal names what it refused, cut short: never megabytes of it on stderr.
+TEST(Cli, RefusalsCutWhatTheyEcho) {
+  const std::string k(5000, 'y'), v(100000, '1');
+  for (const std::string& args :
+       {"sim --set controller." + k + "=1", "sweep --grid controller.k0=" + v + ",2 --out x",
+        "sweep --grid controller." + k + "=1,2 --out x", "sim --set controller.k0=" + v}) {
+    const CmdRun r = panservo(args);
+    EXPECT_EQ(r.status, 2) << r.out.substr(0, 300);
+    EXPECT_LT(r.out.size(), 1000u) << r.out.substr(0, 300);
+    EXPECT_NE(r.out.find("..."), std::string::npos) << r.out.substr(0, 300);
+  }
+}
+
 }  // namespace

@@ -11,7 +11,7 @@ namespace panservo {
 namespace {
 
 [[noreturn]] void refuse(std::string_view spec, const std::string& why) {
-  throw SceneError("--grid " + std::string(spec) + ": " + why);
+  throw SceneError("--grid " + truncated(spec) + ": " + why);
 }
 
 std::vector<std::string> split(std::string_view s, char sep) {
@@ -42,7 +42,7 @@ GridAxis parse_grid_axis(std::string_view spec) {
   a.key = std::string(spec.substr(0, eq));
   const std::string_view rhs = spec.substr(eq + 1);
   const auto ref = find_param(a.key);
-  if (!ref) refuse(spec, "unknown key " + a.key + " (panservo params lists them)");
+  if (!ref) refuse(spec, "unknown key " + truncated(a.key) + " (panservo params lists them)");
   a.info = &ref->info();
   if (!a.info->scalar() || a.key.find("[]") != std::string::npos)
     refuse(spec, a.key + " is not a number or a choice; it cannot be a grid axis");
@@ -73,10 +73,15 @@ GridAxis parse_grid_axis(std::string_view spec) {
       double v;
       if (choice) {
         const int i = a.info->choice_index(item);
-        if (i < 0) refuse(spec, "'" + item + "': " + a.info->check(-1));
+        if (i < 0) {
+          std::string why = "'" + truncated(item);
+          why += "': ";
+          why += a.info->check(-1);
+          refuse(spec, why);
+        }
         v = i;
       } else if (!number(item, &v)) {
-        refuse(spec, "'" + item + "' is not a number");
+        refuse(spec, "'" + truncated(item) + "' is not a number");
       }
       a.values.push_back(v);
     }

@@ -58,11 +58,6 @@ const ParamInfo* schema_entry(std::string_view key) {
   return nullptr;
 }
 
-// At most `n` characters of `text`, for a message: "abc..." when cut.
-std::string truncated(std::string_view text, std::size_t n = 60) {
-  return text.size() <= n ? std::string(text) : std::string(text.substr(0, n)) + "...";
-}
-
 // Refuses, before the TOML parser sees it, a line longer than kMaxSceneLine or a dotted key of
 // more than kMaxKeyParts parts: the parser recurses on each part (and check_keys on each
 // table), so a key of 50,000 parts would overflow the stack. `where` names the text in the
@@ -346,11 +341,11 @@ void fail_at(const Scene& s, std::string_view key, const toml::node* node, std::
       from = ov;
   std::ostringstream os;
   if (!from.empty())
-    os << "--set " << from << ": " << key;
+    os << "--set " << truncated(from) << ": " << truncated(key);
   else if (node && node->source().begin.line > 0)
-    os << source << ":" << node->source().begin.line << ": " << key;
+    os << source << ":" << node->source().begin.line << ": " << truncated(key);
   else
-    os << source << ": " << key;
+    os << source << ": " << truncated(key);
   if (node) os << " = " << show(*node);
   os << ": " << why;
   throw SceneError(os.str());
@@ -436,6 +431,10 @@ Scene load_scene_file(const std::string& path, const std::vector<std::string>& o
   return parse_scene(text.str(), path, overrides);
 }
 
+std::string truncated(std::string_view text, std::size_t n) {
+  return text.size() <= n ? std::string(text) : std::string(text.substr(0, n)) + "...";
+}
+
 std::uint64_t scene_hash(const Scene& s) {
   std::uint64_t h = 1469598103934665603ull;
   for (const char ch : write_scene(s)) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
@@ -485,7 +484,7 @@ std::string set_param(Scene& s, std::string_view key, double value) {
 
 std::string set_param_text(Scene& s, std::string_view key, std::string_view value) {
   const auto p = find_param(key);
-  if (!p) return std::string(key) + ": unknown key (see docs/scenes.md)";
+  if (!p) return truncated(key) + ": unknown key (see docs/scenes.md)";
   const ParamInfo& info = p->info();
   double v = 0;
   if (info.type == ParamType::choice) {

@@ -62,6 +62,10 @@ std::string_view default_scene_text();
 // The scene as TOML: its document with every scalar parameter that differs from its default,
 // or was given, written back from the typed configurations (and the goal and start).
 std::string write_scene(const Scene& s);
+// At most `n` characters of `text`, for a message: "abc..." when cut (a refusal never echoes a
+// megabyte of what it refused).
+std::string truncated(std::string_view text, std::size_t n = 60);
+
 // FNV-1a 64 of write_scene(s): which scene a sweep or a baseline was made from.
 std::uint64_t scene_hash(const Scene& s);
 
