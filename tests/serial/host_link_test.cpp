@@ -184,9 +184,12 @@ TEST(HostLink, RobotRestartAndStrangers) {
   h.schema = 0x12345678;
   std::uint8_t buf[wire::kMaxWire];
   const std::size_t n = enc.encode(h, buf);
-  for (std::size_t i = 0; i < n; ++i)
-    if (c.parser.push(buf[i])) c.host.receive(c.parser.frame(), 0.01);
+  // A robot repeating it a thousand times is refused a thousand times, and said once.
+  for (int rep = 0; rep < 1000; ++rep)
+    for (std::size_t i = 0; i < n; ++i)
+      if (c.parser.push(buf[i])) c.host.receive(c.parser.frame(), 0.01);
   EXPECT_FALSE(c.host.session());
+  EXPECT_EQ(c.host.stats().hellos_refused, 1000u);
   const auto ev = c.host.take_events();
   ASSERT_EQ(ev.size(), 1u);
   EXPECT_EQ(ev[0].type, HostEventType::refused);

@@ -149,11 +149,16 @@ void HostLink::receive(const wire::Frame& f, double now) {
       if (!decode(f, h) || h.role != wire::Role::robot) break;
       if (h.version != wire::kProtocolVersion || h.schema != link_schema_hash()) {
         hello_ok_ = false;
+        ++stats_.hellos_refused;
+        const std::uint64_t id = ((std::uint64_t{h.version} << 32) | h.schema) + 1;
+        if (id == refused_said_) return;  // said already: a robot repeating it is not a flood
+        refused_said_ = id;
         HostEvent& ev = event(HostEventType::refused, now);
         ev.version = h.version;
         ev.schema = h.schema;
         return;
       }
+      refused_said_ = 0;
       const ControlSide side =
           (h.flags & wire::kHelloOnboard) ? ControlSide::robot : ControlSide::host;
       if (!hello_ok_ || side != side_) {

@@ -98,6 +98,7 @@ std::string describe(const HostEvent& e);
 struct HostLinkStats : LinkReport {
   std::uint64_t meas_superseded = 0;   // arrived while an earlier one still waited for take()
   std::uint64_t meas_implausible = 0;  // refused as invalid: a value beyond `limits`
+  std::uint64_t hellos_refused = 0;    // robot HELLOs of another protocol or schema
 };
 
 class HostLink {
@@ -175,6 +176,8 @@ class HostLink {
   std::vector<HostEvent> events_;
 
   bool hello_ok_ = false;
+  // The last refused HELLO's protocol and schema: a robot repeating it is said once, counted.
+  std::uint64_t refused_said_ = 0;  // (version << 32 | schema) + 1, 0: none yet
   bool link_up_ = false;
   bool seq_reset_ = false;
   ControlSide side_ = ControlSide::host;
