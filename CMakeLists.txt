@@ -18,6 +18,19 @@ endif()
 # Warnings on and clean, for every target of this project.
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# ./dev.sh sanitize: AddressSanitizer and UndefinedBehaviorSanitizer, with the float-to-integer
+# overflow check GCC's "undefined" leaves out; any report fails the test (docs/testing.md).
+option(PANSERVO_SANITIZE "Build with ASan and UBSan (float-cast-overflow included)" OFF)
+if(PANSERVO_SANITIZE)
+  set(san -fsanitize=address,undefined,float-cast-overflow)
+  add_compile_options(${san} -fno-sanitize-recover=undefined,float-cast-overflow
+                      -fno-omit-frame-pointer
+                      # GCC 12 warns falsely on code the sanitizers instrument (std::function
+                      # inside std::regex, a test's malloc-backed operator new).
+                      -Wno-maybe-uninitialized -Wno-mismatched-new-delete)
+  add_link_options(${san})
+endif()
+
 add_subdirectory(core)
 if(PANSERVO_CORE_ONLY)
   return()

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # panservo's two set-up commands (README):
 #   ./dev.sh run [ARGS...]   install what is missing, build, run the main job (ARGS go to panservo)
-#   ./dev.sh test            install what is missing, build, run the whole test suite
+#   ./dev.sh test            install what is missing, build, run the whole test suite, and the
+#                            core, scene, codec and replay tests under ASan + UBSan
+#   ./dev.sh sanitize        the whole suite under ASan + UBSan (build-san/, docs/testing.md)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -38,6 +40,22 @@ build() {
   cmake --build build -j"${JOBS:-2}" "${targets[@]}"
 }
 
+# Sanitized builds: ASan + UBSan with float-cast-overflow (PANSERVO_SANITIZE); a report fails
+# the test; Mesa's one leak in every GL context is suppressed by name (tests/lsan.supp).
+export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
+
+# The core, scene, codec and replay tests, sanitized, in a tree without render or GUI (quick).
+sanitized_subset() {
+  cmake -S . -B build-sanq -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON \
+    -DPANSERVO_WITH_RENDER=OFF -DPANSERVO_WITH_GUI=OFF >/dev/null
+  cmake --build build-sanq -j"${JOBS:-2}" --target test_core test_app test_serial_codec \
+    test_serial_link
+  ctest --test-dir build-sanq --output-on-failure -j"${JOBS:-2}" \
+    -R '^(NavigationFunction|SensorMap|Controller|ClosedLoop|Scene|ParamTable|Grid|Parser|Cobs|Messages|Replay)\.'
+}
+
 case "${1:-}" in
   run)
     install_missing
@@ -49,9 +67,16 @@ case "${1:-}" in
     install_missing
     build
     ctest --test-dir build --output-on-failure -j"${JOBS:-2}"
+    sanitized_subset
+    ;;
+  sanitize)
+    install_missing
+    cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON >/dev/null
+    cmake --build build-san -j"${JOBS:-2}"
+    ctest --test-dir build-san --output-on-failure -j"${JOBS:-2}"
     ;;
   *)
-    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test" >&2
+    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test | ./dev.sh sanitize" >&2
     exit 2
     ;;
 esac

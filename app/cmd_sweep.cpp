@@ -298,11 +298,13 @@ int run_one(const Sweep& sweep, const SweepSpec& spec, const std::string& out, b
   return kExitOk;
 }
 
+#ifdef PANSERVO_WITH_RENDER
 std::vector<std::string> grid_keys(const SweepSpec& spec) {
   std::vector<std::string> keys;
   for (const GridAxis& a : spec.axes) keys.push_back(a.key);
   return keys;
 }
+#endif
 
 // The figures asked for, from the cells.csv of each series (each in its folder).
 int draw_figures(const SweepOptions& o, const SweepSpec& spec,
