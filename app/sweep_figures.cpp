@@ -13,19 +13,11 @@
 #include "panservo/render/frame_writer.hpp"
 #include "panservo/render/headless.hpp"
 #include "panservo/render/renderer.hpp"
+#include "panservo/scene/grid.hpp"
 
 namespace panservo {
 
 namespace {
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::size_t at = 0;
-  for (std::size_t next; (next = s.find(sep, at)) != std::string::npos; at = next + 1)
-    out.push_back(s.substr(at, next - at));
-  out.push_back(s.substr(at));
-  return out;
-}
 
 double number(const std::string& s) {
   if (s == "nan" || s.empty()) return NAN;
@@ -81,10 +73,10 @@ CellsTable read_cells_csv(const std::string& path) {
   std::istringstream is(read_text_file(path));
   std::string line;
   if (!std::getline(is, line)) throw std::invalid_argument(path + ": empty");
-  t.header = split(line, ',');
+  t.header = split_fields(line, ',');
   for (int n = 2; std::getline(is, line); ++n) {
     if (line.empty()) continue;
-    t.rows.push_back(split(line, ','));
+    t.rows.push_back(split_fields(line, ','));
     if (t.rows.back().size() != t.header.size())
       throw std::invalid_argument(path + ":" + std::to_string(n) + ": " +
                                   std::to_string(t.rows.back().size()) +
@@ -98,7 +90,7 @@ HeatmapSpec parse_heatmap_spec(const std::string& s) {
   const auto colon = s.find(':');
   h.metric = s.substr(0, colon);
   if (colon != std::string::npos) {
-    const auto keys = split(s.substr(colon + 1), ',');
+    const auto keys = split_fields(s.substr(colon + 1), ',');
     if (keys.size() != 2 || keys[0].empty() || keys[1].empty())
       throw std::invalid_argument("--heatmap '" + s + "': give METRIC or METRIC:XKEY,YKEY");
     h.x = keys[0];
@@ -113,7 +105,7 @@ PlotSpec parse_plot_spec(const std::string& s) {
   const auto colon = s.find(':');
   p.metric = s.substr(0, colon);
   if (colon != std::string::npos) {
-    const auto keys = split(s.substr(colon + 1), ',');
+    const auto keys = split_fields(s.substr(colon + 1), ',');
     if (keys.size() > 2 || keys[0].empty())
       throw std::invalid_argument("--plot '" + s + "': give METRIC:XKEY or METRIC:XKEY,CURVEKEY");
     p.x = keys[0];

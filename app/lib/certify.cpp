@@ -5,17 +5,11 @@
 #include <cstdio>
 #include <random>
 
+#include "panservo/app/sweep.hpp"
+
 namespace panservo {
 
 namespace {
-
-// SplitMix64, as the sweep derives its seeds.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 std::string num(double v) {
   if (std::isnan(v)) return "nan";

@@ -14,15 +14,14 @@
 
 namespace panservo {
 
-namespace {
-
-// A 64-bit mix (SplitMix64) for seeds derived from the sweep's seed.
 std::uint64_t mix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
   return x ^ (x >> 31);
 }
+
+namespace {
 
 // Appends ",text" (a CSV cell).
 void add_cell(std::string& out, const std::string& text) {
@@ -327,15 +326,7 @@ std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMe
 
 RunMetrics parse_runs_row(const std::string& header, const std::string& row,
                           const std::string& where) {
-  const auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::size_t at = 0;
-    for (std::size_t next; (next = s.find(',', at)) != std::string::npos; at = next + 1)
-      out.push_back(s.substr(at, next - at));
-    out.push_back(s.substr(at));
-    return out;
-  };
-  const std::vector<std::string> h = split(header), c = split(row);
+  const std::vector<std::string> h = split_fields(header, ','), c = split_fields(row, ',');
   if (c.size() != h.size())
     throw SceneError(where + ": " + std::to_string(c.size()) + " columns, the header has " +
                      std::to_string(h.size()));

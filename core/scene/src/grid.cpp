@@ -14,15 +14,6 @@ namespace {
   throw SceneError("--grid " + truncated(spec) + ": " + why);
 }
 
-std::vector<std::string> split(std::string_view s, char sep) {
-  std::vector<std::string> out;
-  std::size_t at = 0;
-  for (std::size_t next; (next = s.find(sep, at)) != std::string_view::npos; at = next + 1)
-    out.emplace_back(s.substr(at, next - at));
-  out.emplace_back(s.substr(at));
-  return out;
-}
-
 bool number(const std::string& text, double* v) {
   char* end = nullptr;
   *v = std::strtod(text.c_str(), &end);
@@ -30,6 +21,15 @@ bool number(const std::string& text, double* v) {
 }
 
 }  // namespace
+
+std::vector<std::string> split_fields(std::string_view s, char sep) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  for (std::size_t next; (next = s.find(sep, at)) != std::string_view::npos; at = next + 1)
+    out.emplace_back(s.substr(at, next - at));
+  out.emplace_back(s.substr(at));
+  return out;
+}
 
 GridAxis parse_grid_axis(std::string_view spec) {
   if (spec.find_first_of(" \t\n") != std::string_view::npos)
@@ -47,7 +47,7 @@ GridAxis parse_grid_axis(std::string_view spec) {
   if (!a.info->scalar() || a.key.find("[]") != std::string::npos)
     refuse(spec, a.key + " is not a number or a choice; it cannot be a grid axis");
   const bool choice = a.info->type == ParamType::choice;
-  const std::vector<std::string> range = split(rhs, ':');
+  const std::vector<std::string> range = split_fields(rhs, ':');
   if (range.size() >= 3) {
     if (choice)
       refuse(spec, a.key + " is a choice: list its values, e.g. " + a.key + "=" +
@@ -69,7 +69,7 @@ GridAxis parse_grid_axis(std::string_view spec) {
     }
     if (count > 1) a.values.back() = hi;  // exactly, whatever the rounding
   } else if (range.size() == 1) {
-    for (const std::string& item : split(rhs, ',')) {
+    for (const std::string& item : split_fields(rhs, ',')) {
       double v;
       if (choice) {
         const int i = a.info->choice_index(item);

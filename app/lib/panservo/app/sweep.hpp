@@ -17,6 +17,9 @@
 
 namespace panservo {
 
+// SplitMix64: the 64-bit mix seeds are derived with (sweeps, certify).
+std::uint64_t mix(std::uint64_t x);
+
 struct SweepSpec {
   std::vector<GridAxis> axes;
   int starts = 0;           // random starts per cell; 0: the scene's own start

@@ -26,6 +26,9 @@ struct GridAxis {
 // number where a range is given, N < 1, a log range through 0, a value out of range.
 GridAxis parse_grid_axis(std::string_view spec);
 
+// The fields of `s` between `sep`s ("a,,b" gives a, empty, b; "" gives one empty field).
+std::vector<std::string> split_fields(std::string_view s, char sep);
+
 // The number of cells; throws SceneError when it exceeds `limit`.
 std::uint64_t grid_cell_count(const std::vector<GridAxis>& axes,
                               std::uint64_t limit = std::uint64_t{1} << 32);
