@@ -31,6 +31,13 @@ if(PANSERVO_SANITIZE)
   add_link_options(${san})
 endif()
 
+# The Python module (app/python) links the core, the scene layer, the sessions and the plugins
+# into a shared object: those are compiled position-independent, the rest is not.
+option(PANSERVO_WITH_PYTHON "Build the Python module (pybind11, docs/python.md)" ON)
+if(PANSERVO_WITH_PYTHON AND NOT PANSERVO_CORE_ONLY)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 add_subdirectory(core)
 if(PANSERVO_CORE_ONLY)
   return()
@@ -42,10 +49,14 @@ find_package(CLI11 REQUIRED)
 add_subdirectory(core/scene)
 add_subdirectory(app/lib)
 add_subdirectory(plugins)
+set(CMAKE_POSITION_INDEPENDENT_CODE OFF)
 if(PANSERVO_WITH_RENDER)
   add_subdirectory(render)
 endif()
 add_subdirectory(app)
+if(PANSERVO_WITH_PYTHON)
+  add_subdirectory(app/python)
+endif()
 
 if(PANSERVO_WITH_TESTS)
   enable_testing()

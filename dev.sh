@@ -13,10 +13,11 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   libbox2d-dev
   libimgui-dev libstb-dev libglfw3-dev libegl-dev libegl1-mesa-dev libgl-dev libgl1-mesa-dri
-  libopencv-dev libspng-dev fonts-dejavu-core
+  libopencv-dev libopencv-contrib-dev libapriltag-dev libspng-dev fonts-dejavu-core
   xvfb xauth socat clang-format
   clang-14 libclang-rt-14-dev
   slurm-wlm munge parallel
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas
 )
 
 install_missing() {
@@ -49,7 +50,7 @@ export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
 # The core, scene, codec and replay tests, sanitized, in a tree without render or GUI (quick).
 sanitized_subset() {
   cmake -S . -B build-sanq -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON \
-    -DPANSERVO_WITH_RENDER=OFF -DPANSERVO_WITH_GUI=OFF >/dev/null
+    -DPANSERVO_WITH_RENDER=OFF -DPANSERVO_WITH_GUI=OFF -DPANSERVO_WITH_PYTHON=OFF >/dev/null
   cmake --build build-sanq -j"${JOBS:-2}" --target test_core test_app test_serial_codec \
     test_serial_link
   ctest --test-dir build-sanq --output-on-failure -j"${JOBS:-2}" \
@@ -71,7 +72,8 @@ case "${1:-}" in
     ;;
   sanitize)
     install_missing
-    cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON >/dev/null
+    cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON \
+      -DPANSERVO_WITH_PYTHON=OFF >/dev/null
     cmake --build build-san -j"${JOBS:-2}"
     ctest --test-dir build-san --output-on-failure -j"${JOBS:-2}"
     ;;

@@ -20,10 +20,6 @@ namespace {
 // eta counts as non-increasing when no tick raises it by more than this (rounding).
 constexpr double kEtaTolerance = 1e-9;
 
-// What one run may ask for (docs/scenes.md, "Bounds of a run"): sim.duration over the
-// controller period in control ticks, and trace rows when a trace is written.
-constexpr double kMaxTicks = 1e9, kMaxRows = 1e7;
-
 int run_sim(const SceneOptions& opts, const std::string& trace_path, const std::string& robot) {
   const Scene scene = opts.load();
   Session session(scene, robot);
@@ -31,20 +27,7 @@ int run_sim(const SceneOptions& opts, const std::string& trace_path, const std::
   // panservo link: refused, rather than sim.duration of wall time with the link down.
   if (LiveLink* link = session.backend().live_link(); link && !link->stats().port_open)
     throw std::invalid_argument(link->stats().error);
-  const double ticks = scene.sim.duration / session.control_dt();
-  if (ticks > kMaxTicks) {
-    std::ostringstream os;
-    os << "is " << ticks << " control ticks of " << session.control_dt() << " s: at most "
-       << kMaxTicks;
-    scene.fail("sim.duration", os.str());
-  }
-  if (const double rows = std::ceil(scene.sim.duration / scene.sim.sample_every);
-      !trace_path.empty() && rows > kMaxRows) {
-    std::ostringstream os;
-    os << "the trace would have " << rows << " rows: at most " << kMaxRows
-       << " (raise sim.sample_every or shorten sim.duration)";
-    scene.fail("sim.sample_every", os.str());
-  }
+  session.check_bounds(!trace_path.empty());
   std::unique_ptr<CsvTraceWriter> csv;
   if (!trace_path.empty()) {
     csv = std::make_unique<CsvTraceWriter>(trace_path, session.backend());

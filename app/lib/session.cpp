@@ -42,6 +42,22 @@ Session::Session(const Scene& scene, std::string_view backend_spec, double upsil
       runner_(*backend_.backend, controller_, backend_.control_dt,
               stride_of(scene, backend_.control_dt)) {}
 
+void Session::check_bounds(bool with_trace) const {
+  const double ticks = scene_.sim.duration / control_dt();
+  if (ticks > kMaxTicks) {
+    std::ostringstream os;
+    os << "is " << ticks << " control ticks of " << control_dt() << " s: at most " << kMaxTicks;
+    scene_.fail("sim.duration", os.str());
+  }
+  if (const double rows = std::ceil(scene_.sim.duration / scene_.sim.sample_every);
+      with_trace && rows > kMaxRows) {
+    std::ostringstream os;
+    os << "the trace would have " << rows << " rows: at most " << kMaxRows
+       << " (raise sim.sample_every or shorten sim.duration)";
+    scene_.fail("sim.sample_every", os.str());
+  }
+}
+
 void Session::run_to_end() {
   for (std::int64_t i = runner_.stats().ticks; i < ticks_; ++i) runner_.step();
   runner_.finish();

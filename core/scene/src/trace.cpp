@@ -50,14 +50,12 @@ void put(std::FILE* f, double v, bool first) {
 }
 
 void put_column(std::FILE* f, const TraceColumn& c, const Sample& s, bool first) {
-  if (c.status) {
+  if (c.status)
     std::fprintf(f, first ? "%s" : ",%s", to_string(s.out.status));
-  } else if (c.flag) {
-    std::fprintf(f, first ? "%d" : ",%d", c.get(s) != 0 ? 1 : 0);
-  } else {
-    const bool ok = s.out.status == Status::ok;
-    put(f, c.controller && !ok ? std::nan("") : c.get(s), first);
-  }
+  else if (c.flag)
+    std::fprintf(f, first ? "%d" : ",%d", trace_value(c, s) != 0 ? 1 : 0);
+  else
+    put(f, trace_value(c, s), first);
 }
 
 std::vector<std::string> split(const std::string& line) {
@@ -70,6 +68,12 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 }  // namespace
+
+double trace_value(const TraceColumn& c, const Sample& s) {
+  if (c.flag) return c.get(s) != 0 ? 1 : 0;
+  if (c.controller && s.out.status != Status::ok) return std::nan("");
+  return c.get(s);
+}
 
 std::span<const TraceColumn> trace_columns() {
   return kColumns;

@@ -25,6 +25,11 @@ class Session {
   // Control ticks in sim.duration.
   std::int64_t total_ticks() const { return ticks_; }
 
+  // Refuses a run beyond what one run may ask for (docs/scenes.md, "Bounds of a run"): more
+  // than kMaxTicks control ticks, or, with a trace, more than kMaxRows rows. Throws SceneError.
+  static constexpr double kMaxTicks = 1e9, kMaxRows = 1e7;
+  void check_bounds(bool with_trace) const;
+
   // Runs to sim.duration and samples the last instant.
   void run_to_end();
 

@@ -25,6 +25,9 @@ struct TraceColumn {
 std::span<const TraceColumn> trace_columns();
 // A fixed column by name, or null.
 const TraceColumn* find_trace_column(std::string_view name);
+// A fixed column's value as the CSV writes it: nan for a controller column when the status is
+// not ok, 0 or 1 for a flag, the Status value for the status column.
+double trace_value(const TraceColumn& c, const Sample& s);
 
 class CsvTraceWriter final : public SampleSink {
  public:

@@ -1,0 +1,51 @@
+// Basin maps (docs/sweeps.md, "Basin maps"): for fixed gains, starts at rest over a grid of the
+// task plane at one heading and pan angle, each run to the end and classified by its outcome.
+#pragma once
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "panservo/scene/scene.hpp"
+
+namespace panservo {
+
+struct BasinSpec {
+  int nx = 41, ny = 31;  // points along p1 and p2, each 2 to 1000
+  // The ranges [m]; NaN: the goal's p1 +- 2, and from 3 m behind the goal to the goal.
+  double x0 = NAN, x1 = NAN, y0 = NAN, y1 = NAN;
+  double theta = NAN, alpha = NAN;  // of every start [rad]; NaN: the scene's initial ones
+  double max_phi = 1.0;             // points with phi above this are not starts
+  double tolerance = 0.05;          // converged: the camera within this of the goal [m]
+  int jobs = 1;
+};
+
+enum class BasinOutcome : std::int8_t { not_a_start = -1, converged, landmark_lost, not_settled };
+const char* to_string(BasinOutcome o);
+
+struct BasinMap {
+  std::vector<double> p1s, p2s;  // the grid's axes
+  double theta = 0, alpha = 0;
+  // Per point, row-major with p1 fastest (index j * nx + i).
+  std::vector<BasinOutcome> outcome;
+  std::vector<double> settling_time;  // NaN unless converged
+  std::vector<double> final_error;    // NaN when not a start
+  std::vector<int> landmark_lost;
+  int starts = 0;
+  int counts[3] = {0, 0, 0};  // converged, landmark lost, not settled
+
+  // basin.csv: one row per point (docs/sweeps.md).
+  std::string csv() const;
+};
+
+// Checks the spec (throws SceneError naming what is wrong), then runs every start on spec.jobs
+// threads. `progress` gets the number of runs done, from one thread at a time.
+BasinMap compute_basin(
+    const Scene& base, const BasinSpec& spec,
+    const std::function<void(std::uint64_t done, std::uint64_t total)>& progress = {},
+    const std::atomic<bool>* stop = nullptr);
+
+}  // namespace panservo
