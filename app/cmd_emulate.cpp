@@ -1,10 +1,12 @@
 // panservo emulate: the robot's side of the serial link, with a simulated robot in real time
 // standing in for the hardware (docs/link.md). The protocol side is panservo_robot_link, the
 // library a robot's own program would use; the plant comes from the scene's sim.plant.
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -117,6 +119,7 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   double next_step = 0, next_pub = 0, next_row = 0, last_flush = 0, last_reopen = 0;
   double prev_theta = robot.state().theta, prev_t = 0;
   Command applied = Controller::safe_command();
+  std::string trace_error;  // why writing the trace failed
   std::uint8_t buf[512];
   while (!g_stop && (o.duration <= 0 || now() < o.duration)) {
     double t = now();
@@ -205,12 +208,21 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
         std::fprintf(tf, ",%.6f\n", t - since);
       next_row = t + 0.01;
       if (t - last_flush >= 0.05) {
-        std::fflush(tf);
+        // A write that failed (a full disk) stops the robot with a message: a trace cut short
+        // is never taken for a whole one.
+        if (std::fflush(tf) != 0 || std::ferror(tf)) {
+          trace_error = std::strerror(errno);
+          break;
+        }
         last_flush = t;
       }
     }
   }
-  if (tf) std::fclose(tf);
+  if (tf) {
+    const bool flushed = std::fflush(tf) == 0 && !std::ferror(tf);
+    if (!flushed && trace_error.empty()) trace_error = std::strerror(errno);
+    if (std::fclose(tf) != 0 && trace_error.empty()) trace_error = std::strerror(errno);
+  }
   const serial::RobotLinkStats& st = link.stats();
   const BodyState x = robot.state();
   std::printf(
@@ -225,6 +237,11 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
       static_cast<unsigned long long>(st.estops),
       static_cast<unsigned long long>(st.params_accepted),
       static_cast<unsigned long long>(st.parser.crc_errors), x.p1, x.p2, x.alpha, x.u1);
+  if (!trace_error.empty()) {
+    std::fprintf(stderr, "panservo emulate: writing the trace %s failed: %s\n", o.trace.c_str(),
+                 trace_error.c_str());
+    return kExitRuntime;
+  }
   return kExitOk;
 }
 

@@ -209,11 +209,14 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
   const GoalError err = goal_error(scene, r.last().x);
   std::printf(
       "link %s: %.2f s | %s in control | link lost %d | %.0f measurements/s, %.0f commands/s | "
-      "rtt %.2f ms | command latency p99 %.0f us | crc errors %llu, dropped seq %llu | params "
-      "acked %d | camera error %.4f m, %.4f rad (estimated)\n",
+      "rtt %.2f ms | command latency p99 %.0f us | crc errors %llu, dropped seq %llu, reordered "
+      "%llu, duplicates %llu | link faults %d | params acked %d | camera error %.4f m, %.4f rad "
+      "(estimated)\n",
       robot.c_str(), r.time(), to_string(st.side), st.link_lost, st.meas_rate_hz, st.cmd_rate_hz,
       st.rtt_ms, st.cmd_latency_p99_us, static_cast<unsigned long long>(st.crc_errors),
-      static_cast<unsigned long long>(st.dropped_seq), st.params_acked, err.position, err.alpha);
+      static_cast<unsigned long long>(st.dropped_seq),
+      static_cast<unsigned long long>(st.reordered), static_cast<unsigned long long>(st.duplicates),
+      st.link_faults, st.params_acked, err.position, err.alpha);
   // The whole run's figures (docs/performance.md, "Serial link").
   std::printf(
       "link latency: %llu commands | measurement arrival -> command written: p50 %.0f us, p99 "
@@ -222,6 +225,15 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
       st.cmd_latency_p99_all_us, st.cmd_latency_max_us,
       static_cast<unsigned long long>(st.meas_superseded),
       static_cast<unsigned long long>(bg ? bg->dropped() : 0));
+  // Commands that were sent but not applied are a failure of the run (docs/link.md, "Link
+  // faults"), whatever the rest says.
+  if (st.link_faults > 0) {
+    std::fprintf(stderr,
+                 "panservo link: LINK FAULT: %d time(s) the robot applied none of the commands "
+                 "sent (its watchdog braked); rtt %.0f ms\n",
+                 st.link_faults, st.rtt_ms);
+    return kExitRuntime;
+  }
   return kExitOk;
 }
 

@@ -119,7 +119,7 @@ int run_render(const RenderOptions& o) {
     rgba = {};
     progress.update(static_cast<std::uint64_t>(k - first + 1));
   }
-  writer.finish();
+  writer.close();  // every PNG and the video written whole, or an error (exit 1)
   if (StopSignal::requested()) {
     std::fprintf(stderr,
                  "panservo render: interrupted after %d frames (frame_%05d.png .. "

@@ -1,6 +1,7 @@
 #include "panservo/core/nav.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace panservo {
@@ -124,52 +125,161 @@ double phi_z_value(const SensorModel& m, const NfParams& nf, const Vec3& z) {
   return phi_of(nf, gamma(nf, z[0], z[1], z[2]), beta(y));
 }
 
+namespace {
+
+// |Pf|^2 = |(f1, f2)|^2 at z (Proposition 1), or -1 outside V.
+double pf2(const SensorModel& m, const NfParams& nf, const Vec3& z) {
+  const NfEval e = phi_z(m, nf, z);
+  return e.inside ? e.grad.head<2>().squaredNorm() : -1.0;
+}
+
+// The search charts of estimate_upsilon2 (docs/controller.md, "Upsilon2"). I is the simplex of
+// the four gaps G = (1 + y1, y2 - y1, y3 - y2, 1 - y3), which sum to 2. Face chart j (0..3)
+// covers the points whose gap j is the largest: u in [0, 1]^3 gives the other three gaps as
+// exp(kLogGap u^2), from 1 down to 1e-15 (about the resolution of y in double precision), and
+// G_j = 2 - their sum. Every face, edge and corner of I is some gaps going to 0, which the
+// chart resolves on a logarithmic scale, and u^2 keeps the large gaps finely spaced too.
+// Chart 4 is the neighbourhood of the goal: u = (s, theta, psi) gives
+// z = z0 + r (cos psi cos theta, cos psi sin theta, sin psi / sqrt(w_alpha)) with
+// r = 4 h 1e-10^s, so that gamma = r^2 / 2.
+constexpr double kLogGap = -34.538776394910684;  // log(1e-15)
+constexpr int kGoalChart = 4;
+
+// y from the gaps, summed from the end of I nearest the small gaps so that they keep their
+// digits.
+Vec3 y_of_gaps(int j, const std::array<double, 4>& G) {
+  switch (j) {
+    case 0:
+      return {1 - G[3] - G[2] - G[1], 1 - G[3] - G[2], 1 - G[3]};
+    case 1:
+      return {-1 + G[0], 1 - G[3] - G[2], 1 - G[3]};
+    case 2:
+      return {-1 + G[0], -1 + G[0] + G[1], 1 - G[3]};
+    default:
+      return {-1 + G[0], -1 + G[0] + G[1], -1 + G[0] + G[1] + G[2]};
+  }
+}
+
+bool chart_point(const SensorModel& m, const NfParams& nf, int j, const Vec3& u, Vec3* z) {
+  if (j == kGoalChart) {
+    const double r = 4 * m.h * std::pow(1e-10, std::clamp(u[0], 0.0, 1.0));
+    const double psi = std::clamp(u[2], -kPi / 2, kPi / 2);
+    *z = nf.z_goal + r * Vec3(std::cos(psi) * std::cos(u[1]), std::cos(psi) * std::sin(u[1]),
+                              std::sin(psi) / std::sqrt(nf.alpha_weight));
+    return true;
+  }
+  std::array<double, 4> G;
+  double others = 0;
+  for (int i = 0, o = 0; i < 4; ++i) {
+    if (i == j) continue;
+    const double v = std::clamp(u[o++], 0.0, 1.0);
+    G[i] = std::exp(kLogGap * v * v);
+    others += G[i];
+  }
+  G[j] = 2 - others;
+  if (!(G[j] > 0)) return false;
+  *z = c_inv(m, y_of_gaps(j, G));
+  return true;
+}
+
+struct Candidate {
+  double v;  // |Pf|^2
+  int chart;
+  Vec3 u;
+};
+
+// The face chart's coordinates of a point y of I.
+Candidate face_candidate(const Vec3& y, double v) {
+  const std::array<double, 4> G{1 + y[0], y[1] - y[0], y[2] - y[1], 1 - y[2]};
+  const int j = static_cast<int>(std::max_element(G.begin(), G.end()) - G.begin());
+  Candidate c{v, j, Vec3::Zero()};
+  for (int i = 0, o = 0; i < 4; ++i)
+    if (i != j)
+      c.u[o++] = std::sqrt(std::clamp(std::log(std::max(G[i], 1e-300)) / kLogGap, 0.0, 1.0));
+  return c;
+}
+
+}  // namespace
+
 double estimate_upsilon2(const SensorModel& m, const NfParams& nf) {
-  // |Pf| peaks in the thin layer along the faces of I nearest the goal, and its supremum is
-  // reached on those faces. So search in image space, where V is the simplex I, through the
-  // gaps g = (1 + y1, y2 - y1, y3 - y2) (the fourth, 1 - y3, is 2 - sum g): a grid of
-  // geometrically spaced gaps from 1e-6 to 2 on each axis, refined by pattern search in
-  // log(g) from the best grid points.
-  auto pf2 = [&](const Vec3& lg) {
-    const Vec3 g = lg.array().exp();
-    if (g.sum() >= 2.0 - 1e-6) return -1.0;
-    const Vec3 y(-1 + g[0], -1 + g[0] + g[1], -1 + g[0] + g[1] + g[2]);
-    const NfEval e = phi_z(m, nf, c_inv(m, y));
-    return e.inside ? e.grad.head<2>().squaredNorm() : -1.0;
+  // The supremum of |Pf|^2 over V sits in one of three kinds of place, each seeded on its own:
+  // in the layer along a face of I (where phi climbs to 1 and |grad phi| tends to
+  // |grad beta| / (eps gamma), eq. 18, or |grad beta| / (k gamma^k), eq. 17), sharpest where
+  // the face comes nearest the goal; near the goal itself when eps is large (phi = sigma(K gamma)
+  // with K = 1 + eps / beta peaks at gamma = 2 / (3 K)); or anywhere in between. Seeds: a grid
+  // on each face chart and on the goal chart, and the points where rays from the goal leave V.
+  // The best seeds are then refined by compass search in their chart.
+  constexpr int n_face = 8, n_r = 12, n_theta = 8, n_psi = 5, ray_theta = 16, ray_psi = 7;
+  constexpr std::size_t keep = 8;
+  constexpr int max_evals_per_start = 600;
+  std::vector<Candidate> seeds;
+  const auto eval = [&](int j, const Vec3& u) {
+    Vec3 z;
+    return chart_point(m, nf, j, u, &z) ? pf2(m, nf, z) : -1.0;
   };
-  constexpr int n = 40;
-  const double lo = std::log(1e-6), hi = std::log(2.0), step = (hi - lo) / (n - 1);
-  std::vector<std::pair<double, Vec3>> best;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) {
-        const Vec3 lg(lo + i * step, lo + j * step, lo + k * step);
-        const double v = pf2(lg);
-        if (v > 0) best.emplace_back(v, lg);
+  const auto add = [&](int j, const Vec3& u) {
+    const double v = eval(j, u);
+    if (v > 0) seeds.push_back({v, j, u});
+  };
+  const double du = 1.0 / (n_face - 1);
+  for (int j = 0; j < 4; ++j)
+    for (int a = 0; a < n_face; ++a)
+      for (int b = 0; b < n_face; ++b)
+        for (int d = 0; d < n_face; ++d) {
+          const Vec3 u(a * du, b * du, d * du);
+          const Vec3 g = (kLogGap * u.array().square()).exp();
+          if (2 - g.sum() >= g.maxCoeff()) add(j, u);  // gap j is the largest
+        }
+  for (int a = 0; a < n_r; ++a)
+    for (int b = 0; b < n_theta; ++b)
+      for (int d = 0; d < n_psi; ++d)
+        add(kGoalChart, Vec3(static_cast<double>(a) / (n_r - 1), 2 * kPi * b / n_theta,
+                             -kPi / 2 + kPi * (d + 0.5) / n_psi));
+  // Rays from the goal, in the metric of gamma, to where they first leave V (bisected to
+  // rounding): points in the layer of the faces nearest the goal.
+  for (int b = 0; b < ray_theta; ++b)
+    for (int d = 0; d < ray_psi; ++d) {
+      const double theta = 2 * kPi * (b + 0.5 * (d % 2)) / ray_theta;
+      const double psi = -kPi / 2 + kPi * (d + 0.5) / ray_psi;
+      const Vec3 dir(std::cos(psi) * std::cos(theta), std::cos(psi) * std::sin(theta),
+                     std::sin(psi) / std::sqrt(nf.alpha_weight));
+      double in = 0, out = 1e-3 * m.h;
+      while (in_visible_set(m, nf.z_goal + out * dir) && out < 1e3 * m.h) in = out, out *= 2;
+      if (in == 0 || out >= 1e3 * m.h) continue;
+      for (int i = 0; i < 60 && out - in > 1e-15 * out; ++i) {
+        const double mid = 0.5 * (in + out);
+        (in_visible_set(m, nf.z_goal + mid * dir) ? in : out) = mid;
       }
-  const std::size_t keep = std::min<std::size_t>(8, best.size());
-  std::partial_sort(best.begin(), best.begin() + keep, best.end(),
-                    [](const auto& a, const auto& b) { return a.first > b.first; });
+      const Vec3 z = nf.z_goal + in * dir;
+      const double v = pf2(m, nf, z);
+      if (v > 0) seeds.push_back(face_candidate(c(m, z), v));
+    }
+
+  const std::size_t n_keep = std::min(keep, seeds.size());
+  std::partial_sort(seeds.begin(), seeds.begin() + n_keep, seeds.end(),
+                    [](const Candidate& a, const Candidate& b) { return a.v > b.v; });
   double top = 0;
-  for (std::size_t s = 0; s < keep; ++s) {
-    Vec3 lg = best[s].second;
-    double v = best[s].first;
-    for (double h = step; h > 1e-4 * step;) {
+  for (std::size_t s = 0; s < n_keep; ++s) {
+    Candidate x = seeds[s];
+    Vec3 h = x.chart == kGoalChart ? Vec3(1.0 / (n_r - 1), 2 * kPi / n_theta, kPi / n_psi)
+                                   : Vec3::Constant(du);
+    for (int evals = 0; h.maxCoeff() > 1e-7 && evals < max_evals_per_start;) {
       bool moved = false;
       for (int d = 0; d < 3; ++d)
         for (double sign : {-1.0, 1.0}) {
-          Vec3 t = lg;
-          t[d] = std::max(lo, t[d] + sign * h);
-          const double vt = pf2(t);
-          if (vt > v) {
-            v = vt;
-            lg = t;
+          Vec3 t = x.u;
+          t[d] += sign * h[d];
+          const double v = eval(x.chart, t);
+          ++evals;
+          if (v > x.v) {
+            x.v = v;
+            x.u = t;
             moved = true;
           }
         }
       if (!moved) h *= 0.5;
     }
-    top = std::max(top, v);
+    top = std::max(top, x.v);
   }
   return top;
 }

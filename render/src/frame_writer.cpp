@@ -47,7 +47,7 @@ void write_png_rgb(const std::string& path, const std::uint8_t* rgba, int width,
 struct FrameWriter::Video {
   void* (*open)(const char*, double, int, int, char*, std::size_t) = nullptr;
   int (*write)(void*, const std::uint8_t*, int, int) = nullptr;
-  void (*close)(void*) = nullptr;
+  int (*close)(void*, char*, std::size_t) = nullptr;
   void* writer = nullptr;
 };
 
@@ -100,8 +100,26 @@ FrameWriter::~FrameWriter() {
   cv_space_.notify_all();
   for (std::thread& t : workers_) t.join();
   if (video_thread_.joinable()) video_thread_.join();
-  if (video_) video_->close(video_->writer);
+  if (video_) video_->close(video_->writer, nullptr, 0);
   delete video_;
+}
+
+void FrameWriter::close() {
+  finish();
+  {
+    std::lock_guard<std::mutex> lk(m_);
+    stop_ = true;
+  }
+  cv_work_.notify_all();
+  for (std::thread& t : workers_) t.join();
+  workers_.clear();
+  if (video_thread_.joinable()) video_thread_.join();
+  if (!video_) return;
+  char err[512] = "";
+  const int rc = video_->close(video_->writer, err, sizeof err);
+  delete video_;
+  video_ = nullptr;
+  if (rc != 0) throw std::runtime_error(err);
 }
 
 std::string FrameWriter::png_path(int index) const {

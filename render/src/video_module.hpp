@@ -11,6 +11,7 @@ void* panservo_video_open(const char* path, double fps, int width, int height, c
                           std::size_t err_size);
 // Appends an RGBA8 frame (top row first); 0, or -1 when the encoder failed.
 int panservo_video_write(void* video, const std::uint8_t* rgba, int width, int height);
-// Finishes the file and frees the writer.
-void panservo_video_close(void* video);
+// Finishes the file, reads it back and frees the writer: 0 when every frame written is in the
+// file, else -1 with the reason in err.
+int panservo_video_close(void* video, char* err, std::size_t err_size);
 }

@@ -40,6 +40,19 @@ void BM_IdealClosedLoopOneSecond(benchmark::State& state) {
 }
 BENCHMARK(BM_IdealClosedLoopOneSecond)->Unit(benchmark::kMillisecond);
 
+// The set-up of a run (docs/performance.md, "Upsilon2"): Upsilon2 for the default scene's NF,
+// eq. 18 with eps from 0.1 to 1 in 64 steps (as a sweep over nf.eps), one estimate an iteration.
+void BM_EstimateUpsilon2(benchmark::State& state) {
+  const SensorModel m = SensorModel::from_degrees(1, 45);
+  NfParams p = nf();
+  int i = 0;
+  for (auto _ : state) {
+    p.eps = 0.1 + 0.9 * (i++ % 64) / 63.0;
+    benchmark::DoNotOptimize(estimate_upsilon2(m, p));
+  }
+}
+BENCHMARK(BM_EstimateUpsilon2)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace panservo
 

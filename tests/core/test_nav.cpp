@@ -192,5 +192,141 @@ TEST(NavigationFunction, Upsilon2IsTheMaximumOfPfSquared) {
   EXPECT_GT(seen, ups * 0.2);  // and the estimate is not wildly above what V holds
 }
 
+// |Pf|^2 at y in I, or 0.
+double pf2_at_y(const SensorModel& m, const NfParams& nf, const Vec3& y) {
+  if (!in_image_simplex(y)) return 0;
+  const NfEval e = phi_z(m, nf, c_inv(m, y));
+  return e.inside ? e.grad.head<2>().squaredNorm() : 0.0;
+}
+
+// I through softmax coordinates: the four gaps (1 + y1, y2 - y1, y3 - y2, 1 - y3) are
+// 2 exp(w_i) / sum exp(w), w = (w1, w2, w3, 0); every face and edge is some w_i -> -inf.
+Vec3 y_of_softmax(const Vec3& w) {
+  const Eigen::Vector4d e(std::exp(w[0]), std::exp(w[1]), std::exp(w[2]), 1.0);
+  const Eigen::Vector4d g = 2 * e / e.sum();
+  return {-1 + g[0], -1 + g[0] + g[1], 1 - g[3]};
+}
+
+// A brute-force reference for sup over V of |Pf|^2, independent of estimate_upsilon2's charts:
+// the face limits (a gap of 1e-12) on a dense triangular grid of each face, a uniform grid of I,
+// a dense grid of spheres around the goal at radii from 1e-8 to 4, then Nelder-Mead in softmax
+// coordinates from the 12 best points.
+double brute_force_upsilon2(const SensorModel& m, const NfParams& nf) {
+  std::vector<std::pair<double, Vec3>> pts;  // (|Pf|^2, y)
+  const auto add = [&](const Vec3& y) {
+    const double v = pf2_at_y(m, nf, y);
+    if (v > 0) pts.emplace_back(v, y);
+  };
+  constexpr int n2 = 160, n3 = 90;
+  for (int f = 0; f < 4; ++f)
+    for (int a = 1; a < n2; ++a)
+      for (int b = 1; a + b < n2; ++b) {
+        const double w[3] = {double(a), double(b), double(n2 - a - b)};
+        Eigen::Vector4d g;
+        for (int i = 0, o = 0; i < 4; ++i) g[i] = i == f ? 1e-12 : (2 - 1e-12) * w[o++] / n2;
+        add(f == 3 ? Vec3(-1 + g[0], -1 + g[0] + g[1], 1 - g[3])
+                   : Vec3(1 - g[3] - g[2] - g[1], 1 - g[3] - g[2], 1 - g[3]));
+      }
+  for (int i = 0; i < n3; ++i)
+    for (int j = i + 1; j < n3; ++j)
+      for (int k = j + 1; k < n3; ++k)
+        add(Vec3(-1 + 2.0 * (i + 0.5) / n3, -1 + 2.0 * (j + 0.5) / n3, -1 + 2.0 * (k + 0.5) / n3));
+  for (int r = 0; r < 60; ++r)
+    for (int a = 0; a < 32; ++a)
+      for (int b = 0; b < 15; ++b) {
+        const double rad = 4 * std::pow(1e-8 / 4, r / 59.0), th = 2 * kPi * a / 32,
+                     ps = -kPi / 2 + kPi * (b + 0.5) / 15;
+        const Vec3 z =
+            nf.z_goal + rad * Vec3(std::cos(ps) * std::cos(th), std::cos(ps) * std::sin(th),
+                                   std::sin(ps) / std::sqrt(nf.alpha_weight));
+        if (in_visible_set(m, z)) add(c(m, z));
+      }
+  std::partial_sort(pts.begin(), pts.begin() + std::min<std::size_t>(12, pts.size()), pts.end(),
+                    [](const auto& x, const auto& y) { return x.first > y.first; });
+  double best = pts.empty() ? 0 : pts.front().first;
+  for (std::size_t s = 0; s < std::min<std::size_t>(12, pts.size()); ++s) {
+    // Nelder-Mead (reflection, expansion, contraction, shrink) maximising in w.
+    const Vec3 y0 = pts[s].second;
+    const Eigen::Vector4d g0(1 + y0[0], y0[1] - y0[0], y0[2] - y0[1], 1 - y0[2]);
+    const Vec3 w0 = (g0.head<3>() / g0[3]).array().log();
+    std::array<Vec3, 4> x{w0, w0, w0, w0};
+    std::array<double, 4> fx;
+    for (int d = 0; d < 3; ++d) x[d + 1][d] += 0.5;
+    const auto f = [&](const Vec3& w) { return pf2_at_y(m, nf, y_of_softmax(w)); };
+    for (int i = 0; i < 4; ++i) fx[i] = f(x[i]);
+    for (int it = 0; it < 3000; ++it) {
+      std::array<int, 4> o{0, 1, 2, 3};
+      std::sort(o.begin(), o.end(), [&](int p, int q) { return fx[p] > fx[q]; });
+      const Vec3 cen = (x[o[0]] + x[o[1]] + x[o[2]]) / 3;
+      const Vec3 xr = cen + (cen - x[o[3]]);
+      const double fr = f(xr);
+      if (fr > fx[o[0]]) {
+        const Vec3 xe = cen + 2 * (cen - x[o[3]]);
+        const double fe = f(xe);
+        x[o[3]] = fe > fr ? xe : xr;
+        fx[o[3]] = std::max(fe, fr);
+      } else if (fr > fx[o[2]]) {
+        x[o[3]] = xr, fx[o[3]] = fr;
+      } else {
+        const Vec3 xc = cen + 0.5 * (x[o[3]] - cen);
+        const double fc = f(xc);
+        if (fc > fx[o[3]]) {
+          x[o[3]] = xc, fx[o[3]] = fc;
+        } else {
+          for (int i = 1; i < 4; ++i) x[o[i]] = x[o[0]] + 0.5 * (x[o[i]] - x[o[0]]);
+          for (int i = 1; i < 4; ++i) fx[o[i]] = f(x[o[i]]);
+        }
+      }
+    }
+    best = std::max(best, *std::max_element(fx.begin(), fx.end()));
+  }
+  return best;
+}
+
+// The estimate against the brute-force reference, for goals on and off the camera axis
+// (alpha* = 0.4 puts feature 3 near the edge of the image, where the old 40^3 log-gap grid
+// found 0.81 for eq. 18 with eps = 0.5), both kinds, small and large eps, and another h and
+// field of view.
+TEST(NavigationFunction, Upsilon2MatchesABruteForceReference) {
+  struct Case {
+    SensorModel m;
+    NfKind kind;
+    double eps, k, w;
+    Vec3 goal;
+  };
+  const SensorModel unit = unit_sensor(), other = SensorModel::from_degrees(1.3, 30.0);
+  const Case cases[] = {
+      {unit, NfKind::eq18, 0.1, 2, 1, {0, -2, 0}},
+      {unit, NfKind::eq18, 0.5, 2, 1, {0.12, -3, 0.4}},
+      {unit, NfKind::eq18, 0.01, 2, 1, {1.5, -2, 0.6}},
+      {unit, NfKind::eq18, 100, 2, 1, {-0.8, -2.5, -0.45}},
+      {unit, NfKind::eq18, 0.1, 2, 1, {0, -6, 0}},
+      {unit, NfKind::eq18, 3, 2, 2.5, {-2, -3, -0.7}},
+      {unit, NfKind::kr, 0.1, 1.04, 1, {0.12, -3, 0.4}},
+      {unit, NfKind::kr, 0.1, 2, 1, {1.5, -2, 0.6}},
+      {unit, NfKind::kr, 0.1, 2, 1, {0.3, -1.5, 0.3}},
+      {other, NfKind::eq18, 0.2, 2, 1, {0.4, -4, 0.25}},
+      {other, NfKind::kr, 0.1, 3, 0.5, {-0.5, -3.5, -0.2}},
+  };
+  for (const Case& c : cases) {
+    NfParams nf = reference_nf(c.kind);
+    nf.eps = c.eps;
+    nf.k = c.k;
+    nf.alpha_weight = c.w;
+    nf.z_goal = c.goal;
+    ASSERT_TRUE(in_visible_set(c.m, c.goal));
+    const double est = estimate_upsilon2(c.m, nf), ref = brute_force_upsilon2(c.m, nf);
+    EXPECT_GE(est, ref * (1 - 1e-6)) << "goal " << c.goal.transpose() << " eps " << c.eps;
+    // Nothing in a uniform sample of V is above it.
+    std::mt19937_64 rng(6);
+    double seen = 0;
+    for (int n = 0; n < 20000; ++n) {
+      const Vec3 z = test::random_visible(rng, c.m, 8.0);
+      seen = std::max(seen, phi_z(c.m, nf, z).grad.head<2>().squaredNorm());
+    }
+    EXPECT_LE(seen, est) << "goal " << c.goal.transpose();
+  }
+}
+
 }  // namespace
 }  // namespace panservo

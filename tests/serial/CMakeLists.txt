@@ -2,6 +2,9 @@
 # process over pseudo-terminals, and panservo link / emulate as real processes.
 panservo_test(test_serial_codec codec_test.cpp LIBS panservo_serial_codec)
 panservo_test(test_serial_link link_test.cpp LIBS panservo_app panservo_plugin_serial panservo_plugin_replay util)
+# The replay back-end's registrar, kept whole, so that Sessions can name "replay:FILE".
+target_link_libraries(test_serial_link PRIVATE
+                      "$<LINK_LIBRARY:WHOLE_ARCHIVE,panservo_plugin_replay_registrar>")
 panservo_test(test_serial_process process_test.cpp LIBS panservo_app panservo_plugin_serial util)
 add_dependencies(test_serial_process panservo)
 panservo_test(test_serial_host_link host_link_test.cpp LIBS panservo_plugin_serial)

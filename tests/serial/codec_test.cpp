@@ -356,18 +356,43 @@ TEST(Parser, OversizeFrameIsCountedAndSkipped) {
 TEST(Parser, SequenceGapsAndRestarts) {
   Encoder e;
   std::vector<std::uint8_t> stream;
-  for (int i = 0; i < 10; ++i) {
+  for (int i = 0; i < 100; ++i) {
     auto w = wire_of(e, Heartbeat{});
     if (i == 4 || i == 5 || i == 8) continue;  // three lost on the way
     stream.insert(stream.end(), w.begin(), w.end());
   }
-  Encoder restarted;  // the peer rebooted: numbering starts at 0 again
+  Encoder restarted;  // the peer rebooted: numbering starts at 0 again, far behind
   auto w = wire_of(restarted, Heartbeat{});
   stream.insert(stream.end(), w.begin(), w.end());
   Parser p;
   parse_all(p, stream);
   EXPECT_EQ(p.stats().dropped_seq, 3u);
   EXPECT_EQ(p.stats().seq_restarts, 1u);
+  EXPECT_EQ(p.stats().reordered, 0u);
+}
+
+// Frames swapped, delayed past others and duplicated on the way are delivered, and counted as
+// reordered or duplicate, not as dropped or as restarts; only the frames that never come are
+// dropped.
+TEST(Parser, ReordersAreCountedApartFromDrops) {
+  Encoder e;
+  std::vector<std::vector<std::uint8_t>> w;
+  for (int i = 0; i < 40; ++i) w.push_back(wire_of(e, Heartbeat{}));
+  // 0 1 3 2 4 .. 9, 12 late behind 13..19, 20 twice, 21 lost, 22 .. 39.
+  std::vector<int> order = {0, 1, 3, 2};
+  for (int i = 4; i < 12; ++i) order.push_back(i);
+  for (int i = 13; i < 20; ++i) order.push_back(i);
+  order.insert(order.end(), {12, 20, 20});
+  for (int i = 22; i < 40; ++i) order.push_back(i);
+  std::vector<std::uint8_t> stream;
+  for (int i : order) stream.insert(stream.end(), w[i].begin(), w[i].end());
+  Parser p;
+  const auto f = parse_all(p, stream);
+  EXPECT_EQ(f.size(), order.size());
+  EXPECT_EQ(p.stats().dropped_seq, 1u);  // 21
+  EXPECT_EQ(p.stats().reordered, 2u);    // 2 and 12
+  EXPECT_EQ(p.stats().duplicates, 1u);   // the second 20
+  EXPECT_EQ(p.stats().seq_restarts, 0u);
 }
 
 TEST(Parser, OtherVersionIsRefused) {

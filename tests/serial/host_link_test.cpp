@@ -616,3 +616,78 @@ TEST(HostLink, ImplausibleTelemetryIsRefused) {
   EXPECT_EQ(b.host.state().u1, before.u1);
   EXPECT_EQ(b.host.stats().robot_cmd.v1, v1);
 }
+
+namespace {
+
+// Host and robot joined by a line that delays every byte by `delay` each way (the handshake
+// too), run for `seconds` at the robot's 200 Hz; the host answers every measurement at once.
+// Returns the host's events.
+std::vector<HostEvent> run_delayed(Bench& b, double delay, double seconds) {
+  struct Chunk {
+    double at;
+    std::vector<std::uint8_t> bytes;
+  };
+  std::vector<Chunk> up, down;  // robot -> host, host -> robot
+  std::vector<HostEvent> events;
+  b.host.opened(0);
+  for (double t = 0.005; t < seconds; t += 0.005) {
+    b.robot.control(meas(t), 0, kStart, t);
+    b.robot.poll(t);
+    if (!b.rw.bytes.empty()) up.push_back({t + delay, std::move(b.rw.bytes)});
+    b.rw.bytes.clear();
+    while (!up.empty() && up.front().at <= t) {
+      b.rw.bytes = std::move(up.front().bytes);
+      up.erase(up.begin());
+      b.to_host(t);
+    }
+    if (b.host.fresh()) {
+      b.host.take();
+      b.host.command(Command{0.1, 0, 0, false});
+    }
+    b.host.poll(t);
+    if (!b.hw.bytes.empty()) down.push_back({t + delay, std::move(b.hw.bytes)});
+    b.hw.bytes.clear();
+    while (!down.empty() && down.front().at <= t) {
+      b.hw.bytes = std::move(down.front().bytes);
+      down.erase(down.begin());
+      b.to_robot(t);
+    }
+    for (HostEvent& e : b.host.take_events()) events.push_back(std::move(e));
+  }
+  return events;
+}
+
+}  // namespace
+
+// With 120 ms of delay each way every command reaches the robot 240 ms after its measurement,
+// beyond the robot's 200 ms watchdog: the robot applies none and brakes, the link stays up, and
+// the host, hearing "braking" in the robot's heartbeats while it sends commands, declares one
+// link fault (docs/link.md, "Link faults"). With 20 ms each way there is none.
+TEST(HostLink, CommandsArrivingStaleAreALinkFault) {
+  {
+    Bench b;
+    const std::vector<HostEvent> ev = run_delayed(b, 0.12, 3.0);
+    EXPECT_TRUE(b.host.link_up());
+    EXPECT_EQ(b.host.stats().link_lost, 0);
+    EXPECT_EQ(b.robot.stats().commands, 0u);
+    EXPECT_GT(b.robot.stats().stale_commands, 100u);
+    EXPECT_EQ(b.host.stats().link_faults, 1);
+    EXPECT_TRUE(b.host.stats().commands_unapplied);
+    ASSERT_EQ(b.count(ev, HostEventType::fault), 1);
+    for (const HostEvent& e : ev)
+      if (e.type == HostEventType::fault) {
+        EXPECT_TRUE(e.on);
+        EXPECT_LT(e.t, 1.5);  // within a few heartbeats of the first commands
+        EXPECT_NE(describe(e).find("LINK FAULT at t="), std::string::npos) << describe(e);
+        EXPECT_NE(describe(e).find("applies none of the commands sent"), std::string::npos);
+      }
+  }
+  {
+    Bench b;
+    const std::vector<HostEvent> ev = run_delayed(b, 0.02, 3.0);
+    EXPECT_GT(b.robot.stats().commands, 300u);
+    EXPECT_EQ(b.host.stats().link_faults, 0);
+    EXPECT_FALSE(b.host.stats().commands_unapplied);
+    EXPECT_EQ(b.count(ev, HostEventType::fault), 0);
+  }
+}

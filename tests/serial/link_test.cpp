@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -448,6 +449,103 @@ TEST(Replay, PlaysATraceBackAndSeeks) {
     ADD_FAILURE() << "accepted a file that is not a trace";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("not a panservo trace"), std::string::npos);
+  }
+}
+
+namespace {
+
+// A trace of the model example, `seconds` long, with its times rewritten by `time_of(k)` for
+// row k (as link records them: on the wall clock, on no grid).
+std::string retimed_trace(const std::string& name, double seconds,
+                          const std::function<double(int)>& time_of) {
+  Scene s = load_scene_file(PANSERVO_SOURCE_DIR "/tests/scenes/model_example.toml",
+                            {"sim.duration=" + std::to_string(seconds)});
+  const std::string src = ::testing::TempDir() + name + "_src.csv",
+                    path = ::testing::TempDir() + name + ".csv";
+  {
+    Session sim(s);
+    CsvTraceWriter w(src, sim.backend());
+    sim.runner().add_sink(&w);
+    sim.run_to_end();
+    w.flush();
+  }
+  std::ifstream in(src);
+  std::ofstream out(path);
+  std::string line;
+  std::getline(in, line);
+  out << line << "\n";
+  char t[32];
+  for (int k = 0; std::getline(in, line); ++k) {
+    std::snprintf(t, sizeof t, "%.10g", time_of(k));
+    out << t << line.substr(line.find(',')) << "\n";
+  }
+  return path;
+}
+
+}  // namespace
+
+// A trace recorded by link has rows on the wall clock, every 0.0100081 s say, not on the
+// sim.sample_every grid: it replays with the tick of which sample_every is a whole multiple
+// nearest its spacing, to its end.
+TEST(Replay, ReplaysATraceRecordedOffTheGrid) {
+  const std::string path =
+      retimed_trace("replay_link", 2, [](int k) { return 0.0100081 * k + 1e-5 * std::sin(k); });
+  Scene s = load_scene_file(PANSERVO_SOURCE_DIR "/tests/scenes/model_example.toml", {});
+  Session replay(s, "replay:" + path);
+  EXPECT_NEAR(replay.control_dt(), 0.01, 1e-15);
+  CsvTraceWriter w(path + ".out", replay.backend());
+  replay.runner().add_sink(&w);
+  replay.run_to_end();
+  w.flush();
+  const TraceFile out = read_trace_csv(path + ".out");
+  const double end = 0.0100081 * 200 + 1e-5 * std::sin(200.0);
+  ASSERT_GT(out.rows.size(), 150u);
+  EXPECT_NEAR(out.rows.back()[0], end, 0.01);  // ends with the recording
+  // Each tick replays the recorded row at or before it: its y and its recorded command.
+  const TraceFile in = read_trace_csv(path);
+  const int t = out.column("t"), y2 = out.column("y2"), rec = out.column("rec_v1");
+  const int in_t = in.column("t"), in_y2 = in.column("y2"), in_v1 = in.column("v1");
+  std::size_t k = 0;
+  for (const std::vector<double>& row : out.rows) {
+    while (k + 1 < in.rows.size() && in.rows[k + 1][in_t] <= row[t] + 1e-9) ++k;
+    EXPECT_NEAR(row[y2], in.rows[k][in_y2], 1e-9) << "t = " << row[t];
+    EXPECT_NEAR(row[rec], in.rows[k][in_v1], 1e-9) << "t = " << row[t];
+  }
+}
+
+// Rows 1e-9 s apart: the replay ticks at most every ReplayBackend::kMinPeriod, so it ends
+// after a bounded number of ticks instead of hanging.
+TEST(Replay, RowsANanosecondApartAreBounded) {
+  const std::string path = retimed_trace("replay_ns", 1, [](int k) { return 1e-9 * k; });
+  Scene s = load_scene_file(PANSERVO_SOURCE_DIR "/tests/scenes/model_example.toml", {});
+  Session replay(s, "replay:" + path);
+  EXPECT_GE(replay.control_dt(), ReplayBackend::kMinPeriod * (1 - 1e-12));
+  replay.run_to_end();
+  EXPECT_LE(replay.runner().stats().ticks, 10);
+}
+
+// A replay reads what it needs: a 1 s replay of a 5 s trace holds 1 s of rows; a line longer
+// than kMaxLine (a file with no newline) is refused with its line, not read whole.
+TEST(Replay, ReadsWhatItNeedsAndBoundsLines) {
+  const std::string path = retimed_trace("replay_long", 5, [](int k) { return 0.01 * k; });
+  const SensorModel m = SensorModel::from_degrees(1, 45);
+  EXPECT_EQ(ReplayBackend(path, m).rows(), 501u);
+  EXPECT_LE(ReplayBackend(path, m, 1.0).rows(), 102u);
+  const std::string big = ::testing::TempDir() + "replay_noline.csv";
+  {
+    std::ifstream in(path);
+    std::string header;
+    std::getline(in, header);
+    std::ofstream out(big);
+    out << header << "\n" << std::string(8 << 20, '1');  // 8 MB, no newline
+  }
+  try {
+    ReplayBackend bad(big, m);
+    ADD_FAILURE() << "read a line of 8 MB";
+  } catch (const TraceError& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: a line longer than 65536 characters"),
+              std::string::npos)
+        << e.what();
   }
 }
 

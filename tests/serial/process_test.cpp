@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -30,6 +31,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 const std::string kBin = std::string(PANSERVO_BINARY_DIR) + "/panservo";
+const std::string kDefaultScene = std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/default.toml";
 
 std::string tmp(const std::string& name) {
   return ::testing::TempDir() + "serial_" + std::to_string(::getpid()) + "_" + name;
@@ -418,6 +420,60 @@ TEST(Process, LinkLostAndReconnected) {
   EXPECT_EQ(c.at(c.rows.size() - 1, "link_lost"), 1);
   std::printf("link loss: noticed %.0f ms after the last measurement; down %.2f s\n",
               (t_lost - t_last_ok) * 1e3, t_back - t_lost);
+}
+
+// Commands that reach the robot too late to be applied are a link fault (docs/link.md, "Link
+// faults"): with a watchdog of 1 ns every command arrives stale, the robot brakes and says so in
+// its heartbeats, and link says LINK FAULT and exits 1 although the link itself stayed up.
+TEST(Process, StaleCommandsAreALinkFault) {
+  panservo::test::PtyCable cable;
+  Proc emu = spawn({"emulate", "--port", cable.a(), "--watchdog", "1e-9"}, tmp("fault_emu.log"));
+  ASSERT_TRUE(wait_ready(emu)) << slurp(emu.out);
+  Proc link =
+      spawn({"link", "--robot", "serial:" + cable.b(), "--duration", "3"}, tmp("fault_link.log"));
+  EXPECT_EQ(wait_exit(link, 60), 1) << slurp(link.out);
+  EXPECT_EQ(stop(emu), 0) << slurp(emu.out);
+  const std::string out = slurp(link.out);
+  EXPECT_NE(out.find("LINK FAULT at t="), std::string::npos) << out;
+  EXPECT_NE(out.find("the robot applies none of the commands sent"), std::string::npos) << out;
+  EXPECT_NE(out.find("link faults 1"), std::string::npos) << out;
+}
+
+// A full disk (the kernel's /dev/full: every write fails with ENOSPC) under emulate --trace:
+// a clear message and exit 1, not a trace cut short with exit 0.
+TEST(Process, EmulateTraceOnAFullDiskFailsClearly) {
+  panservo::test::PtyCable cable;
+  Proc emu = spawn({"emulate", "--port", cable.a(), "--trace", "/dev/full", "--duration", "30"},
+                   tmp("full_emu.log"));
+  EXPECT_EQ(wait_exit(emu, 60), 1) << slurp(emu.out);
+  const std::string out = slurp(emu.out);
+  EXPECT_NE(out.find("writing the trace /dev/full failed: No space left on device"),
+            std::string::npos)
+      << out;
+}
+
+// render --video into a folder too small for the video (a 256 KiB tmpfs, mounted by the test
+// when it may): exit 1 naming the video, not "wrote ... video" with a cut file.
+TEST(Process, RenderVideoOnAFullDiskFailsClearly) {
+  const std::string dir = tmp("small_fs");
+  std::filesystem::create_directories(dir);
+  if (std::system(("mount -t tmpfs -o size=256k tmpfs " + dir + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  struct Unmount {
+    std::string d;
+    ~Unmount() {
+      const int rc = std::system(("umount " + d).c_str());
+      (void)rc;
+    }
+  } unmount{dir};
+  Proc r = spawn({"render", "--scene", kDefaultScene, "--duration", "3", "--fps", "30", "--size",
+                  "640x360", "--out", tmp("small_fs_frames"), "--video", dir + "/run.avi"},
+                 tmp("full_render.log"));
+  EXPECT_EQ(wait_exit(r, 300), 1) << slurp(r.out);
+  const std::string out = slurp(r.out);
+  EXPECT_NE(out.find("the video " + dir + "/run.avi was not written whole"), std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("panservo render: video "), std::string::npos) << out;
 }
 
 // The robot's watchdog, in the emulator's own clock and trace: it brakes when the last valid

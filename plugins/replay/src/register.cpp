@@ -12,8 +12,8 @@ namespace {
 
 BackendInstance make_replay(const Scene& scene, std::string_view arg) {
   if (arg.empty()) throw TraceError("the replay back-end needs a trace: replay:FILE.csv");
-  auto r = std::make_unique<ReplayBackend>(std::string(arg), scene.sensor);
-  const double period = r->row_period();
+  auto r = std::make_unique<ReplayBackend>(std::string(arg), scene.sensor, scene.sim.duration);
+  const double period = r->control_period(scene.sim.sample_every);
   return {std::move(r), period};
 }
 

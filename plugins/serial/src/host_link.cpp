@@ -77,6 +77,14 @@ std::string describe(const HostEvent& e) {
       std::snprintf(b, sizeof b, "PARAMS seq %u %s by the robot at t=%.3f s", e.seq,
                     e.on ? "accepted" : "rejected", e.t);
       return b;
+    case HostEventType::fault:
+      if (!e.on) {
+        std::snprintf(b, sizeof b, "link fault over at t=%.3f s: the robot applies commands again",
+                      e.t);
+        return b;
+      }
+      std::snprintf(b, sizeof b, "LINK FAULT at t=%.3f s: %s", e.t, e.why.c_str());
+      return b;
   }
   return "";
 }
@@ -191,6 +199,7 @@ void HostLink::receive(const wire::Frame& f, double now) {
         const std::uint32_t rtt = to_us(now) - h.echo_us - h.echo_age_us;
         if (rtt < 10'000'000u) stats_.rtt_ms = rtt * 1e-3;
       }
+      on_robot_state(stats_.robot_watchdog, now);
       return;
     }
     case wire::MsgType::ack: {
@@ -212,6 +221,38 @@ void HostLink::receive(const wire::Frame& f, double now) {
       break;
   }
   ++stats_.unknown;
+}
+
+void HostLink::on_robot_state(bool braking, double now) {
+  // Commands went out over the whole interval before this heartbeat and the one before it, so
+  // the robot has had time to apply one.
+  const bool sending = counts_.commands > cmds_at_hb_ && cmds_at_hb_ > cmds_at_hb_before_;
+  cmds_at_hb_before_ = cmds_at_hb_;
+  cmds_at_hb_ = counts_.commands;
+  const bool driving = link_up_ && side_ == ControlSide::host && !estop_wanted_;
+  if (!driving) {
+    unapplied_run_ = 0;
+    stats_.commands_unapplied = false;
+    return;
+  }
+  if (braking) {
+    if (!sending || ++unapplied_run_ != config_.fault_heartbeats) return;
+    stats_.commands_unapplied = true;
+    ++stats_.link_faults;
+    char why[200];
+    std::snprintf(why, sizeof why,
+                  "the robot applies none of the commands sent (its watchdog brakes: they "
+                  "arrive stale or not at all; round trip %.1f ms, command expiry %.0f ms)",
+                  stats_.rtt_ms, config_.command_expiry * 1e3);
+    HostEvent& e = event(HostEventType::fault, now);
+    e.on = true;
+    e.why = why;
+    return;
+  }
+  unapplied_run_ = 0;
+  if (!stats_.commands_unapplied) return;
+  stats_.commands_unapplied = false;
+  event(HostEventType::fault, now).on = false;
 }
 
 void HostLink::on_measurement(const wire::Frame& f, double now) {

@@ -219,6 +219,8 @@ void SerialBackend::publish(double t) {
   stats_.oversize = ps.oversize;
   stats_.malformed = ps.malformed;
   stats_.dropped_seq = ps.dropped_seq;
+  stats_.reordered = ps.reordered;
+  stats_.duplicates = ps.duplicates;
 }
 
 void SerialBackend::receive(const std::uint8_t* data, long n, double t) {

@@ -22,6 +22,7 @@ class CommandSource {
 
 class Timeline;
 class LiveLink;
+class Camera;
 
 class RobotBackend {
  public:
@@ -70,6 +71,7 @@ class RobotBackend {
   // Capabilities (capabilities.hpp): null when the back-end has none.
   virtual Timeline* timeline() { return nullptr; }
   virtual LiveLink* live_link() { return nullptr; }
+  virtual Camera* camera() { return nullptr; }
 };
 
 }  // namespace panservo

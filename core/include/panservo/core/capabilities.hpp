@@ -1,4 +1,5 @@
-// What a back-end offers beyond stepping, reached from RobotBackend (timeline(), live_link()),
+// What a back-end offers beyond stepping, reached from RobotBackend (timeline(), live_link(),
+// camera()),
 // so that front ends never cast to a back-end's class. Each GUI panel is registered per
 // capability (app/gui/panels/).
 #pragma once
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "panservo/core/camera_frame.hpp"
 #include "panservo/core/controller.hpp"
 #include "panservo/core/runner.hpp"
 
@@ -48,8 +50,13 @@ struct LinkReport {
   bool robot_estopped = false;  // the robot says its e-stop is latched
   bool robot_watchdog = false;  // the robot says it brakes for want of commands
   int link_lost = 0;            // times the link was lost
-  double rtt_ms = -1;           // HEARTBEAT round trip, last (-1: none yet)
-  std::uint64_t unknown = 0;    // intact frames of an unknown type or wrong length
+  // Link faults (docs/link.md, "Link faults"): the host sends commands but the robot applies
+  // none (its heartbeats say it brakes for want of a valid command, e.g. every command arrives
+  // stale, older than its watchdog).
+  int link_faults = 0;              // times a fault began
+  bool commands_unapplied = false;  // a fault now
+  double rtt_ms = -1;               // HEARTBEAT round trip, last (-1: none yet)
+  std::uint64_t unknown = 0;        // intact frames of an unknown type or wrong length
   int params_sent = 0, params_acked = 0, params_rejected = 0;
   std::uint32_t robot_period_us = 0;  // from the robot's HELLO
   // Onboard mode: the robot's own last command and phi, eta.
@@ -79,6 +86,7 @@ struct LinkStats : LinkReport {
   double measurement_age_s = -1;  // since the last measurement
   std::uint64_t frames_rx = 0, frames_tx = 0, bytes_rx = 0;
   std::uint64_t crc_errors = 0, oversize = 0, malformed = 0, dropped_seq = 0;
+  std::uint64_t reordered = 0, duplicates = 0;  // frames late or twice: not dropped
   std::string event;  // the last thing that happened ("link lost", "reconnected", ...)
   std::string error;  // the last port error, if any
 };
@@ -106,6 +114,18 @@ class LiveLink {
 
  protected:
   ~LiveLink() = default;
+};
+
+// A camera in the loop (the vision plugin, docs/vision.md): its latest captured frame with the
+// detections, for the camera views. latest_frame may be called from any thread.
+class Camera {
+ public:
+  // Copies the newest captured frame (its image too) into `out`; false, leaving `out` as it
+  // was, when no frame was captured yet.
+  virtual bool latest_frame(CameraFrame& out) const = 0;
+
+ protected:
+  ~Camera() = default;
 };
 
 }  // namespace panservo

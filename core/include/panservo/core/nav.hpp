@@ -76,8 +76,10 @@ NfEval phi_z(const SensorModel& m, const NfParams& nf, const Vec3& z);
 // Value only (level sets); 1 outside V.
 double phi_z_value(const SensorModel& m, const NfParams& nf, const Vec3& z);
 
-// Upsilon2 = max over V of |Pf|^2 (Proposition 1), estimated on a grid refined by pattern
-// search; see docs/controller.md.
+// Upsilon2 = sup over V of |Pf|^2 (Proposition 1): the largest value found from seeds along the
+// faces of I, around the goal and where rays from the goal leave V, refined by compass search
+// (docs/controller.md, "Upsilon2"). It is a value of |Pf|^2 at a point of V, so never above the
+// supremum.
 double estimate_upsilon2(const SensorModel& m, const NfParams& nf);
 
 }  // namespace panservo

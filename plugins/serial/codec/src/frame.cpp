@@ -89,15 +89,32 @@ bool Parser::finish() {
   frame_.seq = static_cast<std::uint16_t>(raw[2] | (raw[3] << 8));
   frame_.length = raw[4];
   std::memcpy(frame_.payload.data(), raw + kHeaderSize, frame_.length);
-  if (have_seq_) {
-    const std::uint16_t gap = static_cast<std::uint16_t>(frame_.seq - last_seq_ - 1);
-    if (gap < 0x8000)
-      stats_.dropped_seq += gap;
-    else
-      ++stats_.seq_restarts;
+  // Sequence numbers (docs/protocol.md, "Sequence numbers"): a gap counts as dropped until a
+  // missing frame comes late, which makes it reordered instead.
+  const std::uint16_t ahead = static_cast<std::uint16_t>(frame_.seq - last_seq_);
+  const std::uint16_t behind = static_cast<std::uint16_t>(last_seq_ - frame_.seq);
+  if (have_seq_ && ahead != 0 && ahead < 0x8000) {
+    stats_.dropped_seq += ahead - 1u;
+    // The skipped numbers last_seq_ + 1 .. seq - 1 are bits 1 .. ahead - 1.
+    const std::uint64_t gap =
+        ahead >= kSeqWindow ? ~std::uint64_t{1} : (std::uint64_t{1} << ahead) - 2u;
+    missing_ = (ahead >= kSeqWindow ? 0 : missing_ << ahead) | gap;
+    last_seq_ = frame_.seq;
+  } else if (have_seq_ && behind < kSeqWindow) {
+    const std::uint64_t bit = std::uint64_t{1} << behind;
+    if (missing_ & bit) {
+      missing_ &= ~bit;
+      ++stats_.reordered;
+      --stats_.dropped_seq;
+    } else {
+      ++stats_.duplicates;
+    }
+  } else {
+    if (have_seq_) ++stats_.seq_restarts;
+    have_seq_ = true;
+    last_seq_ = frame_.seq;
+    missing_ = 0;
   }
-  have_seq_ = true;
-  last_seq_ = frame_.seq;
   ++stats_.frames;
   return true;
 }

@@ -41,6 +41,9 @@ class FrameWriter {
   void submit(int index, std::vector<std::uint8_t> rgba);
   // Waits for every queued frame; rethrows the first error a worker met.
   void finish();
+  // Waits for every queued frame, then closes the video and checks it holds every frame
+  // (docs/rendering.md); throws std::runtime_error naming what failed. Submit nothing after.
+  void close();
 
  private:
   struct Job {

@@ -6,6 +6,7 @@
 // It is a Timeline: the GUI scrubs it.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,14 +23,22 @@ struct ReplayRow {
   Vec3 y = Vec3::Zero();
   bool valid = false;
   double v1 = 0, v3 = 0, u2 = 0, phi = 0, eta = 0;  // as recorded (phi, eta NaN when unknown)
-  std::vector<double> extra;                        // the recording's own extra columns
 };
 
 class ReplayBackend final : public RobotBackend, public Timeline {
  public:
-  // Reads the whole file; throws std::runtime_error naming file, line and column when it is not
-  // a trace.
-  ReplayBackend(const std::string& path, const SensorModel& sensor);
+  // A replay holds at most kMaxRows rows (about 220 MB with a link trace's extras); lines are
+  // at most kMaxLine characters; it ticks at most every kMinPeriod seconds.
+  static constexpr std::size_t kMaxRows = 1'000'000;
+  static constexpr std::size_t kMaxLine = 65536;
+  static constexpr double kMinPeriod = 1e-4;
+
+  // Reads the rows from the first one up to `span` seconds after it (and the one after, for the
+  // interpolation): what a replay of that long needs, never the whole of a huge file. Throws
+  // TraceError naming file, line and column when it is not a trace, a line is longer than
+  // kMaxLine, or more than kMaxRows rows are needed.
+  ReplayBackend(const std::string& path, const SensorModel& sensor,
+                double span = std::numeric_limits<double>::infinity());
 
   const char* name() const override { return "replay"; }
   Measurement measure() override;
@@ -57,14 +66,20 @@ class ReplayBackend final : public RobotBackend, public Timeline {
   Sample recorded(std::size_t i) const override;
   const std::string& source() const override { return path_; }
   const ReplayRow& row(std::size_t i) const { return rows_[i]; }
-  // Median spacing of the rows: the natural controller period of a replay [s].
+  // Median spacing of the rows [s].
   double row_period() const { return period_; }
+  // The replay's controller period: the one nearest row_period() of which sample_every is a
+  // whole multiple (a trace recorded by link has rows every 0.0100081 s, say, on no grid), and
+  // at least kMinPeriod.
+  double control_period(double sample_every) const;
   const std::string& path() const { return path_; }
 
  private:
   std::string path_;
   SensorModel sensor_;
   std::vector<ReplayRow> rows_;
+  std::vector<double> extra_;  // the recording's own extra columns, stride_ a row
+  std::size_t stride_ = 0;
   std::vector<std::string> extra_names_;  // rec_* then the recording's extras (kMaxExtra)
   double period_ = 0.01;
   double t_ = 0;

@@ -29,7 +29,10 @@
 namespace panservo::serial {
 
 struct HostLinkConfig {
-  double timeout = 0.1;           // no measurement this long: link lost [s]
+  double timeout = 0.1;  // no measurement this long: link lost [s]
+  // This many robot heartbeats in a row saying "braking for want of commands" while the host
+  // kept sending them make a link fault (docs/link.md, "Link faults").
+  int fault_heartbeats = 3;
   double heartbeat_period = 0.1;  // [s]
   double hello_period = 0.5;      // HELLO repeated this often until the robot answers [s]
   double command_expiry = 0.2;    // COMMAND expiry field [s]
@@ -79,6 +82,7 @@ enum class HostEventType : std::uint8_t {
   link_lost,  // ESTOP engage sent (why)
   estop,      // the operator e-stop sent (on: engage)
   params,     // the robot answered a PARAMS (seq, on: accepted)
+  fault,      // a link fault began (on, why) or ended (!on): commands not applied
 };
 
 struct HostEvent {
@@ -198,6 +202,11 @@ class HostLink {
   bool estop_on_robot_ = false;  // we engaged the robot's e-stop and have not released it
   std::deque<wire::Params> params_queue_;
   std::vector<std::uint16_t> params_unacked_;
+  // Commands sent (counts_.commands) when the last two robot heartbeats arrived, and the run
+  // of heartbeats since that said the robot brakes while commands went out.
+  std::uint64_t cmds_at_hb_ = 0, cmds_at_hb_before_ = 0;
+  int unapplied_run_ = 0;
+  void on_robot_state(bool braking, double now);
 };
 
 }  // namespace panservo::serial

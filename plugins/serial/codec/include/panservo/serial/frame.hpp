@@ -58,14 +58,20 @@ struct ParserStats {
   std::uint64_t oversize = 0;      // more than kMaxEncoded bytes before a delimiter
   std::uint64_t malformed = 0;     // bad COBS, too short, or length field not matching
   std::uint64_t bad_version = 0;   // intact frame of another protocol version
-  std::uint64_t dropped_seq = 0;   // sequence numbers skipped between delivered frames
-  std::uint64_t seq_restarts = 0;  // a sequence number going backwards (peer restarted)
+  std::uint64_t dropped_seq = 0;   // sequence numbers not (yet) delivered below the highest
+  std::uint64_t reordered = 0;     // frames that came after a later one (not dropped after all)
+  std::uint64_t duplicates = 0;    // late frames not missing: delivered already (or forgotten)
+  std::uint64_t seq_restarts = 0;  // a sequence number going back by kSeqWindow or more
 };
 
 // Byte-at-a-time frame parser. After garbage, a corrupted byte or a lost delimiter it loses
 // at most the frames the damage touched and picks up again at the next 0x00. No allocation.
 class Parser {
  public:
+  // A frame up to this many sequence numbers behind the highest one delivered is late
+  // (reordered) or a duplicate; farther back, the peer restarted its numbering.
+  static constexpr int kSeqWindow = 64;
+
   // Feeds one byte. Returns true when it completed an intact frame, readable through frame()
   // until the next push.
   bool push(std::uint8_t b);
@@ -88,7 +94,9 @@ class Parser {
   std::size_t n_ = 0;
   bool overflow_ = false;
   bool have_seq_ = false;
-  std::uint16_t last_seq_ = 0;
+  std::uint16_t last_seq_ = 0;  // the highest sequence number delivered
+  // Bit i: sequence number last_seq_ - i was counted in dropped_seq and has not come since.
+  std::uint64_t missing_ = 0;
   Frame frame_;
   ParserStats stats_;
 };
