@@ -20,6 +20,7 @@ add_library(panservo_render STATIC
   src/task_view.cpp
   src/image_view.cpp
   src/plots_view.cpp
+  src/camera_view.cpp
   src/headless.cpp
   src/frame_writer.cpp
   src/image_compare.cpp

@@ -78,7 +78,7 @@ Box2dBackend::Box2dBackend(const Box2dConfig& cfg) : cfg_(cfg) {
   // Frames wait at most `latency`; one slot more for the frame in flight.
   const auto cap =
       static_cast<std::size_t>(std::ceil(cfg_.camera.latency * cfg_.camera.rate_hz)) + 2;
-  queue_.resize(cap);
+  queue_.reset(cap);
   reset(cfg_.start);
 }
 
@@ -168,7 +168,7 @@ void Box2dBackend::reset(const BodyState& start) {
   build_world(start);
   steps_ = 0;
   frames_ = 0;
-  q_head_ = q_size_ = 0;
+  queue_.clear();
   u1_ref_ = start.u1;
   alphadot_ref_ = start.alphadot;
   // Separate streams, so adding sensor noise leaves the disturbance sequence unchanged.
@@ -327,11 +327,7 @@ void Box2dBackend::physics_step(const Command& u) {
   // Frames due by now (frame k at k / rate_hz, exact in step counts).
   while (static_cast<double>(frames_) / cfg_.camera.rate_hz <= time() + 1e-12) {
     const Frame fr = capture();
-    if (q_size_ == queue_.size()) {  // cannot happen with the capacity chosen; keep the newest
-      q_head_ = (q_head_ + 1) % queue_.size();
-      --q_size_;
-    }
-    queue_[(q_head_ + q_size_++) % queue_.size()] = fr;
+    queue_.push(fr);
     ++frames_;
   }
   deliver_frames();
@@ -356,10 +352,9 @@ Box2dBackend::Frame Box2dBackend::capture() {
 }
 
 void Box2dBackend::deliver_frames() {
-  while (q_size_ > 0 && queue_[q_head_].t + cfg_.camera.latency <= time() + 1e-12) {
-    current_ = queue_[q_head_];
-    q_head_ = (q_head_ + 1) % queue_.size();
-    --q_size_;
+  while (!queue_.empty() && queue_.front().t + cfg_.camera.latency <= time() + 1e-12) {
+    current_ = queue_.front();
+    queue_.pop();
   }
 }
 

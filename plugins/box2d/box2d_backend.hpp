@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "panservo/core/backend.hpp"
+#include "panservo/core/delay_queue.hpp"
 #include "panservo/core/plant.hpp"
 #include "panservo/core/sensor.hpp"
 #include "panservo/scene/terrain.hpp"
@@ -144,10 +145,9 @@ class Box2dBackend final : public RobotBackend {
   double m_body_ = 0, m_cam_ = 0, i_body_ = 0, i_cam_ = 0;
 
   std::int64_t steps_ = 0;
-  std::int64_t frames_ = 0;   // frames captured so far (frame k is due at k / rate_hz)
-  std::vector<Frame> queue_;  // frames captured but not yet delivered (ring buffer)
-  std::size_t q_head_ = 0, q_size_ = 0;
-  Frame current_;  // the newest delivered frame: what the controller sees
+  std::int64_t frames_ = 0;  // frames captured so far (frame k is due at k / rate_hz)
+  DelayQueue<Frame> queue_;  // frames captured but not yet delivered
+  Frame current_;            // the newest delivered frame: what the controller sees
 
   double u1_ref_ = 0;        // the legs' fore-aft speed reference, integrates v1 (eq. 1)
   double alphadot_ref_ = 0;  // the pan loop's reference, integrates v3 (eq. 2)

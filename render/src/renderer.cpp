@@ -45,12 +45,17 @@ std::string find_font() {
 
 Renderer::Impl::Impl() : canvas(find_font()) {}
 
-AllLayout layout_all(const Rect& r) {
+AllLayout layout_all(const Rect& r, bool camera) {
   AllLayout l;
   const double tw = std::round(r.w * 0.58);
   l.task = {r.x, r.y, tw, r.h};
-  const double ih = std::round(r.h * 0.30);
+  const double ih = std::round(r.h * (camera ? 0.40 : 0.30));
   l.image = {r.x + tw, r.y, r.w - tw, ih};
+  if (camera) {
+    const double cw = std::round((r.w - tw) * 0.5);
+    l.image.w -= cw;
+    l.camera = {l.image.x + l.image.w, r.y, cw, ih};
+  }
   l.plots = {r.x + tw, r.y + ih, r.w - tw, r.h - ih};
   return l;
 }
@@ -128,9 +133,10 @@ void Renderer::draw_plots(const Rect& r, const Snapshot& s, const PlotOptions& o
 
 void Renderer::draw_all(const Rect& r, const Snapshot& s, const TaskViewOptions& task,
                         const ImageViewOptions& image, const PlotOptions& plots) {
-  const AllLayout l = layout_all(r);
+  const AllLayout l = layout_all(r, s.camera != nullptr);
   draw_task(l.task, s, task);
   draw_image(l.image, s, image);
+  if (s.camera) draw_camera_view(*impl_, l.camera, s, image);
   draw_plots(l.plots, s, plots);
 }
 

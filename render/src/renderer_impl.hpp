@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +19,7 @@ struct Renderer::Impl {
   Impl();
   Canvas canvas;
   LevelSetLayer levels;
+  std::shared_ptr<struct CameraTexture> camera;  // camera_view.cpp, made on first use
   int fb_w = 1, fb_h = 1;
 
   // Clips to r and fills it white, with a title at the top left when not null.
@@ -37,10 +39,13 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const 
 void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
                      const ImageViewOptions& o);
 void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const PlotOptions& o);
+void draw_camera_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
+                      const ImageViewOptions& o);
 
 // The registry's entries (views.cpp lists them).
 const View& task_view();
 const View& image_view();
 const View& plots_view();
+const View& camera_view();
 
 }  // namespace panservo::render

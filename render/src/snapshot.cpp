@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "panservo/core/capabilities.hpp"
 #include "panservo/core/plant.hpp"
 #include "panservo/scene/scene.hpp"
 
@@ -43,6 +44,11 @@ void capture_current(RobotBackend& backend, const Controller& controller, Snapsh
   s.current.extra = {};
   s.slab_poses.clear();
   for (int i = 0; i < backend.movable_count(); ++i) s.slab_poses.push_back(backend.movable_pose(i));
+  s.camera.reset();
+  if (Camera* cam = backend.camera()) {
+    auto f = std::make_shared<CameraFrame>();
+    if (cam->latest_frame(*f)) s.camera = std::move(f);
+  }
 }
 
 Vec2 polygon_centroid(const std::vector<Vec2>& poly) {

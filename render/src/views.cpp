@@ -12,7 +12,8 @@ Renderer::Impl& View::impl(Renderer& rd) {
 }
 
 const std::vector<const View*>& views() {
-  static const std::vector<const View*> list = {&task_view(), &image_view(), &plots_view()};
+  static const std::vector<const View*> list = {&task_view(), &image_view(), &plots_view(),
+                                                &camera_view()};
   return list;
 }
 

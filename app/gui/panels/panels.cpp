@@ -10,6 +10,7 @@ std::span<const CapabilityPanel> capability_panels() {
       {"trace", [](RobotBackend&) { return true; }, &GuiApp::trace_panel},
       {"timeline", [](RobotBackend& b) { return b.timeline() != nullptr; },
        &GuiApp::timeline_panel},
+      {"camera", [](RobotBackend& b) { return b.camera() != nullptr; }, &GuiApp::camera_panel},
       {"live link", [](RobotBackend& b) { return b.live_link() != nullptr; }, &GuiApp::link_panel},
   };
   return kPanels;

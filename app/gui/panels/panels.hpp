@@ -16,7 +16,8 @@ struct CapabilityPanel {
   void (GuiApp::*draw)();
 };
 
-// In drawing order: the trace (every back-end), the timeline, the live link.
+// In drawing order: the trace (every back-end), the timeline, the live link, the camera (its
+// own window).
 std::span<const CapabilityPanel> capability_panels();
 
 }  // namespace panservo::gui

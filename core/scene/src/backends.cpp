@@ -2,6 +2,7 @@
 
 #include <map>
 #include <stdexcept>
+#include <vector>
 
 #include "panservo/core/plant.hpp"
 #include "panservo/scene/scene.hpp"
@@ -21,7 +22,16 @@ std::map<std::string, BackendInfo, std::less<>>& registry() {
   return r;
 }
 
+std::vector<BackendWrapper>& wrappers() {
+  static std::vector<BackendWrapper> w;
+  return w;
+}
+
 }  // namespace
+
+BackendWrapperRegistrar::BackendWrapperRegistrar(BackendWrapper wrap) {
+  wrappers().push_back(wrap);
+}
 
 BackendRegistrar::BackendRegistrar(std::string name, std::string help, BackendFactory make,
                                    std::string section) {
@@ -48,7 +58,9 @@ BackendInstance make_backend(const Scene& scene, std::string_view spec) {
   if (!info)
     throw std::runtime_error("unknown robot back-end '" + std::string(name) +
                              "'; known: " + backend_names());
-  return info->make(scene, arg);
+  BackendInstance b = info->make(scene, arg);
+  for (BackendWrapper wrap : wrappers()) b = wrap(scene, std::move(b));
+  return b;
 }
 
 }  // namespace panservo

@@ -2,7 +2,10 @@
 // one under its simulation mutex and draws from it while the simulation goes on.
 #pragma once
 
+#include <memory>
 #include <vector>
+
+#include "panservo/core/camera_frame.hpp"
 
 #include "panservo/core/controller.hpp"
 #include "panservo/core/runner.hpp"
@@ -26,6 +29,8 @@ struct Snapshot {
   // gives it (the slab's polygon at t = 0 rotated by angle about the world origin, then moved
   // by (x, y)); empty: slabs are drawn as at t = 0.
   std::vector<Vec3> slab_poses;
+  // The camera's latest frame (the back-end's Camera capability); null: the scene has none.
+  std::shared_ptr<const CameraFrame> camera;
   double t_end = 0;  // right end of the plots' time axis [s]; 0: the time of the latest sample
 
   double half_fov() const;  // [rad]

@@ -32,6 +32,13 @@ struct BackendRegistrar {
                    std::string section = {});
 };
 
+// Wraps every back-end make_backend makes, in registration order (a camera in front of the
+// plant's sensor, plugins/vision): returns `inner` itself when the scene does not ask for it.
+using BackendWrapper = BackendInstance (*)(const Scene& scene, BackendInstance inner);
+struct BackendWrapperRegistrar {
+  explicit BackendWrapperRegistrar(BackendWrapper wrap);
+};
+
 const BackendInfo* find_backend(std::string_view name);
 // "box2d, ideal" for messages.
 std::string backend_names();

@@ -1,0 +1,121 @@
+// The OpenCV side of the vision plugin (docs/vision.md) behind an interface of plain types:
+// it lives in libpanservo_vision.so, loaded with dlopen only when a scene uses a camera
+// (load_engine), so that no other start of panservo maps OpenCV's aruco, calib3d, videoio.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "panservo/core/camera_frame.hpp"
+
+namespace panservo::vision {
+
+// Fiducial families (the scene's vision.family, in this order).
+enum class Family : int { tag36h11 = 0, tag25h9 = 1, tag16h5 = 2, tag36h10 = 3 };
+// Detectors (vision.detector, in this order).
+enum class Detector : int { aruco = 0, apriltag = 1 };
+
+// Pinhole intrinsics and OpenCV's distortion (k1, k2, p1, p2, k3), pixels.
+struct Intrinsics {
+  int width = 640, height = 480;
+  double fx = 320, fy = 320, cx = 319.5, cy = 239.5;
+  std::array<double, 5> dist = {0, 0, 0, 0, 0};
+  bool distorted() const { return dist != std::array<double, 5>{0, 0, 0, 0, 0}; }
+};
+
+struct EngineSetup {
+  Intrinsics camera;
+  Family family = Family::tag36h11;
+  Detector detector = Detector::apriltag;
+  std::array<int, 3> ids = {0, 1, 2};  // the markers at features 1, 2, 3
+};
+
+// A marker tile as the ideal (undistorted) pinhole sees it: corners of the tag's outer black
+// square in pixels, top-left, top-right, bottom-right, bottom-left as printed; drawn only when
+// `front` (every corner in front of the camera and the printed side facing it).
+struct TileView {
+  bool front = false;
+  std::array<std::array<double, 2>, 4> corner{};
+};
+
+struct RenderSettings {
+  std::array<TileView, 3> tiles;
+  double optics_sigma = 0.8;                // Gaussian blur of the optics [px]
+  double motion_px = 0;                     // horizontal motion during the exposure [px], signed
+  double brightness = 1.0;                  // gain on the scene's radiance
+  double noise = 0;                         // sensor noise standard deviation [grey levels]
+  double occluder_x0 = 0, occluder_x1 = 0;  // a dark band over these columns [px]
+  std::uint64_t seed = 0;
+};
+
+struct Detection {
+  std::array<bool, 3> found = {false, false, false};
+  // Marker centres (the diagonals' intersection) in pixels as imaged, and undistorted to
+  // normalised camera coordinates (x = X/D, y = V/D).
+  std::array<std::array<double, 2>, 3> centre_px{}, centre_norm{};
+  std::array<std::array<std::array<double, 2>, 4>, 3> corners{};
+  int candidates = 0;  // markers of the family found, whatever their id
+  double ms = 0;       // the detector's wall time for this frame [ms]
+};
+
+class Engine {
+ public:
+  virtual ~Engine() = default;
+  // Draws the synthetic frame (8-bit grey, row major, width x height).
+  virtual void render(const RenderSettings& r) = 0;
+  // The next frame of the source opened with open_source; false at its end.
+  virtual bool read_frame() = 0;
+  // Detects the beacon's markers in the current frame.
+  virtual Detection detect() = 0;
+  virtual const std::uint8_t* frame() const = 0;
+  virtual const Intrinsics& camera() const = 0;
+  // Appends the current frame to the recording opened with record (a lossless-enough MJPG
+  // AVI); no-op when none.
+  virtual void record_frame() = 0;
+};
+
+// What libpanservo_vision.so exports, looked up by load_engine. Every function throws
+// std::runtime_error with a message naming the file or value it refused.
+struct EngineApi {
+  std::unique_ptr<Engine> (*make)(const EngineSetup& s) = nullptr;
+  // Opens a device ("0", "/dev/video0") or a video file as the engine's frame source; its
+  // frames must be camera().width x height.
+  void (*open_source)(Engine& e, const std::string& source) = nullptr;
+  // Starts writing every frame given to record_frame to `path` at fps.
+  void (*record)(Engine& e, const std::string& path, double fps) = nullptr;
+  // Reads an OpenCV calibration file (camera_matrix, distortion_coefficients, image_width,
+  // image_height), as OpenCV's calibration tools write it.
+  Intrinsics (*read_calibration)(const std::string& path) = nullptr;
+  // The printable beacon: three tiles with their quiet zones at the feature spacing, to scale
+  // at `dpi`; PNG or PDF by the extension.
+  void (*write_board)(const std::string& path, const EngineSetup& s, double marker_size_m,
+                      double half_spacing_m, double dpi) = nullptr;
+  // A camera frame (the Camera capability's) as a PNG with what detection found drawn on it:
+  // each found marker's outline and id, the y it gives, and LOST when the frame is not valid.
+  void (*write_frame)(const std::string& path, const CameraFrame& f) = nullptr;
+};
+
+// The module's API (loaded once; PANSERVO_VISION_MODULE overrides where it is looked for).
+// Throws std::runtime_error when the module cannot be loaded.
+const EngineApi& load_engine();
+
+// A tag's outer black square spans this many cells; the printed tile adds kQuietCells of
+// white on every side (docs/vision.md, "The beacon").
+inline int tag_cells(Family f) {
+  switch (f) {
+    case Family::tag25h9:
+      return 7;
+    case Family::tag16h5:
+      return 6;
+    case Family::tag36h10:
+    case Family::tag36h11:
+      break;
+  }
+  return 8;  // 6 x 6 data cells and a black border cell a side
+}
+inline constexpr int kQuietCells = 2;
+
+}  // namespace panservo::vision

@@ -1,0 +1,516 @@
+// libpanservo_vision.so: the synthetic camera's renderer, the fiducial detectors (OpenCV's aruco
+// and the AprilTag library), the real camera's capture, calibration files and the printable
+// beacon (docs/vision.md). Loaded with dlopen by load_engine (vision.cpp) when a scene asks for
+// a camera.
+#include <apriltag/apriltag.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h10.h>
+#include <apriltag/tag36h11.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <opencv2/aruco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "panservo/vision/engine.hpp"
+
+namespace panservo::vision {
+
+namespace {
+
+// Grey levels of the scene at brightness 1: the room behind the beacon, the paper, the ink.
+constexpr int kBackground = 110, kPaper = 235, kInk = 20, kOccluder = 35;
+constexpr int kTexCell = 8;  // texture pixels per tag cell
+
+int aruco_dict(Family f) {
+  switch (f) {
+    case Family::tag25h9:
+      return cv::aruco::DICT_APRILTAG_25h9;
+    case Family::tag16h5:
+      return cv::aruco::DICT_APRILTAG_16h5;
+    case Family::tag36h10:
+      return cv::aruco::DICT_APRILTAG_36h10;
+    case Family::tag36h11:
+      break;
+  }
+  return cv::aruco::DICT_APRILTAG_36h11;
+}
+
+// The tag as printed: tag_cells(f) cells of black border and data, 1 = black, cell-sized.
+cv::Mat tag_cells_image(const cv::Ptr<cv::aruco::Dictionary>& d, Family f, int id) {
+  const int n = tag_cells(f);
+  if (id < 0 || id >= d->bytesList.rows) {
+    std::ostringstream os;
+    os << "marker id " << id << " is not in the family (ids 0.." << d->bytesList.rows - 1 << ")";
+    throw std::runtime_error(os.str());
+  }
+  cv::Mat m;
+  d->drawMarker(id, n, m, 1);  // white 255, black 0
+  return m;
+}
+
+// Where two segments' lines cross (the marker's centre from its diagonals).
+std::array<double, 2> cross_point(const std::array<std::array<double, 2>, 4>& c) {
+  const double x1 = c[0][0], y1 = c[0][1], x2 = c[2][0], y2 = c[2][1];
+  const double x3 = c[1][0], y3 = c[1][1], x4 = c[3][0], y4 = c[3][1];
+  const double den = (x1 - x2) * (y3 - y4) - (y1 - y2) * (x3 - x4);
+  if (std::abs(den) < 1e-12) return {(x1 + x2) / 2, (y1 + y2) / 2};
+  const double t = ((x1 - x3) * (y3 - y4) - (y1 - y3) * (x3 - x4)) / den;
+  return {x1 + t * (x2 - x1), y1 + t * (y2 - y1)};
+}
+
+apriltag_family_t* make_family(Family f) {
+  switch (f) {
+    case Family::tag25h9:
+      return tag25h9_create();
+    case Family::tag16h5:
+      return tag16h5_create();
+    case Family::tag36h10:
+      return tag36h10_create();
+    case Family::tag36h11:
+      break;
+  }
+  return tag36h11_create();
+}
+
+void free_family(Family f, apriltag_family_t* t) {
+  switch (f) {
+    case Family::tag25h9:
+      tag25h9_destroy(t);
+      return;
+    case Family::tag16h5:
+      tag16h5_destroy(t);
+      return;
+    case Family::tag36h10:
+      tag36h10_destroy(t);
+      return;
+    case Family::tag36h11:
+      tag36h11_destroy(t);
+      return;
+  }
+}
+
+class CvEngine final : public Engine {
+ public:
+  explicit CvEngine(const EngineSetup& s) : s_(s) {
+    const Intrinsics& k = s_.camera;
+    if (k.width < 16 || k.height < 16 || k.width > 8192 || k.height > 8192)
+      throw std::runtime_error("camera resolution must be 16..8192 pixels a side");
+    cv::setNumThreads(1);  // the detector runs on the calling thread (the simulation's)
+    dict_ = cv::aruco::getPredefinedDictionary(aruco_dict(s_.family));
+    params_ = cv::aruco::DetectorParameters::create();
+    params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+    K_ = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+    D_ = cv::Mat(1, 5, CV_64F, const_cast<double*>(s_.camera.dist.data())).clone();
+    // Tiles: the tag with kQuietCells of paper around it, at kTexCell pixels a cell.
+    const int n = tag_cells(s_.family), side = (n + 2 * kQuietCells) * kTexCell;
+    for (int i = 0; i < 3; ++i) {
+      const cv::Mat cells = tag_cells_image(dict_, s_.family, s_.ids[i]);
+      cv::Mat tile(side, side, CV_8U, cv::Scalar(kPaper));
+      cv::Mat big;
+      cv::resize(cells, big, cv::Size(n * kTexCell, n * kTexCell), 0, 0, cv::INTER_NEAREST);
+      big.convertTo(big, CV_8U, (kPaper - kInk) / 255.0, kInk);
+      big.copyTo(
+          tile(cv::Rect(kQuietCells * kTexCell, kQuietCells * kTexCell, big.cols, big.rows)));
+      tile_[i] = tile;
+    }
+    blank_ = cv::Mat(side, side, CV_8U, cv::Scalar(kPaper));
+    if (k.distorted()) {
+      // For every imaged (distorted) pixel, the ideal pixel it shows; the ideal canvas is
+      // padded so that what barrel distortion pulls in from outside the frame is drawn.
+      std::vector<cv::Point2f> px;
+      px.reserve(static_cast<std::size_t>(k.width) * k.height);
+      for (int v = 0; v < k.height; ++v)
+        for (int u = 0; u < k.width; ++u)
+          px.emplace_back(static_cast<float>(u), static_cast<float>(v));
+      std::vector<cv::Point2f> ideal;
+      cv::undistortPoints(px, ideal, K_, D_, cv::noArray(), K_);
+      double over = 0;
+      for (const cv::Point2f& p : ideal)
+        if (std::isfinite(p.x) && std::isfinite(p.y))
+          over = std::max(
+              {over, -1.0 * p.x, p.x - (k.width - 1.0), -1.0 * p.y, p.y - (k.height - 1.0)});
+      pad_ = static_cast<int>(std::ceil(std::min(over, 0.5 * std::max(k.width, k.height)))) + 2;
+      map_x_.create(k.height, k.width, CV_32F);
+      map_y_.create(k.height, k.width, CV_32F);
+      for (int v = 0, j = 0; v < k.height; ++v)
+        for (int u = 0; u < k.width; ++u, ++j) {
+          map_x_.at<float>(v, u) = ideal[j].x + static_cast<float>(pad_);
+          map_y_.at<float>(v, u) = ideal[j].y + static_cast<float>(pad_);
+        }
+    }
+    ideal_.create(k.height + 2 * pad_, k.width + 2 * pad_, CV_8U);
+    frame_.create(k.height, k.width, CV_8U);
+    if (s_.detector == Detector::apriltag) {
+      family_ = make_family(s_.family);
+      td_ = apriltag_detector_create();
+      apriltag_detector_add_family(td_, family_);
+      td_->nthreads = 1;
+      td_->quad_decimate = 2.0f;
+      td_->qtp.min_white_black_diff = 20;  // flat noisy regions are no quads (docs/vision.md)
+      td_->refine_edges = true;
+    }
+  }
+
+  ~CvEngine() override {
+    if (td_) apriltag_detector_destroy(td_);
+    if (family_) free_family(s_.family, family_);
+  }
+  CvEngine(const CvEngine&) = delete;
+  CvEngine& operator=(const CvEngine&) = delete;
+
+  void render(const RenderSettings& r) override {
+    ideal_.setTo(cv::Scalar(kBackground));
+    const int n = tag_cells(s_.family);
+    const float q = kQuietCells * kTexCell - 0.5f, e = q + static_cast<float>(n * kTexCell);
+    const cv::Point2f tex[4] = {{q, q}, {e, q}, {e, e}, {q, e}};
+    for (int i = 0; i < 3; ++i) {
+      const TileView& t = r.tiles[i];
+      if (!t.front) continue;
+      cv::Point2f img[4];
+      for (int c = 0; c < 4; ++c)
+        img[c] = {static_cast<float>(t.corner[c][0] + pad_),
+                  static_cast<float>(t.corner[c][1] + pad_)};
+      const cv::Mat H = cv::getPerspectiveTransform(tex, img);
+      // The tile's outline in the image, clipped: only that rectangle is warped.
+      const float s = static_cast<float>(tile_[i].cols) - 0.5f;
+      std::vector<cv::Point2f> outline = {{-0.5f, -0.5f}, {s, -0.5f}, {s, s}, {-0.5f, s}}, out;
+      cv::perspectiveTransform(outline, out, H);
+      cv::Rect box = cv::boundingRect(out) & cv::Rect(0, 0, ideal_.cols, ideal_.rows);
+      box = box + cv::Size(2, 2) - cv::Point(1, 1);
+      box &= cv::Rect(0, 0, ideal_.cols, ideal_.rows);
+      if (box.empty()) continue;
+      const cv::Mat shift = (cv::Mat_<double>(3, 3) << 1, 0, -box.x, 0, 1, -box.y, 0, 0, 1);
+      cv::Mat roi = ideal_(box);
+      cv::warpPerspective(tile_[i], roi, shift * H, roi.size(), cv::INTER_LINEAR,
+                          cv::BORDER_TRANSPARENT);
+    }
+    cv::Mat img = ideal_;
+    if (!map_x_.empty()) {
+      cv::remap(ideal_, frame_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      img = frame_;
+    }
+    cv::Mat view = img(cv::Rect(img.cols == frame_.cols ? 0 : pad_,
+                                img.rows == frame_.rows ? 0 : pad_, frame_.cols, frame_.rows));
+    if (r.optics_sigma > 0.05)
+      cv::GaussianBlur(view, frame_, cv::Size(), r.optics_sigma);
+    else if (view.data != frame_.data)
+      view.copyTo(frame_);
+    const int len = static_cast<int>(std::lround(std::abs(r.motion_px)));
+    if (len >= 2) cv::blur(frame_, frame_, cv::Size(std::min(len, frame_.cols), 1));
+    const int x0 = std::clamp(static_cast<int>(std::floor(r.occluder_x0)), 0, frame_.cols);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(r.occluder_x1)), 0, frame_.cols);
+    if (x1 > x0) frame_(cv::Rect(x0, 0, x1 - x0, frame_.rows)).setTo(cv::Scalar(kOccluder));
+    if (r.brightness != 1.0) frame_.convertTo(frame_, CV_8U, r.brightness);
+    if (r.noise > 0) {
+      noise_.create(frame_.size(), CV_16S);
+      cv::RNG rng(r.seed ? r.seed : 1);
+      rng.fill(noise_, cv::RNG::NORMAL, 0.0, r.noise);
+      cv::add(frame_, noise_, frame_, cv::noArray(), CV_8U);
+    }
+  }
+
+  bool read_frame() override {
+    if (!cap_.isOpened()) throw std::runtime_error("no frame source is open");
+    if (!cap_.read(raw_) || raw_.empty()) return false;
+    if (raw_.cols != frame_.cols || raw_.rows != frame_.rows) {
+      std::ostringstream os;
+      os << source_ << ": frame is " << raw_.cols << "x" << raw_.rows << ", the calibration says "
+         << frame_.cols << "x" << frame_.rows;
+      throw std::runtime_error(os.str());
+    }
+    if (raw_.channels() == 1)
+      raw_.copyTo(frame_);
+    else
+      cv::cvtColor(raw_, frame_, raw_.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    return true;
+  }
+
+  Detection detect() override {
+    Detection d;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::pair<int, std::array<std::array<double, 2>, 4>>> found;
+    if (td_) {
+      image_u8_t im{frame_.cols, frame_.rows, static_cast<int32_t>(frame_.step[0]), frame_.data};
+      zarray_t* z = apriltag_detector_detect(td_, &im);
+      for (int i = 0; i < zarray_size(z); ++i) {
+        apriltag_detection_t* det = nullptr;
+        zarray_get(z, i, &det);
+        std::array<std::array<double, 2>, 4> c{};
+        // The AprilTag library puts pixel centres at +0.5, OpenCV at integers.
+        for (int k = 0; k < 4; ++k) c[k] = {det->p[k][0] - 0.5, det->p[k][1] - 0.5};
+        found.emplace_back(det->id, c);
+      }
+      apriltag_detections_destroy(z);
+    } else {
+      std::vector<std::vector<cv::Point2f>> corners;
+      std::vector<int> ids;
+      cv::aruco::detectMarkers(frame_, dict_, corners, ids, params_);
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        std::array<std::array<double, 2>, 4> c{};
+        for (int k = 0; k < 4; ++k) c[k] = {corners[i][k].x, corners[i][k].y};
+        found.emplace_back(ids[i], c);
+      }
+    }
+    d.candidates = static_cast<int>(found.size());
+    for (int i = 0; i < 3; ++i) {
+      int hits = 0;
+      for (const auto& [id, c] : found)
+        if (id == s_.ids[i]) {
+          ++hits;
+          d.corners[i] = c;
+        }
+      // The same id twice in one frame is no measurement: which one is the beacon's?
+      d.found[i] = hits == 1;
+      if (!d.found[i]) continue;
+      d.centre_px[i] = cross_point(d.corners[i]);
+      std::array<std::array<double, 2>, 4> nc{};
+      if (s_.camera.distorted()) {
+        std::vector<cv::Point2d> in(4), out;
+        for (int k = 0; k < 4; ++k) in[k] = {d.corners[i][k][0], d.corners[i][k][1]};
+        cv::undistortPoints(in, out, K_, D_);
+        for (int k = 0; k < 4; ++k) nc[k] = {out[k].x, out[k].y};
+      } else {
+        const Intrinsics& k = s_.camera;
+        for (int c = 0; c < 4; ++c)
+          nc[c] = {(d.corners[i][c][0] - k.cx) / k.fx, (d.corners[i][c][1] - k.cy) / k.fy};
+      }
+      d.centre_norm[i] = cross_point(nc);
+    }
+    d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return d;
+  }
+
+  const std::uint8_t* frame() const override { return frame_.data; }
+  const Intrinsics& camera() const override { return s_.camera; }
+
+  void record_frame() override {
+    if (!writer_.isOpened()) return;
+    cv::cvtColor(frame_, bgr_, cv::COLOR_GRAY2BGR);
+    writer_.write(bgr_);
+  }
+
+  void open_source(const std::string& source) {
+    source_ = source;
+    const bool device = !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
+    const bool ok = device ? cap_.open(std::stoi(source)) : cap_.open(source);
+    if (!ok || !cap_.isOpened())
+      throw std::runtime_error("cannot open the video source '" + source +
+                               "' (a device number, /dev/videoN or a video file)");
+  }
+
+  void record(const std::string& path, double fps) {
+    const int fourcc = cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+    if (!writer_.open(path, cv::CAP_OPENCV_MJPEG, fourcc, fps, frame_.size(), true))
+      throw std::runtime_error("cannot open the video " + path + " for writing (an .avi file)");
+    writer_.set(cv::VIDEOWRITER_PROP_QUALITY, 100);
+  }
+
+ private:
+  EngineSetup s_;
+  cv::Ptr<cv::aruco::Dictionary> dict_;
+  cv::Ptr<cv::aruco::DetectorParameters> params_;
+  apriltag_family_t* family_ = nullptr;
+  apriltag_detector_t* td_ = nullptr;
+  cv::Mat K_, D_;
+  std::array<cv::Mat, 3> tile_;
+  cv::Mat blank_, ideal_, frame_, noise_, map_x_, map_y_, raw_, bgr_;
+  int pad_ = 0;
+  cv::VideoCapture cap_;
+  cv::VideoWriter writer_;
+  std::string source_;
+};
+
+Intrinsics read_calibration(const std::string& path) {
+  if (!std::ifstream(path)) throw std::runtime_error("cannot read the calibration file " + path);
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw std::runtime_error("not readable");
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": not an OpenCV calibration file (YAML or XML): " +
+                             std::string(e.what()).substr(0, 200));
+  }
+  const auto need = [&](const char* key) {
+    const cv::FileNode n = fs[key];
+    if (n.empty()) throw std::runtime_error(path + ": missing '" + key + "'");
+    return n;
+  };
+  Intrinsics k;
+  cv::Mat K, D;
+  try {
+    k.width = static_cast<int>(need("image_width"));
+    k.height = static_cast<int>(need("image_height"));
+    need("camera_matrix") >> K;
+    need("distortion_coefficients") >> D;
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(path + ": malformed entry: " + std::string(e.what()).substr(0, 200));
+  }
+  if (K.rows != 3 || K.cols != 3) throw std::runtime_error(path + ": camera_matrix must be 3x3");
+  if (D.total() != 4 && D.total() != 5 && D.total() != 8 && D.total() != 12 && D.total() != 14)
+    throw std::runtime_error(path +
+                             ": distortion_coefficients must have 4, 5, 8, 12 or 14 entries");
+  K.convertTo(K, CV_64F);
+  D = D.reshape(1, 1);
+  D.convertTo(D, CV_64F);
+  for (int i = 5; i < static_cast<int>(D.total()); ++i)
+    if (D.at<double>(i) != 0)
+      throw std::runtime_error(path + ": only k1, k2, p1, p2, k3 are supported (entry " +
+                               std::to_string(i + 1) + " is not 0)");
+  k.fx = K.at<double>(0, 0);
+  k.fy = K.at<double>(1, 1);
+  k.cx = K.at<double>(0, 2);
+  k.cy = K.at<double>(1, 2);
+  for (int i = 0; i < std::min<int>(5, static_cast<int>(D.total())); ++i)
+    k.dist[i] = D.at<double>(i);
+  const auto finite = [](double v) { return std::isfinite(v); };
+  if (!(k.width >= 16 && k.height >= 16 && k.width <= 8192 && k.height <= 8192))
+    throw std::runtime_error(path + ": image_width and image_height must be 16..8192");
+  if (!(k.fx > 0 && k.fy > 0 && finite(k.cx) && finite(k.cy)) ||
+      !std::all_of(k.dist.begin(), k.dist.end(), finite))
+    throw std::runtime_error(path + ": camera_matrix needs fx, fy > 0 and finite entries");
+  return k;
+}
+
+// One page, the tags' black cells as filled rectangles, to scale (1 pt = 1/72 in).
+void write_pdf(const std::string& path, const std::vector<cv::Mat>& cells, double cell_pt,
+               const std::vector<cv::Point2d>& origin_pt, double w_pt, double h_pt) {
+  std::ostringstream content;
+  content << "0 g\n";
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    for (int r = 0; r < cells[i].rows; ++r)
+      for (int c = 0; c < cells[i].cols; ++c)
+        if (cells[i].at<std::uint8_t>(r, c) < 128)
+          content << origin_pt[i].x + c * cell_pt << " "
+                  << h_pt - origin_pt[i].y - (r + 1) * cell_pt << " " << cell_pt << " " << cell_pt
+                  << " re f\n";
+  const std::string stream = content.str();
+  std::ostringstream pdf;
+  std::vector<std::size_t> off;
+  pdf << "%PDF-1.4\n";
+  const auto obj = [&](const std::string& body) {
+    off.push_back(static_cast<std::size_t>(pdf.tellp()));
+    pdf << off.size() << " 0 obj\n" << body << "\nendobj\n";
+  };
+  obj("<< /Type /Catalog /Pages 2 0 R >>");
+  obj("<< /Type /Pages /Kids [3 0 R] /Count 1 >>");
+  std::ostringstream page;
+  page << "<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " << w_pt << " " << h_pt
+       << "] /Contents 4 0 R >>";
+  obj(page.str());
+  obj("<< /Length " + std::to_string(stream.size()) + " >>\nstream\n" + stream + "endstream");
+  const std::size_t xref = static_cast<std::size_t>(pdf.tellp());
+  pdf << "xref\n0 " << off.size() + 1 << "\n0000000000 65535 f \n";
+  for (std::size_t o : off) {
+    char line[24];
+    std::snprintf(line, sizeof line, "%010zu 00000 n \n", o);
+    pdf << line;
+  }
+  pdf << "trailer\n<< /Size " << off.size() + 1 << " /Root 1 0 R >>\nstartxref\n"
+      << xref << "\n%%EOF\n";
+  std::ofstream f(path, std::ios::binary);
+  f << pdf.str();
+  if (!f.flush()) throw std::runtime_error("cannot write " + path);
+}
+
+void write_board(const std::string& path, const EngineSetup& s, double marker_size_m,
+                 double half_spacing_m, double dpi) {
+  const auto dict = cv::aruco::getPredefinedDictionary(aruco_dict(s.family));
+  const int n = tag_cells(s.family);
+  const double cell_m = marker_size_m / n, tile_m = cell_m * (n + 2 * kQuietCells);
+  const double board_w = 2 * half_spacing_m + tile_m, board_h = tile_m;
+  std::vector<cv::Mat> cells;
+  for (int id : s.ids) cells.push_back(tag_cells_image(dict, s.family, id));
+  const bool pdf = path.size() >= 4 && path.compare(path.size() - 4, 4, ".pdf") == 0;
+  const double unit = pdf ? 72.0 / 0.0254 : dpi / 0.0254;  // points or pixels per metre
+  std::vector<cv::Point2d> origin;
+  for (int i = 0; i < 3; ++i)
+    origin.emplace_back((board_w / 2 + (i - 1) * half_spacing_m - marker_size_m / 2) * unit,
+                        (board_h - marker_size_m) / 2 * unit);
+  if (pdf) return write_pdf(path, cells, cell_m * unit, origin, board_w * unit, board_h * unit);
+  const int w = static_cast<int>(std::lround(board_w * unit)),
+            h = static_cast<int>(std::lround(board_h * unit));
+  if (w < 8 || h < 8 || w > 30000 || h > 30000)
+    throw std::runtime_error("the board would be " + std::to_string(w) + "x" + std::to_string(h) +
+                             " pixels; choose another --dpi");
+  cv::Mat img(h, w, CV_8U, cv::Scalar(255));
+  for (int i = 0; i < 3; ++i) {
+    const int side = static_cast<int>(std::lround(marker_size_m * unit));
+    cv::Mat tag;
+    cv::resize(cells[i], tag, cv::Size(side, side), 0, 0, cv::INTER_NEAREST);
+    const cv::Rect at(static_cast<int>(std::lround(origin[i].x)),
+                      static_cast<int>(std::lround(origin[i].y)), side, side);
+    tag.copyTo(img(at & cv::Rect(0, 0, w, h)));
+  }
+  // The print's scale, so that a printer can keep it.
+  const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 6};
+  if (!cv::imwrite(path, img, png)) throw std::runtime_error("cannot write " + path);
+}
+
+void write_frame(const std::string& path, const CameraFrame& f) {
+  if (f.pixels.size() != static_cast<std::size_t>(f.width) * static_cast<std::size_t>(f.height))
+    throw std::runtime_error("the camera frame has no image (its video ended)");
+  const cv::Mat grey(f.height, f.width, CV_8U, const_cast<std::uint8_t*>(f.pixels.data()));
+  cv::Mat img;
+  cv::cvtColor(grey, img, cv::COLOR_GRAY2BGR);
+  const cv::Scalar found(60, 200, 60), lost(40, 40, 230), text(255, 255, 255);
+  for (int i = 0; i < 3; ++i) {
+    const CameraMarker& m = f.markers[i];
+    if (!m.found) continue;
+    std::vector<cv::Point> poly;
+    for (const auto& c : m.corners)
+      poly.emplace_back(static_cast<int>(std::lround(c[0])), static_cast<int>(std::lround(c[1])));
+    cv::polylines(img, poly, true, found, 2, cv::LINE_AA);
+    const cv::Point at(static_cast<int>(m.centre[0]), static_cast<int>(m.centre[1]));
+    cv::drawMarker(img, at, found, cv::MARKER_CROSS, 10, 1);
+    char label[64];
+    std::snprintf(label, sizeof label, "%d  y%d %+.4f", m.id, i + 1, m.y);
+    // Labels above and below in turn, so that neighbours do not overlap.
+    const int dy = i % 2 ? static_cast<int>(std::abs(m.corners[2][1] - at.y)) + 18
+                         : -static_cast<int>(std::abs(at.y - m.corners[0][1])) - 8;
+    cv::putText(img, label, at + cv::Point(-40, dy), cv::FONT_HERSHEY_SIMPLEX, 0.45, found, 1,
+                cv::LINE_AA);
+  }
+  char status[96];
+  std::snprintf(status, sizeof status, "%d/3 markers  %.2f ms%s", f.found, f.detect_ms,
+                f.valid ? "" : "  LOST: safe command");
+  cv::putText(img, status, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, f.valid ? text : lost, 1,
+              cv::LINE_AA);
+  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
+}
+
+EngineApi make_api() {
+  EngineApi a;
+  a.make = [](const EngineSetup& s) -> std::unique_ptr<Engine> {
+    return std::make_unique<CvEngine>(s);
+  };
+  a.open_source = [](Engine& e, const std::string& src) {
+    static_cast<CvEngine&>(e).open_source(src);
+  };
+  a.record = [](Engine& e, const std::string& p, double fps) {
+    static_cast<CvEngine&>(e).record(p, fps);
+  };
+  a.read_calibration = &read_calibration;
+  a.write_board = &write_board;
+  a.write_frame = &write_frame;
+  return a;
+}
+
+}  // namespace
+
+}  // namespace panservo::vision
+
+extern "C" __attribute__((visibility("default"))) const panservo::vision::EngineApi*
+panservo_vision_api() {
+  static const panservo::vision::EngineApi api = panservo::vision::make_api();
+  return &api;
+}

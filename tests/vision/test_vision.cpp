@@ -1,0 +1,398 @@
+// The camera in front of the back-ends (docs/vision.md): real OpenCV rendering and detection,
+// real Box2D, the panservo binary for the command line and bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <opencv2/aruco.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/process.hpp"
+#include "panservo/app/session.hpp"
+#include "panservo/scene/scene.hpp"
+#include "panservo/vision/vision.hpp"
+
+namespace panservo {
+namespace {
+
+using test::panservo;
+using vision::VisionBackend;
+
+const std::string kScenes = std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/";
+constexpr double kTolerance = 0.005;  // on y, the bound
+
+Scene vision_scene(std::vector<std::string> ov = {}) {
+  return load_scene_file(kScenes + "vision.toml", ov);
+}
+
+// Every tile's corners in the image with a margin, facing the camera.
+bool all_in_view(const std::array<vision::TileView, 3>& t, const vision::Intrinsics& k,
+                 double margin) {
+  for (const vision::TileView& v : t) {
+    if (!v.front) return false;
+    for (const auto& c : v.corner)
+      if (c[0] < margin || c[0] > k.width - 1 - margin || c[1] < margin ||
+          c[1] > k.height - 1 - margin)
+        return false;
+  }
+  return true;
+}
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? NAN : v[static_cast<std::size_t>(q * (v.size() - 1))];
+}
+
+// A pose of the camera in V: p in a box in front of the beacon, alpha so that the three
+// features are in the field of view.
+Vec3 random_pose_in_v(const SensorModel& m, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> p1(-2.5, 2.5), p2(-6.0, -1.2), a(-1.2, 1.2);
+  for (;;) {
+    const Vec3 z(p1(rng), p2(rng), a(rng));
+    if (in_visible_set(m, z)) return z;
+  }
+}
+
+// The detector's y against c(z) over 200 random poses in V, at 640x480, through the back-end
+// (render, detect, undistort, map to y) exactly as a run does.
+// `complete`: every pose with all its tiles in view must be detected, within kTolerance.
+void accuracy_over_random_poses(const std::vector<std::string>& ov, const char* what,
+                                bool complete = true, double tolerance = kTolerance) {
+  const Scene s = vision_scene(ov);
+  const vision::VisionConfig& cfg = vision::vision_config(s);
+  BackendInstance b = make_backend(s, "ideal");
+  auto* cam = dynamic_cast<VisionBackend*>(b.backend.get());
+  ASSERT_NE(cam, nullptr);
+  std::mt19937_64 rng(11);
+  std::vector<double> err, ms;
+  double bias = 0;  // mean of y_i - c(z)_i, in pixels
+  int in_view = 0, detected = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 z = random_pose_in_v(s.sensor, rng);
+    BodyState x;
+    x.p1 = z[0];
+    x.p2 = z[1];
+    x.alpha = z[2];
+    x.theta = z[2] + kPi / 2;
+    cam->reset(x);
+    const Measurement m = cam->measure();
+    const bool view = all_in_view(vision::tile_views(s.sensor, cfg.intrinsics, cfg.marker_size, z),
+                                  cfg.intrinsics, 3.0);
+    in_view += view;
+    if (view && complete) {
+      EXPECT_TRUE(m.valid) << what << ": all in view but not detected at z = " << z.transpose();
+    }
+    if (!m.valid) continue;
+    ++detected;
+    const double e = (m.y - c(s.sensor, z)).cwiseAbs().maxCoeff();
+    EXPECT_LT(e, tolerance) << what << ": z = " << z.transpose() << " y = " << m.y.transpose();
+    err.push_back(e);
+    bias += (m.y - c(s.sensor, z)).sum() / 3 * cfg.intrinsics.fx * s.sensor.tan_half_fov;
+    ms.push_back(cam->last_frame().ms);
+  }
+  EXPECT_GE(in_view, 150) << "the sample should mostly be poses with every marker in view";
+  std::printf(
+      "[%s] 200 poses in V: %d with every tile in view, %d detected; |y - c(z)| max "
+      "over i: median %.2e, 95%% %.2e, max %.2e; mean y - c(z) %+.3f px; detection "
+      "median %.2f ms\n",
+      what, in_view, detected, quantile(err, 0.5), quantile(err, 0.95), quantile(err, 1.0),
+      bias / std::max<std::size_t>(1, err.size()), quantile(ms, 0.5));
+}
+
+// The kept detector (docs/vision.md, "Detectors"): the AprilTag library.
+TEST(VisionAccuracy, TwoHundredRandomPosesInV) {
+  accuracy_over_random_poses({}, "apriltag");
+}
+
+TEST(VisionAccuracy, TwoHundredRandomPosesInVWithLensDistortion) {
+  accuracy_over_random_poses({"vision.k1=-0.25", "vision.k2=0.08", "vision.p1=0.001"},
+                             "apriltag, distorted");
+}
+
+// OpenCV's aruco on the same poses, for the comparison: it misses far markers and is less
+// precise, so it is held only to what it gives (docs/vision.md).
+TEST(VisionAccuracy, TwoHundredRandomPosesInVAruco) {
+  accuracy_over_random_poses({"vision.detector=aruco"}, "aruco", false, 0.01);
+}
+
+// A marker outside the field of view: valid = 0, never a wrong y.
+TEST(VisionAccuracy, AMarkerOutsideTheFieldOfViewGivesInvalid) {
+  const Scene s = vision_scene();
+  BackendInstance b = make_backend(s, "ideal");
+  auto* cam = dynamic_cast<VisionBackend*>(b.backend.get());
+  ASSERT_NE(cam, nullptr);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> p1(-2.5, 2.5), p2(-6.0, -1.2), a(-1.5, 1.5);
+  int tried = 0, partial = 0;
+  while (tried < 100) {
+    const Vec3 z(p1(rng), p2(rng), a(rng));
+    const Vec3 y = c(s.sensor, z);
+    // Depths positive, exactly one or two features beyond the image's edge.
+    const auto f = feature_frame(s.sensor, z[0], z[1], z[2]);
+    if (!(f.D[0] > 0 && f.D[1] > 0 && f.D[2] > 0)) continue;
+    const int out = (std::abs(y[0]) > 1) + (std::abs(y[1]) > 1) + (std::abs(y[2]) > 1);
+    if (out == 0 || out == 3) continue;
+    ++tried;
+    BodyState x;
+    x.p1 = z[0];
+    x.p2 = z[1];
+    x.alpha = z[2];
+    cam->reset(x);
+    const Measurement m = cam->measure();
+    EXPECT_FALSE(m.valid) << "z = " << z.transpose() << " y = " << y.transpose();
+    EXPECT_TRUE(m.y.allFinite());
+    partial += cam->last_frame().markers > 0;
+  }
+  EXPECT_GT(partial, 20) << "the markers in view should be detected (and refused as a whole)";
+}
+
+// Watches every trace row: the safe command while the landmark is lost, and the detected y
+// against c(z) at capture (the back-end's vision_y_err column) while it is not.
+struct BrakeWatch final : SampleSink {
+  int err_column = -1;
+  int invalid = 0, invalid_not_braked = 0, valid = 0;
+  double worst_y_err = 0;
+  explicit BrakeWatch(const RobotBackend& b) {
+    for (int i = 0; i < b.extra_count(); ++i)
+      if (std::string(b.extra_name(i)) == "vision_y_err") err_column = i;
+  }
+  void on_sample(const Sample& s) override {
+    if (s.valid) {
+      ++valid;
+      worst_y_err = std::max(worst_y_err, s.extra[err_column]);
+      return;
+    }
+    ++invalid;
+    if (!s.out.cmd.brake) ++invalid_not_braked;
+  }
+};
+
+TEST(VisionLoop, ConvergesOnTheVisionScene) {
+  Session run(vision_scene());
+  BrakeWatch watch(run.backend());
+  ASSERT_GE(watch.err_column, 0);
+  run.runner().add_sink(&watch);
+  run.run_to_end();
+  EXPECT_LT(watch.worst_y_err, kTolerance);
+  const RunStats& st = run.runner().stats();
+  EXPECT_EQ(st.landmark_lost, 0);
+  EXPECT_EQ(st.invalid_ticks, 0);
+  const GoalError e = goal_error(run.scene(), run.backend().state());
+  EXPECT_LT(e.position, 0.05);
+  EXPECT_LT(e.alpha, 0.03);
+  auto& cam = dynamic_cast<VisionBackend&>(run.backend());
+  EXPECT_EQ(cam.frames(), 601);  // 20 s at 30 Hz and the frame at t = 0
+  EXPECT_EQ(cam.frames_lost(), 0);
+}
+
+TEST(VisionLoop, RidesThroughOcclusionsAndMotionBlurAndRecovers) {
+  Session run(load_scene_file(kScenes + "vision-occluded.toml"));
+  BrakeWatch watch(run.backend());
+  ASSERT_GE(watch.err_column, 0);
+  run.runner().add_sink(&watch);
+  run.run_to_end();
+  // Blur, noise and half-hidden markers never give a wrong y: valid frames stay within the
+  // tolerance of c(z).
+  EXPECT_GT(watch.valid, 1000);
+  EXPECT_LT(watch.worst_y_err, kTolerance);
+  std::printf("occluded run: %d valid rows, largest |y - c(z)| %.2e; %d invalid rows, all braked\n",
+              watch.valid, watch.worst_y_err, watch.invalid);
+  const RunStats& st = run.runner().stats();
+  EXPECT_GE(st.landmark_lost, 2) << "the occluders should take the landmark away";
+  EXPECT_GT(watch.invalid, 0);
+  EXPECT_EQ(watch.invalid_not_braked, 0) << "a drop-out must give the safe command";
+  const GoalError e = goal_error(run.scene(), run.backend().state());
+  EXPECT_LT(e.position, 0.05) << "not recovered after the drop-outs";
+  EXPECT_LT(e.alpha, 0.03);
+  EXPECT_TRUE(run.runner().last().valid);
+}
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+void expect_refused(const std::string& args, const std::string& what) {
+  const test::CmdRun r =
+      panservo("sim --scene " + kScenes + "vision.toml --set sim.duration=0.1 " + args);
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+  EXPECT_NE(r.out.find(what), std::string::npos) << args << "\n" << r.out;
+}
+
+TEST(VisionCli, BadInputIsRefusedNamingIt) {
+  expect_refused("--set camera.calibration=no-such.yaml", "camera.calibration");
+  expect_refused("--set camera.calibration=no-such.yaml", "cannot read the calibration file");
+  const std::string bad = write_file("bad_calib.yaml", "%YAML:1.0\ncamera_matrix: [1, 2\n");
+  expect_refused("--set camera.calibration=" + bad, "not an OpenCV calibration file");
+  const std::string partial = write_file(
+      "partial_calib.yaml",
+      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+      "  rows: 3\n  cols: 3\n  dt: d\n  data: [ 320., 0., 319.5, 0., 320., 239.5, 0., 0., 1. ]\n");
+  expect_refused("--set camera.calibration=" + partial, "missing 'distortion_coefficients'");
+  expect_refused("--set sensor.kind=camera --set sensor.source=no-such.avi", "sensor.source");
+  const std::string not_video = write_file("not_a_video.avi", "this is not a video\n");
+  expect_refused("--set sensor.kind=camera --set sensor.source=" + not_video,
+                 "cannot open the video source");
+  expect_refused("--set sensor.kind=camera", "needs sensor.source");
+  expect_refused("--set vision.family=36h12", "vision.family");
+  expect_refused("--set vision.id3=1", "vision.id3 = 1: the same id as vision.id2");
+  expect_refused("--set vision.family=16h5 --set vision.id3=40", "has ids 0..29");
+  expect_refused("--set vision.marker_size=1.5", "vision.marker_size");
+  expect_refused("--set vision.record=" + ::testing::TempDir() + "no-such-dir/run.avi",
+                 "vision.record");
+  expect_refused(
+      "--set sensor.kind=camera --set sensor.source=" + not_video + " --set vision.record=x.avi",
+      "only the synthetic camera records");
+  // In a file, with its line.
+  std::ifstream in(kScenes + "vision.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string scene = text.str();
+  scene.replace(scene.find("id2 = 1"), 7, "id2 = 0");
+  const std::string dup = write_file("dup_ids.toml", scene);
+  const test::CmdRun r = panservo("sim --scene " + dup);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("dup_ids.toml:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("vision.id2 = 0: the same id as vision.id1"), std::string::npos) << r.out;
+}
+
+// A good calibration file is taken: its intrinsics replace the pinhole of the field of view.
+TEST(VisionCli, ReadsAnOpenCvCalibrationFile) {
+  const std::string calib = write_file(
+      "calib.yaml",
+      "%YAML:1.0\n---\nimage_width: 800\nimage_height: 600\ncamera_matrix: !!opencv-matrix\n"
+      "  rows: 3\n  cols: 3\n  dt: d\n  data: [ 400., 0., 399.5, 0., 400., 299.5, 0., 0., 1. ]\n"
+      "distortion_coefficients: !!opencv-matrix\n  rows: 1\n  cols: 5\n  dt: d\n"
+      "  data: [ -0.1, 0.01, 0., 0., 0. ]\n");
+  const Scene s = vision_scene({"camera.calibration=" + calib});
+  const vision::Intrinsics& k = vision::vision_config(s).intrinsics;
+  EXPECT_EQ(k.width, 800);
+  EXPECT_EQ(k.height, 600);
+  EXPECT_DOUBLE_EQ(k.fx, 400.0);
+  EXPECT_DOUBLE_EQ(k.dist[0], -0.1);
+  // And a run with it sees the beacon (the synthetic lens is the calibrated one).
+  Session run(vision_scene({"camera.calibration=" + calib, "sim.duration=2"}));
+  run.run_to_end();
+  EXPECT_EQ(run.runner().stats().invalid_ticks, 0);
+}
+
+// Reads a trace's columns by name.
+std::vector<std::vector<double>> columns(const std::string& path,
+                                         const std::vector<std::string>& names) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) head.push_back(h);
+  std::vector<int> idx;
+  for (const std::string& n : names)
+    idx.push_back(static_cast<int>(std::find(head.begin(), head.end(), n) - head.begin()));
+  std::vector<std::vector<double>> out(names.size());
+  while (std::getline(in, line)) {
+    std::vector<std::string> cell;
+    std::stringstream ls(line);
+    for (std::string v; std::getline(ls, v, ',');) cell.push_back(v);
+    for (std::size_t i = 0; i < names.size(); ++i)
+      out[i].push_back(idx[i] < static_cast<int>(cell.size()) ? std::stod(cell[idx[i]]) : NAN);
+  }
+  return out;
+}
+
+// The real camera's path end to end: a video the synthetic camera recorded, read back through
+// sensor.kind = "camera", gives the synthetic run's y within the detection tolerance.
+TEST(VisionCli, AVideoOfTheSyntheticCameraReadBackGivesTheSameY) {
+  const std::string dir = ::testing::TempDir();
+  const std::string video = dir + "vision_run.avi";
+  const std::string base = "sim --scene " + kScenes + "vision.toml --set sim.duration=4 ";
+  const test::CmdRun a =
+      panservo(base + "--set vision.record=" + video + " --trace " + dir + "vision_synth.csv");
+  ASSERT_EQ(a.status, 0) << a.out;
+  const test::CmdRun b = panservo(base + "--set sensor.kind=camera --set sensor.source=" + video +
+                                  " --trace " + dir + "vision_cam.csv");
+  ASSERT_EQ(b.status, 0) << b.out;
+  const auto sa = columns(dir + "vision_synth.csv", {"t", "y1", "y2", "y3", "valid"});
+  const auto sb = columns(dir + "vision_cam.csv", {"t", "y1", "y2", "y3", "valid"});
+  ASSERT_EQ(sa[0].size(), sb[0].size());
+  ASSERT_GT(sa[0].size(), 300u);
+  double worst = 0;
+  for (std::size_t r = 0; r < sa[0].size(); ++r) {
+    ASSERT_EQ(sa[4][r], 1) << "t = " << sa[0][r];
+    ASSERT_EQ(sb[4][r], 1) << "t = " << sb[0][r];
+    for (int i = 1; i <= 3; ++i) worst = std::max(worst, std::abs(sa[i][r] - sb[i][r]));
+  }
+  EXPECT_LT(worst, kTolerance);
+  std::printf("video read back: largest |y_camera - y_synthetic| %.2e over %zu rows\n", worst,
+              sa[0].size());
+}
+
+// The printed beacon: three markers of the scene's ids, to scale.
+TEST(VisionCli, BoardIsPrintedToScale) {
+  const std::string png = ::testing::TempDir() + "beacon.png";
+  const test::CmdRun r =
+      panservo("vision board --scene " + kScenes + "vision.toml --dpi 50 --out " + png);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const cv::Mat img = cv::imread(png, cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(img.empty());
+  const double px_per_m = 50 / 0.0254;
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::Mat padded;
+  cv::copyMakeBorder(img, padded, 20, 20, 20, 20, cv::BORDER_CONSTANT, cv::Scalar(255));
+  cv::aruco::detectMarkers(
+      padded, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11), corners, ids);
+  ASSERT_EQ(ids.size(), 3u);
+  std::vector<std::pair<int, double>> by_x;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    double x = 0;
+    for (const auto& p : corners[i]) x += p.x / 4;
+    by_x.emplace_back(ids[i], x);
+    EXPECT_NEAR(cv::norm(corners[i][1] - corners[i][0]), 0.4 * px_per_m, 2.0) << "marker size";
+  }
+  std::sort(by_x.begin(), by_x.end(), [](auto& a, auto& b) { return a.second < b.second; });
+  EXPECT_EQ(by_x[0].first, 0);
+  EXPECT_EQ(by_x[1].first, 1);
+  EXPECT_EQ(by_x[2].first, 2);
+  EXPECT_NEAR(by_x[1].second - by_x[0].second, 1.0 * px_per_m, 2.0) << "feature spacing h";
+  const std::string pdf = ::testing::TempDir() + "beacon.pdf";
+  const test::CmdRun p = panservo("vision board --out " + pdf);
+  ASSERT_EQ(p.status, 0) << p.out;
+  const std::string text = test::slurp(pdf);
+  EXPECT_EQ(text.rfind("%PDF-1.4", 0), 0u);
+  EXPECT_NE(text.find("%%EOF"), std::string::npos);
+  EXPECT_NE(text.find(" re f"), std::string::npos);
+  EXPECT_EQ(panservo("vision board --out beacon.jpg").status, 2);
+}
+
+// The camera view: the frame with the detections drawn, valid or not.
+TEST(VisionCli, FrameShowsTheDetections) {
+  const std::string png = ::testing::TempDir() + "vision_frame.png";
+  const test::CmdRun r =
+      panservo("vision frame --scene " + kScenes + "vision.toml --at 1 --out " + png);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("3/3 markers, valid"), std::string::npos) << r.out;
+  const cv::Mat img = cv::imread(png, cv::IMREAD_COLOR);
+  ASSERT_EQ(img.cols, 640);
+  ASSERT_EQ(img.rows, 480);
+  // The outlines are drawn in green, which a grey camera image has none of.
+  cv::Mat green;
+  cv::inRange(img, cv::Scalar(0, 150, 0), cv::Scalar(120, 255, 120), green);
+  EXPECT_GT(cv::countNonZero(green), 200);
+  // In the occluded scene's first drop-out the frame is not valid, and says so.
+  const test::CmdRun lost =
+      panservo("vision frame --scene " + kScenes + "vision-occluded.toml --at 2.5 --out " + png);
+  ASSERT_EQ(lost.status, 0) << lost.out;
+  EXPECT_NE(lost.out.find("not valid"), std::string::npos) << lost.out;
+  EXPECT_EQ(panservo("vision frame --out " + png).status, 2) << "the default scene has no camera";
+}
+
+}  // namespace
+}  // namespace panservo
