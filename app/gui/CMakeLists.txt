@@ -9,6 +9,7 @@ target_sources(panservo PRIVATE cmd_gui.cpp gui_app.cpp prediction.cpp sim_threa
                                 panels/widgets.cpp panels/controls_panel.cpp panels/menu.cpp
                                 panels/views_panel.cpp panels/trace_panel.cpp
                                 panels/timeline_panel.cpp panels/link_panel.cpp
-                                panels/sweep_panel.cpp sweep_job.cpp)
+                                panels/camera_panel.cpp
+                                panels/sweep_panel.cpp panels/status_panel.cpp sweep_job.cpp)
 target_link_libraries(panservo PRIVATE PkgConfig::IMGUI PkgConfig::GLFW panservo_render)
 target_compile_definitions(panservo PRIVATE GL_GLEXT_PROTOTYPES=1)

@@ -124,6 +124,7 @@ int run_gui(const Options& o) {
 
   const std::string cfg_dir = config_dir();
   Settings settings = load_settings(cfg_dir);
+  settings.compare = false;  // comparison mode is chosen per session, never carried over
   const std::string ini = cfg_dir + "/imgui.ini";
   GuiOptions go;
   go.scene_path = o.scene.path;
@@ -186,6 +187,7 @@ int run_gui(const Options& o) {
             "gui: first frame %.0f ms after launch\n",
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - launched)
                 .count());
+      if (f == 1) std::fflush(stdout);  // a test driving the window waits for this line
       if (last) break;
     }
     if (const Window::Size ws = win->window_size(); ws.w > 0) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "panels/panels.hpp"
 #include "scene_editor.hpp"
@@ -83,6 +84,9 @@ void GuiApp::rebuild_sim() {
       lanes_, *sim_, upsilon2,
       SceneEditor::Hooks{[this] { push_gains_to_robot(); }, [this] { ghost_dirty_ = true; }});
   trace_recording_ = false;
+  lost_seen_.clear();
+  sat_seen_.clear();
+  sat_told_at_.clear();
   find_robot();
   if (!opts_.lockstep) sim_->start();
   ghost_dirty_ = true;
@@ -106,25 +110,75 @@ bool GuiApp::open_scene(const std::string& path) {
 void GuiApp::refuse(const std::string& why) {
   message_ = why;
   message_time_ = ImGui::GetTime();
+  notify(Level::error, why);
 }
 
 // Pulls the newest samples of every lane into its snapshot.
 void GuiApp::pull() {
+  if (link_) link_stats_ = link_->stats();
   for (int i = 0; i < lanes(); ++i) {
     LaneView& l = lanes_[i];
     const int gen = l.state.generation;
     sim_->drain(i, l.state);
-    if (gen != l.state.generation && !(i == 0 && std::exchange(scrubbed_, false)))
-      l.snap.trace.clear();
+    if (gen != l.state.generation) l.snap.trace.clear(), l.events.clear(), l.saturated.clear();
+    l.saturated.insert(l.saturated.end(), l.state.fresh_spans.begin(), l.state.fresh_spans.end());
+    l.state.fresh_spans.clear();
+    l.events.insert(l.events.end(), l.state.fresh_events.begin(), l.state.fresh_events.end());
+    l.state.fresh_events.clear();
+    // A live robot with no link: no robot is drawn (its pose would be a guess), and samples of
+    // that time are not drawn as a trajectory.
+    const bool no_robot = i == 0 && link_ && !link_stats_.link_up;
+    if (no_robot) l.state.fresh.clear();
     l.snap.trace.insert(l.snap.trace.end(), l.state.fresh.begin(), l.state.fresh.end());
     l.state.fresh.clear();
     if (l.snap.trace.size() > kMaxTrace + 2000)
       l.snap.trace.erase(l.snap.trace.begin(), l.snap.trace.end() - kMaxTrace);
     l.snap.current = l.state.current;
+    if (no_robot) {
+      l.snap.current.x.p1 = l.snap.current.x.p2 = std::numeric_limits<double>::quiet_NaN();
+      l.snap.current.valid = false;
+    }
     l.snap.slab_poses = l.state.slab_poses;
     l.snap.nf = l.scene.nf;
     l.snap.controller = l.scene.controller;
   }
+  watch_events();
+}
+
+// Landmark losses, saturation onsets and link events become messages of the session.
+void GuiApp::watch_events() {
+  const double now = ImGui::GetTime();
+  lost_seen_.resize(lanes_.size(), 0);
+  sat_seen_.resize(lanes_.size());
+  sat_told_at_.resize(lanes_.size(), -1e9);
+  for (int i = 0; i < lanes(); ++i) {
+    const LaneState& st = lanes_[i].state;
+    const std::string who = lanes() > 1 ? "lane " + std::to_string(i + 1) + ": " : "";
+    if (st.stats.landmark_lost < lost_seen_[i]) lost_seen_[i] = 0;  // a reset
+    // With no link there is no landmark to lose: the status bar says NO ROBOT instead.
+    if (i == 0 && link_ && !link_stats_.link_up) lost_seen_[i] = st.stats.landmark_lost;
+    if (st.stats.landmark_lost > lost_seen_[i]) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%sLANDMARK LOST at t = %.2f s (%s): safe command",
+                    who.c_str(), st.current.t, to_string(st.current.out.status));
+      notify(Level::warning, buf);
+      lost_seen_[i] = st.stats.landmark_lost;
+    }
+    // A saturation is told when it starts: a new kind, or the same after 2 s without any (it
+    // may chatter every tick).
+    if (!st.saturated.empty()) {
+      if (st.saturated != sat_seen_[i] || now - sat_told_at_[i] > 2) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%scommand saturates: %s at t = %.2f s", who.c_str(),
+                      st.saturated.c_str(), st.current.t);
+        notify(Level::warning, buf);
+      }
+      sat_seen_[i] = st.saturated;
+      sat_told_at_[i] = now;
+    }
+  }
+  if (link_)
+    for (const std::string& line : link_->take_log()) notify(Level::info, "link: " + line);
 }
 
 void GuiApp::drop_files(const std::vector<std::string>& paths) {
@@ -136,6 +190,7 @@ void GuiApp::set_compare(bool on) {
   settings_.compare = on;
   sync_base();
   rebuild_sim();
+  for (LaneView& l : lanes_) l.view_set = false;  // another layout: each view fits its own
 }
 
 // The first lane's edited parameters become the scene the lanes are rebuilt from.
@@ -165,6 +220,7 @@ void GuiApp::find_robot() {
     RobotBackend& b = l[0].session->backend();
     link_ = b.live_link();
     timeline_ = b.timeline();
+    camera_ = b.camera();
     for (const CapabilityPanel& p : capability_panels())
       if (p.applies(b)) panels_.push_back(&p);
   });
@@ -202,6 +258,7 @@ bool GuiApp::set_param(const std::string& key, double v) {
 
 void GuiApp::frame_time(double ms) {
   frame_ms_.push_back(ms);
+  if (interactive_) drag_ms_.push_back(ms);  // a goal or slider drag's frames
 }
 
 double GuiApp::frame_time_median(bool whole_run) const {
@@ -218,6 +275,7 @@ std::string GuiApp::summary() {
   Vec3 goal;
   BodyState x, x0;
   double t = 0;
+  std::int64_t ticks = 0;
   std::string backend;
   sim_->run_sync([&](std::vector<Lane>& l) {
     g = l[0].session->controller().config().gains;
@@ -225,6 +283,7 @@ std::string GuiApp::summary() {
     x = l[0].session->backend().state();
     x0 = l[0].scene.initial;
     t = l[0].session->backend().time();
+    ticks = l[0].session->runner().stats().ticks;
     backend = l[0].session->backend().name();
   });
   char buf[512];
@@ -236,8 +295,28 @@ std::string GuiApp::summary() {
                 x0.p1, x0.p2, x0.theta, g.k0, g.k1, g.eps_angle, ghost_samples_.size(),
                 frame_time_median(true));
   std::string out = buf;
-  out += " | lanes " + std::to_string(lanes()) + " | backend " + backend;
+  out += " | ticks " + std::to_string(ticks) + " | lanes " + std::to_string(lanes()) +
+         " | backend " + backend;
   out += robot_summary();
+  // What the last frame drew, to compare with the simulation's state above.
+  const Sample& d = lanes_[0].snap.current;
+  std::snprintf(buf, sizeof buf, " | drawn t %.3f robot (%.4f, %.4f) |e| %.4f theta_r %.4f", d.t,
+                d.x.p1, d.x.p2, d.out.e.norm(), d.out.theta_r);
+  out += buf;
+  out += " | drags: goal " + std::to_string(goal_drags_) + " start " +
+         std::to_string(start_drags_) + " shove " + std::to_string(shoves_);
+  const LaneState& st = lanes_[0].state;
+  for (std::size_t k = 0; k < st.sat_kinds.size() && k < st.sat_ticks.size(); ++k)
+    if (st.sat_ticks[k] > 0)
+      out += " | saturated " + st.sat_kinds[k] + " " + std::to_string(st.sat_ticks[k]) + " ticks";
+  out += " | log " + std::to_string(log_.size()) + " messages";
+  if (!drag_ms_.empty()) {
+    std::vector<double> v = drag_ms_;
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    std::snprintf(buf, sizeof buf, " | drag frame time median %.1f ms over %zu frames",
+                  v[v.size() / 2], v.size());
+    out += buf;
+  }
   if (estopped_) out += " | e-stop engaged";
   if (sweep_ui_->basin_on && sweep_ui_->have_overlay) {
     std::string b = sweep_ui_->overlay.label;
@@ -270,12 +349,15 @@ void GuiApp::build(float fb_scale) {
   if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) screenshot_ = true;
 
   menu_bar();
+  status_bar();
   controls_panel();
   task_views(io);
   image_panel();
   plots_panel();
   file_popups();
   sweep_panel();
+  log_window();
+  notifications();
 
   interactive_ = dragging_ == 1 || ImGui::IsAnyItemActive();
   if (settings_.ghost &&

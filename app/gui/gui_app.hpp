@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "panservo/core/capabilities.hpp"
 #include "panservo/render/renderer.hpp"
 #include "panservo/scene/scene.hpp"
 #include "settings.hpp"
@@ -37,6 +38,16 @@ struct GuiOptions {
   std::string dump_ghost;      // write the final predicted trajectory as CSV here
 };
 
+// How much a message of the session matters (the Log window, notifications, status bar).
+enum class Level { info, warning, error };
+
+struct LogLine {
+  double wall = 0;   // ImGui's clock [s]
+  double sim_t = 0;  // lane 1's simulated time then [s]
+  Level level = Level::info;
+  std::string text;
+};
+
 // One compared configuration as the UI sees it.
 struct LaneView {
   std::string label;
@@ -45,7 +56,9 @@ struct LaneView {
   render::Snapshot snap;
   render::ViewTransform view;
   bool view_set = false;
-  render::Rect rect;  // task view rectangle this frame (framebuffer pixels)
+  render::Rect rect;             // task view rectangle this frame (framebuffer pixels)
+  std::vector<RunEvent> events;  // this run's saturations, landmark losses, eta rises
+  std::vector<std::pair<double, double>> saturated;  // this run's saturated intervals [s]
 };
 
 class GuiApp {
@@ -95,6 +108,10 @@ class GuiApp {
   const LaneView& lane(int i) const { return lanes_[i]; }
   int lanes() const { return static_cast<int>(lanes_.size()); }
   const std::string& message() const { return message_; }
+  // A message of the session: into the Log window, on standard output, and (warnings and
+  // errors) as a notification over the task view for a few seconds.
+  void notify(Level level, const std::string& text);
+  const std::vector<LogLine>& log() const { return log_; }
   // Summary line printed when the GUI exits.
   std::string summary();
   // Writes the predicted trajectory as drawn, as a trace (the columns of panservo sim).
@@ -125,6 +142,8 @@ class GuiApp {
   void trace_panel();
   void timeline_panel();
   void link_panel();
+  void camera_panel();
+  void camera_contents();
 
  private:
   void rebuild_sim();
@@ -145,6 +164,12 @@ class GuiApp {
   void start_basin();
   void finish_basin(SweepJob::Result r);
   void capability_panels_ui();
+  void status_bar();
+  void notifications();
+  void log_window();
+  float status_height() const;  // the status bar's height [ImGui units]
+  static std::string format_log_line(const LogLine& l);
+  void watch_events();  // landmark loss, saturation onsets, link events -> notify
   void find_robot();
   std::string robot_summary() const;
   void estop(bool engage);
@@ -168,25 +193,39 @@ class GuiApp {
   std::vector<Sample> ghost_samples_;
   bool ghost_dirty_ = true;
   bool ghost_coarse_ = false;  // the ghost shown is the drag preview
+  std::string ghost_why_;      // why the prediction stops short of the horizon (empty: it does not)
+  int ghost_saturated_ = 0;    // predicted ticks on which a command hits a limit
+  std::string ghost_plant_;    // the plant that predicted
+  long ghost_steps_ = 0;       // predicted ticks
   bool interactive_ = false;   // a slider or the goal is being dragged
   int dragging_ = 0;           // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
   int drag_lane_ = 0;          // the task view the drag started in
+  int goal_drags_ = 0, start_drags_ = 0, shoves_ = 0;  // drags begun, by what they moved
   bool quit_ = false, screenshot_ = false, recording_ = false;
-  std::string message_;  // last refusal or error, shown until dismissed
+  std::string message_;  // last refusal or error, shown in the status bar until dismissed
+  std::vector<LogLine> log_;
+  bool log_open_ = false;
+  LinkStats link_stats_;               // lane 1's link now (when it has one), read once a frame
+  std::vector<int> lost_seen_;         // per lane: landmark losses already told
+  std::vector<std::string> sat_seen_;  // per lane: the saturation last told
+  std::vector<double> sat_told_at_;    // per lane: when [ImGui s]
   double message_time_ = 0;
   std::string open_path_, save_path_;
   bool open_popup_ = false, save_popup_ = false;
   long frames_ = 0;
   std::vector<std::string> dropped_;  // files dropped since the last frame
   std::vector<double> frame_ms_;      // every frame's work time [ms]
+  std::vector<double> drag_ms_;       // the same, of the frames with a drag going on
 
   // Lane 1's back-end's capabilities (null when it has none) and the panels shown for them.
   LiveLink* link_ = nullptr;
   Timeline* timeline_ = nullptr;
+  Camera* camera_ = nullptr;
+  std::shared_ptr<struct CameraPanelState> camera_state_;  // camera_panel.cpp
   std::vector<const struct CapabilityPanel*> panels_;
   bool panels_open_ = true;  // the panels' header is open
   bool estopped_ = false;
-  bool trace_recording_ = false, scrubbed_ = false;
+  bool trace_recording_ = false;
   std::string trace_path_;
   std::shared_ptr<req::SharedText> trace_error_ = std::make_shared<req::SharedText>();
 

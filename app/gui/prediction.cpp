@@ -1,44 +1,116 @@
-// The predicted ("ghost") trajectory: the ideal closed loop run ahead of the simulation.
+// The predicted ("ghost") trajectory: the closed loop run ahead of the simulation with the
+// scene's own back-end (Box2D with its limits, terrain and the scene's seed), or the ideal
+// plant for a live robot or a recording.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "gui_app.hpp"
+#include "panservo/app/session.hpp"
 #include "panservo/core/plant.hpp"
 #include "panservo/scene/trace.hpp"
 #include "scene_editor.hpp"
 
 namespace panservo::gui {
 
-// The ideal closed loop run ahead with the current parameters, sampled like the scene's trace.
-// While a slider or the goal is being dragged it steps at 5 ms (a preview, about 2.5 times
-// cheaper); once the drag ends it runs again at the scene's dt.
+namespace {
+
+// Runs `runner` for the horizon, stopping where the prediction can say no more, and says why
+// it stopped short (empty: it ran the whole horizon).
+std::string run_ahead(Runner& run, double horizon, double t0, int* saturated_ticks) {
+  const double dt = run.dt();
+  const long n = std::lround(horizon / dt);
+  const long window = std::max(1L, std::lround(1.0 / dt));  // the stall test's span: 1 s
+  double phi_then = run.last().out.phi;
+  char buf[160];
+  std::string stall;
+  for (long i = 0; i < n; ++i) {
+    run.step();
+    const Sample& s = run.last();
+    if (run.backend().saturated()) ++*saturated_ticks;
+    if (s.out.status != Status::ok) {
+      std::snprintf(buf, sizeof buf, "stops at t = %.2f s: landmark lost (%s)", t0 + s.t,
+                    to_string(s.out.status));
+      return buf;
+    }
+    if (i > 0 && i % window == 0) {
+      // Not converged and phi down by less than 1 % in a second: the robot stalls (the
+      // orientation's saturation eps_angle of eq. 5 holds it, or a limit does). Said, and the
+      // prediction goes on.
+      if (stall.empty() && s.out.phi > 1e-3 && s.out.phi > 0.99 * phi_then) {
+        std::snprintf(buf, sizeof buf, "stalls from t = %.2f s (phi %.3g): eps_angle or a limit",
+                      t0 + s.t, s.out.phi);
+        stall = buf;
+      }
+      phi_then = s.out.phi;
+    }
+  }
+  return stall;
+}
+
+}  // namespace
+
+// The closed loop run ahead with the current parameters, sampled like the scene's trace. On
+// the ideal plant, while a slider or the goal is being dragged, it steps at 5 ms (a preview,
+// about 2.5 times cheaper); once the drag ends it runs again at the scene's dt.
 void GuiApp::predict(bool coarse) {
   const LaneView& l = lanes_[0];
   const Scene& s = l.scene;
   BodyState start = s.initial;
-  if (settings_.ghost_from_now && l.state.current.t > 0) start = l.state.current.x;
+  const bool from_now = settings_.ghost_from_now && l.state.current.t > 0;
+  if (from_now) start = l.state.current.x;
+  const double t0 = from_now ? l.state.current.t : 0.0;
   ghost_samples_.clear();
   ghost_dirty_ = false;
-  if (!in_visible_set(s.sensor, start.z())) return;
-  ghost_coarse_ = coarse && s.sim.dt < kCoarseDt;
-  const double dt = ghost_coarse_ ? kCoarseDt : s.sim.dt;
-  Controller ctl(s.sensor, s.nf, s.controller, editor_->upsilon2());
-  IdealPlant plant(s.sensor, start);
-  const int stride = std::max(1, static_cast<int>(std::lround(s.sim.sample_every / dt)));
-  Runner runner(plant, ctl, dt, stride);
-  CollectSink sink(ghost_samples_);
-  runner.add_sink(&sink);
-  for (long i = 0, n = std::lround(settings_.ghost_horizon / dt); i < n; ++i) {
-    runner.step();
-    if (runner.last().out.status != Status::ok) break;
+  ghost_why_.clear();
+  ghost_saturated_ = 0;
+  if (!start.z().allFinite() || !in_visible_set(s.sensor, start.z())) {
+    ghost_why_ = "no prediction: the start is outside the visible set";
+    return;
   }
-  runner.finish();
+  int sat = 0;
+  CollectSink sink(ghost_samples_);
+  // A live robot or a recording has no model of its own: the ideal plant predicts for it.
+  // While a drag goes on, the ideal plant previews (a Box2D run costs tens of ms a frame);
+  // the scene's back-end predicts again when it ends.
+  const bool own = opts_.robot.empty() && s.sim.plant != "ideal";
+  ghost_plant_ = own && !coarse ? s.sim.plant : "ideal";
+  if (own && !coarse) {
+    ghost_coarse_ = false;
+    Scene ps = s;
+    ps.initial = start;
+    try {
+      Session sess(ps, "", editor_->upsilon2());
+      Runner& run = sess.runner();
+      run.add_sink(&sink);
+      ghost_why_ = run_ahead(run, settings_.ghost_horizon, t0, &sat);
+      run.finish();
+      ghost_steps_ = run.stats().ticks;
+    } catch (const std::exception& e) {
+      ghost_why_ = std::string("no prediction: ") + e.what();
+    }
+  } else {
+    ghost_coarse_ = coarse && (own || s.sim.dt < kCoarseDt);
+    const double dt = ghost_coarse_ ? std::max(kCoarseDt, s.sim.dt) : s.sim.dt;
+    Controller ctl(s.sensor, s.nf, s.controller, editor_->upsilon2());
+    IdealPlant plant(s.sensor, start);
+    const int stride = std::max(1, static_cast<int>(std::lround(s.sim.sample_every / dt)));
+    Runner runner(plant, ctl, dt, stride);
+    runner.add_sink(&sink);
+    ghost_why_ = run_ahead(runner, settings_.ghost_horizon, t0, &sat);
+    runner.finish();
+    ghost_steps_ = runner.stats().ticks;
+  }
+  ghost_saturated_ = sat;
+  if (from_now)
+    for (Sample& g : ghost_samples_) g.t += t0;
 }
 
 void GuiApp::dump_ghost(const std::string& path) {
   if (ghost_dirty_ || ghost_coarse_ || ghost_samples_.empty()) predict(false);
   IdealPlant columns(lanes_[0].scene.sensor);
   CsvTraceWriter csv(path, columns);
+  // The columns of the ideal plant (a Box2D prediction's extras are not written).
   for (const Sample& g : ghost_samples_) csv.on_sample(g);
   csv.flush();
 }

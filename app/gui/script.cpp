@@ -3,6 +3,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -74,6 +75,8 @@ Script Script::load(const std::string& path) {
             (a.rfind("starts=", 0) == 0 || a.rfind("seeds=", 0) == 0 || a.rfind("seed=", 0) == 0))
           ok = ok && a.size() > eq + 1 &&
                a.find_first_not_of("0123456789", eq + 1) == std::string::npos && a.size() - eq < 9;
+    } else if (e.command == "where") {
+      ok = ok && (e.target == "goal" || e.target == "robot");
     } else if (e.command == "wait") {
       ok = ok && (e.target == "sweep" || e.target == "basin");
     } else if (e.command == "click") {
@@ -118,6 +121,15 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       app.set_compare(e.target == "on");  // as View > Comparison mode does
     } else if (e.command == "basin" && frame == e.frame) {
       app.set_basin(e.target == "on");  // as key B and View > Basin overlay do
+    } else if (e.command == "where" && frame == e.frame) {
+      // Where the goal or the robot is drawn, in the window's coordinates: for a test that
+      // drives the window with real X input (xdotool).
+      const LaneView& l = app.lane(0);
+      const Vec2 w = e.target == "goal" ? Vec2(l.scene.nf.z_goal.head<2>())
+                                        : Vec2(l.snap.current.x.p1, l.snap.current.x.p2);
+      const Vec2 px = l.view.world_to_pixel(l.rect, w) / fb_scale;
+      std::printf("gui: %s at window pixel %.0f %.0f\n", e.target.c_str(), px[0], px[1]);
+      std::fflush(stdout);
     } else if (e.command == "wait" && frame == e.frame) {
       app.wait_for(e.target);
     } else if (e.command == "sweep" && frame == e.frame) {

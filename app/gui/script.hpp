@@ -24,6 +24,8 @@
 //                                     # axis 2 index 1): hover, press, release over 3 frames
 //   120 basin on                      # the task view's basin overlay on or off (as key B)
 //   121 wait basin                    # this frame waits until the basin map is fresh
+//   130 where goal                    # prints where the goal (or robot) is drawn, in window
+//                                     # coordinates: "gui: goal at window pixel X Y"
 #pragma once
 
 #include <string>

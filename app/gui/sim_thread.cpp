@@ -3,9 +3,11 @@
 #include "panservo/core/capabilities.hpp"
 #include "panservo/scene/section.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <string_view>
 
 namespace panservo::gui {
 
@@ -27,6 +29,12 @@ SimThread::SimThread(const std::vector<Scene>& scenes, const std::string& robot_
       if (p.info().live() && p.section->name() != "core" &&
           lanes_[i].session->backend().param(p.info().key))
         lanes_[i].live.push_back(&p.info());
+    // The first frame draws the start as the simulation has it (Runner::reset evaluates it),
+    // not a default sample at the origin.
+    lanes_[i].session->runner().reset(scenes[i].initial);
+    const auto kinds = lanes_[i].session->backend().saturation_kinds();
+    lanes_[i].sat_ticks.assign(kinds.size(), 0);
+    for (const char* k : kinds) shared_[i].sat_kinds.emplace_back(k);
   }
   publish();
 }
@@ -86,14 +94,26 @@ void SimThread::drain(int i, LaneState& out) {
   LaneState& s = shared_[i];
   // Samples the UI has not taken yet stay, unless the lane was reset since.
   std::vector<Sample> fresh;
-  if (s.generation == out.generation) fresh = std::move(out.fresh);
+  std::vector<RunEvent> events;
+  std::vector<std::pair<double, double>> spans;
+  if (s.generation == out.generation) {
+    fresh = std::move(out.fresh);
+    events = std::move(out.fresh_events);
+    spans = std::move(out.fresh_spans);
+  }
+  spans.insert(spans.end(), s.fresh_spans.begin(), s.fresh_spans.end());
+  s.fresh_spans.clear();
   fresh.insert(fresh.end(), s.fresh.begin(), s.fresh.end());
   s.fresh.clear();
+  events.insert(events.end(), s.fresh_events.begin(), s.fresh_events.end());
+  s.fresh_events.clear();
   out = s;
   out.fresh = std::move(fresh);
+  out.fresh_events = std::move(events);
+  out.fresh_spans = std::move(spans);
 }
 
-void SimThread::run_requests() {
+bool SimThread::run_requests() {
   std::vector<Request> todo;
   std::vector<std::function<void(std::vector<Lane>&)>> reads;
   {
@@ -101,8 +121,16 @@ void SimThread::run_requests() {
     todo.swap(requests_);
     reads.swap(reads_);
   }
-  for (Request& r : todo) apply(r);
+  for (std::size_t i = 0; i < todo.size(); ++i) {
+    // A scrub sends a seek per frame: only the newest of those queued is worth replaying to.
+    const bool superseded =
+        std::holds_alternative<req::Seek>(todo[i]) &&
+        std::any_of(todo.begin() + static_cast<long>(i) + 1, todo.end(),
+                    [](const Request& r) { return std::holds_alternative<req::Seek>(r); });
+    if (!superseded) apply(todo[i]);
+  }
   for (auto& fn : reads) fn(lanes_);
+  return !todo.empty();
 }
 
 namespace {
@@ -121,8 +149,7 @@ void SimThread::apply(Request& request) {
                    for (std::size_t i = 0; i < lanes.size() && i < r.starts.size(); ++i) {
                      lanes[i].scene.initial = r.starts[i];
                      lanes[i].session->runner().reset(r.starts[i]);
-                     lanes[i].pending.clear();
-                     ++lanes[i].generation;
+                     clear_run(lanes[i]);
                    }
                  },
                  [&](req::SetController& r) {
@@ -153,9 +180,20 @@ void SimThread::apply(Request& request) {
                    lanes[0].session->backend().drag_to(r.target ? &*r.target : nullptr);
                  },
                  [&](req::Seek& r) {
-                   if (Timeline* tl = lanes[0].session->backend().timeline()) tl->seek(r.t);
-                   lanes[0].pending.clear();
-                   ++lanes[0].generation;
+                   // The controller is run again over the recording up to t, as Run would have
+                   // run it, so every view (robot, readouts, plots, trajectory) shows the same
+                   // instant with the controller's own outputs. Backwards: from the start.
+                   Lane& l = lanes[0];
+                   Timeline* tl = l.session->backend().timeline();
+                   if (!tl) return;
+                   Runner& run = l.session->runner();
+                   const double t = std::clamp(r.t, tl->start_time(), tl->end_time());
+                   if (t < run.time()) {
+                     run.reset(l.scene.initial);
+                     clear_run(l);
+                   }
+                   // Up to the tick whose evaluation (Runner::last(), what is drawn) is at t.
+                   while (run.time() < t + 0.5 * run.dt() && !tl->at_end()) step(l);
                  },
                  [&](req::RecordTrace& r) {
                    Lane& l = lanes[0];
@@ -177,8 +215,60 @@ void SimThread::apply(Request& request) {
              request);
 }
 
+void SimThread::step(Lane& l) {
+  RobotBackend& b = l.session->backend();
+  Runner& run = l.session->runner();
+  run.step();
+  const Sample& s = run.last();  // the tick just evaluated
+  const Vec2 p(s.x.p1, s.x.p2);
+  // An event is kept when it is the first of its kind, or 0.25 s or 3 cm from the last one.
+  auto event = [&](RunEvent::Kind k) {
+    RunEvent& last = l.last_event[k];
+    if (l.had_event[k] && s.t - last.t < 0.25 && (p - last.p).norm() < 0.03) return;
+    if (l.events.size() >= 20000) return;
+    last = {k, s.t, p};
+    l.had_event[k] = true;
+    l.events.push_back(last);
+  };
+  if (const char* sat = b.saturated()) {
+    const auto kinds = b.saturation_kinds();
+    for (std::size_t k = 0; k < kinds.size() && k < l.sat_ticks.size(); ++k)
+      if (kinds[k] == sat || std::string_view(kinds[k]) == sat) ++l.sat_ticks[k];
+    event(RunEvent::saturation);
+    if (l.sat_since < 0) l.sat_since = s.t;
+    l.sat_last = s.t + run.dt();
+  } else if (l.sat_since >= 0) {
+    if (l.spans.size() < 100000) l.spans.emplace_back(l.sat_since, l.sat_last);
+    l.sat_since = -1;
+  }
+  const bool valid = s.out.status == Status::ok;
+  if (l.valid_prev && !valid) event(RunEvent::landmark_lost);
+  // eta must not increase along a run (Proposition 1). Contact noise makes it wobble, so a
+  // rise is flagged each time eta doubles over its lowest value since the last flag.
+  if (valid) {
+    if (!l.valid_prev) l.eta_prev = s.out.eta;
+    l.eta_prev = std::min(l.eta_prev, s.out.eta);
+    if (s.out.eta > 2 * l.eta_prev + 1e-9) {
+      event(RunEvent::eta_rise);
+      l.eta_prev = s.out.eta;
+    }
+  }
+  l.valid_prev = valid;
+}
+
+void SimThread::clear_run(Lane& l) {
+  std::fill(l.sat_ticks.begin(), l.sat_ticks.end(), 0);
+  l.events.clear();
+  l.had_event[0] = l.had_event[1] = l.had_event[2] = false;
+  l.valid_prev = false;
+  l.spans.clear();
+  l.sat_since = -1;
+  l.pending.clear();
+  ++l.generation;
+}
+
 void SimThread::tick_all() {
-  for (Lane& l : lanes_) l.session->runner().step();
+  for (Lane& l : lanes_) step(l);
 }
 
 void SimThread::publish() {
@@ -186,10 +276,16 @@ void SimThread::publish() {
   for (std::size_t i = 0; i < lanes_.size(); ++i) {
     Lane& l = lanes_[i];
     LaneState& s = shared_[i];
-    if (s.generation != l.generation) s.fresh.clear();
+    if (s.generation != l.generation)
+      s.fresh.clear(), s.fresh_events.clear(), s.fresh_spans.clear();
+    s.fresh_spans.insert(s.fresh_spans.end(), l.spans.begin(), l.spans.end());
+    l.spans.clear();
+    s.sat_since = l.sat_since;
     s.generation = l.generation;
     s.fresh.insert(s.fresh.end(), l.pending.begin(), l.pending.end());
     l.pending.clear();
+    s.fresh_events.insert(s.fresh_events.end(), l.events.begin(), l.events.end());
+    l.events.clear();
     RobotBackend& b = l.session->backend();
     s.current = l.session->runner().last();
     s.stats = l.session->runner().stats();
@@ -197,6 +293,7 @@ void SimThread::publish() {
     for (int k = 0; k < b.movable_count(); ++k) s.slab_poses[k] = b.movable_pose(k);
     const char* sat = b.saturated();
     s.saturated = sat ? sat : "";
+    s.sat_ticks = l.sat_ticks;
     s.params.resize(l.live.size());
     for (std::size_t k = 0; k < l.live.size(); ++k)
       s.params[k] = {l.live[k], b.param(l.live[k]->key).value_or(0.0)};
@@ -210,7 +307,8 @@ void SimThread::loop() {
   double rtf_sim = 0;
   const double dt = lanes_[0].session->control_dt();
   while (!stop_) {
-    run_requests();
+    // What a request changed (a reset, a new start, a seek) is shown at once, paused or not.
+    if (run_requests()) publish();
     if (lockstep_) {
       double todo;
       {

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -29,6 +30,15 @@ class CollectSink final : public SampleSink {
   std::vector<Sample>& v_;
 };
 
+// Where something a tuner must see happened on a run: the command hit a limit of the robot,
+// the landmark was lost, or eta rose (Proposition 1's decrease broken).
+struct RunEvent {
+  enum Kind { saturation, landmark_lost, eta_rise };
+  Kind kind = saturation;
+  double t = 0;
+  Vec2 p = Vec2::Zero();
+};
+
 // One configuration being simulated (sim-thread side).
 struct Lane {
   Scene scene;  // its parameters now
@@ -37,15 +47,32 @@ struct Lane {
   int generation = 0;                        // bumped on every reset: the UI drops its old trace
   std::unique_ptr<CsvTraceWriter> recorder;  // the trace being recorded (CsvTraceWriter), if any
   std::vector<const ParamInfo*> live;        // the back-end's live parameters, found once
+  // Ticks of this run on which the command hit each of the back-end's limits
+  // (RobotBackend::saturation_kinds order), cleared with the run.
+  std::vector<std::int64_t> sat_ticks;
+  std::vector<RunEvent> events;  // not yet published
+  RunEvent last_event[3];        // the last of each kind, to space them out
+  bool had_event[3] = {false, false, false};
+  double eta_prev = 0;  // eta's lowest value since the last rise flagged
+  bool valid_prev = false;
+  // Intervals in which the command hit a limit: closed ones not yet published, the open one.
+  std::vector<std::pair<double, double>> spans;
+  double sat_since = -1, sat_last = 0;
 };
 
 // What the UI reads of a lane.
 struct LaneState {
-  std::vector<Sample> fresh;  // samples since the last drain, oldest first
-  Sample current;             // the newest tick, sampled or not
+  std::vector<Sample> fresh;                           // samples since the last drain, oldest first
+  std::vector<RunEvent> fresh_events;                  // events since the last drain
+  std::vector<std::pair<double, double>> fresh_spans;  // saturated intervals since then
+  double sat_since = -1;  // an interval still open since then (-1: none)
+  Sample current;         // the newest tick, sampled or not
   std::vector<Vec3> slab_poses;
   std::string saturated;  // the limit the last command hit, empty if none
   RunStats stats;
+  // The back-end's limits and, this run, on how many ticks the command hit each.
+  std::vector<std::string> sat_kinds;
+  std::vector<std::int64_t> sat_ticks;
   int generation = 0;
   // The back-end's live parameters (table entries it takes) and their values now.
   std::vector<std::pair<const ParamInfo*, double>> params;
@@ -79,9 +106,11 @@ class SimThread {
 
  private:
   void loop();
-  void run_requests();
+  bool run_requests();  // true when there were any
   void apply(Request& r);
   void tick_all();
+  static void step(Lane& l);       // one tick, counting the limits it hit and its events
+  static void clear_run(Lane& l);  // after a reset: counts, events, the UI's trace
   void publish();
 
   std::vector<Lane> lanes_;  // owned by the simulation thread once it runs

@@ -4,7 +4,9 @@
 #include <backends/imgui_impl_glfw.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <deque>
 #include <stdexcept>
 
 #include "panservo/render/headless.hpp"
@@ -14,6 +16,44 @@ namespace panservo::gui {
 namespace {
 
 std::vector<std::string>* g_dropped = nullptr;
+
+// Dear ImGui 1.86 sees a key as the state of KeysDown at each NewFrame, so a press and its
+// release delivered by one glfwPollEvents (a quick tap, or xdotool's) would never be seen down.
+// Key events go through this queue instead: each key changes at most once per frame; later
+// events of that key (and everything after them, to keep the order) wait for the next frames.
+struct KeyEvent {
+  GLFWwindow* w;
+  int key, scancode, action, mods;
+};
+struct KeyQueue {
+  std::deque<KeyEvent> pending;
+  std::vector<int> touched;  // keys changed this frame
+  bool touch(int key) {
+    if (std::find(touched.begin(), touched.end(), key) != touched.end()) return false;
+    touched.push_back(key);
+    return true;
+  }
+  void deliver(const KeyEvent& e) {
+    ImGui_ImplGlfw_KeyCallback(e.w, e.key, e.scancode, e.action, e.mods);
+  }
+  // At the start of a frame's poll: what waited, as far as each key may change once.
+  void next_frame() {
+    touched.clear();
+    while (!pending.empty() &&
+           (pending.front().action == GLFW_REPEAT || touch(pending.front().key))) {
+      deliver(pending.front());
+      pending.pop_front();
+    }
+  }
+} g_keys;
+
+void on_key(GLFWwindow* w, int key, int scancode, int action, int mods) {
+  const KeyEvent e{w, key, scancode, action, mods};
+  if (g_keys.pending.empty() && (action == GLFW_REPEAT || g_keys.touch(key)))
+    g_keys.deliver(e);
+  else
+    g_keys.pending.push_back(e);
+}
 
 void on_drop(GLFWwindow*, int n, const char** paths) {
   if (g_dropped)
@@ -40,6 +80,7 @@ class GlfwWindow final : public Window {
     glfwMakeContextCurrent(win_);
     glfwSwapInterval(vsync ? 1 : 0);
     ImGui_ImplGlfw_InitForOpenGL(win_, true);
+    glfwSetKeyCallback(win_, on_key);  // in front of ImGui's (KeyQueue)
     glfwSetDropCallback(win_, on_drop);
   }
   ~GlfwWindow() override {
@@ -51,6 +92,7 @@ class GlfwWindow final : public Window {
   bool should_close() const override { return glfwWindowShouldClose(win_); }
   void poll(std::vector<std::string>& dropped) override {
     g_dropped = &dropped;
+    g_keys.next_frame();
     glfwPollEvents();
     g_dropped = nullptr;
   }

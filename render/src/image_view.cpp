@@ -59,9 +59,11 @@ void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
   for (double t : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
     const double px = image_x_to_pixel(r, t);
     cv.line({px, row + 2}, {px, row + 7}, 1, kText);
+    // -1 and 1 sit on the FOV edges' dashed lines: their labels go outside the edges.
+    const Align a = t <= -1.0 ? Align::right : t >= 1.0 ? Align::left : Align::centre;
+    const double dx = t <= -1.0 ? -4 : t >= 1.0 ? 4 : 0;
     if (o.labels)
-      cv.text({px, row + 9}, tick_label(t, 0.5), FontSize::small, kText, Align::centre,
-              VAlign::top);
+      cv.text({px + dx, row + 9}, tick_label(t, 0.5), FontSize::small, kText, a, VAlign::top);
   }
   for (double px : {xl, xr})
     cv.dashed_polyline({{px, row - 16}, {px, hist_bottom}}, 1.5f, kWarn, 5, 4);

@@ -293,10 +293,7 @@ LevelSetLayer::LevelSetLayer() {
   glGenVertexArrays(1, &vao_);
   glGenTextures(1, &lut_);
   glBindTexture(GL_TEXTURE_2D, lut_);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl::set_texture_sampling();
   glBindTexture(GL_TEXTURE_2D, 0);
 }
 

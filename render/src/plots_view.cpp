@@ -1,6 +1,8 @@
 // The plots: phi, eta, |e|, theta_r and the commands against time, one panel each.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "panservo/render/style.hpp"
 #include "renderer_impl.hpp"
@@ -20,19 +22,29 @@ struct Series {
 
 void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0, double t1,
                 const std::vector<Series>& series, const char* unit, bool time_labels,
-                bool legend_on) {
+                bool legend_on, const PlotOptions& o, bool shade, bool log_axis = false) {
   Canvas& canvas = im.canvas;
-  // Data range over the samples in [t0, t1].
+  // A log axis plots log10 of the values (positive ones; others are gaps).
+  const auto value = [log_axis](const Series& se, const Sample& q) {
+    const double v = se.get(q);
+    if (!log_axis) return v;
+    return v > 0 ? std::log10(v) : std::numeric_limits<double>::quiet_NaN();
+  };
+  // Data range over the samples (and the prediction's) in [t0, t1].
   double lo = 1e300, hi = -1e300;
-  for (const Sample& q : s.trace) {
-    if (q.t < t0 || q.t > t1 || q.out.status != Status::ok) continue;
-    for (const Series& se : series) {
-      const double v = se.get(q);
-      if (!std::isfinite(v)) continue;
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
+  auto range_of = [&](const std::vector<Sample>& v) {
+    for (const Sample& q : v) {
+      if (q.t < t0 || q.t > t1 || q.out.status != Status::ok) continue;
+      for (const Series& se : series) {
+        const double x = value(se, q);
+        if (!std::isfinite(x)) continue;
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
     }
-  }
+  };
+  range_of(s.trace);
+  if (o.predicted) range_of(*o.predicted);
   if (lo > hi) {
     lo = 0;
     hi = 1;
@@ -50,12 +62,21 @@ void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0,
   auto Y = [&](double v) { return plot.y + plot.h - (v - lo) / (hi - lo) * plot.h; };
   canvas.fill_rect(plot, Color{1, 1, 1, 1});
   double ys = 0, ts = 0;
-  for (double v : nice_ticks(lo, hi, std::max(2, static_cast<int>(plot.h / 28)), &ys)) {
+  std::vector<double> yt = nice_ticks(lo, hi, std::max(2, static_cast<int>(plot.h / 28)), &ys);
+  if (log_axis) {  // whole decades
+    yt.clear();
+    const double step = std::max(1.0, std::ceil((hi - lo) / std::max(2.0, plot.h / 28)));
+    for (double d = std::ceil(lo / step) * step; d <= hi; d += step) yt.push_back(d);
+  }
+  for (double v : yt) {
     const double py = Y(v);
     canvas.line({plot.x, py}, {plot.x + plot.w, py}, 1, kGrid);
     canvas.line({plot.x - 5, py}, {plot.x, py}, 1, kText);
-    canvas.text({plot.x - 7, py}, tick_label(v, ys), FontSize::small, kText, Align::right,
-                VAlign::middle);
+    std::string label =
+        log_axis ? format("1e%d", static_cast<int>(std::lround(v))) : tick_label(v, ys);
+    // A label wider than the margin would be cut (".0004646"): fewer digits instead.
+    if (canvas.text_width(label, FontSize::small) > 50) label = format("%.3g", v);
+    canvas.text({plot.x - 7, py}, label, FontSize::small, kText, Align::right, VAlign::middle);
   }
   for (double t : nice_ticks(t0, t1, std::max(2, static_cast<int>(plot.w / 70)), &ts)) {
     const double px = X(t);
@@ -67,24 +88,44 @@ void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0,
   }
   if (lo < 0 && hi > 0) canvas.line({plot.x, Y(0)}, {plot.x + plot.w, Y(0)}, 1, kMuted);
   canvas.clip(plot);
-  for (const Series& se : series) {
+  if (shade)  // where a command hit a limit of the robot
+    for (const auto& [a, b] : o.saturated) {
+      if (b < t0 || a > t1) continue;
+      const double xa = X(std::max(a, t0)), xb = std::max(X(std::min(b, t1)), xa + 2);
+      canvas.fill_rect({xa, plot.y, xb - xa, plot.h}, Color{1.0f, 0.55f, 0.0f, 0.22f});
+    }
+  if (log_axis)  // the eta plot: where eta rose, a purple tick along the top edge
+    for (double t : o.eta_rises)
+      if (t >= t0 && t <= t1)
+        canvas.line({X(t), plot.y}, {X(t), plot.y + 7}, 2.0f, Color{0.55f, 0.10f, 0.75f, 1});
+  auto draw = [&](const std::vector<Sample>& v, const Series& se, bool dashed) {
     std::vector<Vec2> pts;
-    for (const Sample& q : s.trace) {
-      const double v = se.get(q);
-      if (q.out.status != Status::ok || !std::isfinite(v)) {
+    auto flush = [&] {
+      if (dashed)
+        canvas.dashed_polyline(pts, 1.6f, se.color, 6, 4);
+      else
         canvas.polyline(pts, 1.8f, se.color);
-        pts.clear();
+      pts.clear();
+    };
+    for (const Sample& q : v) {
+      const double x = value(se, q);
+      if (q.out.status != Status::ok || !std::isfinite(x)) {
+        flush();
         continue;
       }
       if (q.t < t0 - 1e-9 || q.t > t1 + 1e-9) continue;
-      const Vec2 pt(X(q.t), Y(v));
+      const Vec2 pt(X(q.t), Y(x));
       // Points closer than a pixel to the last one kept add triangles but nothing visible.
       if (!pts.empty() && std::abs(pt.x() - pts.back().x()) < 1 &&
           std::abs(pt.y() - pts.back().y()) < 1)
         continue;
       pts.push_back(pt);
     }
-    canvas.polyline(pts, 1.8f, se.color);
+    flush();
+  };
+  for (const Series& se : series) {
+    if (o.predicted) draw(*o.predicted, se, true);
+    draw(s.trace, se, false);
   }
   if (s.current.t >= t0 && s.current.t <= t1)
     canvas.line({X(s.current.t), plot.y}, {X(s.current.t), plot.y + plot.h}, 1,
@@ -99,7 +140,22 @@ void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0,
   if (legend_on) {
     std::vector<std::pair<std::string, Color>> items;
     for (const Series& se : series) items.emplace_back(se.name, se.color);
-    im.legend(plot, items, true);
+    if (o.predicted && !o.predicted->empty())
+      items.emplace_back("- - predicted", Color{0.4f, 0.4f, 0.45f, 1});
+    if (shade && !o.saturated.empty()) items.emplace_back("saturated", Color{1.0f, 0.55f, 0.0f, 1});
+    if (log_axis && !o.eta_rises.empty())
+      items.emplace_back("η rose", Color{0.55f, 0.10f, 0.75f, 1});
+    // In one row above the plot, after the unit: a legend inside it would cover the data.
+    // Items that do not fit are left out, the series' own first.
+    double x = plot.x + canvas.text_width(unit, FontSize::small) + 16;
+    const double ly = r.y + 2 + canvas.line_height(FontSize::small) / 2;
+    for (const auto& [name, c] : items) {
+      const double w = canvas.text_width(name, FontSize::small);
+      if (x + 18 + w > plot.x + plot.w) break;
+      canvas.line({x, ly}, {x + 14, ly}, 2.5f, c);
+      canvas.text({x + 18, r.y + 2}, name, FontSize::small, kText, Align::left, VAlign::top);
+      x += w + 30;
+    }
   }
 }
 
@@ -147,10 +203,13 @@ void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const
   const double unit_h = (avail - extra) / sum;
   double y = top;
   const std::vector<Series>* all[kPanels] = {&s1, &s2, &s3, &s4, &s5};
-  const char* units[kPanels] = {"φ [-]", "η [-]", "|e|", "θr [rad]", "cmd"};
+  // eta on a log axis: Upsilon2 grows without bound towards the edge of V (it reaches 1e8 and
+  // more there), so eta spans many decades along one run.
+  const char* units[kPanels] = {"φ [-]", "η [-], log", "|e|", "θr [rad]", "cmd"};
   for (int i = 0; i < kPanels; ++i) {
     const double hgt = unit_h * weights[i] + (i == kPanels - 1 ? extra : 0);
-    plot_panel(im, {r.x, y, r.w, hgt}, s, t0, t1, *all[i], units[i], i == kPanels - 1, o.legend);
+    plot_panel(im, {r.x, y, r.w, hgt}, s, t0, t1, *all[i], units[i], i == kPanels - 1, o.legend, o,
+               i == kPanels - 1, i == 1);
     y += hgt;
   }
   im.canvas.clip(r);

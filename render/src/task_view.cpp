@@ -244,14 +244,49 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
     }
     if (s.current.t > s.trace.back().t) pts.push_back(P(p));
     cv.polyline(pts, 2.0f, kTrajectory);
+    // Where the landmark was lost (valid = 0: out of view, or a camera frame that failed).
+    constexpr Color kLost{0.85f, 0.10f, 0.75f, 1};
+    bool lost_any = false;
+    std::vector<Vec2> lost;
+    const Sample* prev = nullptr;
+    for (const Sample& q : s.trace) {
+      if (!q.valid) {
+        if (lost.empty() && prev) lost.push_back(P({prev->x.p1, prev->x.p2}));
+        lost.push_back(P({q.x.p1, q.x.p2}));
+        lost_any = true;
+      } else if (!lost.empty()) {
+        lost.push_back(P({q.x.p1, q.x.p2}));
+        cv.polyline(lost, 4.0f, kLost);
+        lost.clear();
+      }
+      prev = &q;
+    }
+    if (!lost.empty()) cv.polyline(lost, 4.0f, kLost);
     const Vec2 st = pts.front();
     cv.stroke_rect({st.x() - 5, st.y() - 5, 10, 10}, 1.5f, kTrajectory);
     legend_items.emplace_back("trajectory", kTrajectory);
+    if (lost_any) legend_items.emplace_back("landmark lost", kLost);
   }
   for (const Polyline& pl : o.extra) {
     std::vector<Vec2> pts = to_px(pl.points);
     cv.dashed_polyline(pts, pl.width_px, pl.color, 9, 5);
     if (!pl.label.empty()) legend_items.emplace_back(pl.label, pl.color);
+  }
+  for (const Mark& m : o.marks) {
+    const Vec2 q = P(m.p);
+    if (m.shape == 1) {
+      cv.line(q + Vec2(-5, -5), q + Vec2(5, 5), 2.0f, m.color);
+      cv.line(q + Vec2(-5, 5), q + Vec2(5, -5), 2.0f, m.color);
+    } else if (m.shape == 2) {
+      cv.fill_disc(q, 4.0f, m.color);
+    } else {
+      cv.ring(q, 5.5f, 2.0f, m.color);
+    }
+    if (!m.tag.empty())
+      cv.text(q + Vec2(7, -7), m.tag, FontSize::small, m.color, Align::left, VAlign::bottom);
+    if (!m.label.empty() && std::none_of(legend_items.begin(), legend_items.end(),
+                                         [&](const auto& it) { return it.first == m.label; }))
+      legend_items.emplace_back(m.label, m.color);
   }
   if (o.visible_boundary) legend_items.emplace_back("boundary of V", kBoundary);
   if (o.basin && !o.basin->outcome.empty())
@@ -302,10 +337,14 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
     cv.text({r.x + 10, r.y + 8},
             format("Task view   φ on α = %.3f rad (%s)   t = %.2f s", alpha, which, s.current.t),
             FontSize::large, kText, Align::left, VAlign::top);
-    if (!s.current.valid)
+    // A pose that is not a number is a robot that is not there (a live link that is down).
+    if (!finite2(p))
+      cv.text({r.x + r.w - 10, r.y + 8}, "no robot", FontSize::large, kWarn, Align::right,
+              VAlign::top);
+    else if (!s.current.valid)
       cv.text({r.x + r.w - 10, r.y + 8}, "landmark lost", FontSize::large, kWarn, Align::right,
               VAlign::top);
-    if (o.bands || o.contours) colorbar(cv, r, o.levels);
+    if (o.colorbar && (o.bands || o.contours)) colorbar(cv, r, o.levels);
     Rect lr = r;
     lr.y += 30;
     im.legend(lr, legend_items, false);

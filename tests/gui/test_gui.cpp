@@ -449,6 +449,192 @@ TEST(GuiBasin, OverlayIsDrawnForTheCurrentGainsAndGoesStale) {
   EXPECT_EQ(fresh.out.find("(stale)"), std::string::npos) << fresh.out;
 }
 
+// ---- The GUI driven through a real X server with real input (xdotool) ----
+
+bool have_xdotool() {
+  return std::system("command -v xdotool >/dev/null && command -v xvfb-run >/dev/null") == 0;
+}
+
+// Runs `panservo gui ARGS` in a real 1280x800 window under Xvfb and drives it with xdotool:
+// once the GUI has printed `ready` (a line of its output, e.g. "gui: first frame"), `actions`
+// run as shell with $W the window's id and $LOG the GUI's output; then Ctrl+Q quits it through
+// the keyboard. Returns the GUI's output, with the exit status of the whole. Taps of one key
+// are sent 40 ms apart: GLFW takes a release and a press of the same key within 20 ms for the
+// X server's autorepeat (no person taps that fast); each tap itself has zero length.
+CmdRun in_window(const std::string& args, const std::string& actions,
+                 const std::string& ready = "gui: first frame") {
+  const std::string sh_path = tmp("gui_xdo.sh");
+  write(sh_path,
+        "LOG=$(mktemp)\n"
+        "timeout 120 " +
+            kBin + " gui --size 1280x800 " + args +
+            " >$LOG 2>&1 &\n"
+            "pid=$!\n"
+            "trap 'kill $pid 2>/dev/null; rm -f $LOG' EXIT\n"
+            // Waits for readiness (the GUI's own line), never for a fixed time.
+            "i=0; until grep -q '" +
+            ready +
+            "' $LOG; do\n"
+            "  kill -0 $pid 2>/dev/null || { cat $LOG; exit 3; }\n"
+            "  i=$((i+1)); [ $i -gt 1200 ] && { echo 'no ready line'; cat $LOG; exit 4; }\n"
+            "  sleep 0.05; done\n"
+            "W=$(xdotool search --name '^panservo' | head -1)\n"
+            "xdotool windowfocus --sync $W\n" +
+            actions +
+            // Ctrl+Q through the keyboard, again while the GUI is still up (it may still be
+            // working through the taps queued before it).
+            "\nn=0; while kill -0 $pid 2>/dev/null && [ $n -lt 40 ]; do\n"
+            "  xdotool key ctrl+q; n=$((n+1)); sleep 0.5; done\n"
+            "wait $pid; st=$?\n"
+            "cat $LOG\n"
+            "exit $st\n");
+  return sh("xvfb-run -a -s '-screen 0 1280x800x24' sh " + sh_path);
+}
+
+// Key taps of zero length (xdotool's press and release in one event batch) are each seen:
+// paused from the first frame, R (back to tick 0: the simulation ran a few ticks before the
+// pause) then four taps of S are four control ticks; what is drawn is the instant the
+// simulation is at.
+TEST(GuiInput, EveryKeyTapIsSeenAndThePausedViewIsTheSimulationsState) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const std::string script = tmp("gui_taps.txt");
+  write(script, "1 press space\n3 where goal\n");
+  const CmdRun r = in_window("--scene " + kScene + " --script " + script,
+                             "xdotool key --delay 40 r s s s s\n", "gui: goal at window pixel");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(field(r.out, R"(\| ticks ([0-9]+))"), 4) << r.out;
+  // The view draws the last tick evaluated, one control period (2 ms) behind the plant's clock.
+  EXPECT_NEAR(field(r.out, R"(drawn t ([0-9.]+))"), field(r.out, R"(sim t ([0-9.]+) s)"), 0.0021)
+      << r.out;
+}
+
+// Reset (key R) while paused puts the clock and the robot back at the start at once, without a
+// Step; so does dragging the start with the mouse while paused.
+TEST(GuiInput, PausedResetAndStartDragAreDrawnAtOnce) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const std::string script = tmp("gui_paused.txt");
+  write(script, "1 press space\n3 where robot\n");
+  const CmdRun r = in_window(
+      "--scene " + kScene + " --script " + script,
+      "xdotool key --delay 40 s s s s s r\n"
+      "set -- $(grep -m1 'robot at window pixel' $LOG)\n"
+      "X=$6; Y=$7\n"
+      // A drag of the robot by 40 px to the right, with the user's pauses between the steps.
+      "xdotool mousemove --window $W $X $Y; sleep 0.3\n"
+      "xdotool mousedown 1; sleep 0.3\n"
+      "for d in 10 20 30 40; do xdotool mousemove --window $W $((X+d)) $Y; sleep 0.1; done\n"
+      "sleep 0.3; xdotool mouseup 1; sleep 0.3\n",
+      "gui: robot at window pixel");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(field(r.out, R"(\| ticks ([0-9]+))"), 0) << r.out;  // R: back at the start
+  EXPECT_NEAR(field(r.out, R"(drawn t ([0-9.]+))"), 0.0, 1e-9) << r.out;
+  EXPECT_EQ(field(r.out, R"(drags: goal ([0-9]+))"), 0) << r.out;
+  EXPECT_EQ(field(r.out, R"(start ([0-9]+) shove)"), 1) << r.out;
+  // The robot is drawn where the new start is, though the simulation never stepped.
+  const double start = field(r.out, R"(start \(([-0-9.]+),)");
+  EXPECT_GT(start, 0.85) << r.out;  // moved right of 0.8
+  EXPECT_NEAR(field(r.out, R"(drawn t [0-9.]+ robot \(([-0-9.]+),)"), start, 1e-4) << r.out;
+}
+
+// Running, a press on a robot that stands on the goal shoves the robot; the goal stays.
+TEST(GuiInput, PressOnARobotOnTheGoalShovesTheRobot) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  std::string text = slurp(kScene);
+  text.replace(text.find("p = [0.8, -3.5]"), 15, "p = [0.0, -2.0]");
+  text.replace(text.find("theta = 1.5708"), 14, "theta = 1.5708");
+  text.replace(text.find("alpha = 0.25"), 12, "alpha = 0.0");
+  const std::string scene = tmp("gui_on_goal.toml"), script = tmp("gui_on_goal.txt");
+  write(scene, text);
+  write(script, "3 where goal\n");
+  const CmdRun r = in_window(
+      "--scene " + scene + " --script " + script,
+      "set -- $(grep -m1 'goal at window pixel' $LOG)\n"
+      "X=$6; Y=$7\n"
+      "xdotool mousemove --window $W $X $Y; sleep 0.3\n"
+      "xdotool mousedown 1; sleep 0.3\n"
+      "for d in 15 30 45 60; do xdotool mousemove --window $W $((X+d)) $((Y+d)); sleep 0.1; done\n"
+      "sleep 0.5; xdotool mouseup 1\n",
+      "gui: goal at window pixel");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(field(r.out, R"(drags: goal ([0-9]+))"), 0) << r.out;
+  EXPECT_EQ(field(r.out, R"(shove ([0-9]+))"), 1) << r.out;
+  EXPECT_NEAR(field(r.out, R"(goal \(([-0-9.]+),)"), 0.0, 1e-9) << r.out;
+  EXPECT_NEAR(field(r.out, R"(goal \([-0-9.]+, ([-0-9.]+),)"), -2.0, 1e-9) << r.out;
+  EXPECT_GT(field(r.out, R"(robot moved ([0-9.]+) m)"), 0.01) << r.out;
+}
+
+// A serial port that does not exist: no robot is drawn, the status bar and the link panel say
+// so, and the GUI keeps running (the port is tried again in the background).
+TEST(GuiLink, AMissingPortDrawsNoRobotAndSaysSo) {
+  const std::string shot = tmp("gui_noport.png");
+  const CmdRun r = sh(kBin +
+                      " gui --headless --frames 20 --size 1280x720 --robot "
+                      "serial:/dev/does-not-exist@115200 --screenshot " +
+                      shot);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("link lost | no robot drawn"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("drawn t"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("robot (nan, nan)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot open the port"), std::string::npos) << r.out;  // in the log
+}
+
+// Scrubbing a replay, forwards then backwards: the instant drawn (robot, readouts, |e| and
+// theta_r from the controller run again) is the scrubbed one, and the trace ends there.
+TEST(GuiReplay, ScrubbingForwardAndBackShowsTheScrubbedInstant) {
+  const std::string trace = tmp("gui_scrub.csv"), script = tmp("gui_scrub.txt");
+  ASSERT_EQ(sh(kBin + " sim --scene " + kScene + " --set sim.duration=14 --trace " + trace).status,
+            0);
+  for (const double to : {12.0, 2.2}) {
+    write(script, "5 scrub 12\n" + std::string(to < 12 ? "8 scrub 2.2\n" : ""));
+    const CmdRun r =
+        sh(kBin + " gui --headless --frames 14 --size 1280x720 --robot replay:" + trace +
+           " --script " + script);
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NEAR(field(r.out, R"(drawn t ([0-9.]+))"), to, 0.011) << r.out;
+    EXPECT_NEAR(field(r.out, R"(sim t ([0-9.]+) s)"), to, 0.021) << r.out;
+    EXPECT_GT(field(r.out, R"(\|e\| ([0-9.]+))"), 1e-4) << r.out;
+  }
+}
+
+// An invalid scene's error is in the status bar along the bottom edge, in sight at 1280x720
+// whatever the Controls panel holds, and in the log.
+TEST(GuiMessages, AnErrorIsInTheStatusBarAndTheLog) {
+  const std::string bad = tmp("gui_bad_status.toml"), script = tmp("gui_status.txt");
+  write(bad, "[controller]\nk0 = -1\n");
+  const std::string ok_shot = tmp("gui_status_ok.png"), bad_shot = tmp("gui_status_bad.png");
+  write(script, "3 open " + bad + "\n");
+  const std::string gui = kBin + " gui --headless --deterministic --frames 8 --size 1280x720 " +
+                          "--scene " + kScene + " --screenshot ";
+  const CmdRun bad_run = sh(gui + bad_shot + " --script " + script);
+  write(script, "3 press s\n");
+  const CmdRun ok_run = sh(gui + ok_shot + " --script " + script);
+  ASSERT_EQ(bad_run.status, 0) << bad_run.out;
+  ASSERT_EQ(ok_run.status, 0) << ok_run.out;
+  EXPECT_NE(bad_run.out.find("gui: error: Could not open the scene"), std::string::npos)
+      << bad_run.out;
+  // The bottom rows: red text of the error in one, none in the other.
+  auto reddish = [](const cv::Mat& img) {
+    int n = 0;
+    for (int y = img.rows - 22; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+        n += p[2] > 200 && p[1] < 140 && p[0] < 140;
+      }
+    return n;
+  };
+  EXPECT_GT(reddish(cv::imread(bad_shot)), 40 + reddish(cv::imread(ok_shot)));
+}
+
+// The back-end's limits per run: on the slippery scene the Box2D robot's commands hit them.
+TEST(GuiLimits, SaturatedTicksAreCountedPerLimit) {
+  const CmdRun r =
+      sh(kBin + " gui --headless --deterministic --frames 240 --size 1280x720 --scene " +
+         std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/slippery.toml");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("| saturated "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gui: warning: command saturates: "), std::string::npos) << r.out;
+}
+
 }  // namespace
 
 namespace panservo {

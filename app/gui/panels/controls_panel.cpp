@@ -1,6 +1,7 @@
 // The Controls window: transport, gains, NF, compared lanes, robot, prediction, readouts.
 #include <imgui.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -15,9 +16,11 @@ void GuiApp::controls_panel() {
   const ImGuiIO& io = ImGui::GetIO();
   const float top = ImGui::GetFrameHeight();
   ImGui::SetNextWindowPos({0, top}, ImGuiCond_Always);
-  ImGui::SetNextWindowSize({settings_.left_width, io.DisplaySize.y - top}, ImGuiCond_Always);
-  ImGui::SetNextWindowSizeConstraints({240, io.DisplaySize.y - top},
-                                      {io.DisplaySize.x * 0.5f, io.DisplaySize.y - top});
+  ImGui::SetNextWindowSize({settings_.left_width, io.DisplaySize.y - top - status_height()},
+                           ImGuiCond_Always);
+  ImGui::SetNextWindowSizeConstraints(
+      {240, io.DisplaySize.y - top - status_height()},
+      {io.DisplaySize.x * 0.5f, io.DisplaySize.y - top - status_height()});
   ImGui::Begin("Controls", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
   settings_.left_width = ImGui::GetWindowWidth();
   ImGui::PushItemWidth(-110);
@@ -67,7 +70,9 @@ void GuiApp::controls_panel() {
       const ParamInfo& pk = find_core_param("nf.kind")->info;
       double o = *get_param(li, po.key), k = *get_param(li, pk.key);
       if (combo("orientation", po, &o, kOrientations)) refuse_if(editor_->set_lane(i, po.key, o));
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip(po).c_str());
       if (combo("NF", pk, &k, kKinds)) refuse_if(editor_->set_lane(i, pk.key, k));
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip(pk).c_str());
       ImGui::PopID();
     }
   }
@@ -99,6 +104,20 @@ void GuiApp::controls_panel() {
     ImGui::SameLine();
     if (ImGui::Checkbox("from now", &settings_.ghost_from_now)) ghost_dirty_ = true;
     if (slider("horizon [s]", &settings_.ghost_horizon, 1, 60, false, "%.0f")) ghost_dirty_ = true;
+    if (settings_.ghost) {
+      ImGui::TextDisabled(
+          "%s plant%s, %.1f s ahead", ghost_plant_.c_str(),
+          ghost_coarse_ ? " (preview while dragging)" : "",
+          ghost_samples_.empty() ? 0.0 : ghost_samples_.back().t - ghost_samples_.front().t);
+      if (ghost_steps_ > 0 && ghost_saturated_ > 0)
+        ImGui::TextColored({1, 0.7f, 0.2f, 1}, "predicted: saturated %.1f %% of ticks",
+                           100.0 * ghost_saturated_ / static_cast<double>(ghost_steps_));
+      if (!ghost_why_.empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.7f, 0.2f, 1));
+        ImGui::TextWrapped("predicted: %s", ghost_why_.c_str());
+        ImGui::PopStyleColor();
+      }
+    }
     ImGui::Checkbox("field arrows", &settings_.field_arrows);
     ImGui::SameLine();
     ImGui::Checkbox("slice at camera alpha", &settings_.slice_camera);
@@ -143,14 +162,28 @@ void GuiApp::readouts() {
   if (st.stats.landmark_lost > 0) ImGui::Text("lost %d times this run", st.stats.landmark_lost);
   if (!st.saturated.empty())
     ImGui::TextColored({1, 0.7f, 0.2f, 1}, "command saturates: %s", st.saturated.c_str());
-  if (sim_->paused) ImGui::TextColored({0.9f, 0.8f, 0.3f, 1}, "PAUSED");
-  if (!message_.empty()) {
-    ImGui::Separator();
-    ImGui::PushTextWrapPos(0);
-    ImGui::TextColored({1, 0.45f, 0.35f, 1}, "%s", message_.c_str());
-    ImGui::PopTextWrapPos();
-    if (ImGui::SmallButton("dismiss")) message_.clear();
+  // Per limit of the back-end: ticks of this run on which the command hit it, and their share.
+  if (!st.sat_kinds.empty()) {
+    std::int64_t any = 0;
+    for (std::int64_t n : st.sat_ticks) any += n;
+    if (any == 0) {
+      ImGui::TextDisabled("no limit hit this run");
+    } else if (ImGui::BeginTable("limits", 3, ImGuiTableFlags_SizingStretchProp)) {
+      const double all = std::max<double>(1.0, static_cast<double>(st.stats.ticks));
+      for (std::size_t k = 0; k < st.sat_kinds.size() && k < st.sat_ticks.size(); ++k) {
+        if (st.sat_ticks[k] == 0) continue;
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextColored({1, 0.7f, 0.2f, 1}, "%s", st.sat_kinds[k].c_str());
+        ImGui::TableNextColumn();
+        ImGui::Text("%lld ticks", static_cast<long long>(st.sat_ticks[k]));
+        ImGui::TableNextColumn();
+        ImGui::Text("%.1f %%", 100.0 * static_cast<double>(st.sat_ticks[k]) / all);
+      }
+      ImGui::EndTable();
+    }
   }
+  // PAUSED, refusals and errors are in the status bar (status_panel.cpp), always in sight.
 }
 
 }  // namespace panservo::gui

@@ -13,7 +13,7 @@ std::string GuiApp::robot_summary() const {
   if (!link_) return "";
   const LinkStats st = link_->stats();
   return std::string(" | ") + to_string(st.side) + " in control | link " +
-         (st.link_up ? "up" : "lost");
+         (st.link_up ? "up" : "lost") + (st.link_up ? "" : " | no robot drawn");
 }
 
 void GuiApp::estop(bool engage) {
@@ -46,9 +46,16 @@ void GuiApp::link_panel() {
     const auto row = readout_row;
     row("measurements", "%.0f /s", st.meas_rate_hz);
     row("commands", "%.0f /s", st.cmd_rate_hz);
-    row("round trip", "%.2f ms", st.rtt_ms);
-    row("latency p99", "%.0f us", st.cmd_latency_p99_us);
-    row("since heartbeat", "%.3f s", st.heartbeat_age_s);
+    // -1 means none yet: said so, not shown as a time.
+    const auto maybe = [&](const char* name, const char* fmt, double v) {
+      if (v >= 0)
+        row(name, fmt, v);
+      else
+        readout_text(name, "none yet");
+    };
+    maybe("round trip", "%.2f ms", st.rtt_ms);
+    maybe("latency p99", "%.0f us", st.cmd_timed > 0 ? st.cmd_latency_p99_us : -1);
+    maybe("since heartbeat", "%.3f s", st.heartbeat_age_s);
     row("CRC errors", "%.0f", static_cast<double>(st.crc_errors));
     row("dropped seq", "%.0f", static_cast<double>(st.dropped_seq));
     row("link lost", "%.0f times", static_cast<double>(st.link_lost));
@@ -60,7 +67,15 @@ void GuiApp::link_panel() {
     ImGui::EndTable();
   }
   if (!st.event.empty()) ImGui::TextWrapped("last event: %s", st.event.c_str());
-  if (!st.error.empty()) ImGui::TextColored({1, 0.4f, 0.3f, 1}, "%s", st.error.c_str());
+  if (!st.error.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.4f, 0.3f, 1));
+    ImGui::TextWrapped("%s", st.error.c_str());  // wrapped: a port error is long
+    ImGui::PopStyleColor();
+  }
+  if (!st.link_up)
+    ImGui::TextWrapped(
+        "No robot is drawn while there is no link; the port is tried again in "
+        "the background.");
 }
 
 }  // namespace panservo::gui

@@ -3,6 +3,9 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -11,6 +14,31 @@
 #include "../sweep_ui.hpp"
 
 namespace panservo::gui {
+
+namespace {
+
+// The scenes that come with panservo (assets/scenes), sorted: the scenario list of File.
+const std::vector<std::string>& bundled_scenes() {
+  static const std::vector<std::string> list = [] {
+    std::vector<std::string> out;
+    std::vector<std::string> dirs;
+    if (const char* env = std::getenv("PANSERVO_ASSETS_DIR")) dirs.emplace_back(env);
+#ifdef PANSERVO_ASSETS_DIR
+    dirs.emplace_back(PANSERVO_ASSETS_DIR);
+#endif
+    for (const std::string& d : dirs) {
+      std::error_code ec;
+      for (const auto& e : std::filesystem::directory_iterator(d + "/scenes", ec))
+        if (e.path().extension() == ".toml") out.push_back(e.path().string());
+      if (!out.empty()) break;
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }();
+  return list;
+}
+
+}  // namespace
 
 bool GuiApp::save_scene(const std::string& path) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -29,6 +57,11 @@ void GuiApp::menu_bar() {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("Open scene...", "Ctrl+O")) open_popup_ = true;
+    if (ImGui::BeginMenu("Bundled scenes", !bundled_scenes().empty())) {
+      for (const std::string& b : bundled_scenes())
+        if (ImGui::MenuItem(std::filesystem::path(b).stem().string().c_str())) open_scene(b);
+      ImGui::EndMenu();
+    }
     if (ImGui::BeginMenu("Open recent", !settings_.recent.empty())) {
       for (const std::string& r : std::vector<std::string>(settings_.recent))
         if (ImGui::MenuItem(r.c_str())) open_scene(r);
@@ -88,9 +121,14 @@ void GuiApp::file_popups() {
   open_popup_ = save_popup_ = false;
   if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::SetNextItemWidth(420);
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();  // type the path at once
     const bool enter = ImGui::InputText("file", &open_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    if (!settings_.recent.empty()) ImGui::TextDisabled("recent");
     for (const std::string& r : settings_.recent)
       if (ImGui::Selectable(r.c_str())) open_path_ = r;
+    if (!bundled_scenes().empty()) ImGui::TextDisabled("bundled");
+    for (const std::string& b : bundled_scenes())
+      if (ImGui::Selectable(std::filesystem::path(b).stem().string().c_str())) open_path_ = b;
     if (ImGui::Button("Open") || enter) {
       open_scene(open_path_);
       ImGui::CloseCurrentPopup();

@@ -19,14 +19,9 @@ void GuiApp::timeline_panel() {
 void GuiApp::scrub_to(double t) {
   if (!timeline_) return;
   sim_->paused = true;  // scrubbing holds the replay where it was put
-  // The recording's rows are read-only once loaded, so the UI may read them.
-  LaneView& l = lanes_[0];
-  l.snap.trace.clear();
-  const std::size_t last = timeline_->index_at(t);
-  for (std::size_t i = 0; i <= last && i < timeline_->rows(); ++i)
-    l.snap.trace.push_back(timeline_->recorded(i));
+  // The simulation thread runs the controller over the recording up to t and publishes that
+  // instant: the robot, readouts, plots and trajectory all come from it (SimThread, Seek).
   sim_->send(req::Seek{t});
-  scrubbed_ = true;
 }
 
 }  // namespace panservo::gui

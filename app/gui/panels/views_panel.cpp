@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 
@@ -19,18 +20,42 @@ Vec2 to_vec(const ImVec2& v) {
   return {v.x, v.y};
 }
 
+// A comparison lane's own readouts and, when its robot does not move, why.
+std::string lane_status(const LaneState& st) {
+  const Sample& c = st.current;
+  char buf[160];
+  if (c.out.status != Status::ok) {
+    std::snprintf(buf, sizeof buf, "LANDMARK LOST (%s): safe command", to_string(c.out.status));
+    return buf;
+  }
+  const double speed = std::hypot(c.x.u1, c.out.cmd.u2);
+  const char* why = c.out.phi < 1e-3          ? ", at the goal"
+                    : speed < 1e-3 && c.t > 0 ? ", not moving: eps_angle stall or a limit"
+                    : !st.saturated.empty()   ? ", saturating"
+                                              : "";
+  std::snprintf(buf, sizeof buf, "phi %.3g  eta %.3g%s", c.out.phi, c.out.eta, why);
+  return buf;
+}
+
 }  // namespace
 
 void GuiApp::task_views(const ImGuiIO& io) {
   const float top = ImGui::GetFrameHeight();
   const float x0 = settings_.left_width, x1 = io.DisplaySize.x - settings_.right_width;
-  const float w = std::max(100.0f, x1 - x0) / lanes();
+  const float h = io.DisplaySize.y - top - status_height();
+  // Side by side while each lane is at least 360 px wide, else stacked (1280x800: stacked).
+  const bool stacked = lanes() > 1 && std::max(100.0f, x1 - x0) / lanes() < 360;
+  const float w = stacked ? std::max(100.0f, x1 - x0) : std::max(100.0f, x1 - x0) / lanes();
+  const float lh = stacked ? h / lanes() : h;
   for (int i = 0; i < lanes(); ++i) {
     LaneView& l = lanes_[i];
-    ImGui::SetNextWindowPos({x0 + i * w, top}, ImGuiCond_Always);
-    ImGui::SetNextWindowSize({w, io.DisplaySize.y - top}, ImGuiCond_Always);
-    const std::string title = (lanes() > 1 ? l.label : std::string("Task view: ") + l.label) +
-                              "###task" + std::to_string(i);
+    ImGui::SetNextWindowPos({stacked ? x0 : x0 + i * w, stacked ? top + i * lh : top},
+                            ImGuiCond_Always);
+    ImGui::SetNextWindowSize({w, lh}, ImGuiCond_Always);
+    const std::string title =
+        (lanes() > 1 ? std::to_string(i + 1) + ": " + l.label + "   " + lane_status(l.state)
+                     : std::string("Task view: ") + l.label) +
+        "###task" + std::to_string(i);
     ImGui::Begin(title.c_str(), nullptr,
                  ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                      ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoScrollbar |
@@ -58,7 +83,7 @@ void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, int lane) {
   const Vec2 mouse = to_vec(io.MousePos) * fb_scale_;
   const Vec2 world = l.view.pixel_to_world(l.rect, mouse);
   const Vec3 goal = l.scene.nf.z_goal;
-  const BodyState& x = l.state.current.x;
+  const BodyState& x = l.snap.current.x;  // NaN when there is no robot to draw
   const double grab = 14.0 * fb_scale_;
 
   if (hovered && io.MouseWheel != 0)
@@ -72,14 +97,21 @@ void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, int lane) {
     drag_lane_ = lane;
     const double to_goal = (l.view.world_to_pixel(l.rect, goal.head<2>()) - mouse).norm();
     const double to_robot = (l.view.world_to_pixel(l.rect, {x.p1, x.p2}) - mouse).norm();
+    // Running, a press on the robot shoves it even where it stands on the goal (the goal can be
+    // moved paused, or from the panel); paused, the nearer of the two is taken.
+    const bool on_goal = primary && to_goal < grab;
+    const bool on_robot = primary && to_robot < grab * 1.5 && std::isfinite(to_robot);
     if (!ImGui::IsMouseDown(ImGuiMouseButton_Left))
       dragging_ = 4;
-    else if (primary && to_goal < grab)
-      dragging_ = 1;
-    else if (primary && to_robot < grab * 1.5)
+    else if (on_robot && (!sim_->paused || !on_goal || to_robot < to_goal))
       dragging_ = sim_->paused ? 2 : 3;
+    else if (on_goal)
+      dragging_ = 1;
     else
       dragging_ = 4;
+    goal_drags_ += dragging_ == 1;
+    start_drags_ += dragging_ == 2;
+    shoves_ += dragging_ == 3;
   }
   if (!ImGui::IsItemActive()) {
     if (dragging_ == 1) editor_->settle_nf();
@@ -141,7 +173,8 @@ void GuiApp::plots_panel() {
   const ImGuiIO& io = ImGui::GetIO();
   const float top = ImGui::GetFrameHeight() + settings_.image_height;
   ImGui::SetNextWindowPos({io.DisplaySize.x - settings_.right_width, top}, ImGuiCond_Always);
-  ImGui::SetNextWindowSize({settings_.right_width, io.DisplaySize.y - top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({settings_.right_width, io.DisplaySize.y - top - status_height()},
+                           ImGuiCond_Always);
   ImGui::Begin("Plots", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                    ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoScrollbar);
@@ -170,12 +203,48 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
     o.field_arrows = settings_.field_arrows;
     o.interactive = interactive_;
     if (i == 0) o.basin = basin;
+    o.colorbar = i == 0;  // one colour bar, in lane 1: the levels are the same in every lane
+    // Where this run saturated a limit, lost the landmark, or saw eta rise.
+    static const render::Color kColour[3] = {
+        {1.0f, 0.55f, 0.0f, 1}, {0.85f, 0.05f, 0.05f, 1}, {0.55f, 0.10f, 0.75f, 1}};
+    static const char* const kLabel[3] = {"command saturated", "landmark lost",
+                                          "eta rose (Prop. 1)"};
+    bool labelled[3] = {false, false, false};
+    o.marks.reserve(l.events.size());
+    for (const RunEvent& e : l.events) {
+      render::Mark m;
+      m.p = e.p;
+      m.color = kColour[e.kind];
+      m.shape = e.kind;
+      if (!std::exchange(labelled[e.kind], true)) m.label = kLabel[e.kind];
+      o.marks.push_back(std::move(m));
+    }
     if (i == 0 && !ghost_samples_.empty()) {
       render::Polyline ghost;
       ghost.points.reserve(ghost_samples_.size());
       for (const Sample& g : ghost_samples_) ghost.points.emplace_back(g.x.p1, g.x.p2);
       ghost.label = settings_.ghost_from_now ? "prediction from now" : "prediction from start";
       o.extra.push_back(std::move(ghost));
+      // Time ticks along the prediction, every second.
+      double next = std::ceil(ghost_samples_.front().t + 1e-9);
+      for (const Sample& g : ghost_samples_) {
+        if (g.t + 1e-9 < next) continue;
+        render::Mark m;
+        m.p = {g.x.p1, g.x.p2};
+        m.color = {0.85f, 0.2f, 0.75f, 0.9f};
+        m.shape = 2;
+        m.tag = std::to_string(static_cast<int>(std::lround(next))) + " s";
+        o.marks.push_back(std::move(m));
+        next += 1;
+      }
+      if (!ghost_why_.empty()) {
+        render::Mark m;  // where the prediction ends, with why
+        m.p = {ghost_samples_.back().x.p1, ghost_samples_.back().x.p2};
+        m.color = {0.85f, 0.2f, 0.75f, 1};
+        m.shape = 1;
+        m.tag = ghost_why_;
+        o.marks.push_back(std::move(m));
+      }
     }
     render::ViewOptions vo;
     vo.task = std::move(o);
@@ -187,6 +256,11 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
   vo.plots.t_min = std::max(0.0, t - 20.0);
   vo.plots.t_max = std::max(20.0, t);
   render::view_named("image").draw(*renderer_, image_rect_, lanes_[0].snap, vo);
+  vo.plots.saturated = lanes_[0].saturated;
+  for (const RunEvent& e : lanes_[0].events)
+    if (e.kind == RunEvent::eta_rise) vo.plots.eta_rises.push_back(e.t);
+  if (lanes_[0].state.sat_since >= 0) vo.plots.saturated.emplace_back(lanes_[0].state.sat_since, t);
+  if (!ghost_samples_.empty()) vo.plots.predicted = &ghost_samples_;
   render::view_named("plots").draw(*renderer_, plots_rect_, lanes_[0].snap, vo);
   renderer_->end_frame();
 }

@@ -31,14 +31,30 @@ bool combo(const ParamInfo& p, double* v) {
                p.choice_labels.empty() ? p.choices : p.choice_labels);
 }
 
+std::string tooltip(const ParamInfo& p) {
+  // All from the parameter table: symbol (label), key, unit, the equation it enters, its help.
+  std::string t(p.label.empty() ? p.key : p.label);
+  if (!p.unit.empty()) t.append(" [").append(p.unit).append("]");
+  if (!p.equation.empty()) t.append(", in ").append(p.equation);
+  t.append("\n").append(p.key);
+  if (!p.help.empty()) t.append(": ").append(p.help);
+  return t;
+}
+
 bool control(const ParamInfo& p, double* v) {
   const bool changed = p.type == ParamType::choice ? combo(p, v)
                                                    : slider(std::string(p.label).c_str(), v,
                                                             p.slider.lo, p.slider.hi, p.slider.log);
-  if (ImGui::IsItemHovered() && !p.help.empty())
-    ImGui::SetTooltip("%s: %s%s%s", std::string(p.key).c_str(), std::string(p.help).c_str(),
-                      p.equation.empty() ? "" : ", ", std::string(p.equation).c_str());
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip(p).c_str());
   return changed;
+}
+
+void readout_text(const char* name, const char* text) {
+  ImGui::TableNextRow();
+  ImGui::TableNextColumn();
+  ImGui::TextUnformatted(name);
+  ImGui::TableNextColumn();
+  ImGui::TextUnformatted(text);
 }
 
 void readout_row(const char* name, const char* fmt, double v) {

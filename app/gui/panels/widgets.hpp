@@ -2,6 +2,7 @@
 #pragma once
 
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "panservo/core/params.hpp"
@@ -13,9 +14,13 @@ bool slider(const char* label, double* v, double lo, double hi, bool log, const 
 bool combo(const char* label, const ParamInfo& p, double* v,
            std::span<const std::string_view> labels);
 bool combo(const ParamInfo& p, double* v);
+// A table entry's tooltip: its label, unit, equation, key and help (the parameter table's).
+std::string tooltip(const ParamInfo& p);
 // The control of a live table entry: a slider or a combo. Returns true when it changed *v.
 bool control(const ParamInfo& p, double* v);
 // One row of a two-column readout table: name, then v printed with fmt.
 void readout_row(const char* name, const char* fmt, double v);
+// The same with a text in the second column.
+void readout_text(const char* name, const char* text);
 
 }  // namespace panservo::gui

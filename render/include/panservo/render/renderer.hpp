@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "panservo/render/snapshot.hpp"
@@ -30,6 +31,16 @@ struct Polyline {
   Color color{0.85f, 0.2f, 0.75f, 0.9f};
   float width_px = 2.0f;
   std::string label;  // shown in the task view's legend when not empty
+};
+
+// A point marked on the task view's trajectory (the GUI: where a command saturated, the
+// landmark was lost, eta rose), with its legend entry when `label` is not empty.
+struct Mark {
+  Vec2 p = Vec2::Zero();  // world [m]
+  Color color{1.0f, 0.55f, 0.0f, 1};
+  int shape = 0;  // 0 a ring, 1 a cross, 2 a filled disc
+  std::string label;
+  std::string tag;  // drawn beside the mark (e.g. a time tick "3 s"), when not empty
 };
 
 // A basin map (docs/sweeps.md, "Basin maps") drawn under the trajectory: one translucent cell
@@ -61,9 +72,11 @@ struct TaskViewOptions {
   bool terrain = true;
   bool field_arrows = false;  // the reference field f = -grad phi_z on the slice
   double arrow_spacing_px = 36;
-  bool axes = true;    // metre ticks along the left and bottom edges
-  bool labels = true;  // title, legend and marker labels
+  bool axes = true;      // metre ticks along the left and bottom edges
+  bool labels = true;    // title, legend and marker labels
+  bool colorbar = true;  // phi's colour bar (with labels; side-by-side views may share one)
   std::vector<Polyline> extra;
+  std::vector<Mark> marks;              // over the trajectory; one legend entry per distinct label
   const BasinOverlay* basin = nullptr;  // not owned; null: none (the default)
   float contour_width_px = 1.5f;
   // Set while a parameter that changes phi is being dragged (an eps slider, the goal): phi is
@@ -86,13 +99,21 @@ struct PlotOptions {
   double t_min = 0;  // left end of the time axis [s]
   double t_max = 0;  // right end; 0: the snapshot's t_end (or the latest sample)
   bool legend = true;
+  // Time intervals [t0, t1] in which a command hit a limit of the robot: shaded in the
+  // command panel.
+  std::vector<std::pair<double, double>> saturated;
+  // Times at which eta rose (Proposition 1's decrease broken): flagged on the eta plot.
+  std::vector<double> eta_rises;
+  // A predicted run (the GUI's prediction) drawn dashed over the same series; not owned.
+  const std::vector<Sample>* predicted = nullptr;
 };
 
-// The three rectangles of the "all" layout (task view left, image view and plots right).
+// The rectangles of the "all" layout (task view left, image view and plots right; with a
+// camera, the camera view beside the image view, and camera is empty without).
 struct AllLayout {
-  Rect task, image, plots;
+  Rect task, image, plots, camera;
 };
-AllLayout layout_all(const Rect& r);
+AllLayout layout_all(const Rect& r, bool camera = false);
 
 // The phi slice a task view draws: the goal's alpha or the camera's current alpha.
 double slice_alpha(const Snapshot& s, Slice slice);
@@ -101,6 +122,9 @@ double slice_alpha(const Snapshot& s, Slice slice);
 // drawn into r: the pixel column, and the row of the image line.
 double image_x_to_pixel(const Rect& r, double y);
 double image_line_row(const Rect& r);
+// Where the camera view drawn into r puts a width x height camera image (framebuffer pixels);
+// image pixel (u, v) covers [x + u w/width, x + (u+1) w/width) and likewise in v.
+Rect camera_image_rect(const Rect& r, int width, int height);
 
 // The default task view for a snapshot: beacon, goal, start and trajectory in view.
 ViewTransform default_view(const Rect& r, const Snapshot& s);
