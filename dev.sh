@@ -14,7 +14,7 @@ PACKAGES=(
   libbox2d-dev
   libimgui-dev libstb-dev libglfw3-dev libegl-dev libegl1-mesa-dev libgl-dev libgl1-mesa-dri
   libopencv-dev libopencv-contrib-dev libapriltag-dev libspng-dev fonts-dejavu-core
-  xvfb xauth socat clang-format
+  xvfb xauth xdotool socat clang-format
   clang-14 libclang-rt-14-dev
   slurm-wlm munge parallel
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas

@@ -52,15 +52,23 @@ for _ in range(5):
     tr = panservo.simulate(ideal)
     runs.append((tr.meta["setup_s"], tr.meta["wall_s"]))
 setup, loop = min(r[0] for r in runs), min(r[1] for r in runs)
-cli = []
-for _ in range(5):
-    out = subprocess.run([args.panservo, "sim", "--scene", str(ROOT / "tests" / "scenes" /
-                                                              "model_example.toml"),
-                          "--set", "sim.duration=20", "--trace", "/dev/null"],
-                         capture_output=True, text=True, check=True).stdout
-    cli.append(float(re.search(r"wall ([0-9.]+) s", out).group(1)))
-print("simulate, 20 s ideal run: loop %.2f ms (+ %.2f ms set-up); the command's loop %.2f ms"
-      % (1e3 * loop, 1e3 * setup, 1e3 * min(cli)))
+model_path = str(ROOT / "tests" / "scenes" / "model_example.toml")
+
+
+def cli_loop(*extra):
+    """The command's own loop time (its summary's wall), best of 5."""
+    walls = []
+    for _ in range(5):
+        out = subprocess.run([args.panservo, "sim", "--scene", model_path, "--set",
+                              "sim.duration=20", *extra], capture_output=True, text=True,
+                             check=True).stdout
+        walls.append(float(re.search(r"wall ([0-9.]+) s", out).group(1)))
+    return min(walls)
+
+
+print("simulate, 20 s ideal run: loop %.2f ms (+ %.2f ms set-up); panservo sim's loop %.0f ms "
+      "without a trace, %.0f ms writing one to /dev/null" %
+      (1e3 * loop, 1e3 * setup, 1e3 * cli_loop(), 1e3 * cli_loop("--trace", "/dev/null")))
 
 os.sched_setaffinity(0, set(range(os.cpu_count())))
 scenes = [panservo.load_scene(ROOT / "assets" / "scenes" / "default.toml",

@@ -4,6 +4,8 @@
 #include <memory>
 #include <string>
 
+#include <opencv2/core.hpp>
+
 #include "panservo/app/session.hpp"
 #include "panservo/render/headless.hpp"
 #include "panservo/render/renderer.hpp"
@@ -34,6 +36,18 @@ inline Snapshot run_to(const Scene& scene, double t) {
   copy_trace(trace, s);
   capture_current(session.backend(), session.controller(), s);
   return s;
+}
+
+// Draws with `draw(renderer)` between begin_frame and end_frame into a fresh w x h
+// framebuffer, and reads it back.
+template <class F>
+cv::Mat draw_frame(int w, int h, F draw) {
+  Renderer& rd = renderer();
+  Framebuffer fb(w, h);
+  rd.begin_frame(w, h);
+  draw(rd);
+  rd.end_frame();
+  return fb.read_bgr();
 }
 
 }  // namespace panservo::render::testing

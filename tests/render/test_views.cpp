@@ -39,15 +39,9 @@ void clear_gl_errors() {
   }
 }
 
-// Draws with `draw` between begin_frame and end_frame into a fresh framebuffer.
 template <class F>
 cv::Mat frame(F draw) {
-  Renderer& rd = testing::renderer();
-  Framebuffer fb(kW, kH);
-  rd.begin_frame(kW, kH);
-  draw(rd);
-  rd.end_frame();
-  return fb.read_bgr();
+  return testing::draw_frame(kW, kH, draw);
 }
 
 bool inside(int i, int j) {
