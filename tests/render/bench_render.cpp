@@ -7,6 +7,7 @@
 #include "panservo/render/frame_writer.hpp"
 #include "panservo/render/headless.hpp"
 #include "panservo/render/renderer.hpp"
+#include "panservo/render/views.hpp"
 #include "render_test_util.hpp"
 
 namespace panservo::render {
@@ -152,6 +153,34 @@ void BM_AllViewsDrawAndRead(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_AllViewsDrawAndRead)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A 640x480 grey image through the renderer (a new texture upload each frame, one quad, the
+// camera view's outlines) and read back: the least a GL-drawn synthetic camera frame would cost,
+// against the vision plugin's OpenCV renderer (docs/vision.md, "Rendering").
+void BM_CameraImageDrawAndRead(benchmark::State& state) {
+  constexpr int w = 640, h = 480;
+  Renderer& rd = testing::renderer();
+  Framebuffer fb(w, h);
+  auto frame = std::make_shared<CameraFrame>();
+  frame->width = w;
+  frame->height = h;
+  frame->pixels.resize(std::size_t{w} * h);
+  for (std::size_t i = 0; i < frame->pixels.size(); ++i)
+    frame->pixels[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 24);
+  Snapshot snap = fixture().snap;
+  std::vector<std::uint8_t> rgba;
+  for (auto _ : state) {
+    ++frame->index;  // a new image: uploaded again
+    snap.camera = frame;
+    fb.bind();
+    rd.begin_frame(w, h);
+    view_named("camera").draw(rd, Rect{0, 0, w, h}, snap, ViewOptions{});
+    rd.end_frame();
+    fb.read_rgba(rgba);
+    benchmark::DoNotOptimize(rgba.data());
+  }
+}
+BENCHMARK(BM_CameraImageDrawAndRead)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One 1280x720 PNG as the headless mode writes it (libspng, no filter, level 1).
 void BM_PngEncode(benchmark::State& state) {
