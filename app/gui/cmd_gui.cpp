@@ -4,7 +4,9 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -71,6 +73,23 @@ class Loop {
           "panservo-screenshot-" + stamp() + "-" + std::to_string(shots_++) + ".png";
       render::write_png_rgb(path, read_window(fb_w, fb_h).data(), fb_w, fb_h);
       std::printf("gui: screenshot %s\n", path.c_str());
+    }
+    if (render::Rect r; app_.plots_png_requested(&r)) {  // the plots' pixels of this frame
+      const int x0 = std::clamp(static_cast<int>(std::lround(r.x)), 0, fb_w - 1);
+      const int y0 = std::clamp(static_cast<int>(std::lround(r.y)), 0, fb_h - 1);
+      const int w = std::clamp(static_cast<int>(std::lround(r.w)), 1, fb_w - x0);
+      const int h = std::clamp(static_cast<int>(std::lround(r.h)), 1, fb_h - y0);
+      const std::vector<std::uint8_t> all = read_window(fb_w, fb_h);
+      std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * h * 4);
+      for (int y = 0; y < h; ++y)
+        std::copy_n(all.data() + (static_cast<std::size_t>(y0 + y) * fb_w + x0) * 4,
+                    static_cast<std::size_t>(w) * 4,
+                    px.data() + static_cast<std::size_t>(y) * w * 4);
+      const std::string path =
+          "panservo-plots-" + stamp() + "-" + std::to_string(shots_++) + ".png";
+      render::write_png_rgb(path, px.data(), w, h);
+      app_.notify(Level::info, "plots PNG " + path + ": " + std::to_string(w) + "x" +
+                                   std::to_string(h) + " pixels");
     }
     if (app_.recording() && !writer_) {
       render::FrameWriter::Options fo;

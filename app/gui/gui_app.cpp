@@ -345,6 +345,9 @@ void GuiApp::build(float fb_scale) {
     if (ImGui::IsKeyPressed(GLFW_KEY_F, false))
       for (LaneView& l : lanes_) l.view_set = false;
     if (ImGui::IsKeyPressed(GLFW_KEY_B, false)) set_basin(!sweep_ui_->basin_on);
+    if (ImGui::IsKeyPressed(GLFW_KEY_Z, false)) plots_freeze(plots_follow_);
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_D, false)) export_plots_csv();
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_P, false)) plots_png_ = true;
   }
   if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) screenshot_ = true;
 

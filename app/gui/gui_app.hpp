@@ -4,6 +4,7 @@
 #pragma once
 
 #include <deque>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -76,6 +77,20 @@ class GuiApp {
   // What the window system should do after this frame.
   bool quit_requested() const { return quit_; }
   bool screenshot_requested() { return std::exchange(screenshot_, false); }
+  // An export of the plots as PNG was asked (Ctrl+P): true once, with the plots' rectangle in
+  // framebuffer pixels (top-left origin).
+  bool plots_png_requested(render::Rect* r) {
+    *r = plots_rect_;
+    return std::exchange(plots_png_, false);
+  }
+  // The plots' time window: the last 20 s of the run while it follows the run, else the window
+  // frozen, zoomed (wheel) or panned (drag) to.
+  void plots_window(double* t0, double* t1) const;
+  // Stops (true) or resumes (false) following the run (key Z, View > Plots).
+  void plots_freeze(bool on);
+  // Writes the samples of lane 1 in the plots' window to panservo-plots-<time>.csv (Ctrl+D).
+  bool export_plots_csv();
+  const render::Rect& plots_rect() const { return plots_rect_; }
   bool recording() const { return recording_; }
   // The window-frame recording (File > Record video frames).
   void set_recording(bool on) { recording_ = on; }
@@ -156,6 +171,7 @@ class GuiApp {
   void task_view_input(LaneView& l, const ImGuiIO& io, int lane);
   void image_panel();
   void plots_panel();
+  void plots_input(const ImGuiIO& io);
   void file_popups();
   void sweep_panel();
   void sweep_heatmap();
@@ -202,6 +218,10 @@ class GuiApp {
   int drag_lane_ = 0;          // the task view the drag started in
   int goal_drags_ = 0, start_drags_ = 0, shoves_ = 0;  // drags begun, by what they moved
   bool quit_ = false, screenshot_ = false, recording_ = false;
+  bool plots_follow_ = true, plots_png_ = false;
+  double plots_t0_ = 0, plots_t1_ = 20;  // the window when not following [s]
+  double plots_cursor_ = std::numeric_limits<double>::quiet_NaN();  // the pointer's time [s]
+  double plots_told_ = std::numeric_limits<double>::quiet_NaN();    // the readout last printed
   std::string message_;  // last refusal or error, shown in the status bar until dismissed
   std::vector<LogLine> log_;
   bool log_open_ = false;

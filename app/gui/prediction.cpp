@@ -79,6 +79,10 @@ void GuiApp::predict(bool coarse) {
     ghost_coarse_ = false;
     Scene ps = s;
     ps.initial = start;
+    // A camera in front of the plant (docs/vision.md) is not part of what is predicted: its
+    // first frame comes only after its latency (the prediction would stop at t = 0 with the
+    // landmark "lost"), and a real one reads a device or a recording. The plant measures.
+    if (get_param(ps, "sensor.kind")) set_param_text(ps, "sensor.kind", "ideal");
     try {
       Session sess(ps, "", editor_->upsilon2());
       Runner& run = sess.runner();

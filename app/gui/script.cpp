@@ -76,7 +76,7 @@ Script Script::load(const std::string& path) {
           ok = ok && a.size() > eq + 1 &&
                a.find_first_not_of("0123456789", eq + 1) == std::string::npos && a.size() - eq < 9;
     } else if (e.command == "where") {
-      ok = ok && (e.target == "goal" || e.target == "robot");
+      ok = ok && (e.target == "goal" || e.target == "robot" || e.target == "plots");
     } else if (e.command == "wait") {
       ok = ok && (e.target == "sweep" || e.target == "basin");
     } else if (e.command == "click") {
@@ -121,6 +121,15 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       app.set_compare(e.target == "on");  // as View > Comparison mode does
     } else if (e.command == "basin" && frame == e.frame) {
       app.set_basin(e.target == "on");  // as key B and View > Basin overlay do
+    } else if (e.command == "where" && frame == e.frame && e.target == "plots") {
+      // The plots' time axis in the window's coordinates: the data area's left edge, its
+      // width, a row inside the top plot, and the window's times at its ends.
+      double x0, w, t0, t1;
+      render::plot_time_axis(app.plots_rect(), &x0, &w);
+      app.plots_window(&t0, &t1);
+      std::printf("gui: plots at window pixel %.0f %.0f width %.0f t %.4f %.4f\n", x0 / fb_scale,
+                  (app.plots_rect().y + 80) / fb_scale, w / fb_scale, t0, t1);
+      std::fflush(stdout);
     } else if (e.command == "where" && frame == e.frame) {
       // Where the goal or the robot is drawn, in the window's coordinates: for a test that
       // drives the window with real X input (xdotool).

@@ -26,6 +26,8 @@
 //   121 wait basin                    # this frame waits until the basin map is fresh
 //   130 where goal                    # prints where the goal (or robot) is drawn, in window
 //                                     # coordinates: "gui: goal at window pixel X Y"
+//   140 where plots                   # prints the plots' time axis: "gui: plots at window pixel
+//                                     # X0 Y width W t T0 T1"
 #pragma once
 
 #include <string>

@@ -22,7 +22,8 @@ struct Series {
 
 void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0, double t1,
                 const std::vector<Series>& series, const char* unit, bool time_labels,
-                bool legend_on, const PlotOptions& o, bool shade, bool log_axis = false) {
+                bool legend_on, const PlotOptions& o, bool shade, bool log_axis,
+                const Sample* cursor) {
   Canvas& canvas = im.canvas;
   // A log axis plots log10 of the values (positive ones; others are gaps).
   const auto value = [log_axis](const Series& se, const Sample& q) {
@@ -56,7 +57,9 @@ void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0,
   const double pad = (hi - lo) * 0.08;
   lo -= pad;
   hi += pad;
-  const Rect plot{r.x + 58, r.y + 16, r.w - 70, r.h - (time_labels ? 50 : 22)};
+  double ax0 = 0, aw = 0;
+  plot_time_axis(r, &ax0, &aw);
+  const Rect plot{ax0, r.y + 16, aw, r.h - (time_labels ? 50 : 22)};
   if (plot.w < 20 || plot.h < 20) return;
   auto X = [&](double t) { return plot.x + (t - t0) / (t1 - t0) * plot.w; };
   auto Y = [&](double v) { return plot.y + plot.h - (v - lo) / (hi - lo) * plot.h; };
@@ -130,7 +133,29 @@ void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0,
   if (s.current.t >= t0 && s.current.t <= t1)
     canvas.line({X(s.current.t), plot.y}, {X(s.current.t), plot.y + plot.h}, 1,
                 Color{0.3f, 0.3f, 0.3f, 0.6f});
+  const Color kCursor{0.05f, 0.05f, 0.05f, 1};
+  if (cursor) canvas.line({X(cursor->t), plot.y}, {X(cursor->t), plot.y + plot.h}, 2, kCursor);
   canvas.clip_none();
+  if (cursor) {  // the values at the cursor, at the top right inside the plot
+    std::string text;
+    for (const Series& se : series) {
+      const double v = se.get(*cursor);
+      text += (text.empty() ? "" : "   ") + std::string(se.name) + " " + format("%.4g", v);
+    }
+    const double tw = canvas.text_width(text, FontSize::small);
+    const double lh = canvas.line_height(FontSize::small);
+    canvas.fill_rect({plot.x + plot.w - tw - 8, plot.y + 2, tw + 6, lh + 2}, Color{1, 1, 1, 0.85f});
+    canvas.text({plot.x + plot.w - 5, plot.y + 3}, text, FontSize::small, kText, Align::right,
+                VAlign::top);
+    if (time_labels) {  // and its time on the time axis, over the tick labels
+      const std::string tt = format("%.3f s", cursor->t);
+      const double w = canvas.text_width(tt, FontSize::small) + 6;
+      const double cx = std::clamp(X(cursor->t), plot.x + w / 2, plot.x + plot.w - w / 2);
+      canvas.fill_rect({cx - w / 2, plot.y + plot.h + 5, w, lh + 2}, kCursor);
+      canvas.text({cx, plot.y + plot.h + 6}, tt, FontSize::small, Color{1, 1, 1, 1}, Align::centre,
+                  VAlign::top);
+    }
+  }
   canvas.stroke_rect(plot, 1, kBorder);
   // The unit sits above the plot (the font is not rotated).
   canvas.text({plot.x, r.y + 2}, unit, FontSize::small, kMuted, Align::left, VAlign::top);
@@ -172,6 +197,20 @@ class PlotsView final : public View {
 
 }  // namespace
 
+void plot_time_axis(const Rect& r, double* x0, double* w) {
+  *x0 = r.x + 58;
+  *w = r.w - 70;
+}
+
+const Sample* plot_sample_at(const Snapshot& s, double t0, double t1, double t) {
+  const Sample* best = nullptr;
+  for (const Sample& q : s.trace) {
+    if (q.t < t0 || q.t > t1 || q.out.status != Status::ok) continue;
+    if (!best || std::abs(q.t - t) < std::abs(best->t - t)) best = &q;
+  }
+  return best;
+}
+
 const View& plots_view() {
   static const PlotsView v;
   return v;
@@ -179,6 +218,9 @@ const View& plots_view() {
 
 void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const PlotOptions& o) {
   im.panel(r, "Plots");
+  if (!o.note.empty())
+    im.canvas.text({r.x + r.w - 8, r.y + 16}, o.note, FontSize::small, kMuted, Align::right,
+                   VAlign::middle);
   double t1 = o.t_max > 0 ? o.t_max : s.t_end;
   const double latest = s.trace.empty() ? s.current.t : std::max(s.current.t, s.trace.back().t);
   if (!(t1 > 0)) t1 = latest;
@@ -198,6 +240,8 @@ void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const
       {"u2 [rad/s]", green, [](const Sample& q) { return q.out.cmd.u2; }}};
   constexpr int kPanels = 5;
   const double top = r.y + 32, avail = r.h - 32 - 4;
+  const Sample* cursor =
+      std::isfinite(o.cursor_t) ? plot_sample_at(s, t0, t1, o.cursor_t) : nullptr;
   const double weights[kPanels] = {0.8, 0.8, 0.8, 0.8, 1.2};
   const double sum = 4.4, extra = 26;  // the bottom panel carries the time labels
   const double unit_h = (avail - extra) / sum;
@@ -209,7 +253,7 @@ void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const
   for (int i = 0; i < kPanels; ++i) {
     const double hgt = unit_h * weights[i] + (i == kPanels - 1 ? extra : 0);
     plot_panel(im, {r.x, y, r.w, hgt}, s, t0, t1, *all[i], units[i], i == kPanels - 1, o.legend, o,
-               i == kPanels - 1, i == 1);
+               i == kPanels - 1, i == 1, cursor);
     y += hgt;
   }
   im.canvas.clip(r);

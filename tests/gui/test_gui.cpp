@@ -563,6 +563,100 @@ TEST(GuiInput, PressOnARobotOnTheGoalShovesTheRobot) {
   EXPECT_GT(field(r.out, R"(robot moved ([0-9.]+) m)"), 0.01) << r.out;
 }
 
+// The plots through the mouse and keys: Z freezes the time window, hovering gives the values
+// at the cursor (with a cursor line, seen in the Ctrl+P export), the wheel zooms about the
+// pointer, a drag pans, Ctrl+D writes the window's samples, a double-click follows the run again.
+TEST(GuiInput, PlotsHoverZoomPanFreezeAndExport) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const std::string script = tmp("gui_plots.txt");
+  write(script, "400 where plots\n");
+  const CmdRun r = in_window(
+      "--scene " + kScene + " --script " + script,
+      // w PATTERN N: waits until the GUI has printed N lines matching PATTERN.
+      "w() { i=0; until [ $(grep -c \"$1\" $LOG) -ge $2 ]; do i=$((i+1));\n"
+      "  [ $i -gt 400 ] && { echo \"no line $1\"; break; }; sleep 0.05; done; }\n"
+      "set -- $(grep -m1 'plots at window pixel' $LOG)\n"
+      "X=$(($6 + $9 / 5)); Y=$7; PW=$9\n"  // t = 4 s of the window [0, 20]
+      "echo \"pointer $X $Y width $PW\"\n"
+      "xdotool key z; w 'plots window.*frozen' 1\n"
+      "xdotool mousemove --window $W $X $Y; w 'plots cursor' 1\n"
+      "xdotool key ctrl+p; w 'plots PNG' 1\n"
+      "for n in 2 3 4; do xdotool click 4; w 'plots window.*frozen' $n; done\n"
+      "xdotool key ctrl+d; w 'plots CSV' 1\n"
+      "xdotool mousedown 1; sleep 0.1\n"
+      "for d in 15 30 45 60; do xdotool mousemove --window $W $((X-d)) $Y; sleep 0.1; done\n"
+      "xdotool mouseup 1; sleep 0.2\n"
+      "xdotool mousemove --window $W $X $Y; sleep 0.2\n"
+      "xdotool click --repeat 2 --delay 60 1; w 'following' 1\n",
+      "plots at window pixel");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string& out = r.out;
+  const double pw = field(out, R"(pointer [0-9]+ [0-9]+ width ([0-9]+))");
+  const double px = field(out, R"(pointer ([0-9]+))");
+  const double x0 = field(out, R"(plots at window pixel ([0-9]+))");
+  ASSERT_GT(pw, 100) << out;
+  // The readout is the sample under the pointer: t = 4 s, to a pixel's worth of time.
+  const double tc = field(out, R"(plots cursor t ([0-9.]+))");
+  const double t_pointer = (px - x0) / pw * 20;
+  EXPECT_NEAR(tc, t_pointer, 20 / pw + 0.01) << out;
+  EXPECT_GT(field(out, R"(plots cursor t [0-9.]+ phi ([0-9.e+-]+))"), 0) << out;
+  // Three wheel notches zoom in about the pointer by 1.15 each.
+  std::vector<std::pair<double, double>> windows;
+  const std::regex win(R"(plots window ([-0-9.]+) ([-0-9.]+) s frozen)");
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), win); it != std::sregex_iterator();
+       ++it)
+    windows.emplace_back(std::stod((*it)[1]), std::stod((*it)[2]));
+  ASSERT_GE(windows.size(), 5u) << out;
+  EXPECT_NEAR(windows[0].first, 0, 1e-9) << out;  // frozen where it followed: [0, 20]
+  EXPECT_NEAR(windows[0].second, 20, 1e-9) << out;
+  const double f = std::pow(1.15, -3);
+  EXPECT_NEAR(windows[3].second - windows[3].first, 20 * f, 1e-3) << out;
+  EXPECT_NEAR(windows[3].first, t_pointer * (1 - f), 0.05) << out;
+  // The drag of 60 px to the left shows later times by 60 px worth, the width kept.
+  const auto& last = windows.back();
+  EXPECT_NEAR(last.second - last.first, 20 * f, 1e-3) << out;
+  EXPECT_NEAR(last.first - windows[3].first, 60 / pw * 20 * f, 0.02) << out;
+  // The CSV holds the samples of the window shown (the zoomed one).
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex(R"(plots CSV (\S+): ([0-9]+) samples)"))) << out;
+  const std::string csv = m[1];
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "t,phi,eta,e_norm,theta_r,v1,v3,u2,status");
+  long rows = 0;
+  while (std::getline(in, line)) {
+    const double t = std::stod(line);
+    EXPECT_GE(t, windows[3].first - 1e-6);
+    EXPECT_LE(t, windows[3].second + 1e-6);
+    ++rows;
+  }
+  EXPECT_EQ(rows, std::stol(m[2]));
+  EXPECT_GT(rows, 10);
+  fs::remove(csv);
+  // The PNG is the plots as drawn, the cursor line at the pointer (dark from top to bottom).
+  ASSERT_TRUE(std::regex_search(out, m, std::regex(R"(plots PNG (\S+):)"))) << out;
+  const cv::Mat png = cv::imread(m[1].str(), cv::IMREAD_COLOR);
+  fs::remove(m[1].str());
+  ASSERT_FALSE(png.empty()) << out;
+  EXPECT_NEAR(png.cols, pw + 70, 1) << out;
+  const auto dark_in_column = [&](int x) {
+    int n = 0;
+    for (int y = 0; y < png.rows; ++y) {
+      const cv::Vec3b c = png.at<cv::Vec3b>(y, x);
+      n += c[0] < 60 && c[1] < 60 && c[2] < 60;
+    }
+    return n;
+  };
+  const int cx = static_cast<int>(px - x0) + 58;
+  int at_cursor = 0;
+  for (int x = cx - 2; x <= cx + 2; ++x) at_cursor = std::max(at_cursor, dark_in_column(x));
+  EXPECT_GT(at_cursor, png.rows / 2) << "cursor column " << cx;
+  EXPECT_LT(dark_in_column(cx - 30), png.rows / 10);
+  // A double-click follows the run again.
+  EXPECT_NE(out.find("s following"), std::string::npos) << out;
+}
+
 // A serial port that does not exist: no robot is drawn, the status bar and the link panel say
 // so, and the GUI keeps running (the port is tried again in the background).
 TEST(GuiLink, AMissingPortDrawsNoRobotAndSaysSo) {

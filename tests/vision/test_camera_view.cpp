@@ -18,6 +18,7 @@
 #include "panservo/core/capabilities.hpp"
 #include "panservo/render/style.hpp"
 #include "panservo/render/views.hpp"
+#include "panservo/scene/trace.hpp"
 #include "render/render_test_util.hpp"
 
 namespace panservo::render {
@@ -238,6 +239,21 @@ TEST(CameraPanel, TheHeadlessGuiFlagsAnOccludedFrameLost) {
   std::printf("LOST red pixels: %ld occluded, %ld clear\n", red[0], red[1]);
   EXPECT_GT(red[0], 300);  // the LOST box and the red frame round the image
   EXPECT_EQ(red[1], 0);
+}
+
+// The GUI's prediction of a scene with a camera runs the plant with its own sensor: it would
+// otherwise stop at t = 0 with the landmark "lost", before the camera's first frame.
+TEST(CameraPanel, ThePredictionOfAVisionSceneRunsItsHorizon) {
+  const std::string dir = ::testing::TempDir() + "camera_ghost";
+  const panservo::test::CmdRun r =
+      gui(dir, kBin + " gui --headless --frames 4 --size 800x600 --scene " +
+                   scene_path("vision.toml") + " --dump-ghost ghost.csv");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const TraceFile g = read_trace_csv(dir + "/ghost.csv");
+  ASSERT_GT(g.rows.size(), 100u) << r.out;
+  const int t = g.column("t"), valid = g.column("valid");
+  EXPECT_GT(g.rows.back()[static_cast<std::size_t>(t)], 2.0);
+  for (const auto& row : g.rows) EXPECT_EQ(row[static_cast<std::size_t>(valid)], 1.0);
 }
 
 // Grey pixels of the synthetic camera's background (r = g = b in [95, 130]).

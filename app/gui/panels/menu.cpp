@@ -89,6 +89,13 @@ void GuiApp::menu_bar() {
     if (ImGui::MenuItem("Basin overlay", "B", sweep_ui_->basin_on)) set_basin(!sweep_ui_->basin_on);
     if (ImGui::MenuItem("Sweep panel", nullptr, sweep_ui_->open))
       show_sweep_panel(!sweep_ui_->open);
+    if (ImGui::BeginMenu("Plots")) {
+      if (ImGui::MenuItem("Freeze the time window", "Z", !plots_follow_))
+        plots_freeze(plots_follow_);
+      if (ImGui::MenuItem("Export the window's samples (CSV)", "Ctrl+D")) export_plots_csv();
+      if (ImGui::MenuItem("Export the plots (PNG)", "Ctrl+P")) plots_png_ = true;
+      ImGui::EndMenu();
+    }
     if (ImGui::MenuItem("Reset task view", "F"))
       for (LaneView& l : lanes_) l.view_set = false;
     ImGui::Separator();

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -181,7 +183,107 @@ void GuiApp::plots_panel() {
   const ImVec2 p = ImGui::GetCursorScreenPos(), a = ImGui::GetContentRegionAvail();
   plots_rect_ = {p.x * fb_scale_, p.y * fb_scale_, std::max(1.0f, a.x) * fb_scale_,
                  std::max(1.0f, a.y) * fb_scale_};
+  ImGui::InvisibleButton("plots", {std::max(1.0f, a.x), std::max(1.0f, a.y)});
+  plots_input(io);
   ImGui::End();
+}
+
+void GuiApp::plots_window(double* t0, double* t1) const {
+  if (!plots_follow_) {
+    *t0 = plots_t0_;
+    *t1 = plots_t1_;
+    return;
+  }
+  const double t = lanes_[0].snap.current.t;
+  *t0 = std::max(0.0, t - 20.0);
+  *t1 = std::max(20.0, t);
+}
+
+void GuiApp::plots_freeze(bool on) {
+  if (on) plots_window(&plots_t0_, &plots_t1_);
+  plots_follow_ = !on;
+  double t0, t1;
+  plots_window(&t0, &t1);
+  std::printf("gui: plots window %.4f %.4f s %s\n", t0, t1, on ? "frozen" : "following");
+  std::fflush(stdout);
+}
+
+// The plots' mouse: hover readout, wheel zoom about the pointer, drag pan, double-click to
+// follow the run again (pixel coordinates are framebuffer pixels).
+void GuiApp::plots_input(const ImGuiIO& io) {
+  double ax0, aw, t0, t1;
+  render::plot_time_axis(plots_rect_, &ax0, &aw);
+  plots_window(&t0, &t1);
+  plots_cursor_ = std::numeric_limits<double>::quiet_NaN();
+  if (aw < 20 || !(t1 > t0)) return;
+  const double mx = io.MousePos.x * fb_scale_;
+  const double tm = t0 + (mx - ax0) / aw * (t1 - t0);  // the time under the pointer
+  const bool over = ImGui::IsItemHovered() && mx >= ax0 && mx <= ax0 + aw;
+  if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    plots_freeze(false);
+    return;
+  }
+  const auto set_window = [&](double a, double b) {
+    // Not before the run's start, at least 50 ms wide.
+    if (b - a < 0.05) a = (a + b) / 2 - 0.025, b = a + 0.05;
+    if (a < 0) b -= a, a = 0;
+    plots_t0_ = a;
+    plots_t1_ = b;
+    plots_follow_ = false;
+    std::printf("gui: plots window %.4f %.4f s frozen\n", a, b);
+    std::fflush(stdout);
+  };
+  if (over && io.MouseWheel != 0) {  // zoom about the time under the pointer
+    const double f = std::pow(1.15, -static_cast<double>(io.MouseWheel));
+    set_window(tm - (tm - t0) * f, tm + (t1 - tm) * f);
+  } else if (ImGui::IsItemActive() && io.MouseDelta.x != 0) {  // drag: pan
+    const double dt = -io.MouseDelta.x * fb_scale_ / aw * (t1 - t0);
+    set_window(t0 + dt, t1 + dt);
+  }
+  if (!over) return;
+  plots_cursor_ = tm;
+  // The readout on standard output, each time the pointer reaches another sample.
+  if (const Sample* q = render::plot_sample_at(lanes_[0].snap, t0, t1, tm);
+      q && q->t != plots_told_) {
+    plots_told_ = q->t;
+    std::printf(
+        "gui: plots cursor t %.4f phi %.6g eta %.6g |e| %.6g theta_r %.6g v1 %.6g v3 %.6g u2 "
+        "%.6g\n",
+        q->t, q->out.phi, q->out.eta, q->out.e.norm(), q->out.theta_r, q->out.cmd.v1, q->out.cmd.v3,
+        q->out.cmd.u2);
+    std::fflush(stdout);
+  }
+}
+
+bool GuiApp::export_plots_csv() {
+  char name[64];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(name, sizeof name, "panservo-plots-%Y%m%d-%H%M%S.csv", std::localtime(&now));
+  double t0, t1;
+  plots_window(&t0, &t1);
+  std::FILE* f = std::fopen(name, "w");
+  if (!f) {
+    refuse(std::string("cannot write ") + name);
+    return false;
+  }
+  std::fprintf(f, "t,phi,eta,e_norm,theta_r,v1,v3,u2,status\n");
+  long n = 0;
+  for (const Sample& q : lanes_[0].snap.trace) {
+    if (q.t < t0 || q.t > t1) continue;
+    std::fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s\n", q.t, q.out.phi, q.out.eta,
+                 q.out.e.norm(), q.out.theta_r, q.out.cmd.v1, q.out.cmd.v3, q.out.cmd.u2,
+                 to_string(q.out.status));
+    ++n;
+  }
+  const bool ok = std::fclose(f) == 0;
+  if (!ok) {
+    refuse(std::string("cannot write ") + name);
+    return false;
+  }
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "plots CSV %s: %ld samples, t %.3f to %.3f s", name, n, t0, t1);
+  notify(Level::info, buf);
+  return true;
 }
 
 void GuiApp::draw_views(int fb_w, int fb_h) {
@@ -253,8 +355,9 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
   // The same views, found by name, as panservo render --view draws them.
   render::ViewOptions vo;
   const double t = lanes_[0].snap.current.t;
-  vo.plots.t_min = std::max(0.0, t - 20.0);
-  vo.plots.t_max = std::max(20.0, t);
+  plots_window(&vo.plots.t_min, &vo.plots.t_max);
+  vo.plots.cursor_t = plots_cursor_;
+  if (!plots_follow_) vo.plots.note = "frozen: Z or double-click to follow the run";
   render::view_named("image").draw(*renderer_, image_rect_, lanes_[0].snap, vo);
   vo.plots.saturated = lanes_[0].saturated;
   for (const RunEvent& e : lanes_[0].events)

@@ -3,6 +3,7 @@
 // views by name: views.hpp.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -106,7 +107,18 @@ struct PlotOptions {
   std::vector<double> eta_rises;
   // A predicted run (the GUI's prediction) drawn dashed over the same series; not owned.
   const std::vector<Sample>* predicted = nullptr;
+  // The pointer's time over the plots (NaN: not over them): a cursor line at the nearest
+  // sample (plot_sample_at), its values in each panel and its time on the time axis.
+  double cursor_t = std::numeric_limits<double>::quiet_NaN();
+  // A note at the right of the title row ("frozen ..."); empty: none.
+  std::string note;
 };
+
+// The time axis of a plots view drawn into r: the data area's left edge and width [pixels].
+void plot_time_axis(const Rect& r, double* x0, double* w);
+// The sample of s.trace nearest to time t among those in [t0, t1] with a valid output (the
+// one the hover readout shows); nullptr when there is none.
+const Sample* plot_sample_at(const Snapshot& s, double t0, double t1, double t);
 
 // The rectangles of the "all" layout (task view left, image view and plots right; with a
 // camera, the camera view beside the image view, and camera is empty without).
