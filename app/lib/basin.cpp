@@ -10,12 +10,6 @@ namespace panservo {
 
 namespace {
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
 bool finite_range(double lo, double hi) {
   return std::isfinite(lo) && std::isfinite(hi) && lo < hi;
 }
@@ -40,8 +34,9 @@ std::string BasinMap::csv() const {
   std::string out = "p1,p2,theta,alpha,outcome,settling_time,final_error,landmark_lost\n";
   const std::size_t nx = p1s.size();
   for (std::size_t k = 0; k < outcome.size(); ++k) {
-    out += num(p1s[k % nx]) + "," + num(p2s[k / nx]) + "," + num(theta) + "," + num(alpha) + "," +
-           to_string(outcome[k]) + "," + num(settling_time[k]) + "," + num(final_error[k]) + "," +
+    out += format_number(p1s[k % nx]) + "," + format_number(p2s[k / nx]) + "," +
+           format_number(theta) + "," + format_number(alpha) + "," + to_string(outcome[k]) + "," +
+           format_number(settling_time[k]) + "," + format_number(final_error[k]) + "," +
            std::to_string(landmark_lost[k]) + "\n";
   }
   return out;
@@ -67,9 +62,10 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
       std::abs(map.alpha) > 100)
     throw SceneError("basin: theta and alpha must be finite angles [rad], |angle| <= 100");
   if (!(spec.max_phi >= 0 && spec.max_phi <= 1))
-    throw SceneError("basin: max_phi must be in [0, 1], not " + num(spec.max_phi));
+    throw SceneError("basin: max_phi must be in [0, 1], not " + format_number(spec.max_phi));
   if (!(spec.tolerance >= 1e-6 && spec.tolerance <= 10))
-    throw SceneError("basin: the tolerance must be in [1e-6, 10] m, not " + num(spec.tolerance));
+    throw SceneError("basin: the tolerance must be in [1e-6, 10] m, not " +
+                     format_number(spec.tolerance));
 
   const int nx = spec.nx, ny = spec.ny;
   for (int i = 0; i < nx; ++i) map.p1s.push_back(x0 + (x1 - x0) * i / (nx - 1));
@@ -93,7 +89,8 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
     sweep_spec.start_list.push_back(x);
   }
   if (sweep_spec.start_list.empty())
-    throw SceneError("basin: no point of the grid is in V with phi <= " + num(spec.max_phi));
+    throw SceneError("basin: no point of the grid is in V with phi <= " +
+                     format_number(spec.max_phi));
   const Sweep sweep(base, sweep_spec);
 
   std::vector<RunMetrics> runs(sweep_spec.start_list.size());

@@ -11,13 +11,6 @@ namespace panservo {
 
 namespace {
 
-std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
 // Consecutive draws outside V (or above max_phi) after which the box counts as empty.
 constexpr int kMaxTries = 100000;
 
@@ -69,13 +62,15 @@ const CertifySpec& checked(const CertifySpec& spec) {
     throw SceneError("--grid " + std::to_string(spec.cols) + "x" + std::to_string(spec.rows) +
                      ": N and M must be in 1..1000");
   if (!(spec.eta_level >= 0) || !std::isfinite(spec.eta_level))
-    throw SceneError("--eta-level " + num(spec.eta_level) + ": must be a finite number >= 0");
+    throw SceneError("--eta-level " + format_number(spec.eta_level) +
+                     ": must be a finite number >= 0");
   if (!(spec.max_phi > 0 && spec.max_phi <= 1))
-    throw SceneError("--max-phi " + num(spec.max_phi) + ": must be in (0, 1]");
+    throw SceneError("--max-phi " + format_number(spec.max_phi) + ": must be in (0, 1]");
   if (!(spec.max_speed >= 0 && spec.max_speed <= 100))
-    throw SceneError("--max-speed " + num(spec.max_speed) + ": must be in [0, 100]");
+    throw SceneError("--max-speed " + format_number(spec.max_speed) + ": must be in [0, 100]");
   if (!(spec.max_pan_rate >= 0 && spec.max_pan_rate <= 100))
-    throw SceneError("--max-pan-rate " + num(spec.max_pan_rate) + ": must be in [0, 100]");
+    throw SceneError("--max-pan-rate " + format_number(spec.max_pan_rate) +
+                     ": must be in [0, 100]");
   return spec;
 }
 
@@ -125,7 +120,7 @@ Certify::Certify(const Scene& scene, const CertifySpec& spec)
     : scene_(scene), spec_(checked(spec)), controller_(make_controller(scene)) {
   const Vec3 g = scene_.nf.z_goal;
   if (!(g[1] < 0))
-    throw SceneError("goal.p: p2 = " + num(g[1]) +
+    throw SceneError("goal.p: p2 = " + format_number(g[1]) +
                      " is not in front of the beacon (V needs p2 < 0)");
   box_ = {g[0] - 3, g[0] + 3, g[1] - 3, 0.0, -kPi / 2, kPi / 2};
   // Refuse a box (or a max_phi) that holds no state of V before any work: one try.
@@ -133,7 +128,7 @@ Certify::Certify(const Scene& scene, const CertifySpec& spec)
   Vec3 z;
   long long draws = 0;
   if (!draw_z(probe, scene_, box_, spec_.max_phi, z, draws))
-    throw SceneError("no state of V with phi <= " + num(spec_.max_phi) + " in " +
+    throw SceneError("no state of V with phi <= " + format_number(spec_.max_phi) + " in " +
                      std::to_string(kMaxTries) + " draws of the box");
   controller_.reset();
 }
@@ -151,7 +146,7 @@ CertifyResult Certify::run(const std::function<void(const CertifySample&)>& each
     s.index = i;
     Vec3 z;
     if (!draw_z(rng, scene_, box_, spec_.max_phi, z, res.draws))
-      throw SceneError("no state of V with phi <= " + num(spec_.max_phi) + " in " +
+      throw SceneError("no state of V with phi <= " + format_number(spec_.max_phi) + " in " +
                        std::to_string(kMaxTries) + " draws of the box");
     s.x.p1 = z[0];
     s.x.p2 = z[1];
@@ -216,13 +211,13 @@ std::string Certify::csv_row(const CertifySample& s) {
   const EtaRate& r = s.r;
   for (double v : {s.x.p1, s.x.p2, s.x.theta, s.x.alpha, s.x.u1, s.x.alphadot}) {
     row += ',';
-    row += num(v);
+    row += format_number(v);
   }
   row += s.aligned ? ",1" : ",0";
   for (double v :
        {r.theta_r, r.phi, r.eta0, r.eta1, r.eta, r.eta0dot, r.eta1dot, r.etadot, r.fore, r.pan}) {
     row += ',';
-    row += num(v);
+    row += format_number(v);
   }
   return row;
 }
@@ -234,11 +229,12 @@ std::string Certify::map_csv(const CertifyResult& r) const {
   for (int row = 0; row < spec_.rows; ++row)
     for (int col = 0; col < spec_.cols; ++col) {
       const CertifyCell& cell = r.map[static_cast<std::size_t>(row) * spec_.cols + col];
-      out += std::to_string(col) + "," + std::to_string(row) + "," + num(box_.p1_lo + col * w) +
-             "," + num(box_.p1_lo + (col + 1) * w) + "," + num(box_.p2_lo + row * h) + "," +
-             num(box_.p2_lo + (row + 1) * h) + "," + std::to_string(cell.count) + "," +
+      out += std::to_string(col) + "," + std::to_string(row) + "," +
+             format_number(box_.p1_lo + col * w) + "," + format_number(box_.p1_lo + (col + 1) * w) +
+             "," + format_number(box_.p2_lo + row * h) + "," +
+             format_number(box_.p2_lo + (row + 1) * h) + "," + std::to_string(cell.count) + "," +
              std::to_string(cell.positive) + "," +
-             (cell.count > 0 ? num(cell.max_etadot) : std::string("nan")) + "\n";
+             (cell.count > 0 ? format_number(cell.max_etadot) : std::string("nan")) + "\n";
     }
   return out;
 }

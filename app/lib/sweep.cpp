@@ -21,19 +21,19 @@ std::uint64_t mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+std::string format_number(double v) {
+  if (std::isnan(v)) return "nan";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
 namespace {
 
 // Appends ",text" (a CSV cell).
 void add_cell(std::string& out, const std::string& text) {
   out += ',';
   out += text;
-}
-
-std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
 }
 
 // The image's distance to the boundary of I: min(1 + y1, y2 - y1, y3 - y2, 1 - y3).
@@ -73,7 +73,7 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
     for (int i = 0; i < spec_.starts; ++i) {
       for (int tries = 0;; ++tries) {
         if (tries > 100000)
-          throw SceneError("--starts: no start in V with phi <= " + num(spec_.max_phi) +
+          throw SceneError("--starts: no start in V with phi <= " + format_number(spec_.max_phi) +
                            " in 100000 draws");
         BodyState x;
         x.p1 = g[0] - 2.0 + 4.0 * u(rng);
@@ -230,7 +230,7 @@ std::string cell_values(const std::vector<GridAxis>& axes, std::uint64_t cell) {
     const double v = values[k].second;
     add_cell(out, info.type == ParamType::choice
                       ? std::string(info.choices[static_cast<std::size_t>(v)])
-                      : num(v));
+                      : format_number(v));
   }
   return out;
 }
@@ -254,15 +254,15 @@ std::string Sweep::runs_row(const RunMetrics& m) const {
   add_cell(r, std::to_string(m.cell));
   r += cell_values(spec_.axes, m.cell);
   add_cell(r, std::to_string(m.start));
-  for (double v : {m.x0.p1, m.x0.p2, m.x0.theta, m.x0.alpha}) add_cell(r, num(v));
+  for (double v : {m.x0.p1, m.x0.p2, m.x0.theta, m.x0.alpha}) add_cell(r, format_number(v));
   add_cell(r, std::to_string(m.seed));
   add_cell(r, m.converged ? "1" : "0");
   for (double v : {m.settling_time, m.final_error, m.final_alpha_error, m.max_phi, m.max_eta_rise})
-    add_cell(r, num(v));
+    add_cell(r, format_number(v));
   add_cell(r, std::to_string(m.landmark_lost));
-  add_cell(r, num(m.saturated_share));
-  for (const double v : m.saturated_by_kind) add_cell(r, num(v));
-  for (double v : {m.effort, m.min_margin, m.t_end}) add_cell(r, num(v));
+  add_cell(r, format_number(m.saturated_share));
+  for (const double v : m.saturated_by_kind) add_cell(r, format_number(v));
+  for (double v : {m.effort, m.min_margin, m.t_end}) add_cell(r, format_number(v));
   return r;
 }
 
@@ -275,8 +275,8 @@ std::string Sweep::manifest() const {
   m += "version = 1\nscene = " + std::to_string(scene_hash_) + "\ngrid =";
   for (const GridAxis& a : spec_.axes) m += " " + a.spec;
   m += "\nstarts = " + std::to_string(spec_.starts) + "\nseeds = " + std::to_string(spec_.seeds) +
-       "\nseed = " + std::to_string(spec_.seed) + "\nmax_phi = " + num(spec_.max_phi) +
-       "\ntolerance = " + num(spec_.tolerance) + "\nruns = " + std::to_string(runs_) +
+       "\nseed = " + std::to_string(spec_.seed) + "\nmax_phi = " + format_number(spec_.max_phi) +
+       "\ntolerance = " + format_number(spec_.tolerance) + "\nruns = " + std::to_string(runs_) +
        "\nshards = " + std::to_string(spec_.shards) + "\nshard = " + std::to_string(spec_.shard) +
        "\n";
   return m;
@@ -318,7 +318,7 @@ std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMe
     add_cell(out, std::to_string(runs.size()));
     for (double v : {ok, p, std::max(0.0, c - h), std::min(1.0, c + h), lost / n, q(0.5), q(0.9),
                      worst, eta, effort / n})
-      add_cell(out, num(v));
+      add_cell(out, format_number(v));
     out += '\n';
   }
   return out;

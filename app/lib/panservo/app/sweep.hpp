@@ -19,6 +19,9 @@ namespace panservo {
 
 // SplitMix64: the 64-bit mix seeds are derived with (sweeps, certify).
 std::uint64_t mix(std::uint64_t x);
+// A number as the studies' CSV files write it: %.10g, "nan" for NaN (runs.csv, basin.csv,
+// certify's tables).
+std::string format_number(double v);
 
 struct SweepSpec {
   std::vector<GridAxis> axes;
