@@ -66,14 +66,9 @@ class Loop {
   void before_frame(long frame, float fb_scale) {
     if (script_) script_->apply(frame, ImGui::GetIO(), app_, fb_scale);
   }
-  // After the frame is drawn into the bound framebuffer: captures.
-  void after_frame(int fb_w, int fb_h, bool last) {
-    if (app_.screenshot_requested()) {
-      const std::string path =
-          "panservo-screenshot-" + stamp() + "-" + std::to_string(shots_++) + ".png";
-      render::write_png_rgb(path, read_window(fb_w, fb_h).data(), fb_w, fb_h);
-      std::printf("gui: screenshot %s\n", path.c_str());
-    }
+  // After the views are drawn, before ImGui's windows: the plots' export, without the
+  // buttons or windows over them.
+  void after_views(int fb_w, int fb_h) {
     if (render::Rect r; app_.plots_png_requested(&r)) {  // the plots' pixels of this frame
       const int x0 = std::clamp(static_cast<int>(std::lround(r.x)), 0, fb_w - 1);
       const int y0 = std::clamp(static_cast<int>(std::lround(r.y)), 0, fb_h - 1);
@@ -90,6 +85,15 @@ class Loop {
       render::write_png_rgb(path, px.data(), w, h);
       app_.notify(Level::info, "plots PNG " + path + ": " + std::to_string(w) + "x" +
                                    std::to_string(h) + " pixels");
+    }
+  }
+  // After the frame is drawn into the bound framebuffer: captures.
+  void after_frame(int fb_w, int fb_h, bool last) {
+    if (app_.screenshot_requested()) {
+      const std::string path =
+          "panservo-screenshot-" + stamp() + "-" + std::to_string(shots_++) + ".png";
+      render::write_png_rgb(path, read_window(fb_w, fb_h).data(), fb_w, fb_h);
+      std::printf("gui: screenshot %s\n", path.c_str());
     }
     if (app_.recording() && !writer_) {
       render::FrameWriter::Options fo;
@@ -194,6 +198,7 @@ int run_gui(const Options& o) {
       ImGui::Render();
       win->bind();
       app.draw_views(sz.w, sz.h);
+      loop.after_views(sz.w, sz.h);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       glFinish();
       app.frame_time(

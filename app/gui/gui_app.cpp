@@ -85,8 +85,7 @@ void GuiApp::rebuild_sim() {
       SceneEditor::Hooks{[this] { push_gains_to_robot(); }, [this] { ghost_dirty_ = true; }});
   trace_recording_ = false;
   lost_seen_.clear();
-  sat_seen_.clear();
-  sat_told_at_.clear();
+  sat_bursts_.clear();
   find_robot();
   if (!opts_.lockstep) sim_->start();
   ghost_dirty_ = true;
@@ -139,6 +138,7 @@ void GuiApp::pull() {
       l.snap.current.valid = false;
     }
     l.snap.slab_poses = l.state.slab_poses;
+    l.snap.limits = l.state.limits;
     l.snap.nf = l.scene.nf;
     l.snap.controller = l.scene.controller;
   }
@@ -147,10 +147,9 @@ void GuiApp::pull() {
 
 // Landmark losses, saturation onsets and link events become messages of the session.
 void GuiApp::watch_events() {
-  const double now = ImGui::GetTime();
+  constexpr double kSatBurstGap = 2.0;  // [s] of simulated time without saturation
   lost_seen_.resize(lanes_.size(), 0);
-  sat_seen_.resize(lanes_.size());
-  sat_told_at_.resize(lanes_.size(), -1e9);
+  sat_bursts_.resize(lanes_.size());
   for (int i = 0; i < lanes(); ++i) {
     const LaneState& st = lanes_[i].state;
     const std::string who = lanes() > 1 ? "lane " + std::to_string(i + 1) + ": " : "";
@@ -164,17 +163,31 @@ void GuiApp::watch_events() {
       notify(Level::warning, buf);
       lost_seen_[i] = st.stats.landmark_lost;
     }
-    // A saturation is told when it starts: a new kind, or the same after 2 s without any (it
-    // may chatter every tick).
+    // A burst of saturation is told once, when it starts (it may chatter every tick and
+    // alternate between limits); when it ends, one line in the log sums it up.
+    SatBurst& b = sat_bursts_[i];
+    const double t = st.current.t;
+    if (b.open && (t < b.last || t - b.last > kSatBurstGap)) {  // ended, or a reset
+      std::string kinds;
+      for (const std::string& k : b.kinds) kinds += (kinds.empty() ? "" : ", ") + k;
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%ssaturated from t = %.2f to %.2f s: %s", who.c_str(), b.t0,
+                    b.last, kinds.c_str());
+      notify(Level::info, buf);
+      b = SatBurst{};
+    }
     if (!st.saturated.empty()) {
-      if (st.saturated != sat_seen_[i] || now - sat_told_at_[i] > 2) {
+      if (!b.open) {
         char buf[160];
         std::snprintf(buf, sizeof buf, "%scommand saturates: %s at t = %.2f s", who.c_str(),
-                      st.saturated.c_str(), st.current.t);
+                      st.saturated.c_str(), t);
         notify(Level::warning, buf);
+        b.open = true;
+        b.t0 = t;
       }
-      sat_seen_[i] = st.saturated;
-      sat_told_at_[i] = now;
+      if (std::find(b.kinds.begin(), b.kinds.end(), st.saturated) == b.kinds.end())
+        b.kinds.push_back(st.saturated);
+      b.last = t;
     }
   }
   if (link_)
@@ -292,11 +305,15 @@ std::string GuiApp::summary() {
                 "(%.4f, %.4f, %.4f) | start (%.4f, %.4f, %.4f) | k0 %g k1 %g eps_angle %g | "
                 "ghost %zu points | frame time median %.1f ms",
                 frames_, t, std::hypot(x.p1 - x0.p1, x.p2 - x0.p2), goal[0], goal[1], goal[2],
-                x0.p1, x0.p2, x0.theta, g.k0, g.k1, g.eps_angle, ghost_samples_.size(),
+                x0.p1, x0.p2, x0.theta, g.k0, g.k1, g.eps_angle, lanes_[0].ghost.samples.size(),
                 frame_time_median(true));
   std::string out = buf;
   out += " | ticks " + std::to_string(ticks) + " | lanes " + std::to_string(lanes()) +
          " | backend " + backend;
+  if (lanes() > 1) {
+    out += " | lane ghosts";
+    for (const LaneView& l : lanes_) out += " " + std::to_string(l.ghost.samples.size());
+  }
   out += robot_summary();
   // What the last frame drew, to compare with the simulation's state above.
   const Sample& d = lanes_[0].snap.current;
@@ -364,9 +381,10 @@ void GuiApp::build(float fb_scale) {
 
   interactive_ = dragging_ == 1 || ImGui::IsAnyItemActive();
   if (settings_.ghost &&
-      (ghost_dirty_ || settings_.ghost_from_now || (ghost_coarse_ && !interactive_)))
+      (ghost_dirty_ || settings_.ghost_from_now || (lanes_[0].ghost.coarse && !interactive_)))
     predict(interactive_);
-  if (!settings_.ghost) ghost_samples_.clear();
+  if (!settings_.ghost)
+    for (LaneView& l : lanes_) l.ghost = Prediction{};
   basin_update(false);
 }
 

@@ -49,6 +49,16 @@ struct LogLine {
   std::string text;
 };
 
+// A lane's predicted run (the "ghost"): the closed loop run ahead with its parameters.
+struct Prediction {
+  std::vector<Sample> samples;
+  bool coarse = false;  // the drag preview (the ideal plant at a coarser step)
+  std::string why;      // why it stops short of the horizon (empty: it does not)
+  std::string plant;    // the plant that predicted
+  int saturated = 0;    // predicted ticks on which a command hits a limit
+  long steps = 0;       // predicted ticks
+};
+
 // One compared configuration as the UI sees it.
 struct LaneView {
   std::string label;
@@ -60,6 +70,7 @@ struct LaneView {
   render::Rect rect;             // task view rectangle this frame (framebuffer pixels)
   std::vector<RunEvent> events;  // this run's saturations, landmark losses, eta rises
   std::vector<std::pair<double, double>> saturated;  // this run's saturated intervals [s]
+  Prediction ghost;
 };
 
 class GuiApp {
@@ -193,7 +204,8 @@ class GuiApp {
 
   void refuse(const std::string& why);
   void refuse_if(const std::string& why);  // when not empty
-  void predict(bool coarse);
+  void predict(bool coarse);               // every lane's
+  void predict_lane(LaneView& l, bool coarse);
   static constexpr double kCoarseDt = 0.005;  // the preview's step while dragging [s]
 
   Scene base_;  // the scene as opened (comparison lanes derive from it)
@@ -206,16 +218,10 @@ class GuiApp {
 
   render::Rect image_rect_, plots_rect_;
   float fb_scale_ = 1;
-  std::vector<Sample> ghost_samples_;
-  bool ghost_dirty_ = true;
-  bool ghost_coarse_ = false;  // the ghost shown is the drag preview
-  std::string ghost_why_;      // why the prediction stops short of the horizon (empty: it does not)
-  int ghost_saturated_ = 0;    // predicted ticks on which a command hits a limit
-  std::string ghost_plant_;    // the plant that predicted
-  long ghost_steps_ = 0;       // predicted ticks
-  bool interactive_ = false;   // a slider or the goal is being dragged
-  int dragging_ = 0;           // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
-  int drag_lane_ = 0;          // the task view the drag started in
+  bool ghost_dirty_ = true;   // the lanes' predictions are out of date
+  bool interactive_ = false;  // a slider or the goal is being dragged
+  int dragging_ = 0;          // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
+  int drag_lane_ = 0;         // the task view the drag started in
   int goal_drags_ = 0, start_drags_ = 0, shoves_ = 0;  // drags begun, by what they moved
   bool quit_ = false, screenshot_ = false, recording_ = false;
   bool plots_follow_ = true, plots_png_ = false;
@@ -225,10 +231,16 @@ class GuiApp {
   std::string message_;  // last refusal or error, shown in the status bar until dismissed
   std::vector<LogLine> log_;
   bool log_open_ = false;
-  LinkStats link_stats_;               // lane 1's link now (when it has one), read once a frame
-  std::vector<int> lost_seen_;         // per lane: landmark losses already told
-  std::vector<std::string> sat_seen_;  // per lane: the saturation last told
-  std::vector<double> sat_told_at_;    // per lane: when [ImGui s]
+  LinkStats link_stats_;        // lane 1's link now (when it has one), read once a frame
+  std::vector<int> lost_seen_;  // per lane: landmark losses already told
+  // Per lane: the burst of saturation going on (ticks that saturate with less than 2 s of
+  // simulated time between them), told once when it starts and summed up when it ends.
+  struct SatBurst {
+    std::vector<std::string> kinds;  // in the order first seen
+    double t0 = 0, last = 0;         // its first and latest saturated instants [s]
+    bool open = false;
+  };
+  std::vector<SatBurst> sat_bursts_;
   double message_time_ = 0;
   std::string open_path_, save_path_;
   bool open_popup_ = false, save_popup_ = false;

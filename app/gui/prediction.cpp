@@ -54,29 +54,29 @@ std::string run_ahead(Runner& run, double horizon, double t0, int* saturated_tic
 // the ideal plant, while a slider or the goal is being dragged, it steps at 5 ms (a preview,
 // about 2.5 times cheaper); once the drag ends it runs again at the scene's dt.
 void GuiApp::predict(bool coarse) {
-  const LaneView& l = lanes_[0];
+  for (LaneView& l : lanes_) predict_lane(l, coarse);
+  ghost_dirty_ = false;
+}
+
+void GuiApp::predict_lane(LaneView& l, bool coarse) {
   const Scene& s = l.scene;
   BodyState start = s.initial;
   const bool from_now = settings_.ghost_from_now && l.state.current.t > 0;
   if (from_now) start = l.state.current.x;
   const double t0 = from_now ? l.state.current.t : 0.0;
-  ghost_samples_.clear();
-  ghost_dirty_ = false;
-  ghost_why_.clear();
-  ghost_saturated_ = 0;
+  Prediction& g = l.ghost;
+  g = Prediction{};
   if (!start.z().allFinite() || !in_visible_set(s.sensor, start.z())) {
-    ghost_why_ = "no prediction: the start is outside the visible set";
+    g.why = "no prediction: the start is outside the visible set";
     return;
   }
-  int sat = 0;
-  CollectSink sink(ghost_samples_);
+  CollectSink sink(g.samples);
   // A live robot or a recording has no model of its own: the ideal plant predicts for it.
   // While a drag goes on, the ideal plant previews (a Box2D run costs tens of ms a frame);
   // the scene's back-end predicts again when it ends.
   const bool own = opts_.robot.empty() && s.sim.plant != "ideal";
-  ghost_plant_ = own && !coarse ? s.sim.plant : "ideal";
+  g.plant = own && !coarse ? s.sim.plant : "ideal";
   if (own && !coarse) {
-    ghost_coarse_ = false;
     Scene ps = s;
     ps.initial = start;
     // A camera in front of the plant (docs/vision.md) is not part of what is predicted: its
@@ -87,35 +87,35 @@ void GuiApp::predict(bool coarse) {
       Session sess(ps, "", editor_->upsilon2());
       Runner& run = sess.runner();
       run.add_sink(&sink);
-      ghost_why_ = run_ahead(run, settings_.ghost_horizon, t0, &sat);
+      g.why = run_ahead(run, settings_.ghost_horizon, t0, &g.saturated);
       run.finish();
-      ghost_steps_ = run.stats().ticks;
+      g.steps = run.stats().ticks;
     } catch (const std::exception& e) {
-      ghost_why_ = std::string("no prediction: ") + e.what();
+      g.why = std::string("no prediction: ") + e.what();
     }
   } else {
-    ghost_coarse_ = coarse && (own || s.sim.dt < kCoarseDt);
-    const double dt = ghost_coarse_ ? std::max(kCoarseDt, s.sim.dt) : s.sim.dt;
+    g.coarse = coarse && (own || s.sim.dt < kCoarseDt);
+    const double dt = g.coarse ? std::max(kCoarseDt, s.sim.dt) : s.sim.dt;
     Controller ctl(s.sensor, s.nf, s.controller, editor_->upsilon2());
     IdealPlant plant(s.sensor, start);
     const int stride = std::max(1, static_cast<int>(std::lround(s.sim.sample_every / dt)));
     Runner runner(plant, ctl, dt, stride);
     runner.add_sink(&sink);
-    ghost_why_ = run_ahead(runner, settings_.ghost_horizon, t0, &sat);
+    g.why = run_ahead(runner, settings_.ghost_horizon, t0, &g.saturated);
     runner.finish();
-    ghost_steps_ = runner.stats().ticks;
+    g.steps = runner.stats().ticks;
   }
-  ghost_saturated_ = sat;
   if (from_now)
-    for (Sample& g : ghost_samples_) g.t += t0;
+    for (Sample& q : g.samples) q.t += t0;
 }
 
 void GuiApp::dump_ghost(const std::string& path) {
-  if (ghost_dirty_ || ghost_coarse_ || ghost_samples_.empty()) predict(false);
+  const Prediction& g = lanes_[0].ghost;
+  if (ghost_dirty_ || g.coarse || g.samples.empty()) predict(false);
   IdealPlant columns(lanes_[0].scene.sensor);
   CsvTraceWriter csv(path, columns);
   // The columns of the ideal plant (a Box2D prediction's extras are not written).
-  for (const Sample& g : ghost_samples_) csv.on_sample(g);
+  for (const Sample& q : g.samples) csv.on_sample(q);
   csv.flush();
 }
 

@@ -291,6 +291,7 @@ void SimThread::publish() {
     s.stats = l.session->runner().stats();
     s.slab_poses.resize(b.movable_count());
     for (int k = 0; k < b.movable_count(); ++k) s.slab_poses[k] = b.movable_pose(k);
+    s.limits = b.command_limits();
     const char* sat = b.saturated();
     s.saturated = sat ? sat : "";
     s.sat_ticks = l.sat_ticks;

@@ -73,6 +73,7 @@ struct LaneState {
   // The back-end's limits and, this run, on how many ticks the command hit each.
   std::vector<std::string> sat_kinds;
   std::vector<std::int64_t> sat_ticks;
+  CommandLimits limits;  // now, in the commands' units
   int generation = 0;
   // The back-end's live parameters (table entries it takes) and their values now.
   std::vector<std::pair<const ParamInfo*, double>> params;

@@ -19,8 +19,10 @@ std::vector<std::string>* g_dropped = nullptr;
 
 // Dear ImGui 1.86 sees a key as the state of KeysDown at each NewFrame, so a press and its
 // release delivered by one glfwPollEvents (a quick tap, or xdotool's) would never be seen down.
-// Key events go through this queue instead: each key changes at most once per frame; later
-// events of that key (and everything after them, to keep the order) wait for the next frames.
+// Key events go through this queue instead: each key changes at most once per frame, and a
+// release waits for a frame in which no key went down, so a chord is seen whole even when its
+// modifier is let go first (xdotool's Ctrl+D: Ctrl down, D down, Ctrl up, D up). Later events
+// (and everything after them, to keep the order) wait for the next frames.
 struct KeyEvent {
   GLFWwindow* w;
   int key, scancode, action, mods;
@@ -28,31 +30,29 @@ struct KeyEvent {
 struct KeyQueue {
   std::deque<KeyEvent> pending;
   std::vector<int> touched;  // keys changed this frame
-  bool touch(int key) {
-    if (std::find(touched.begin(), touched.end(), key) != touched.end()) return false;
-    touched.push_back(key);
+  bool pressed = false;      // a key went down this frame
+  // Delivers e if it may change the keys this frame.
+  bool offer(const KeyEvent& e) {
+    if (e.action != GLFW_REPEAT) {
+      if (e.action == GLFW_RELEASE && pressed) return false;
+      if (std::find(touched.begin(), touched.end(), e.key) != touched.end()) return false;
+      touched.push_back(e.key);
+      pressed = pressed || e.action == GLFW_PRESS;
+    }
+    ImGui_ImplGlfw_KeyCallback(e.w, e.key, e.scancode, e.action, e.mods);
     return true;
   }
-  void deliver(const KeyEvent& e) {
-    ImGui_ImplGlfw_KeyCallback(e.w, e.key, e.scancode, e.action, e.mods);
-  }
-  // At the start of a frame's poll: what waited, as far as each key may change once.
+  // At the start of a frame's poll: what waited, as far as the rules let it.
   void next_frame() {
     touched.clear();
-    while (!pending.empty() &&
-           (pending.front().action == GLFW_REPEAT || touch(pending.front().key))) {
-      deliver(pending.front());
-      pending.pop_front();
-    }
+    pressed = false;
+    while (!pending.empty() && offer(pending.front())) pending.pop_front();
   }
 } g_keys;
 
 void on_key(GLFWwindow* w, int key, int scancode, int action, int mods) {
   const KeyEvent e{w, key, scancode, action, mods};
-  if (g_keys.pending.empty() && (action == GLFW_REPEAT || g_keys.touch(key)))
-    g_keys.deliver(e);
-  else
-    g_keys.pending.push_back(e);
+  if (!g_keys.pending.empty() || !g_keys.offer(e)) g_keys.pending.push_back(e);
 }
 
 void on_drop(GLFWwindow*, int n, const char** paths) {

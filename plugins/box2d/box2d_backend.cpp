@@ -69,8 +69,17 @@ constexpr const char* kExtraNames[] = {
     "dist_fx",  // disturbance force on the body, world frame [N]
     "dist_fy",
     "dist_tau",  // disturbance torque [N m]
+    "sat",       // the limit the tick's command hit: 1 + its index in kSaturationKinds, 0 none
+    // Share of the run's ticks so far on which the command hit each limit.
+    "sat_drive_force",
+    "sat_traction",
+    "sat_pan_torque",
+    "sat_yaw_traction",
+    "sat_yaw_torque",
 };
 constexpr int kExtraCount = static_cast<int>(sizeof(kExtraNames) / sizeof(kExtraNames[0]));
+static_assert(kExtraCount == 10 + Box2dBackend::kSaturationCount);
+static_assert(std::size(Box2dBackend::kSaturationKinds) == Box2dBackend::kSaturationCount);
 
 }  // namespace
 
@@ -168,6 +177,9 @@ void Box2dBackend::reset(const BodyState& start) {
   build_world(start);
   steps_ = 0;
   frames_ = 0;
+  ticks_ = 0;
+  sat_ticks_.fill(0);
+  saturated_ = nullptr;
   queue_.clear();
   u1_ref_ = start.u1;
   alphadot_ref_ = start.alphadot;
@@ -381,6 +393,15 @@ void Box2dBackend::advance(double dt, const Command& u, CommandSource* /*stages*
     held = {0, 0, 0, true};
   if (held.brake) held.u2 = 0;
   for (std::int64_t i = 0; i < n; ++i) physics_step(held);
+  // A tick saturates when its last step does (as RobotBackend::saturated() tells).
+  ++ticks_;
+  if (const int k = saturation_index(); k > 0) ++sat_ticks_[k - 1];
+}
+
+int Box2dBackend::saturation_index() const {
+  for (int k = 0; k < kSaturationCount; ++k)
+    if (saturated_ == kSaturationKinds[k]) return k + 1;
+  return 0;
 }
 
 BodyState Box2dBackend::state() const {
@@ -394,6 +415,16 @@ BodyState Box2dBackend::state() const {
   x.u1 = vec(body_->GetLinearVelocity()).dot(Vec2(std::cos(th), std::sin(th)));
   x.alphadot = camera_->GetAngularVelocity();
   return x;
+}
+
+CommandLimits Box2dBackend::command_limits() const {
+  const RobotParams& r = cfg_.robot;
+  const double m = m_body_ + m_cam_, traction = friction_under(slab_under_robot()) * m * kGravity;
+  CommandLimits l;
+  l.v1 = std::min(r.max_drive_force, traction) / m;
+  l.v3 = r.max_pan_torque / i_cam_;
+  l.u2_rate = std::min(r.max_yaw_torque, traction * r.yaw_lever) / i_body_;
+  return l;
 }
 
 int Box2dBackend::extra_count() const {
@@ -418,6 +449,9 @@ void Box2dBackend::extras(double* out) const {
   out[6] = last_disturbance_[0];
   out[7] = last_disturbance_[1];
   out[8] = last_disturbance_torque_;
+  out[9] = saturation_index();
+  for (int k = 0; k < kSaturationCount; ++k)
+    out[10 + k] = ticks_ > 0 ? static_cast<double>(sat_ticks_[k]) / static_cast<double>(ticks_) : 0;
 }
 
 Vec3 Box2dBackend::movable_pose(int i) const {

@@ -3,6 +3,7 @@
 // scripted pushes, and a camera that samples, delays and blurs the sensor map of eq. 15.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -108,6 +109,9 @@ class Box2dBackend final : public RobotBackend {
   std::span<const char* const> saturation_kinds() const override { return kSaturationKinds; }
   static constexpr const char* kSaturationKinds[] = {"drive force", "traction", "pan torque",
                                                      "yaw traction", "yaw torque"};
+  static constexpr int kSaturationCount = 5;
+  // On the ground under the robot, at rest relative to it (docs/box2d.md, "Limits").
+  CommandLimits command_limits() const override;
   // Live: ground friction, random disturbance force and torque.
   std::optional<double> param(std::string_view key) const override;
   bool set_param(std::string_view key, double value) override;
@@ -140,7 +144,10 @@ class Box2dBackend final : public RobotBackend {
   b2Body* body_ = nullptr;
   b2Body* camera_ = nullptr;
   b2MouseJoint* hand_ = nullptr;
-  const char* saturated_ = nullptr;  // the limit the last step hit
+  const char* saturated_ = nullptr;                         // the limit the last step hit
+  std::int64_t ticks_ = 0;                                  // advance() calls since the reset
+  std::array<std::int64_t, kSaturationCount> sat_ticks_{};  // of them, saturated per kind
+  int saturation_index() const;                             // 1 + saturated_'s kind, 0 none
   std::vector<Slab> slabs_;
   double m_body_ = 0, m_cam_ = 0, i_body_ = 0, i_cam_ = 0;
 

@@ -42,6 +42,7 @@ void capture_current(RobotBackend& backend, const Controller& controller, Snapsh
   s.current.valid = m.valid;
   s.current.out = controller.evaluate(m);
   s.current.extra = {};
+  s.limits = backend.command_limits();
   s.slab_poses.clear();
   for (int i = 0; i < backend.movable_count(); ++i) s.slab_poses.push_back(backend.movable_pose(i));
   s.camera.reset();

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "box2d_util.hpp"
 #include "common/process.hpp"
@@ -50,6 +52,56 @@ TEST(Box2dCli, IssueCommandRuns) {
       panservo("sim --scene " + kScenes + "shifting.toml --seed 7 --trace " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_GT(slurp(out).size(), 100000u);
+}
+
+// The trace keeps, per limit, the share of the run's ticks on which the command hit it: with a
+// row every tick, each share is the count of rows naming that limit so far over the ticks.
+TEST(Box2dCli, TraceCountsSaturatedTicksPerLimit) {
+  const std::string out = ::testing::TempDir() + "b2_sat.csv";
+  const test::CmdRun r = panservo("sim --scene " + kScenes +
+                                  "pushed.toml --set sim.duration=6 --set sim.sample_every=0.01 "
+                                  "--trace " +
+                                  out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::istringstream in(slurp(out));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  {
+    std::istringstream h(line);
+    for (std::string c; std::getline(h, c, ',');) head.push_back(c);
+  }
+  const auto col = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    return it == head.end() ? -1 : static_cast<int>(it - head.begin());
+  };
+  const int sat = col("sat");
+  ASSERT_GE(sat, 0) << line;
+  const char* kinds[] = {"sat_drive_force", "sat_traction", "sat_pan_torque", "sat_yaw_traction",
+                         "sat_yaw_torque"};
+  std::vector<int> share;
+  for (const char* k : kinds) {
+    share.push_back(col(k));
+    ASSERT_GE(share.back(), 0) << k << " not in " << line;
+  }
+  std::vector<long> count(5, 0);
+  long rows = 0, saturated = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> c;
+    std::istringstream is(line);
+    for (std::string v; std::getline(is, v, ',');) c.push_back(v);
+    const int k = std::stoi(c[sat]);
+    ASSERT_GE(k, 0);
+    ASSERT_LE(k, 5);
+    // Row 0 is the start: no tick yet. Row n comes after n ticks, the last of them naming k.
+    if (rows > 0 && k > 0) ++count[k - 1], ++saturated;
+    for (int j = 0; j < 5; ++j)
+      ASSERT_NEAR(std::stod(c[share[j]]), rows > 0 ? double(count[j]) / rows : 0, 1e-9)
+          << "row " << rows << " " << kinds[j];
+    ++rows;
+  }
+  EXPECT_GT(rows, 500);
+  EXPECT_GT(saturated, 0) << "the push saturates something";
 }
 
 // A scene file with the given terrain text after a minimal valid scene.

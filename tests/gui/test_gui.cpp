@@ -236,7 +236,31 @@ TEST(GuiCompare, ThreeConfigurationsSideBySide) {
                       " --script " + script + " --screenshot " + shot);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("lanes 3"), std::string::npos) << r.out;
-  EXPECT_GT(colours(cv::imread(shot)), 200);
+  const cv::Mat img = cv::imread(shot, cv::IMREAD_COLOR);
+  EXPECT_GT(colours(img), 200);
+  // Every lane has its prediction ...
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(lane ghosts ([0-9]+) ([0-9]+) ([0-9]+))")))
+      << r.out;
+  for (int i = 1; i <= 3; ++i) EXPECT_GT(std::stol(m[i]), 100) << "lane " << i << ": " << r.out;
+  // ... and its run in the plots (the right-hand column) in its colour: orange and green
+  // beside lane 1's blue.
+  const cv::Mat plots =
+      img(cv::Rect(img.cols * 2 / 3, img.rows / 3, img.cols / 3, img.rows * 2 / 3));
+  const auto count = [&](auto pred) {
+    int n = 0;
+    for (int y = 0; y < plots.rows; ++y)
+      for (int x = 0; x < plots.cols; ++x) n += pred(plots.at<cv::Vec3b>(y, x));
+    return n;
+  };
+  EXPECT_GT(
+      count([](const cv::Vec3b& p) { return p[2] > 190 && p[1] > 80 && p[1] < 130 && p[0] < 40; }),
+      50)
+      << "no orange (lane 2) in the plots";
+  EXPECT_GT(
+      count([](const cv::Vec3b& p) { return p[1] > 110 && p[1] < 160 && p[2] < 60 && p[0] < 90; }),
+      50)
+      << "no green (lane 3) in the plots";
 }
 
 // A process of our own (the robot emulator), killed at the end of the test.
@@ -463,7 +487,10 @@ bool have_xdotool() {
 // X server's autorepeat (no person taps that fast); each tap itself has zero length.
 CmdRun in_window(const std::string& args, const std::string& actions,
                  const std::string& ready = "gui: first frame") {
-  const std::string sh_path = tmp("gui_xdo.sh");
+  // One script per test: ctest runs tests in parallel processes sharing the temporary folder.
+  const std::string sh_path =
+      tmp(std::string("gui_xdo_") +
+          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sh");
   write(sh_path,
         "LOG=$(mktemp)\n"
         "timeout 120 " +
@@ -506,6 +533,29 @@ TEST(GuiInput, EveryKeyTapIsSeenAndThePausedViewIsTheSimulationsState) {
   // The view draws the last tick evaluated, one control period (2 ms) behind the plant's clock.
   EXPECT_NEAR(field(r.out, R"(drawn t ([0-9.]+))"), field(r.out, R"(sim t ([0-9.]+) s)"), 0.0021)
       << r.out;
+}
+
+// A chord whose modifier is let go first (Ctrl down, D down, Ctrl up, D up, as xdotool sends
+// Ctrl+D), all four events at once: each is seen as Ctrl+D (the plots' CSV export).
+TEST(GuiInput, AChordWhoseModifierIsReleasedFirstIsSeen) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const CmdRun r =
+      in_window("--scene " + kScene,
+                "for n in 1 2 3 4 5; do\n"
+                "  xdotool keydown --delay 0 ctrl d keyup --delay 0 ctrl d\n"
+                "  i=0; until [ $(grep -c 'plots CSV' $LOG) -ge $n ]; do i=$((i+1));\n"
+                "    [ $i -gt 200 ] && { echo \"chord $n not seen\"; break; }; sleep 0.05; done\n"
+                "done\n");
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::istringstream in(r.out);
+  int seen = 0;
+  std::smatch m;
+  for (std::string line; std::getline(in, line);)
+    if (std::regex_search(line, m, std::regex(R"(plots CSV (\S+):)"))) {
+      ++seen;
+      fs::remove(m[1].str());
+    }
+  EXPECT_EQ(seen, 5) << r.out;
 }
 
 // Reset (key R) while paused puts the clock and the robot back at the start at once, without a
@@ -727,6 +777,22 @@ TEST(GuiLimits, SaturatedTicksAreCountedPerLimit) {
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("| saturated "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("gui: warning: command saturates: "), std::string::npos) << r.out;
+  // One warning per burst, however the limits alternate in it: a burst's end is summed up in
+  // the log before the next warning.
+  std::istringstream in(r.out);
+  int open = 0, bursts = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("gui: warning: command saturates: ") != std::string::npos) {
+      EXPECT_EQ(open, 0) << "a second warning in one burst:\n" << r.out;
+      open = 1;
+      ++bursts;
+    }
+    if (line.find("gui: info: saturated from t = ") != std::string::npos) {
+      EXPECT_EQ(open, 1) << line;
+      open = 0;
+    }
+  }
+  EXPECT_GE(bursts, 1);
 }
 
 }  // namespace

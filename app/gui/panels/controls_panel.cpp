@@ -104,20 +104,22 @@ void GuiApp::controls_panel() {
     ImGui::SameLine();
     if (ImGui::Checkbox("from now", &settings_.ghost_from_now)) ghost_dirty_ = true;
     if (slider("horizon [s]", &settings_.ghost_horizon, 1, 60, false, "%.0f")) ghost_dirty_ = true;
-    if (settings_.ghost) {
-      ImGui::TextDisabled(
-          "%s plant%s, %.1f s ahead", ghost_plant_.c_str(),
-          ghost_coarse_ ? " (preview while dragging)" : "",
-          ghost_samples_.empty() ? 0.0 : ghost_samples_.back().t - ghost_samples_.front().t);
-      if (ghost_steps_ > 0 && ghost_saturated_ > 0)
-        ImGui::TextColored({1, 0.7f, 0.2f, 1}, "predicted: saturated %.1f %% of ticks",
-                           100.0 * ghost_saturated_ / static_cast<double>(ghost_steps_));
-      if (!ghost_why_.empty()) {
-        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.7f, 0.2f, 1));
-        ImGui::TextWrapped("predicted: %s", ghost_why_.c_str());
-        ImGui::PopStyleColor();
+    if (settings_.ghost)
+      for (int i = 0; i < lanes(); ++i) {
+        const Prediction& g = lanes_[i].ghost;
+        const std::string who = lanes() > 1 ? std::to_string(i + 1) + ": " : "";
+        ImGui::TextDisabled("%s%s plant%s, %.1f s ahead", who.c_str(), g.plant.c_str(),
+                            g.coarse ? " (preview while dragging)" : "",
+                            g.samples.empty() ? 0.0 : g.samples.back().t - g.samples.front().t);
+        if (g.steps > 0 && g.saturated > 0)
+          ImGui::TextColored({1, 0.7f, 0.2f, 1}, "%spredicted: saturated %.1f %% of ticks",
+                             who.c_str(), 100.0 * g.saturated / static_cast<double>(g.steps));
+        if (!g.why.empty()) {
+          ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.7f, 0.2f, 1));
+          ImGui::TextWrapped("%spredicted: %s", who.c_str(), g.why.c_str());
+          ImGui::PopStyleColor();
+        }
       }
-    }
     ImGui::Checkbox("field arrows", &settings_.field_arrows);
     ImGui::SameLine();
     ImGui::Checkbox("slice at camera alpha", &settings_.slice_camera);

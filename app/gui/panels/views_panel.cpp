@@ -22,6 +22,13 @@ Vec2 to_vec(const ImVec2& v) {
   return {v.x, v.y};
 }
 
+// A comparison lane's colour in the plots and on its title.
+render::Color lane_colour(int i) {
+  static const render::Color kLanes[] = {
+      {0.13f, 0.36f, 0.80f, 1}, {0.90f, 0.42f, 0.02f, 1}, {0.10f, 0.55f, 0.25f, 1}};
+  return kLanes[i % 3];
+}
+
 // A comparison lane's own readouts and, when its robot does not move, why.
 std::string lane_status(const LaneState& st) {
   const Sample& c = st.current;
@@ -58,10 +65,18 @@ void GuiApp::task_views(const ImGuiIO& io) {
         (lanes() > 1 ? std::to_string(i + 1) + ": " + l.label + "   " + lane_status(l.state)
                      : std::string("Task view: ") + l.label) +
         "###task" + std::to_string(i);
+    const render::Color c = lane_colour(i);  // a lane's title bar in its plots' colour
+    const ImVec4 bar(c.r * 0.75f, c.g * 0.75f, c.b * 0.75f, 1);
+    const int coloured = lanes() > 1 ? 2 : 0;
+    if (coloured) {
+      ImGui::PushStyleColor(ImGuiCol_TitleBg, bar);
+      ImGui::PushStyleColor(ImGuiCol_TitleBgActive, bar);
+    }
     ImGui::Begin(title.c_str(), nullptr,
                  ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                      ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoScrollbar |
                      ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoBringToFrontOnFocus);
+    ImGui::PopStyleColor(coloured);
     const ImVec2 p = ImGui::GetCursorScreenPos();
     const ImVec2 avail = ImGui::GetContentRegionAvail();
     l.rect = {p.x * fb_scale_, p.y * fb_scale_, std::max(1.0f, avail.x) * fb_scale_,
@@ -183,7 +198,19 @@ void GuiApp::plots_panel() {
   const ImVec2 p = ImGui::GetCursorScreenPos(), a = ImGui::GetContentRegionAvail();
   plots_rect_ = {p.x * fb_scale_, p.y * fb_scale_, std::max(1.0f, a.x) * fb_scale_,
                  std::max(1.0f, a.y) * fb_scale_};
-  ImGui::InvisibleButton("plots", {std::max(1.0f, a.x), std::max(1.0f, a.y)});
+  // The title row's buttons, after the drawn title "Plots"; the plots' input area below them.
+  const float row = ImGui::GetFrameHeight() + 6;
+  ImGui::SetCursorScreenPos({p.x + 70, p.y + 4});
+  ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.22f, 0.38f, 0.62f, 1));  // opaque: on a light
+  ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 1, 1, 1));                // panel, readable
+  if (ImGui::SmallButton(plots_follow_ ? "freeze (Z)" : "follow (Z)")) plots_freeze(plots_follow_);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("CSV (Ctrl+D)")) export_plots_csv();
+  ImGui::SameLine();
+  if (ImGui::SmallButton("PNG (Ctrl+P)")) plots_png_ = true;
+  ImGui::PopStyleColor(2);
+  ImGui::SetCursorScreenPos({p.x, p.y + row});
+  ImGui::InvisibleButton("plots", {std::max(1.0f, a.x), std::max(1.0f, a.y - row)});
   plots_input(io);
   ImGui::End();
 }
@@ -321,30 +348,30 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
       if (!std::exchange(labelled[e.kind], true)) m.label = kLabel[e.kind];
       o.marks.push_back(std::move(m));
     }
-    if (i == 0 && !ghost_samples_.empty()) {
+    if (const Prediction& g = l.ghost; !g.samples.empty()) {
       render::Polyline ghost;
-      ghost.points.reserve(ghost_samples_.size());
-      for (const Sample& g : ghost_samples_) ghost.points.emplace_back(g.x.p1, g.x.p2);
+      ghost.points.reserve(g.samples.size());
+      for (const Sample& q : g.samples) ghost.points.emplace_back(q.x.p1, q.x.p2);
       ghost.label = settings_.ghost_from_now ? "prediction from now" : "prediction from start";
       o.extra.push_back(std::move(ghost));
       // Time ticks along the prediction, every second.
-      double next = std::ceil(ghost_samples_.front().t + 1e-9);
-      for (const Sample& g : ghost_samples_) {
-        if (g.t + 1e-9 < next) continue;
+      double next = std::ceil(g.samples.front().t + 1e-9);
+      for (const Sample& q : g.samples) {
+        if (q.t + 1e-9 < next) continue;
         render::Mark m;
-        m.p = {g.x.p1, g.x.p2};
+        m.p = {q.x.p1, q.x.p2};
         m.color = {0.85f, 0.2f, 0.75f, 0.9f};
         m.shape = 2;
         m.tag = std::to_string(static_cast<int>(std::lround(next))) + " s";
         o.marks.push_back(std::move(m));
         next += 1;
       }
-      if (!ghost_why_.empty()) {
+      if (!g.why.empty()) {
         render::Mark m;  // where the prediction ends, with why
-        m.p = {ghost_samples_.back().x.p1, ghost_samples_.back().x.p2};
+        m.p = {g.samples.back().x.p1, g.samples.back().x.p2};
         m.color = {0.85f, 0.2f, 0.75f, 1};
         m.shape = 1;
-        m.tag = ghost_why_;
+        m.tag = g.why;
         o.marks.push_back(std::move(m));
       }
     }
@@ -357,13 +384,25 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
   const double t = lanes_[0].snap.current.t;
   plots_window(&vo.plots.t_min, &vo.plots.t_max);
   vo.plots.cursor_t = plots_cursor_;
-  if (!plots_follow_) vo.plots.note = "frozen: Z or double-click to follow the run";
+  if (!plots_follow_) vo.plots.note = "frozen";
   render::view_named("image").draw(*renderer_, image_rect_, lanes_[0].snap, vo);
   vo.plots.saturated = lanes_[0].saturated;
   for (const RunEvent& e : lanes_[0].events)
     if (e.kind == RunEvent::eta_rise) vo.plots.eta_rises.push_back(e.t);
   if (lanes_[0].state.sat_since >= 0) vo.plots.saturated.emplace_back(lanes_[0].state.sat_since, t);
-  if (!ghost_samples_.empty()) vo.plots.predicted = &ghost_samples_;
+  if (!lanes_[0].ghost.samples.empty()) vo.plots.predicted = &lanes_[0].ghost.samples;
+  if (lanes() > 1)  // every lane in its colour, as its title in the task views
+    for (int i = 0; i < lanes(); ++i) {
+      const LaneView& l = lanes_[i];
+      render::PlotRun run;
+      run.trace = &l.snap.trace;
+      run.predicted = l.ghost.samples.empty() ? nullptr : &l.ghost.samples;
+      run.saturated = l.saturated;
+      if (l.state.sat_since >= 0) run.saturated.emplace_back(l.state.sat_since, l.snap.current.t);
+      run.color = lane_colour(i);
+      run.label = l.label;
+      vo.plots.runs.push_back(std::move(run));
+    }
   render::view_named("plots").draw(*renderer_, plots_rect_, lanes_[0].snap, vo);
   renderer_->end_frame();
 }

@@ -2,6 +2,7 @@
 // measurements (the ideal plant here; Box2D, the serial robot and a replay in plugins/).
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -23,6 +24,16 @@ class CommandSource {
 class Timeline;
 class LiveLink;
 class Camera;
+
+// How large a command the robot can follow, in the commands' units: beyond these the motors
+// or the feet's traction saturate. NaN: no such limit.
+struct CommandLimits {
+  static constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  double v1 = kNone;  // |v1| [m/s^2], fore-aft acceleration (eq. 1)
+  double v3 = kNone;  // |v3| [rad/s^2], pan acceleration (eq. 2)
+  double u2_rate =
+      kNone;  // |du2/dt| [rad/s^2]: u2 is followed within a step, its change is bounded
+};
 
 class RobotBackend {
  public:
@@ -61,6 +72,9 @@ class RobotBackend {
   virtual const char* saturated() const { return nullptr; }
   // Every name saturated() can return, in a fixed order (a sweep's columns).
   virtual std::span<const char* const> saturation_kinds() const { return {}; }
+  // The limits now in the commands' own units (eq. 1-2; docs/box2d.md, "Limits"); NaN where
+  // the back-end has none (the ideal plant).
+  virtual CommandLimits command_limits() const { return {}; }
 
   // Live parameters (the parameter table's kLive entries of the back-end's scene section, by
   // key): the value now, or nullopt when the back-end does not take `key`. set_param returns

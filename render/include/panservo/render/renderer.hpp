@@ -96,6 +96,15 @@ struct ImageViewOptions {
   bool labels = true;
 };
 
+// One run of a comparison drawn in the plots (PlotOptions::runs).
+struct PlotRun {
+  const std::vector<Sample>* trace = nullptr;        // not owned
+  const std::vector<Sample>* predicted = nullptr;    // drawn dashed; null: none
+  std::vector<std::pair<double, double>> saturated;  // marked under the command plots
+  Color color;
+  std::string label;  // in the legend
+};
+
 struct PlotOptions {
   double t_min = 0;  // left end of the time axis [s]
   double t_max = 0;  // right end; 0: the snapshot's t_end (or the latest sample)
@@ -112,6 +121,9 @@ struct PlotOptions {
   double cursor_t = std::numeric_limits<double>::quiet_NaN();
   // A note at the right of the title row ("frozen ..."); empty: none.
   std::string note;
+  // Comparison: every run, each in its colour, the snapshot's first; each command then has a
+  // panel of its own. Empty: the snapshot's run alone, each series in its colour.
+  std::vector<PlotRun> runs;
 };
 
 // The time axis of a plots view drawn into r: the data area's left edge and width [pixels].
@@ -119,6 +131,7 @@ void plot_time_axis(const Rect& r, double* x0, double* w);
 // The sample of s.trace nearest to time t among those in [t0, t1] with a valid output (the
 // one the hover readout shows); nullptr when there is none.
 const Sample* plot_sample_at(const Snapshot& s, double t0, double t1, double t);
+const Sample* plot_sample_at(const std::vector<Sample>& trace, double t0, double t1, double t);
 
 // The rectangles of the "all" layout (task view left, image view and plots right; with a
 // camera, the camera view beside the image view, and camera is empty without).

@@ -31,7 +31,8 @@ struct Snapshot {
   std::vector<Vec3> slab_poses;
   // The camera's latest frame (the back-end's Camera capability); null: the scene has none.
   std::shared_ptr<const CameraFrame> camera;
-  double t_end = 0;  // right end of the plots' time axis [s]; 0: the time of the latest sample
+  double t_end = 0;      // right end of the plots' time axis [s]; 0: the time of the latest sample
+  CommandLimits limits;  // the back-end's now: drawn on the command plot
 
   double half_fov() const;  // [rad]
 };

@@ -87,6 +87,7 @@ class VisionBackend final : public RobotBackend, public Camera {
   std::span<const char* const> saturation_kinds() const override {
     return inner_->saturation_kinds();
   }
+  CommandLimits command_limits() const override { return inner_->command_limits(); }
   std::optional<double> param(std::string_view key) const override { return inner_->param(key); }
   bool set_param(std::string_view key, double v) override { return inner_->set_param(key, v); }
   Timeline* timeline() override { return inner_->timeline(); }
