@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "panels/panels.hpp"
+#include "panels/widgets.hpp"
 #include "scene_editor.hpp"
 #include "sweep_ui.hpp"
 
@@ -99,6 +100,7 @@ bool GuiApp::open_scene(const std::string& path) {
     settings_.add_recent(path);
     rebuild_sim();
     message_.clear();
+    notify(Level::info, "opened " + path);
     return true;
   } catch (const std::exception& e) {
     refuse(std::string("Could not open the scene; keeping the current one.\n") + e.what());
@@ -386,6 +388,7 @@ void GuiApp::build(float fb_scale) {
   if (!settings_.ghost)
     for (LaneView& l : lanes_) l.ghost = Prediction{};
   basin_update(false);
+  item_trace().end_frame();
 }
 
 }  // namespace panservo::gui

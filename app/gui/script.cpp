@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "gui_app.hpp"
+#include "panels/widgets.hpp"
 
 namespace panservo::gui {
 
@@ -76,7 +77,8 @@ Script Script::load(const std::string& path) {
           ok = ok && a.size() > eq + 1 &&
                a.find_first_not_of("0123456789", eq + 1) == std::string::npos && a.size() - eq < 9;
     } else if (e.command == "where") {
-      ok = ok && (e.target == "goal" || e.target == "robot" || e.target == "plots");
+      ok = ok && (e.target == "goal" || e.target == "robot" || e.target == "plots" ||
+                  e.target == "items");
     } else if (e.command == "wait") {
       ok = ok && (e.target == "sweep" || e.target == "basin");
     } else if (e.command == "click") {
@@ -121,6 +123,8 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       app.set_compare(e.target == "on");  // as View > Comparison mode does
     } else if (e.command == "basin" && frame == e.frame) {
       app.set_basin(e.target == "on");  // as key B and View > Basin overlay do
+    } else if (e.command == "where" && frame == e.frame && e.target == "items") {
+      item_trace().on = true;  // the named widgets say where they are (panels/widgets.hpp)
     } else if (e.command == "where" && frame == e.frame && e.target == "plots") {
       // The plots' time axis in the window's coordinates: the data area's left edge, its
       // width, a row inside the top plot, and the window's times at its ends.

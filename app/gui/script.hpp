@@ -28,6 +28,9 @@
 //                                     # coordinates: "gui: goal at window pixel X Y"
 //   140 where plots                   # prints the plots' time axis: "gui: plots at window pixel
 //                                     # X0 Y width W t T0 T1"
+//   150 where items                   # from now on, named widgets print where they are drawn
+//                                     # and parameter tooltips their text (panels/widgets.hpp):
+//                                     # "gui: item menu:File at window pixel X Y"
 #pragma once
 
 #include <string>

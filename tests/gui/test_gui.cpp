@@ -707,6 +707,51 @@ TEST(GuiInput, PlotsHoverZoomPanFreezeAndExport) {
   EXPECT_NE(out.find("s following"), std::string::npos) << out;
 }
 
+// Through the mouse and keys: a slider's tooltip names its symbol and equation (the parameter
+// table's), L and the status bar's button show and hide the Log window, and File > Bundled
+// scenes opens one of the scenes that come with panservo.
+TEST(GuiInput, TooltipLogWindowAndBundledScenesMenu) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const std::string script = tmp("gui_items.txt");
+  write(script, "3 where items\n");
+  const CmdRun r = in_window(
+      "--scene " + kScene + " --script " + script,
+      "w() { i=0; until [ $(grep -c \"$1\" $LOG) -ge $2 ]; do i=$((i+1));\n"
+      "  [ $i -gt 400 ] && { echo \"no line $1\"; break; }; sleep 0.05; done; }\n"
+      // at NAME: X and Y of the item's last position line.
+      "at() { L=$(grep \"item $1 at\" $LOG | tail -1); X=$(echo $L | awk '{print $(NF-1)}');\n"
+      "  Y=$(echo $L | awk '{print $NF}'); }\n"
+      "w 'item param:controller.k1 at' 1; at param:controller.k1\n"
+      "xdotool mousemove --window $W $X $Y; w 'tooltip controller.k1' 1\n"
+      "xdotool key l; w 'item window:Log at' 1\n"
+      "at button:log; xdotool mousemove --window $W $X $Y click 1\n"
+      "sleep 0.3; xdotool key l; w 'item window:Log at' 2\n"
+      "at menu:File; xdotool mousemove --window $W $X $Y click 1\n"
+      "w 'item menu:Bundled scenes at' 1; at 'menu:Bundled scenes'; BY=$Y\n"
+      "xdotool mousemove --window $W $X $Y; w 'item scene:slippery at' 1; at scene:slippery\n"
+      "xdotool mousemove --window $W $X $BY; sleep 0.2\n"
+      "xdotool mousemove --window $W $X $Y; sleep 0.2; xdotool click 1\n"
+      "w 'opened .*slippery.toml' 1\n",
+      "gui: item param:controller.k1");
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(gui: tooltip controller.k1: ([^\n]*))")))
+      << r.out;
+  EXPECT_NE(m[1].str().find("k1"), std::string::npos) << m[1];
+  EXPECT_NE(m[1].str().find("eq."), std::string::npos) << "names no equation: " << m[1];
+  const auto count = [&](const std::string& what) {
+    long n = 0;
+    for (std::size_t at = r.out.find(what); at != std::string::npos; at = r.out.find(what, at + 1))
+      ++n;
+    return n;
+  };
+  // Shown by L, hidden by the button, shown again by L.
+  EXPECT_EQ(count("item window:Log at"), 2) << r.out;
+  EXPECT_NE(r.out.find("gui: info: opened "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("slippery.toml"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| backend box2d"), std::string::npos) << "slippery is a Box2D scene";
+}
+
 // A serial port that does not exist: no robot is drawn, the status bar and the link panel say
 // so, and the GUI keeps running (the port is tried again in the background).
 TEST(GuiLink, AMissingPortDrawsNoRobotAndSaysSo) {

@@ -12,6 +12,7 @@
 
 #include "../gui_app.hpp"
 #include "../sweep_ui.hpp"
+#include "widgets.hpp"
 
 namespace panservo::gui {
 
@@ -55,11 +56,18 @@ bool GuiApp::save_scene(const std::string& path) {
 
 void GuiApp::menu_bar() {
   if (!ImGui::BeginMainMenuBar()) return;
-  if (ImGui::BeginMenu("File")) {
+  const bool file = ImGui::BeginMenu("File");
+  item_trace().item("menu:File");
+  if (file) {
     if (ImGui::MenuItem("Open scene...", "Ctrl+O")) open_popup_ = true;
-    if (ImGui::BeginMenu("Bundled scenes", !bundled_scenes().empty())) {
-      for (const std::string& b : bundled_scenes())
-        if (ImGui::MenuItem(std::filesystem::path(b).stem().string().c_str())) open_scene(b);
+    const bool bundled = ImGui::BeginMenu("Bundled scenes", !bundled_scenes().empty());
+    item_trace().item("menu:Bundled scenes");
+    if (bundled) {
+      for (const std::string& b : bundled_scenes()) {
+        const std::string name = std::filesystem::path(b).stem().string();
+        if (ImGui::MenuItem(name.c_str())) open_scene(b);
+        item_trace().item("scene:" + name);
+      }
       ImGui::EndMenu();
     }
     if (ImGui::BeginMenu("Open recent", !settings_.recent.empty())) {

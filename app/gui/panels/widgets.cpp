@@ -3,7 +3,9 @@
 
 #include <imgui.h>
 
+#include <cstdio>
 #include <string>
+#include <utility>
 
 namespace panservo::gui {
 
@@ -45,8 +47,52 @@ bool control(const ParamInfo& p, double* v) {
   const bool changed = p.type == ParamType::choice ? combo(p, v)
                                                    : slider(std::string(p.label).c_str(), v,
                                                             p.slider.lo, p.slider.hi, p.slider.log);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip(p).c_str());
+  item_trace().item("param:" + std::string(p.key));
+  if (ImGui::IsItemHovered()) {
+    const std::string t = tooltip(p);
+    ImGui::SetTooltip("%s", t.c_str());
+    item_trace().tooltip(std::string(p.key), t);
+  }
   return changed;
+}
+
+ItemTrace& item_trace() {
+  static ItemTrace t;
+  return t;
+}
+
+namespace {
+void print_at(const std::string& name, const ImVec2& c) {
+  const ImVec2 w = ImGui::GetMainViewport()->Pos;
+  std::printf("gui: item %s at window pixel %.0f %.0f\n", name.c_str(), c.x - w.x, c.y - w.y);
+  std::fflush(stdout);
+}
+}  // namespace
+
+void ItemTrace::item(const std::string& name) {
+  if (!on || !drawn.insert(name).second || seen.count(name)) return;
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  print_at(name, {(a.x + b.x) / 2, (a.y + b.y) / 2});
+}
+
+void ItemTrace::window(const std::string& name) {
+  if (!on || !drawn.insert(name).second || seen.count(name)) return;
+  const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
+  print_at(name, {p.x + s.x / 2, p.y + ImGui::GetFrameHeight() / 2});
+}
+
+void ItemTrace::tooltip(const std::string& key, const std::string& text) {
+  if (!on || !tips.insert(key).second || tips_seen.count(key)) return;
+  std::string one = text;
+  for (char& c : one)
+    if (c == '\n') c = ' ';
+  std::printf("gui: tooltip %s: %s\n", key.c_str(), one.c_str());
+  std::fflush(stdout);
+}
+
+void ItemTrace::end_frame() {
+  seen = std::exchange(drawn, {});
+  tips_seen = std::exchange(tips, {});
 }
 
 void readout_text(const char* name, const char* text) {

@@ -1,6 +1,7 @@
 // The controls' widgets: a parameter's slider or combo, and a readout table's row.
 #pragma once
 
+#include <set>
 #include <span>
 #include <string>
 #include <string_view>
@@ -18,6 +19,21 @@ bool combo(const ParamInfo& p, double* v);
 std::string tooltip(const ParamInfo& p);
 // The control of a live table entry: a slider or a combo. Returns true when it changed *v.
 bool control(const ParamInfo& p, double* v);
+// Where the widgets a test drives with real X input (xdotool) are: once enabled (the script's
+// `where items`), each named item prints `gui: item NAME at window pixel X Y` (its centre, in
+// window coordinates) the first frame it is drawn after not being drawn, and a parameter's
+// tooltip prints `gui: tooltip KEY: TEXT` when it opens.
+struct ItemTrace {
+  bool on = false;
+  std::set<std::string> drawn, seen;  // this frame's, and the last frame's
+  std::set<std::string> tips, tips_seen;
+  void item(const std::string& name);    // after the item (ImGui's last item)
+  void window(const std::string& name);  // inside a window: its title bar's centre
+  void tooltip(const std::string& key, const std::string& text);
+  void end_frame();
+};
+ItemTrace& item_trace();
+
 // One row of a two-column readout table: name, then v printed with fmt.
 void readout_row(const char* name, const char* fmt, double v);
 // The same with a text in the second column.
