@@ -254,6 +254,7 @@ class GuiApp {
   Timeline* timeline_ = nullptr;
   Camera* camera_ = nullptr;
   std::shared_ptr<struct CameraPanelState> camera_state_;  // camera_panel.cpp
+  bool camera_window_ = false;  // the camera's image in a large window of its own
   std::vector<const struct CapabilityPanel*> panels_;
   bool panels_open_ = true;  // the panels' header is open
   bool estopped_ = false;

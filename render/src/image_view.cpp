@@ -45,7 +45,9 @@ double image_line_row(const Rect& r) {
 void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
                      const ImageViewOptions& o) {
   Canvas& cv = im.canvas;
-  im.panel(r, o.labels ? "Image view (camera line)" : nullptr);
+  // Narrow (beside a camera view): a shorter title, the readout at the bottom, shorter labels.
+  const bool narrow = r.w < 420;
+  im.panel(r, o.labels ? (narrow ? "Image view" : "Image view (camera line)") : nullptr);
   const double row = image_line_row(r);
   const double xl = image_x_to_pixel(r, -1), xr = image_x_to_pixel(r, 1);
   // Outside the field of view.
@@ -68,8 +70,9 @@ void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
   for (double px : {xl, xr})
     cv.dashed_polyline({{px, row - 16}, {px, hist_bottom}}, 1.5f, kWarn, 5, 4);
   if (o.labels) {
-    cv.text({xl - 4, row - 18}, "FOV edge", FontSize::small, kWarn, Align::right, VAlign::bottom);
-    cv.text({xr + 4, row - 18}, "FOV edge", FontSize::small, kWarn, Align::left, VAlign::bottom);
+    const char* fov = narrow ? "FOV" : "FOV edge";
+    cv.text({xl - 4, row - 18}, fov, FontSize::small, kWarn, Align::right, VAlign::bottom);
+    cv.text({xr + 4, row - 18}, fov, FontSize::small, kWarn, Align::left, VAlign::bottom);
   }
 
   // The features at the goal (rings) and now (discs).
@@ -95,9 +98,10 @@ void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
   }
   if (o.labels) {
     cv.text(
-        {r.x + r.w - 10, r.y + 8},
+        narrow ? Vec2(r.x + r.w - 10, r.y + r.h - 4) : Vec2(r.x + r.w - 10, r.y + 8),
         seen ? format("y = (%.3f, %.3f, %.3f)", y[0], y[1], y[2]) : std::string("landmark lost"),
-        FontSize::small, seen ? kMuted : kWarn, Align::right, VAlign::top);
+        FontSize::small, seen ? kMuted : kWarn, Align::right,
+        narrow ? VAlign::bottom : VAlign::top);
   }
 
   // History: y_i over the last seconds, time going down from now.
@@ -129,8 +133,10 @@ void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
         const double dt = span * k / 4.0;
         const double py = ty(t_now - dt);
         cv.line({r.x + 4, py}, {r.x + 10, py}, 1, kMuted);
-        cv.text({r.x + 12, py}, k == 0 ? std::string("now") : format("−%.3g s", dt),
-                FontSize::small, kMuted, Align::left, VAlign::middle);
+        const std::string label = k == 0            ? std::string("now")
+                                  : narrow && k < 4 ? format("−%.3g", dt)
+                                                    : format("−%.3g s", dt);
+        cv.text({r.x + 12, py}, label, FontSize::small, kMuted, Align::left, VAlign::middle);
       }
     }
   }

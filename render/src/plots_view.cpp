@@ -203,7 +203,7 @@ void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0,
     }
   }
   const CommandLimits& lim = s.limits;
-  if (p.limits_note &&
+  if (p.limits_note && plot.h >= 60 &&  // a small plot keeps its data in sight
       (std::isfinite(lim.v1) || std::isfinite(lim.v3) || std::isfinite(lim.u2_rate))) {
     // The limits by value, at the bottom left: the lines are drawn only where they are in range.
     std::string text = "limits";

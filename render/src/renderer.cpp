@@ -47,12 +47,13 @@ Renderer::Impl::Impl() : canvas(find_font()) {}
 
 AllLayout layout_all(const Rect& r, bool camera) {
   AllLayout l;
-  const double tw = std::round(r.w * 0.58);
+  // With a camera the right column is wider: image line and camera image share its top row.
+  const double tw = std::round(r.w * (camera ? 0.48 : 0.58));
   l.task = {r.x, r.y, tw, r.h};
   const double ih = std::round(r.h * (camera ? 0.40 : 0.30));
   l.image = {r.x + tw, r.y, r.w - tw, ih};
   if (camera) {
-    const double cw = std::round((r.w - tw) * 0.5);
+    const double cw = std::round((r.w - tw) * 0.46);
     l.image.w -= cw;
     l.camera = {l.image.x + l.image.w, r.y, cw, ih};
   }

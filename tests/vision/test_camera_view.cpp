@@ -193,8 +193,10 @@ TEST(CameraView, TheAllLayoutHasACameraOnlyWithOne) {
   const Rect full{0, 0, 1280, 720};
   const AllLayout plain = layout_all(full), cam = layout_all(full, true);
   EXPECT_EQ(plain.camera.w, 0);
-  EXPECT_EQ(plain.task.w, cam.task.w);  // the task view keeps its place
-  EXPECT_GT(cam.camera.w, 200);
+  // The right column widens so that the image line beside the camera keeps its labels apart.
+  EXPECT_LT(cam.task.w, plain.task.w);
+  EXPECT_GE(cam.image.w, 340);
+  EXPECT_GT(cam.camera.w, 280);
   EXPECT_DOUBLE_EQ(cam.image.x + cam.image.w, cam.camera.x);  // beside the image view
   EXPECT_DOUBLE_EQ(cam.camera.x + cam.camera.w, full.w);
 }
@@ -287,8 +289,9 @@ TEST(CameraPanel, ARealWindowUnderXvfbShowsTheCameraImage) {
     grey[k] = camera_grey(img);
   }
   std::printf("camera grey pixels: %ld with a camera, %ld without\n", grey[0], grey[1]);
-  // The panel's image is some 324 x 243 pixels, most of it the camera's grey background.
-  EXPECT_GT(grey[0], 40000) << "without a camera: " << grey[1];
+  // The image beside the image line is some 190 x 140 pixels, most of it the camera's grey
+  // background.
+  EXPECT_GT(grey[0], 15000) << "without a camera: " << grey[1];
   EXPECT_LT(grey[1], 10000);
 }
 

@@ -46,14 +46,18 @@ struct CameraPanelState {
   }
 };
 
-// The panel's own window, at first over the bottom right of the plots (movable, collapsible).
+// The camera's image sits beside the image line (image_panel); this section of the controls
+// opens it larger in a window of its own (movable, resizable, at first over the task view).
 void GuiApp::camera_panel() {
   if (!camera_) return;
-  const ImVec2 d = ImGui::GetIO().DisplaySize;
-  const ImVec2 size(340, 310);
-  ImGui::SetNextWindowPos({d.x - size.x - 12, d.y - size.y - 40}, ImGuiCond_FirstUseEver);
+  if (ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen))
+    ImGui::Checkbox("large camera window", &camera_window_);
+  if (!camera_window_) return;
+  const ImVec2 size(500, 430);
+  ImGui::SetNextWindowPos({settings_.left_width + 20, ImGui::GetFrameHeight() + 20},
+                          ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(size, ImGuiCond_FirstUseEver);
-  if (ImGui::Begin("Camera", nullptr, ImGuiWindowFlags_NoSavedSettings)) camera_contents();
+  if (ImGui::Begin("Camera", &camera_window_, ImGuiWindowFlags_NoSavedSettings)) camera_contents();
   ImGui::End();
 }
 
@@ -74,10 +78,16 @@ void GuiApp::camera_contents() {
     return;
   }
   st.upload();
-  const float w = std::max(ImGui::GetContentRegionAvail().x, 64.0f);
-  const float scale = w / static_cast<float>(f.width);
+  // The image as large as the region allows with the lines of text under it (three when
+  // narrow, beside the image line).
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const bool narrow = avail.x < 320;
+  const float text_h = ImGui::GetTextLineHeightWithSpacing() * (narrow ? 3.3f : 2.3f);
+  const float scale =
+      std::max(0.05f, std::min(std::max(avail.x, 64.0f) / static_cast<float>(f.width),
+                               (avail.y - text_h) / static_cast<float>(f.height)));
   ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(st.tex)),
-               {w, static_cast<float>(f.height) * scale});
+               {static_cast<float>(f.width) * scale, static_cast<float>(f.height) * scale});
   const ImVec2 o = ImGui::GetItemRectMin(), e = ImGui::GetItemRectMax();
   ImDrawList* dl = ImGui::GetWindowDrawList();
   dl->PushClipRect(o, e, true);
@@ -114,8 +124,13 @@ void GuiApp::camera_contents() {
     dl->AddText({o.x + 10, o.y + 8}, IM_COL32(255, 255, 255, 255), "LOST");
   }
   dl->PopClipRect();
-  ImGui::Text("t = %.2f s  frame %llu  %d/3 markers  %.2f ms", f.t,
-              static_cast<unsigned long long>(f.index), f.found, f.detect_ms);
+  if (narrow) {
+    ImGui::Text("t = %.2f s  frame %llu", f.t, static_cast<unsigned long long>(f.index));
+    ImGui::Text("%d/3 markers  %.2f ms", f.found, f.detect_ms);
+  } else {
+    ImGui::Text("t = %.2f s  frame %llu  %d/3 markers  %.2f ms", f.t,
+                static_cast<unsigned long long>(f.index), f.found, f.detect_ms);
+  }
   if (f.valid)
     ImGui::Text("y = (%+.3f, %+.3f, %+.3f)", f.markers[0].y, f.markers[1].y, f.markers[2].y);
   else

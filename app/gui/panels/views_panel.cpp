@@ -181,8 +181,19 @@ void GuiApp::image_panel() {
   settings_.right_width = ImGui::GetWindowWidth();
   settings_.image_height = ImGui::GetWindowHeight();
   const ImVec2 p = ImGui::GetCursorScreenPos(), a = ImGui::GetContentRegionAvail();
-  image_rect_ = {p.x * fb_scale_, p.y * fb_scale_, std::max(1.0f, a.x) * fb_scale_,
+  // With a camera, its image beside the image line (as the "all" layout of panservo render).
+  const float iw = camera_ ? std::round(a.x * 0.54f) : a.x;
+  image_rect_ = {p.x * fb_scale_, p.y * fb_scale_, std::max(1.0f, iw) * fb_scale_,
                  std::max(1.0f, a.y) * fb_scale_};
+  if (camera_) {
+    ImGui::SetCursorScreenPos({p.x + iw + 6, p.y});
+    ImGui::PushStyleColor(ImGuiCol_ChildBg, ImVec4(0.10f, 0.10f, 0.12f, 1));
+    ImGui::BeginChild("camera", {std::max(1.0f, a.x - iw - 6), std::max(1.0f, a.y)}, false,
+                      ImGuiWindowFlags_NoScrollbar);
+    camera_contents();
+    ImGui::EndChild();
+    ImGui::PopStyleColor();
+  }
   ImGui::End();
 }
 
