@@ -17,30 +17,39 @@ namespace {
 
 std::vector<std::string>* g_dropped = nullptr;
 
-// Dear ImGui 1.86 sees a key as the state of KeysDown at each NewFrame, so a press and its
-// release delivered by one glfwPollEvents (a quick tap, or xdotool's) would never be seen down.
-// Key events go through this queue instead: each key changes at most once per frame, and a
-// release waits for a frame in which no key went down, so a chord is seen whole even when its
-// modifier is let go first (xdotool's Ctrl+D: Ctrl down, D down, Ctrl up, D up). Later events
-// (and everything after them, to keep the order) wait for the next frames.
-struct KeyEvent {
+// Dear ImGui 1.86 sees a key or a mouse button as its state at each NewFrame, so a press and
+// its release delivered by one glfwPollEvents (a quick tap, xdotool's, or two clicks within one
+// slow frame) would be seen once or never. Key and button events go through this queue
+// instead: each key or button changes at most once per frame, and a release waits for a frame
+// in which nothing went down, so a chord is seen whole even when its modifier is let go first
+// (xdotool's Ctrl+D: Ctrl down, D down, Ctrl up, D up). Later events (and everything after
+// them, to keep the order) wait for the next frames.
+struct InputEvent {
   GLFWwindow* w;
-  int key, scancode, action, mods;
+  bool button;  // a mouse button (code = the button), else a key (code = the key)
+  int code, scancode, action, mods;
 };
-struct KeyQueue {
-  std::deque<KeyEvent> pending;
-  std::vector<int> touched;  // keys changed this frame
-  bool pressed = false;      // a key went down this frame
-  // Delivers e if it may change the keys this frame.
-  bool offer(const KeyEvent& e) {
+struct InputQueue {
+  std::deque<InputEvent> pending;
+  std::vector<int> touched;  // keys (>= 0) and buttons (-1 - button) changed this frame
+  bool pressed = false;      // something went down this frame
+  // Delivers e if it may change the input this frame.
+  bool offer(const InputEvent& e) {
     if (e.action != GLFW_REPEAT) {
+      const int id = e.button ? -1 - e.code : e.code;
       if (e.action == GLFW_RELEASE && pressed) return false;
-      if (std::find(touched.begin(), touched.end(), e.key) != touched.end()) return false;
-      touched.push_back(e.key);
+      if (std::find(touched.begin(), touched.end(), id) != touched.end()) return false;
+      touched.push_back(id);
       pressed = pressed || e.action == GLFW_PRESS;
     }
-    ImGui_ImplGlfw_KeyCallback(e.w, e.key, e.scancode, e.action, e.mods);
+    if (e.button)
+      ImGui_ImplGlfw_MouseButtonCallback(e.w, e.code, e.action, e.mods);
+    else
+      ImGui_ImplGlfw_KeyCallback(e.w, e.code, e.scancode, e.action, e.mods);
     return true;
+  }
+  void push(const InputEvent& e) {
+    if (!pending.empty() || !offer(e)) pending.push_back(e);
   }
   // At the start of a frame's poll: what waited, as far as the rules let it.
   void next_frame() {
@@ -48,11 +57,14 @@ struct KeyQueue {
     pressed = false;
     while (!pending.empty() && offer(pending.front())) pending.pop_front();
   }
-} g_keys;
+} g_input;
 
 void on_key(GLFWwindow* w, int key, int scancode, int action, int mods) {
-  const KeyEvent e{w, key, scancode, action, mods};
-  if (!g_keys.pending.empty() || !g_keys.offer(e)) g_keys.pending.push_back(e);
+  g_input.push({w, false, key, scancode, action, mods});
+}
+
+void on_mouse_button(GLFWwindow* w, int button, int action, int mods) {
+  g_input.push({w, true, button, 0, action, mods});
 }
 
 void on_drop(GLFWwindow*, int n, const char** paths) {
@@ -80,7 +92,8 @@ class GlfwWindow final : public Window {
     glfwMakeContextCurrent(win_);
     glfwSwapInterval(vsync ? 1 : 0);
     ImGui_ImplGlfw_InitForOpenGL(win_, true);
-    glfwSetKeyCallback(win_, on_key);  // in front of ImGui's (KeyQueue)
+    glfwSetKeyCallback(win_, on_key);  // in front of ImGui's (InputQueue)
+    glfwSetMouseButtonCallback(win_, on_mouse_button);
     glfwSetDropCallback(win_, on_drop);
   }
   ~GlfwWindow() override {
@@ -92,7 +105,7 @@ class GlfwWindow final : public Window {
   bool should_close() const override { return glfwWindowShouldClose(win_); }
   void poll(std::vector<std::string>& dropped) override {
     g_dropped = &dropped;
-    g_keys.next_frame();
+    g_input.next_frame();
     glfwPollEvents();
     g_dropped = nullptr;
   }

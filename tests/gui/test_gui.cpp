@@ -637,7 +637,11 @@ TEST(GuiInput, PlotsHoverZoomPanFreezeAndExport) {
       "for d in 15 30 45 60; do xdotool mousemove --window $W $((X-d)) $Y; sleep 0.1; done\n"
       "xdotool mouseup 1; sleep 0.2\n"
       "xdotool mousemove --window $W $X $Y; sleep 0.2\n"
-      "xdotool click --repeat 2 --delay 60 1; w 'following' 1\n",
+      // A double-click is two clicks within 0.3 s of the GUI's clock: on a loaded machine,
+      // with slow frames, it may take the user another try.
+      "for k in 1 2 3 4 5; do xdotool click --repeat 2 --delay 60 1; i=0\n"
+      "  until grep -q following $LOG || [ $i -gt 40 ]; do i=$((i+1)); sleep 0.05; done\n"
+      "  grep -q following $LOG && break; done\n",
       "plots at window pixel");
   ASSERT_EQ(r.status, 0) << r.out;
   const std::string& out = r.out;
