@@ -15,7 +15,11 @@ void Trace::on_sample(const Sample& s) {
 }
 
 Runner::Runner(RobotBackend& backend, Controller& controller, double dt, int sample_stride)
-    : backend_(backend), controller_(controller), dt_(dt), stride_(std::max(1, sample_stride)) {}
+    : backend_(backend),
+      controller_(controller),
+      dt_(dt),
+      stride_(std::max(1, sample_stride)),
+      extra_buf_(static_cast<std::size_t>(std::max(kMaxExtra, backend.extra_count()))) {}
 
 void Runner::add_sink(SampleSink* s) {
   if (n_sinks_ < static_cast<int>(sinks_.size())) sinks_[n_sinks_++] = s;
@@ -36,7 +40,9 @@ void Runner::evaluate_now() {
   last_.y = m.y;
   last_.valid = m.valid;
   last_.out = controller_.evaluate(m);
-  backend_.extras(last_.extra.data());
+  // Through a buffer as wide as the back-end's columns: never past the sample's array.
+  backend_.extras(extra_buf_.data());
+  std::copy_n(extra_buf_.begin(), kMaxExtra, last_.extra.begin());
 
   const bool ok = last_.out.status == Status::ok;
   if (ok) {

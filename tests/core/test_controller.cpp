@@ -169,6 +169,41 @@ TEST(Controller, NoHeapAllocationInAControlTick) {
 namespace panservo {
 namespace {
 
+// A back-end with more columns than a sample holds: the runner keeps the first kMaxExtra and
+// writes nothing past the sample (the run's statistics, next in the runner, stay as counted).
+class WideBackend final : public RobotBackend {
+ public:
+  explicit WideBackend(const SensorModel& m) : plant_(m, {0.8, -3.5, 1.5708, 0.25, 0, 0}) {}
+  const char* name() const override { return "wide"; }
+  Measurement measure() override { return plant_.measure(); }
+  void advance(double dt, const Command& u, CommandSource* s) override { plant_.advance(dt, u, s); }
+  BodyState state() const override { return plant_.state(); }
+  double time() const override { return plant_.time(); }
+  void reset(const BodyState& x) override { plant_.reset(x); }
+  int extra_count() const override { return kMaxExtra + 8; }
+  void extras(double* out) const override {
+    for (int i = 0; i < extra_count(); ++i) out[i] = i;
+  }
+
+ private:
+  IdealPlant plant_;
+};
+
+TEST(Runner, KeepsAtMostKMaxExtraColumns) {
+  const SensorModel m = unit_sensor();
+  Controller ctl(m, reference_nf(), ControllerConfig{}, estimate_upsilon2(m, reference_nf()));
+  WideBackend wide(m);
+  Runner runner(wide, ctl, 0.002, 1);
+  for (int i = 0; i < 3; ++i) runner.step();
+  const Sample& s = runner.last();
+  for (int i = 0; i < kMaxExtra; ++i) EXPECT_EQ(s.extra[i], i);
+  EXPECT_EQ(runner.stats().ticks, 3);
+  EXPECT_EQ(runner.stats().invalid_ticks, 0);
+  EXPECT_EQ(runner.stats().landmark_lost, 0);
+  EXPECT_GT(runner.stats().max_phi, 0.1);
+  EXPECT_LT(runner.stats().max_phi, 1.0);
+}
+
 // The GUI's shove on the ideal plant: the position relaxes towards the hand, speeds are kept.
 TEST(IdealPlant, AHandPullsThePositionAndLetsGo) {
   IdealPlant plant(unit_sensor(), {0.8, -3.5, 0.0, 0.25, 0.0, 0.0});

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "panservo/core/plant.hpp"
+#include "panservo/core/runner.hpp"
 #include "panservo/scene/scene.hpp"
 
 namespace panservo {
@@ -60,6 +61,11 @@ BackendInstance make_backend(const Scene& scene, std::string_view spec) {
                              "'; known: " + backend_names());
   BackendInstance b = info->make(scene, arg);
   for (BackendWrapper wrap : wrappers()) b = wrap(scene, std::move(b));
+  if (b.backend && b.backend->extra_count() > kMaxExtra)
+    throw std::runtime_error("robot back-end '" + std::string(name) + "' adds " +
+                             std::to_string(b.backend->extra_count()) +
+                             " trace columns; a trace holds at most " + std::to_string(kMaxExtra) +
+                             " (kMaxExtra, runner.hpp)");
   return b;
 }
 

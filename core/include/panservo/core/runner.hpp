@@ -11,7 +11,9 @@
 
 namespace panservo {
 
-inline constexpr int kMaxExtra = 16;
+// Most trace columns a back-end adds (RobotBackend::extra_count); make_backend refuses more,
+// and a Runner keeps only this many.
+inline constexpr int kMaxExtra = 32;
 
 // One row of a trace: the state and the controller's outputs at one instant.
 struct Sample {
@@ -86,6 +88,7 @@ class Runner final : private CommandSource {
   Controller& controller_;
   double dt_;
   int stride_;
+  std::vector<double> extra_buf_;  // the back-end's extras, then the first kMaxExtra kept
   std::array<SampleSink*, 4> sinks_{};
   int n_sinks_ = 0;
   Sample last_;
