@@ -32,9 +32,11 @@ if(PANSERVO_SANITIZE)
 endif()
 
 # The Python module (app/python) links the core, the scene layer, the sessions and the plugins
-# into a shared object: those are compiled position-independent, the rest is not.
+# into a shared object: those are compiled position-independent, the rest is not. Also when
+# the module is off, so that turning it off and on (./dev.sh run, ./dev.sh test) rebuilds
+# nothing else.
 option(PANSERVO_WITH_PYTHON "Build the Python module (pybind11, docs/python.md)" ON)
-if(PANSERVO_WITH_PYTHON AND NOT PANSERVO_CORE_ONLY)
+if(NOT PANSERVO_CORE_ONLY)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
@@ -45,6 +47,8 @@ endif()
 
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+# OpenCV's modules, each from its own Debian package (cmake/OpenCVParts.cmake).
+include(${PROJECT_SOURCE_DIR}/cmake/OpenCVParts.cmake)
 
 add_subdirectory(core/scene)
 add_subdirectory(app/lib)

@@ -1,28 +1,40 @@
 #!/usr/bin/env bash
 # panservo's two set-up commands (README):
-#   ./dev.sh run [ARGS...]   install what is missing, build, run the main job (ARGS go to panservo)
-#   ./dev.sh test            install what is missing, build, run the whole test suite, and the
-#                            core, scene, codec and replay tests under ASan + UBSan
+#   ./dev.sh run [ARGS...]   install what the main job needs, build it (not the tests), run it
+#                            (ARGS go to panservo)
+#   ./dev.sh test            install what the tests need too, build everything, run the whole
+#                            test suite, and the core, scene, codec and replay tests under
+#                            ASan + UBSan
 #   ./dev.sh sanitize        the whole suite under ASan + UBSan (build-san/, docs/testing.md)
 set -euo pipefail
 cd "$(dirname "$0")"
 
-PACKAGES=(
+# What the main job (panservo, its GUI, renderer, video and camera modules) needs; OpenCV as
+# the modules it uses, not the meta package libopencv-dev (README, "Dependencies").
+RUN_PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev libtomlplusplus-dev libcli11-dev
-  libgtest-dev libbenchmark-dev
   libbox2d-dev
   libimgui-dev libstb-dev libglfw3-dev libegl-dev libegl1-mesa-dev libgl-dev libgl1-mesa-dri
-  libopencv-dev libopencv-contrib-dev libapriltag-dev libspng-dev fonts-dejavu-core
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
+  libopencv-calib3d-dev libapriltag-dev libspng-dev fonts-dejavu-core
+)
+# And what the tests, benchmarks and the Python module need; OpenCV's aruco for the detector
+# comparison and the test that the tags are aruco's (docs/vision.md).
+TEST_PACKAGES=(
+  "${RUN_PACKAGES[@]}"
+  libopencv-contrib-dev
+  libgtest-dev libbenchmark-dev
   xvfb xauth xdotool socat clang-format
   clang-14 libclang-rt-14-dev
   slurm-wlm munge parallel
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas
 )
 
+# install_missing PKG...: apt-get install those that are not installed.
 install_missing() {
   local missing=()
-  for p in "${PACKAGES[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
@@ -33,11 +45,15 @@ install_missing() {
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# build [TARGET...]: configure, then build the targets (default: everything, tests included).
+# build run|test: configure build/ and build the main job only (no tests, benchmarks, Python
+# module or fuzz target: their packages are not installed by run) or everything.
 build() {
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPANSERVO_SERIAL_FUZZ=ON >/dev/null
+  local on=ON
+  [ "$1" = run ] && on=OFF
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPANSERVO_WITH_TESTS=$on \
+    -DPANSERVO_WITH_PYTHON=$on -DPANSERVO_SERIAL_FUZZ=$on >/dev/null
   local targets=()
-  [ $# -gt 0 ] && targets=(--target "$@")
+  [ "$1" = run ] && targets=(--target panservo panservo_video)
   cmake --build build -j"${JOBS:-2}" "${targets[@]}"
 }
 
@@ -59,19 +75,19 @@ sanitized_subset() {
 
 case "${1:-}" in
   run)
-    install_missing
-    build panservo panservo_video   # the main job only, not the tests
+    install_missing "${RUN_PACKAGES[@]}"
+    build run
     shift
     exec build/panservo "$@"
     ;;
   test)
-    install_missing
-    build
+    install_missing "${TEST_PACKAGES[@]}"
+    build test
     ctest --test-dir build --output-on-failure -j"${JOBS:-2}"
     sanitized_subset
     ;;
   sanitize)
-    install_missing
+    install_missing "${TEST_PACKAGES[@]}"
     cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON \
       -DPANSERVO_WITH_PYTHON=OFF >/dev/null
     cmake --build build-san -j"${JOBS:-2}"

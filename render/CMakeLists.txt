@@ -2,7 +2,7 @@
 # framebuffers, and PNG/video output (docs/rendering.md).
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+panservo_opencv(REQUIRED core imgproc videoio)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
 find_path(STB_TRUETYPE_INCLUDE stb/stb_truetype.h REQUIRED)
@@ -30,14 +30,12 @@ target_include_directories(panservo_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(panservo_render
   PUBLIC panservo_scene panservo_core opencv_core OpenGL::OpenGL OpenGL::EGL
   PRIVATE opencv_imgproc PkgConfig::SPNG Threads::Threads ${CMAKE_DL_LIBS})
-target_include_directories(panservo_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(panservo_render PRIVATE GL_GLEXT_PROTOTYPES=1)
 
 # The video encoder, loaded by FrameWriter only when a video is asked for (its OpenCV videoio
 # brings some 200 shared libraries that no other start of panservo needs).
 add_library(panservo_video MODULE src/video_module.cpp)
 target_link_libraries(panservo_video PRIVATE opencv_core opencv_imgproc opencv_videoio)
-target_include_directories(panservo_video SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(panservo_video PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
                                                 PREFIX "lib")
 add_dependencies(panservo_render panservo_video)

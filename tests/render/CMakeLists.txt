@@ -1,5 +1,6 @@
 # Renderer tests: computed-pixel checks, golden images (assets/baselines), the registry of views,
 # the render command; and the rendering benchmark (not a test: run it by hand, docs/rendering.md).
+panservo_opencv(REQUIRED core imgcodecs imgproc)
 panservo_test(test_render
   test_view.cpp test_pixels.cpp test_golden.cpp test_cli_render.cpp test_cli_check.cpp
   test_views.cpp

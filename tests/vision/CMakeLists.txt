@@ -1,10 +1,15 @@
 # The camera in front of the back-ends (docs/vision.md): accuracy over random poses, closed
 # loops, the video path, bad input; and its benchmarks.
-find_package(OpenCV REQUIRED COMPONENTS core imgcodecs aruco)
+# Without OpenCV's aruco (plugins/vision) its tests are skipped, naming the package.
+panservo_opencv(REQUIRED core imgcodecs)
 find_package(benchmark REQUIRED)
 panservo_test(test_vision test_vision.cpp
-  LIBS panservo_app panservo_plugins opencv_core opencv_imgcodecs opencv_aruco)
-target_include_directories(test_vision SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  LIBS panservo_app panservo_plugins opencv_core opencv_imgcodecs ${APRILTAG_LIBRARY})
+target_include_directories(test_vision SYSTEM PRIVATE ${APRILTAG_INCLUDE})
+if(PANSERVO_VISION_ARUCO)
+  target_link_libraries(test_vision PRIVATE opencv_aruco)
+  target_compile_definitions(test_vision PRIVATE PANSERVO_WITH_ARUCO=1)
+endif()
 if(TARGET panservo)
   add_dependencies(test_vision panservo)  # the CLI tests run the binary
 endif()
@@ -20,5 +25,4 @@ if(TARGET panservo_render)
   if(TARGET panservo)
     add_dependencies(test_camera_view panservo)  # the GUI tests run the binary
   endif()
-  target_include_directories(test_camera_view SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()

@@ -3,7 +3,10 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "panservo/app/session.hpp"
 #include "panservo/scene/scene.hpp"
@@ -37,7 +40,15 @@ void BM_RenderFrame(benchmark::State& state) {
 BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
 
 void detect(benchmark::State& state, const char* detector, double blur) {
-  Fixture f({std::string("vision.detector=") + detector});
+  std::unique_ptr<Fixture> fx;
+  try {
+    fx = std::make_unique<Fixture>(
+        std::vector<std::string>{"vision.detector=" + std::string(detector)});
+  } catch (const std::exception& e) {  // aruco, in a build without it
+    state.SkipWithError(e.what());
+    return;
+  }
+  Fixture& f = *fx;
   f.r.optics_sigma = blur;
   f.engine->render(f.r);
   int found = 0;

@@ -1,12 +1,16 @@
 // The camera in front of the back-ends (docs/vision.md): real OpenCV rendering and detection,
 // real Box2D, the panservo binary for the command line and bad input.
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#if PANSERVO_WITH_ARUCO
 #include <opencv2/aruco.hpp>
+#endif
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -27,6 +31,7 @@ using vision::VisionBackend;
 
 const std::string kScenes = std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/";
 constexpr double kTolerance = 0.005;  // on y, the bound
+constexpr const char* kNoAruco = "built without OpenCV's aruco (Debian: libopencv-contrib-dev)";
 
 Scene vision_scene(std::vector<std::string> ov = {}) {
   return load_scene_file(kScenes + "vision.toml", ov);
@@ -119,7 +124,64 @@ TEST(VisionAccuracy, TwoHundredRandomPosesInVWithLensDistortion) {
 // OpenCV's aruco on the same poses, for the comparison: it misses far markers and is less
 // precise, so it is held only to what it gives (docs/vision.md).
 TEST(VisionAccuracy, TwoHundredRandomPosesInVAruco) {
+#if PANSERVO_WITH_ARUCO
   accuracy_over_random_poses({"vision.detector=aruco"}, "aruco", false, 0.01);
+#else
+  GTEST_SKIP() << kNoAruco;
+#endif
+}
+
+// The tags are drawn from the AprilTag library's codes. They are OpenCV aruco's
+// DICT_APRILTAG_* markers pixel for pixel, every id of every family, so that the beacon (and
+// every golden image of it) is the one aruco drew before.
+TEST(VisionTags, AprilTagImagesEqualAruco) {
+#if PANSERVO_WITH_ARUCO
+  const vision::EngineApi& api = vision::load_engine();
+  ASSERT_NE(api.tag_cells, nullptr);
+  const struct {
+    vision::Family family;
+    int dict;
+    int codes;
+  } families[] = {{vision::Family::tag36h11, cv::aruco::DICT_APRILTAG_36h11, 587},
+                  {vision::Family::tag25h9, cv::aruco::DICT_APRILTAG_25h9, 35},
+                  {vision::Family::tag16h5, cv::aruco::DICT_APRILTAG_16h5, 30},
+                  {vision::Family::tag36h10, cv::aruco::DICT_APRILTAG_36h10, 2320}};
+  for (const auto& f : families) {
+    const cv::Ptr<cv::aruco::Dictionary> d = cv::aruco::getPredefinedDictionary(f.dict);
+    ASSERT_EQ(d->bytesList.rows, f.codes);
+    const int n = vision::tag_cells(f.family);
+    int differ = 0;
+    for (int id = 0; id < f.codes; ++id) {
+      std::vector<std::uint8_t> cells = api.tag_cells(f.family, id);
+      ASSERT_EQ(cells.size(), static_cast<std::size_t>(n * n));
+      cv::Mat aruco;
+      d->drawMarker(id, n, aruco, 1);
+      const cv::Mat ours(n, n, CV_8U, cells.data());
+      const int px = cv::countNonZero(ours != aruco);
+      differ += px != 0;
+      if (id <= 2) {
+        EXPECT_EQ(px, 0) << "family " << n << " cells, id " << id;
+      }
+    }
+    EXPECT_EQ(differ, 0) << "ids that differ, family of " << f.codes << " codes";
+  }
+  EXPECT_THROW(api.tag_cells(vision::Family::tag36h11, 587), std::runtime_error);
+#else
+  GTEST_SKIP() << kNoAruco;
+#endif
+}
+
+// Without aruco the detector is refused naming the key and the package; with it, it runs.
+TEST(VisionCli, ArucoDetectorNeedsItsPackage) {
+  const test::CmdRun r = panservo("sim --scene " + kScenes +
+                                  "vision.toml --set sim.duration=0.1 --set vision.detector=aruco");
+#if PANSERVO_WITH_ARUCO
+  EXPECT_EQ(r.status, 0) << r.out;
+#else
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("vision.detector"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("libopencv-contrib-dev"), std::string::npos) << r.out;
+#endif
 }
 
 // A marker outside the field of view: valid = 0, never a wrong y.
@@ -343,20 +405,27 @@ TEST(VisionCli, BoardIsPrintedToScale) {
   const cv::Mat img = cv::imread(png, cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(img.empty());
   const double px_per_m = 50 / 0.0254;
-  std::vector<std::vector<cv::Point2f>> corners;
-  std::vector<int> ids;
   cv::Mat padded;
   cv::copyMakeBorder(img, padded, 20, 20, 20, 20, cv::BORDER_CONSTANT, cv::Scalar(255));
-  cv::aruco::detectMarkers(
-      padded, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11), corners, ids);
-  ASSERT_EQ(ids.size(), 3u);
+  // Read back with the AprilTag library (the detector panservo keeps).
+  apriltag_family_t* fam = tag36h11_create();
+  apriltag_detector_t* td = apriltag_detector_create();
+  apriltag_detector_add_family(td, fam);
+  image_u8_t im{padded.cols, padded.rows, static_cast<int32_t>(padded.step[0]), padded.data};
+  zarray_t* z = apriltag_detector_detect(td, &im);
   std::vector<std::pair<int, double>> by_x;
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    double x = 0;
-    for (const auto& p : corners[i]) x += p.x / 4;
-    by_x.emplace_back(ids[i], x);
-    EXPECT_NEAR(cv::norm(corners[i][1] - corners[i][0]), 0.4 * px_per_m, 2.0) << "marker size";
+  for (int i = 0; i < zarray_size(z); ++i) {
+    apriltag_detection_t* det = nullptr;
+    zarray_get(z, i, &det);
+    by_x.emplace_back(det->id, det->c[0]);
+    EXPECT_NEAR(std::hypot(det->p[1][0] - det->p[0][0], det->p[1][1] - det->p[0][1]),
+                0.4 * px_per_m, 2.0)
+        << "marker size";
   }
+  apriltag_detections_destroy(z);
+  apriltag_detector_destroy(td);
+  tag36h11_destroy(fam);
+  ASSERT_EQ(by_x.size(), 3u);
   std::sort(by_x.begin(), by_x.end(), [](auto& a, auto& b) { return a.second < b.second; });
   EXPECT_EQ(by_x[0].first, 0);
   EXPECT_EQ(by_x[1].first, 1);

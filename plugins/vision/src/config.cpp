@@ -210,6 +210,12 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
   k.cx = 0.5 * (k.width - 1);
   k.cy = 0.5 * (k.height - 1);
   k.dist = {c.k1, c.k2, c.p1, c.p2, c.k3};
+#if !PANSERVO_WITH_ARUCO
+  if (static_cast<Detector>(c.detector) == Detector::aruco)
+    r.fail("vision.detector",
+           "this panservo was built without OpenCV's aruco (Debian package "
+           "libopencv-contrib-dev, then rebuild); use \"apriltag\"");
+#endif
   if (static_cast<Kind>(c.kind) == Kind::ideal) return;
 
   // A camera is used: what it needs must hold.

@@ -1,7 +1,7 @@
-// libpanservo_vision.so: the synthetic camera's renderer, the fiducial detectors (OpenCV's aruco
-// and the AprilTag library), the real camera's capture, calibration files and the printable
-// beacon (docs/vision.md). Loaded with dlopen by load_engine (vision.cpp) when a scene asks for
-// a camera.
+// libpanservo_vision.so: the synthetic camera's renderer, the fiducial detectors (the AprilTag
+// library, and OpenCV's aruco when built with it), the real camera's capture, calibration files
+// and the printable beacon (docs/vision.md). Loaded with dlopen by load_engine (vision.cpp) when
+// a scene asks for a camera.
 #include <apriltag/apriltag.h>
 #include <apriltag/tag16h5.h>
 #include <apriltag/tag25h9.h>
@@ -13,7 +13,10 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
+#if PANSERVO_WITH_ARUCO
 #include <opencv2/aruco.hpp>
+#endif
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -31,33 +34,6 @@ namespace {
 // Grey levels of the scene at brightness 1: the room behind the beacon, the paper, the ink.
 constexpr int kBackground = 110, kPaper = 235, kInk = 20, kOccluder = 35;
 constexpr int kTexCell = 8;  // texture pixels per tag cell
-
-int aruco_dict(Family f) {
-  switch (f) {
-    case Family::tag25h9:
-      return cv::aruco::DICT_APRILTAG_25h9;
-    case Family::tag16h5:
-      return cv::aruco::DICT_APRILTAG_16h5;
-    case Family::tag36h10:
-      return cv::aruco::DICT_APRILTAG_36h10;
-    case Family::tag36h11:
-      break;
-  }
-  return cv::aruco::DICT_APRILTAG_36h11;
-}
-
-// The tag as printed: tag_cells(f) cells of black border and data, 1 = black, cell-sized.
-cv::Mat tag_cells_image(const cv::Ptr<cv::aruco::Dictionary>& d, Family f, int id) {
-  const int n = tag_cells(f);
-  if (id < 0 || id >= d->bytesList.rows) {
-    std::ostringstream os;
-    os << "marker id " << id << " is not in the family (ids 0.." << d->bytesList.rows - 1 << ")";
-    throw std::runtime_error(os.str());
-  }
-  cv::Mat m;
-  d->drawMarker(id, n, m, 1);  // white 255, black 0
-  return m;
-}
 
 // Where two segments' lines cross (the marker's centre from its diagonals).
 std::array<double, 2> cross_point(const std::array<std::array<double, 2>, 4>& c) {
@@ -100,6 +76,87 @@ void free_family(Family f, apriltag_family_t* t) {
   }
 }
 
+// The tag as printed: tag_cells(f) cells of black border and data, 255 = white, 0 = black, from
+// the AprilTag library's code for the id. Its cells are those of the library's
+// apriltag_to_image turned by 180 degrees, which is how OpenCV's aruco draws the same family
+// (pixel for pixel, VisionTags.AprilTagImagesEqualAruco): the beacon is the same whichever
+// library drew it, and either detector reads it.
+std::vector<std::uint8_t> tag_cells_of(Family f, int id) {
+  apriltag_family_t* fam = make_family(f);
+  const int n = tag_cells(f), codes = static_cast<int>(fam->ncodes);
+  if (id < 0 || id >= codes) {
+    free_family(f, fam);
+    std::ostringstream os;
+    os << "marker id " << id << " is not in the family (ids 0.." << codes - 1 << ")";
+    throw std::runtime_error(os.str());
+  }
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(n) * n, 0);
+  const std::uint64_t code = fam->codes[id];
+  for (std::uint32_t i = 0; i < fam->nbits; ++i)
+    if ((code >> (fam->nbits - 1 - i)) & 1)
+      cells[static_cast<std::size_t>(n - 1 - fam->bit_y[i]) * n + (n - 1 - fam->bit_x[i])] = 255;
+  free_family(f, fam);
+  return cells;
+}
+
+cv::Mat tag_cells_image(Family f, int id) {
+  const int n = tag_cells(f);
+  return cv::Mat(n, n, CV_8U, tag_cells_of(f, id).data()).clone();
+}
+
+using Corners = std::array<std::array<double, 2>, 4>;
+
+#if PANSERVO_WITH_ARUCO
+int aruco_dict(Family f) {
+  switch (f) {
+    case Family::tag25h9:
+      return cv::aruco::DICT_APRILTAG_25h9;
+    case Family::tag16h5:
+      return cv::aruco::DICT_APRILTAG_16h5;
+    case Family::tag36h10:
+      return cv::aruco::DICT_APRILTAG_36h10;
+    case Family::tag36h11:
+      break;
+  }
+  return cv::aruco::DICT_APRILTAG_36h11;
+}
+
+// OpenCV's aruco (vision.detector = "aruco"), subpixel corner refinement.
+class ArucoDetector {
+ public:
+  explicit ArucoDetector(Family f)
+      : dict_(cv::aruco::getPredefinedDictionary(aruco_dict(f))),
+        params_(cv::aruco::DetectorParameters::create()) {
+    params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  }
+  void detect(const cv::Mat& frame, std::vector<std::pair<int, Corners>>& found) {
+    std::vector<std::vector<cv::Point2f>> corners;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(frame, dict_, corners, ids, params_);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      Corners c{};
+      for (int k = 0; k < 4; ++k) c[k] = {corners[i][k].x, corners[i][k].y};
+      found.emplace_back(ids[i], c);
+    }
+  }
+
+ private:
+  cv::Ptr<cv::aruco::Dictionary> dict_;
+  cv::Ptr<cv::aruco::DetectorParameters> params_;
+};
+#else
+// Built without OpenCV's aruco: the scene layer refuses vision.detector = "aruco" already.
+class ArucoDetector {
+ public:
+  explicit ArucoDetector(Family) {
+    throw std::runtime_error(
+        "vision.detector = \"aruco\": this build has no OpenCV aruco (Debian package "
+        "libopencv-contrib-dev, then rebuild); use \"apriltag\"");
+  }
+  void detect(const cv::Mat&, std::vector<std::pair<int, Corners>>&) {}
+};
+#endif
+
 class CvEngine final : public Engine {
  public:
   explicit CvEngine(const EngineSetup& s) : s_(s) {
@@ -107,15 +164,13 @@ class CvEngine final : public Engine {
     if (k.width < 16 || k.height < 16 || k.width > 8192 || k.height > 8192)
       throw std::runtime_error("camera resolution must be 16..8192 pixels a side");
     cv::setNumThreads(1);  // the detector runs on the calling thread (the simulation's)
-    dict_ = cv::aruco::getPredefinedDictionary(aruco_dict(s_.family));
-    params_ = cv::aruco::DetectorParameters::create();
-    params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+    if (s_.detector == Detector::aruco) aruco_.emplace(s_.family);
     K_ = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
     D_ = cv::Mat(1, 5, CV_64F, const_cast<double*>(s_.camera.dist.data())).clone();
     // Tiles: the tag with kQuietCells of paper around it, at kTexCell pixels a cell.
     const int n = tag_cells(s_.family), side = (n + 2 * kQuietCells) * kTexCell;
     for (int i = 0; i < 3; ++i) {
-      const cv::Mat cells = tag_cells_image(dict_, s_.family, s_.ids[i]);
+      const cv::Mat cells = tag_cells_image(s_.family, s_.ids[i]);
       cv::Mat tile(side, side, CV_8U, cv::Scalar(kPaper));
       cv::Mat big;
       cv::resize(cells, big, cv::Size(n * kTexCell, n * kTexCell), 0, 0, cv::INTER_NEAREST);
@@ -239,7 +294,7 @@ class CvEngine final : public Engine {
   Detection detect() override {
     Detection d;
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::pair<int, std::array<std::array<double, 2>, 4>>> found;
+    std::vector<std::pair<int, Corners>> found;
     if (td_) {
       image_u8_t im{frame_.cols, frame_.rows, static_cast<int32_t>(frame_.step[0]), frame_.data};
       zarray_t* z = apriltag_detector_detect(td_, &im);
@@ -252,15 +307,8 @@ class CvEngine final : public Engine {
         found.emplace_back(det->id, c);
       }
       apriltag_detections_destroy(z);
-    } else {
-      std::vector<std::vector<cv::Point2f>> corners;
-      std::vector<int> ids;
-      cv::aruco::detectMarkers(frame_, dict_, corners, ids, params_);
-      for (std::size_t i = 0; i < ids.size(); ++i) {
-        std::array<std::array<double, 2>, 4> c{};
-        for (int k = 0; k < 4; ++k) c[k] = {corners[i][k].x, corners[i][k].y};
-        found.emplace_back(ids[i], c);
-      }
+    } else if (aruco_) {
+      aruco_->detect(frame_, found);
     }
     d.candidates = static_cast<int>(found.size());
     for (int i = 0; i < 3; ++i) {
@@ -318,8 +366,7 @@ class CvEngine final : public Engine {
 
  private:
   EngineSetup s_;
-  cv::Ptr<cv::aruco::Dictionary> dict_;
-  cv::Ptr<cv::aruco::DetectorParameters> params_;
+  std::optional<ArucoDetector> aruco_;
   apriltag_family_t* family_ = nullptr;
   apriltag_detector_t* td_ = nullptr;
   cv::Mat K_, D_;
@@ -424,12 +471,11 @@ void write_pdf(const std::string& path, const std::vector<cv::Mat>& cells, doubl
 
 void write_board(const std::string& path, const EngineSetup& s, double marker_size_m,
                  double half_spacing_m, double dpi) {
-  const auto dict = cv::aruco::getPredefinedDictionary(aruco_dict(s.family));
   const int n = tag_cells(s.family);
   const double cell_m = marker_size_m / n, tile_m = cell_m * (n + 2 * kQuietCells);
   const double board_w = 2 * half_spacing_m + tile_m, board_h = tile_m;
   std::vector<cv::Mat> cells;
-  for (int id : s.ids) cells.push_back(tag_cells_image(dict, s.family, id));
+  for (int id : s.ids) cells.push_back(tag_cells_image(s.family, id));
   const bool pdf = path.size() >= 4 && path.compare(path.size() - 4, 4, ".pdf") == 0;
   const double unit = pdf ? 72.0 / 0.0254 : dpi / 0.0254;  // points or pixels per metre
   std::vector<cv::Point2d> origin;
@@ -502,6 +548,7 @@ EngineApi make_api() {
   a.read_calibration = &read_calibration;
   a.write_board = &write_board;
   a.write_frame = &write_frame;
+  a.tag_cells = &tag_cells_of;
   return a;
 }
 

@@ -1,6 +1,6 @@
 // The OpenCV side of the vision plugin (docs/vision.md) behind an interface of plain types:
 // it lives in libpanservo_vision.so, loaded with dlopen only when a scene uses a camera
-// (load_engine), so that no other start of panservo maps OpenCV's aruco, calib3d, videoio.
+// (load_engine), so that no other start of panservo maps OpenCV's calib3d, videoio or aruco.
 #pragma once
 
 #include <array>
@@ -96,6 +96,9 @@ struct EngineApi {
   // A camera frame (the Camera capability's) as a PNG with what detection found drawn on it:
   // each found marker's outline and id, the y it gives, and LOST when the frame is not valid.
   void (*write_frame)(const std::string& path, const CameraFrame& f) = nullptr;
+  // The tag `id` of the family as printed: tag_cells(f) x tag_cells(f) cells, row major,
+  // 0 black, 255 white (the black border and the data, no quiet zone).
+  std::vector<std::uint8_t> (*tag_cells)(Family f, int id) = nullptr;
 };
 
 // The module's API (loaded once; PANSERVO_VISION_MODULE overrides where it is looked for).
