@@ -34,9 +34,11 @@ const std::string kScene = std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/mod
 using panservo::test::CmdRun;
 using panservo::test::slurp;
 
-// Runs a shell command with its own settings folder (no state from other runs).
+// Runs a shell command with its own settings folder (no state from other runs; one per test,
+// as ctest runs the tests in parallel processes).
 CmdRun sh(const std::string& cmd) {
-  const std::string cfg = ::testing::TempDir() + "panservo-gui-config";
+  const std::string cfg = ::testing::TempDir() + "panservo-gui-config-" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
   fs::remove_all(cfg);
   return panservo::test::run_command("PANSERVO_CONFIG_DIR=" + cfg + " " + cmd);
 }
@@ -649,23 +651,26 @@ TEST(GuiInput, PlotsHoverZoomPanFreezeAndExport) {
   const double px = field(out, R"(pointer ([0-9]+))");
   const double x0 = field(out, R"(plots at window pixel ([0-9]+))");
   ASSERT_GT(pw, 100) << out;
-  // The readout is the sample under the pointer: t = 4 s, to a pixel's worth of time.
-  const double tc = field(out, R"(plots cursor t ([0-9.]+))");
-  const double t_pointer = (px - x0) / pw * 20;
-  EXPECT_NEAR(tc, t_pointer, 20 / pw + 0.01) << out;
-  EXPECT_GT(field(out, R"(plots cursor t [0-9.]+ phi ([0-9.e+-]+))"), 0) << out;
-  // Three wheel notches zoom in about the pointer by 1.15 each.
+  // Z froze the window where it followed: 20 s wide (where it starts depends on how far the
+  // run had got, which the machine's load decides).
   std::vector<std::pair<double, double>> windows;
   const std::regex win(R"(plots window ([-0-9.]+) ([-0-9.]+) s frozen)");
   for (auto it = std::sregex_iterator(out.begin(), out.end(), win); it != std::sregex_iterator();
        ++it)
     windows.emplace_back(std::stod((*it)[1]), std::stod((*it)[2]));
   ASSERT_GE(windows.size(), 5u) << out;
-  EXPECT_NEAR(windows[0].first, 0, 1e-9) << out;  // frozen where it followed: [0, 20]
-  EXPECT_NEAR(windows[0].second, 20, 1e-9) << out;
+  const double a0 = windows[0].first;
+  EXPECT_NEAR(windows[0].second - a0, 20, 1e-9) << out;
+  // The readout is the sample under the pointer (a fifth of the way along), to a pixel's
+  // worth of time.
+  const double tc = field(out, R"(plots cursor t ([0-9.]+))");
+  const double t_pointer = a0 + (px - x0) / pw * 20;
+  EXPECT_NEAR(tc, t_pointer, 20 / pw + 0.01) << out;
+  EXPECT_GT(field(out, R"(plots cursor t [0-9.]+ phi ([0-9.e+-]+))"), 0) << out;
+  // Three wheel notches zoom in about the pointer by 1.15 each: the time under it stays.
   const double f = std::pow(1.15, -3);
   EXPECT_NEAR(windows[3].second - windows[3].first, 20 * f, 1e-3) << out;
-  EXPECT_NEAR(windows[3].first, t_pointer * (1 - f), 0.05) << out;
+  EXPECT_NEAR(windows[3].first, t_pointer - (t_pointer - a0) * f, 0.05) << out;
   // The drag of 60 px to the left shows later times by 60 px worth, the width kept.
   const auto& last = windows.back();
   EXPECT_NEAR(last.second - last.first, 20 * f, 1e-3) << out;
