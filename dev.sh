@@ -91,6 +91,12 @@ case "${1:-}" in
     cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON \
       -DPANSERVO_WITH_PYTHON=OFF >/dev/null
     cmake --build build-san -j"${JOBS:-2}"
+    # Mesa unloads its driver when a GL context ends, and LeakSanitizer could then not name the
+    # driver's one leak (tests/lsan.supp) at exit: preloaded, the driver stays mapped.
+    dri=$(ls /usr/lib/*/dri/swrast_dri.so 2>/dev/null | head -1 || true)
+    if [ -n "$dri" ]; then
+      export LD_PRELOAD="$dri" ASAN_OPTIONS="$ASAN_OPTIONS:verify_asan_link_order=0"
+    fi
     ctest --test-dir build-san --output-on-failure -j"${JOBS:-2}"
     ;;
   *)

@@ -350,8 +350,12 @@ class CvEngine final : public Engine {
 
   void open_source(const std::string& source) {
     source_ = source;
-    const bool device = !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
-    const bool ok = device ? cap_.open(std::stoi(source)) : cap_.open(source);
+    const bool number = !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
+    // A camera through V4L2, a file through FFmpeg: not every back-end OpenCV can try (its
+    // GStreamer probe of a file it cannot read leaks and prints pipeline errors).
+    const bool ok = number ? cap_.open(std::stoi(source), cv::CAP_V4L2)
+                    : source.rfind("/dev/video", 0) == 0 ? cap_.open(source, cv::CAP_V4L2)
+                                                         : cap_.open(source, cv::CAP_FFMPEG);
     if (!ok || !cap_.isOpened())
       throw std::runtime_error("cannot open the video source '" + source +
                                "' (a device number, /dev/videoN or a video file)");
