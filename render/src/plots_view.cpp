@@ -311,14 +311,14 @@ void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const
   const Series v3{"v3 [rad/s²]", red, [](const Sample& q) { return q.out.cmd.v3; }, s.limits.v3};
   const Series u2{"u2 [rad/s]", green, [](const Sample& q) { return q.out.cmd.u2; }};
   // One run: the snapshot's. A comparison: every lane's, and a panel per command.
-  std::vector<PlotRun> runs = o.runs;
-  if (runs.empty()) {
-    PlotRun one;
-    one.trace = &s.trace;
-    one.predicted = o.predicted;
-    runs.push_back(one);
-  }
   const bool compare = !o.runs.empty();
+  std::vector<PlotRun> one;  // without a comparison, the snapshot's run (runs are not copied)
+  if (!compare) {
+    one.emplace_back();
+    one[0].trace = &s.trace;
+    one[0].predicted = o.predicted;
+  }
+  const std::vector<PlotRun>& runs = compare ? o.runs : one;
   struct Panel {
     std::vector<Series> series;
     PanelSpec spec;

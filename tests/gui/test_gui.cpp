@@ -507,6 +507,9 @@ CmdRun in_window(const std::string& args, const std::string& actions,
             "  kill -0 $pid 2>/dev/null || { cat $LOG; exit 3; }\n"
             "  i=$((i+1)); [ $i -gt 1200 ] && { echo 'no ready line'; cat $LOG; exit 4; }\n"
             "  sleep 0.05; done\n"
+            // w PATTERN N: waits until the GUI has printed N lines matching PATTERN.
+            "w() { i=0; until [ $(grep -c \"$1\" $LOG) -ge $2 ]; do i=$((i+1));\n"
+            "  [ $i -gt 400 ] && { echo \"no line $1\"; break; }; sleep 0.05; done; }\n"
             "W=$(xdotool search --name '^panservo' | head -1)\n"
             "xdotool windowfocus --sync $W\n" +
             actions +
@@ -624,9 +627,6 @@ TEST(GuiInput, PlotsHoverZoomPanFreezeAndExport) {
   write(script, "400 where plots\n");
   const CmdRun r = in_window(
       "--scene " + kScene + " --script " + script,
-      // w PATTERN N: waits until the GUI has printed N lines matching PATTERN.
-      "w() { i=0; until [ $(grep -c \"$1\" $LOG) -ge $2 ]; do i=$((i+1));\n"
-      "  [ $i -gt 400 ] && { echo \"no line $1\"; break; }; sleep 0.05; done; }\n"
       "set -- $(grep -m1 'plots at window pixel' $LOG)\n"
       "X=$(($6 + $9 / 5)); Y=$7; PW=$9\n"  // t = 4 s of the window [0, 20]
       "echo \"pointer $X $Y width $PW\"\n"
@@ -725,8 +725,6 @@ TEST(GuiInput, TooltipLogWindowAndBundledScenesMenu) {
   write(script, "3 where items\n");
   const CmdRun r = in_window(
       "--scene " + kScene + " --script " + script,
-      "w() { i=0; until [ $(grep -c \"$1\" $LOG) -ge $2 ]; do i=$((i+1));\n"
-      "  [ $i -gt 400 ] && { echo \"no line $1\"; break; }; sleep 0.05; done; }\n"
       // at NAME: X and Y of the item's last position line.
       "at() { L=$(grep \"item $1 at\" $LOG | tail -1); X=$(echo $L | awk '{print $(NF-1)}');\n"
       "  Y=$(echo $L | awk '{print $NF}'); }\n"

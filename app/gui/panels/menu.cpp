@@ -57,16 +57,16 @@ bool GuiApp::save_scene(const std::string& path) {
 void GuiApp::menu_bar() {
   if (!ImGui::BeginMainMenuBar()) return;
   const bool file = ImGui::BeginMenu("File");
-  item_trace().item("menu:File");
+  item_trace().item("menu", "File");
   if (file) {
     if (ImGui::MenuItem("Open scene...", "Ctrl+O")) open_popup_ = true;
     const bool bundled = ImGui::BeginMenu("Bundled scenes", !bundled_scenes().empty());
-    item_trace().item("menu:Bundled scenes");
+    item_trace().item("menu", "Bundled scenes");
     if (bundled) {
       for (const std::string& b : bundled_scenes()) {
         const std::string name = std::filesystem::path(b).stem().string();
         if (ImGui::MenuItem(name.c_str())) open_scene(b);
-        item_trace().item("scene:" + name);
+        item_trace().item("scene", name);
       }
       ImGui::EndMenu();
     }

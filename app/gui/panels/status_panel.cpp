@@ -87,7 +87,7 @@ void GuiApp::status_bar() {
   }
   ImGui::SameLine();
   if (ImGui::SmallButton(log_open_ ? "hide log (L)" : "log (L)")) log_open_ = !log_open_;
-  item_trace().item("button:log");
+  item_trace().item("button", "log");
   if (!message_.empty()) {
     ImGui::SameLine();
     if (ImGui::SmallButton("x")) message_.clear();
@@ -139,7 +139,7 @@ void GuiApp::log_window() {
     ImGui::End();
     return;
   }
-  item_trace().window("window:Log");
+  item_trace().window("Log");
   if (ImGui::SmallButton("copy all")) {
     std::string all;
     for (const LogLine& l : log_) all += format_log_line(l) + "\n";

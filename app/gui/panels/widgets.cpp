@@ -47,7 +47,7 @@ bool control(const ParamInfo& p, double* v) {
   const bool changed = p.type == ParamType::choice ? combo(p, v)
                                                    : slider(std::string(p.label).c_str(), v,
                                                             p.slider.lo, p.slider.hi, p.slider.log);
-  item_trace().item("param:" + std::string(p.key));
+  item_trace().item("param", p.key);
   if (ImGui::IsItemHovered()) {
     const std::string t = tooltip(p);
     ImGui::SetTooltip("%s", t.c_str());
@@ -69,14 +69,18 @@ void print_at(const std::string& name, const ImVec2& c) {
 }
 }  // namespace
 
-void ItemTrace::item(const std::string& name) {
-  if (!on || !drawn.insert(name).second || seen.count(name)) return;
+void ItemTrace::item(std::string_view kind, std::string_view id) {
+  if (!on) return;
+  const std::string name = std::string(kind) + ":" + std::string(id);
+  if (!drawn.insert(name).second || seen.count(name)) return;
   const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
   print_at(name, {(a.x + b.x) / 2, (a.y + b.y) / 2});
 }
 
-void ItemTrace::window(const std::string& name) {
-  if (!on || !drawn.insert(name).second || seen.count(name)) return;
+void ItemTrace::window(std::string_view title) {
+  if (!on) return;
+  const std::string name = "window:" + std::string(title);
+  if (!drawn.insert(name).second || seen.count(name)) return;
   const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
   print_at(name, {p.x + s.x / 2, p.y + ImGui::GetFrameHeight() / 2});
 }

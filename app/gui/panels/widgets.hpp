@@ -27,8 +27,9 @@ struct ItemTrace {
   bool on = false;
   std::set<std::string> drawn, seen;  // this frame's, and the last frame's
   std::set<std::string> tips, tips_seen;
-  void item(const std::string& name);    // after the item (ImGui's last item)
-  void window(const std::string& name);  // inside a window: its title bar's centre
+  // After the item (ImGui's last item), named kind:name; nothing is built unless on.
+  void item(std::string_view kind, std::string_view name);
+  void window(std::string_view title);  // inside a window: its title bar's centre
   void tooltip(const std::string& key, const std::string& text);
   void end_frame();
 };
