@@ -47,6 +47,7 @@ struct SweepOptions {
   bool resume = false;
   std::string file;                           // --file SWEEP.toml
   std::vector<std::string> heatmaps, plots;   // --heatmap, --plot
+  std::vector<std::string> paired;            // a sweep file's paired = [A, B]: two series
   std::map<std::string, CLI::Option*> given;  // options, to tell given from default
   bool was_given(const std::string& name) const {
     const auto it = given.find(name);
@@ -245,6 +246,32 @@ SweepSpec spec_of(const SweepOptions& o) {
   return spec;
 }
 
+// A sweep file's paired = [A, B]: OUT/paired.csv from the two series' runs.csv (paired_csv),
+// and a line per cell.
+void write_paired(const SweepOptions& o, const SweepSpec& spec,
+                  const std::vector<SeriesSpec>& series,
+                  const std::vector<std::pair<std::string, std::string>>& dirs) {
+  namespace fs = std::filesystem;
+  std::vector<RunMetrics> runs[2];
+  for (int k = 0; k < 2; ++k) {
+    const auto it = std::find_if(series.begin(), series.end(),
+                                 [&](const SeriesSpec& se) { return se.name == o.paired[k]; });
+    const std::string path =
+        (fs::path(dirs[static_cast<std::size_t>(it - series.begin())].second) / "runs.csv")
+            .string();
+    const std::vector<std::string> lines = split_lines(read_text_file(path));
+    for (std::size_t i = 1; i < lines.size(); ++i)
+      runs[k].push_back(parse_runs_row(lines[0], lines[i], path + ":" + std::to_string(i + 1)));
+  }
+  const std::string text = paired_csv(spec.axes, runs[0], runs[1]);
+  const std::string path = (fs::path(o.out) / "paired.csv").string();
+  write_text_file(path, text);
+  std::printf("sweep: paired %s (A) against %s (B), run by run: %s\n", o.paired[0].c_str(),
+              o.paired[1].c_str(), path.c_str());
+  const std::vector<std::string> lines = split_lines(text);
+  for (const std::string& l : lines) std::printf("  %s\n", l.c_str());
+}
+
 // One sweep of one base scene into `out`; 0, or 130 when interrupted.
 int run_one(const Sweep& sweep, const SweepSpec& spec, const std::string& out, bool resume) {
   namespace fs = std::filesystem;
@@ -265,6 +292,12 @@ int run_one(const Sweep& sweep, const SweepSpec& spec, const std::string& out, b
     std::fprintf(stderr, "sweep: resuming after %zu complete runs in %s\n", all.size(),
                  runs_path.c_str());
 
+  if (spec.seeds > 1 && !sweep.base_seeded())
+    std::fprintf(stderr,
+                 "sweep: warning: the scene has nothing random (no noise, random disturbance, "
+                 "slab jitter or gait phase), so its %d seeds per start repeat one run; "
+                 "cells.csv's distinct_runs counts each once\n",
+                 spec.seeds);
   std::signal(SIGINT, on_sweep_signal);
   std::signal(SIGTERM, on_sweep_signal);
   const auto t0 = std::chrono::steady_clock::now();
@@ -405,6 +438,7 @@ int run_sweep(SweepOptions o) {
     const int st = run_one(*sweeps[i], spec, dirs[i].second, o.resume);
     if (st != kExitOk) return st;
   }
+  if (!o.paired.empty() && spec.shards == 1) write_paired(o, spec, series, dirs);
   if (spec.shards > 1 && (!o.heatmaps.empty() || !o.plots.empty())) {
     std::printf("sweep: a shard draws no figures; `panservo sweep plot` after the merge does\n");
     return kExitOk;
@@ -502,6 +536,10 @@ std::vector<SeriesSpec> read_sweep_file(SweepOptions& o) {
     } else if (key == "plot") {
       const auto v = strings(node, key);
       if (!cli) o.plots = v;
+    } else if (key == "paired") {
+      o.paired = strings(node, key);
+      if (o.paired.size() != 2 || o.paired[0] == o.paired[1])
+        throw fail(&node, key, "expected two different series names [A, B]");
     } else if (key == "series") {
       const toml::array* a = node.as_array();
       if (!a || !a->is_array_of_tables()) throw fail(&node, key, "expected [[series]] tables");
@@ -534,9 +572,13 @@ std::vector<SeriesSpec> read_sweep_file(SweepOptions& o) {
     } else {
       throw fail(&node, key,
                  "unknown key (scene, set, grid, starts, seeds, seed, max_phi, tolerance, "
-                 "heatmap, plot, [[series]])");
+                 "heatmap, plot, paired, [[series]])");
     }
   }
+  for (const std::string& name : o.paired)
+    if (std::none_of(series.begin(), series.end(),
+                     [&](const SeriesSpec& se) { return se.name == name; }))
+      throw fail(doc.get("paired"), "paired", "'" + name + "' is not a [[series]] name");
   if (series.empty()) series.push_back({"", "", {}});
   for (SeriesSpec& se : series) {
     if (se.scene.empty()) se.scene = scene;

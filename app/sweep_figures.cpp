@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "files.hpp"
+#include "panservo/app/sweep.hpp"
 #include "panservo/render/charts.hpp"
 #include "panservo/render/frame_writer.hpp"
 #include "panservo/render/headless.hpp"
@@ -126,7 +127,10 @@ void write_heatmap(const std::string& png, const CellsTable& cells,
     spec.y = grid_keys[1];
   }
   const int cx = need(cells, spec.x, "heatmap key"), cy = need(cells, spec.y, "heatmap key");
-  const int cm = need(cells, spec.metric, "heatmap metric"), cr = need(cells, "runs", "column");
+  const int cm = need(cells, spec.metric, "heatmap metric");
+  // Hatched: cells with fewer distinct runs than kFewRuns, or than the sweep planned.
+  const int cr = cells.column("distinct_runs") >= 0 ? cells.column("distinct_runs")
+                                                    : need(cells, "runs", "column");
   // Every other grid key must have one value: the heatmap is a slice, not an average.
   for (const std::string& k : grid_keys)
     if (k != spec.x && k != spec.y && distinct(cells, need(cells, k, "grid key")).size() > 1)
@@ -169,7 +173,7 @@ void write_heatmap(const std::string& png, const CellsTable& cells,
   const bool rate = spec.metric.find("rate") != std::string::npos;
   c.lo = rate ? 0 : (lo <= hi ? lo : 0);
   c.hi = rate ? 1 : (lo <= hi ? hi : 1);
-  c.min_runs = std::max(1, runs_per_cell);
+  c.min_runs = std::max<int>(1, std::min<int>(runs_per_cell, static_cast<int>(kFewRuns)));
   draw_png(png, 1000, 720,
            [&](render::Renderer& rd, const render::Rect& r) { rd.draw_heatmap(r, c); });
 }
@@ -230,17 +234,25 @@ void write_curves(const std::string& png, const std::vector<Series>& series,
   render::CurveChart c;
   c.title = !title.empty() ? title
                            : spec.metric + " against " + spec.x +
-                                 (spec.metric == "success_rate" ? " (95 % Wilson intervals)" : "");
+                                 (spec.metric == "success_rate"      ? " (95 % Wilson intervals)"
+                                  : spec.metric == "settling_median" ? " (95 % intervals)"
+                                                                     : "");
   c.x_key = spec.x;
   c.metric = spec.metric;
+  // Intervals: Wilson's for the success rate, the order statistics' for the median settling
+  // time (cells.csv).
   const bool rate = spec.metric == "success_rate";
+  const bool median = spec.metric == "settling_median";
+  const std::string lo_col = rate ? "success_lo95" : "settling_lo95",
+                    hi_col = rate ? "success_hi95" : "settling_hi95";
   double lo = 1e300, hi = -1e300;
   for (const Series& s : series) {
     const CellsTable& t = s.cells;
     const int cx = need(t, spec.x, "plot key"), cm = need(t, spec.metric, "plot metric");
-    const int cl = rate ? need(t, "success_lo95", "column") : -1;
-    const int ch = rate ? need(t, "success_hi95", "column") : -1;
+    const int cl = rate || median ? t.column(lo_col) : -1;
+    const int ch = rate || median ? t.column(hi_col) : -1;
     const int cc = spec.curves.empty() ? -1 : need(t, spec.curves, "curve key");
+    const int cd = t.column("distinct_runs");
     const std::vector<std::string> groups = cc < 0 ? std::vector<std::string>{""} : distinct(t, cc);
     for (const std::string& g : groups) {
       render::CurveChart::Curve cu;
@@ -250,9 +262,16 @@ void write_curves(const std::string& png, const std::vector<Series>& series,
         if (cc >= 0 && r[static_cast<std::size_t>(cc)] != g) continue;
         cu.x.push_back(number(r[static_cast<std::size_t>(cx)]));
         cu.y.push_back(number(r[static_cast<std::size_t>(cm)]));
-        if (rate) {
+        cu.few.push_back(cd >= 0 &&
+                         number(r[static_cast<std::size_t>(cd)]) < static_cast<double>(kFewRuns));
+        if (cl >= 0 && ch >= 0) {
           cu.lo.push_back(number(r[static_cast<std::size_t>(cl)]));
           cu.hi.push_back(number(r[static_cast<std::size_t>(ch)]));
+          for (const double v : {cu.lo.back(), cu.hi.back()})
+            if (std::isfinite(v)) {
+              lo = std::min(lo, v);
+              hi = std::max(hi, v);
+            }
         }
         if (std::isfinite(cu.y.back())) {
           lo = std::min(lo, cu.y.back());
@@ -270,6 +289,7 @@ void write_curves(const std::string& png, const std::vector<Series>& series,
     c.y_lo = lo - pad;
     c.y_hi = hi + pad;
   }
+  c.min_runs = static_cast<int>(kFewRuns);
   draw_png(png, 1000, 640,
            [&](render::Renderer& rd, const render::Rect& r) { rd.draw_curves(r, c); });
 }

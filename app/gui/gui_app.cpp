@@ -140,6 +140,7 @@ void GuiApp::pull() {
       l.snap.current.valid = false;
     }
     l.snap.slab_poses = l.state.slab_poses;
+    l.snap.slab_starts = l.state.slab_starts;
     l.snap.limits = l.state.limits;
     l.snap.nf = l.scene.nf;
     l.snap.controller = l.scene.controller;

@@ -290,7 +290,11 @@ void SimThread::publish() {
     s.current = l.session->runner().last();
     s.stats = l.session->runner().stats();
     s.slab_poses.resize(b.movable_count());
-    for (int k = 0; k < b.movable_count(); ++k) s.slab_poses[k] = b.movable_pose(k);
+    s.slab_starts.resize(b.movable_count());
+    for (int k = 0; k < b.movable_count(); ++k) {
+      s.slab_poses[k] = b.movable_pose(k);
+      s.slab_starts[k] = b.movable_start(k);
+    }
     s.limits = b.command_limits();
     const char* sat = b.saturated();
     s.saturated = sat ? sat : "";

@@ -67,7 +67,7 @@ struct LaneState {
   std::vector<std::pair<double, double>> fresh_spans;  // saturated intervals since then
   double sat_since = -1;  // an interval still open since then (-1: none)
   Sample current;         // the newest tick, sampled or not
-  std::vector<Vec3> slab_poses;
+  std::vector<Vec3> slab_poses, slab_starts;
   std::string saturated;  // the limit the last command hit, empty if none
   RunStats stats;
   // The back-end's limits and, this run, on how many ticks the command hit each.

@@ -25,6 +25,7 @@ struct SweepAxisUi {
 struct SweepCell {
   std::vector<std::pair<std::string, double>> values;  // the cell's keys
   int runs = 0, converged = 0, lost = 0;
+  int distinct = 0;  // distinct runs (distinct_runs): fewer than kFewRuns are marked
   double settling_median = 0, worst_error = 0, mean_effort = 0;  // NaN: none
   int worst = -1;  // index in the result's runs of the run with the largest final_error
 };

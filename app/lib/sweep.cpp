@@ -41,7 +41,33 @@ double margin(const Vec3& y) {
   return std::min({1 + y[0], y[1] - y[0], y[2] - y[1], 1 - y[2]});
 }
 
+// The largest distance a movable body's area centroid moved from its start; NaN with none.
+double sheet_moved(const RobotBackend& b, const Terrain& t) {
+  double moved = std::nan("");
+  for (int i = 0; i < b.movable_count() && i < static_cast<int>(t.slabs.size()); ++i) {
+    Vec2 c = Vec2::Zero();
+    const auto& poly = t.slabs[static_cast<std::size_t>(i)].polygon;
+    for (const Vec2& p : poly) c += p;
+    c /= static_cast<double>(poly.size());
+    const auto posed = [&](const Vec3& q) {
+      return Vec2(q[0] + std::cos(q[2]) * c.x() - std::sin(q[2]) * c.y(),
+                  q[1] + std::sin(q[2]) * c.x() + std::cos(q[2]) * c.y());
+    };
+    const double d = (posed(b.movable_pose(i)) - posed(b.movable_start(i))).norm();
+    moved = std::isnan(moved) ? d : std::max(moved, d);
+  }
+  return moved;
+}
+
 }  // namespace
+
+std::size_t distinct_runs(const std::vector<const RunMetrics*>& runs) {
+  std::vector<std::pair<int, std::uint64_t>> keys;
+  keys.reserve(runs.size());
+  for (const RunMetrics* m : runs) keys.emplace_back(m->start, m->seeded ? m->seed : 0);
+  std::sort(keys.begin(), keys.end());
+  return static_cast<std::size_t>(std::unique(keys.begin(), keys.end()) - keys.begin());
+}
 
 Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec) {
   if (!spec_.start_list.empty())
@@ -87,9 +113,11 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
       }
     }
   }
-  // The back-end's saturation kinds, from one instance of the base scene.
-  for (const char* kind : Session(base_, {}, upsilon2(base_)).backend().saturation_kinds())
-    saturation_kinds_.emplace_back(kind);
+  // The back-end's saturation kinds and whether seeds matter, from one instance of the base
+  // scene.
+  Session probe(base_, {}, upsilon2(base_));
+  for (const char* kind : probe.backend().saturation_kinds()) saturation_kinds_.emplace_back(kind);
+  base_seeded_ = probe.backend().seeded();
 }
 
 // Upsilon2 depends on the NF and the sensor only: estimated once per distinct pair.
@@ -179,6 +207,8 @@ RunMetrics Sweep::run(std::uint64_t r) const {
   m.effort = effort;
   m.min_margin = min_margin < 1e300 ? min_margin : std::nan("");
   m.t_end = session.backend().time();
+  m.seeded = session.backend().seeded();
+  m.sheet_moved = sheet_moved(session.backend(), s.terrain);
   return m;
 }
 
@@ -245,7 +275,7 @@ std::string Sweep::runs_header() const {
     std::replace(col.begin(), col.end(), ' ', '_');
     add_cell(h, col);
   }
-  h += ",effort,min_margin,t_end";
+  h += ",effort,min_margin,t_end,seeded,sheet_moved";
   return h;
 }
 
@@ -263,6 +293,8 @@ std::string Sweep::runs_row(const RunMetrics& m) const {
   add_cell(r, format_number(m.saturated_share));
   for (const double v : m.saturated_by_kind) add_cell(r, format_number(v));
   for (double v : {m.effort, m.min_margin, m.t_end}) add_cell(r, format_number(v));
+  add_cell(r, m.seeded ? "1" : "0");
+  add_cell(r, format_number(m.sheet_moved));
   return r;
 }
 
@@ -286,15 +318,15 @@ std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMe
   std::string out = "cell";
   for (const GridAxis& a : axes) add_cell(out, a.key);
   out +=
-      ",runs,converged,success_rate,success_lo95,success_hi95,lost_rate,settling_median,"
-      "settling_p90,"
-      "worst_final_error,max_eta_rise,effort_mean\n";
+      ",runs,distinct_runs,note,converged,success_rate,success_lo95,success_hi95,lost_rate,"
+      "settling_median,settling_lo95,settling_hi95,settling_p90,worst_final_error,max_eta_rise,"
+      "effort_mean,sheet_moved_median\n";
   std::map<std::uint64_t, std::vector<const RunMetrics*>> by_cell;
   for (const RunMetrics& m : all) by_cell[m.cell].push_back(&m);
   for (const auto& [cell, runs] : by_cell) {
-    const double n = static_cast<double>(runs.size());
+    const double n_all = static_cast<double>(runs.size());
     double ok = 0, lost = 0, worst = 0, eta = 0, effort = 0;
-    std::vector<double> settle;
+    std::vector<double> settle, moved;
     for (const RunMetrics* m : runs) {
       ok += m->converged;
       lost += m->landmark_lost > 0;
@@ -302,9 +334,12 @@ std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMe
       eta = std::max(eta, m->max_eta_rise);
       effort += m->effort;
       if (m->converged) settle.push_back(m->settling_time);
+      if (!std::isnan(m->sheet_moved)) moved.push_back(m->sheet_moved);
     }
-    // Wilson's 95 % interval of the success rate.
-    const double z = 1.959963984540054, p = ok / n;
+    // Wilson's 95 % interval of the success rate, on the distinct runs only: a run repeated
+    // with a seed that changes nothing is one observation.
+    const std::size_t distinct = distinct_runs(runs);
+    const double z = 1.959963984540054, p = ok / n_all, n = static_cast<double>(distinct);
     const double c = (p + z * z / (2 * n)) / (1 + z * z / n);
     const double h = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
     std::sort(settle.begin(), settle.end());
@@ -313,12 +348,137 @@ std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMe
       return settle[static_cast<std::size_t>(std::ceil(f * static_cast<double>(settle.size()))) -
                     (f > 0 ? 1 : 0)];
     };
+    // A distribution-free 95 % interval of the median: the order statistics j and k (1-based)
+    // with j = n/2 - 1.96 sqrt(n)/2, k = n/2 + 1 + 1.96 sqrt(n)/2 (the normal approximation
+    // of the binomial count below the median); NaN with fewer than 6 settled runs.
+    double med_lo = std::nan(""), med_hi = std::nan("");
+    if (settle.size() >= 6) {
+      const double m = static_cast<double>(settle.size()), w = z * std::sqrt(m) / 2;
+      const auto j = static_cast<std::size_t>(std::max(1.0, std::floor(m / 2 - w)));
+      const auto k = static_cast<std::size_t>(std::min(m, std::ceil(m / 2 + 1 + w)));
+      med_lo = settle[j - 1];
+      med_hi = settle[k - 1];
+    }
+    std::sort(moved.begin(), moved.end());
+    const double moved_median = moved.empty()
+                                    ? std::nan("")
+                                    : (moved[(moved.size() - 1) / 2] + moved[moved.size() / 2]) / 2;
+    std::string note;
+    if (distinct < runs.size()) note = "repeats";
+    if (distinct < kFewRuns) note += note.empty() ? "few" : ";few";
     out += std::to_string(cell);
     out += cell_values(axes, cell);
     add_cell(out, std::to_string(runs.size()));
-    for (double v : {ok, p, std::max(0.0, c - h), std::min(1.0, c + h), lost / n, q(0.5), q(0.9),
-                     worst, eta, effort / n})
+    add_cell(out, std::to_string(distinct));
+    add_cell(out, note.empty() ? "ok" : note);
+    for (double v : {ok, p, std::max(0.0, c - h), std::min(1.0, c + h), lost / n_all, q(0.5),
+                     med_lo, med_hi, q(0.9), worst, eta, effort / n_all, moved_median})
       add_cell(out, format_number(v));
+    out += '\n';
+  }
+  return out;
+}
+
+double mcnemar_exact_p(long long b10, long long b01) {
+  const long long n = b10 + b01, k = std::min(b10, b01);
+  if (n == 0) return 1;
+  // 2 P(X <= k), X ~ Binomial(n, 1/2), summed in logs.
+  double p = 0;
+  for (long long i = 0; i <= k; ++i)
+    p += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) -
+                  static_cast<double>(n) * std::log(2.0));
+  return std::min(1.0, 2 * p);
+}
+
+double wilcoxon_exact_p(std::vector<double> d) {
+  d.erase(std::remove(d.begin(), d.end(), 0.0), d.end());
+  const std::size_t n = d.size();
+  if (n == 0) return 1;
+  // Doubled mid-ranks of |d| (whole numbers), W+ the sum over positive d.
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t i, std::size_t j) { return std::abs(d[i]) < std::abs(d[j]); });
+  std::vector<long long> rank2(n);
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j + 1 < n && std::abs(d[order[j + 1]]) == std::abs(d[order[i]])) ++j;
+    for (std::size_t k = i; k <= j; ++k) rank2[order[k]] = static_cast<long long>(i + j + 2);
+    i = j + 1;
+  }
+  long long total = 0, w = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    total += rank2[i];
+    if (d[i] > 0) w += rank2[i];
+  }
+  if (total > 4000000) {  // n beyond ~1400: the normal approximation (ties in the variance)
+    double var = 0;
+    for (const long long r : rank2) var += static_cast<double>(r) * static_cast<double>(r) / 4;
+    const double z = (static_cast<double>(w) - static_cast<double>(total) / 2) / std::sqrt(var);
+    return std::min(1.0, std::erfc(std::abs(z) / std::sqrt(2.0)));
+  }
+  // Under H0 each sign is +/- with probability 1/2: the distribution of W+ by dynamic
+  // programming over the ranks (exact with ties, as the ranks are whole when doubled).
+  std::vector<double> dist(static_cast<std::size_t>(total) + 1, 0.0);
+  dist[0] = 1;
+  long long reach = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    reach += rank2[i];
+    for (long long s = reach; s >= rank2[i]; --s)
+      dist[static_cast<std::size_t>(s)] = 0.5 * dist[static_cast<std::size_t>(s)] +
+                                          0.5 * dist[static_cast<std::size_t>(s - rank2[i])];
+    for (long long s = rank2[i] - 1; s >= 0; --s) dist[static_cast<std::size_t>(s)] *= 0.5;
+  }
+  const long long lo = std::min(w, total - w);
+  double p = 0;
+  for (long long s = 0; s <= lo; ++s) p += dist[static_cast<std::size_t>(s)];
+  return std::min(1.0, 2 * p);
+}
+
+std::string paired_csv(const std::vector<GridAxis>& axes, const std::vector<RunMetrics>& a,
+                       const std::vector<RunMetrics>& b) {
+  if (a.size() != b.size())
+    throw SceneError("paired: the series hold " + std::to_string(a.size()) + " and " +
+                     std::to_string(b.size()) + " runs");
+  std::string out = "cell";
+  for (const GridAxis& ax : axes) add_cell(out, ax.key);
+  out +=
+      ",pairs,a_success_rate,b_success_rate,success_diff,a_only,b_only,mcnemar_p,"
+      "settled_pairs,settling_diff_median,wilcoxon_p\n";
+  std::map<std::uint64_t, std::vector<std::size_t>> by_cell;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].run != b[i].run || a[i].cell != b[i].cell || a[i].start != b[i].start ||
+        a[i].seed != b[i].seed)
+      throw SceneError("paired: run " + std::to_string(a[i].run) +
+                       " is not the same start and seed in both series");
+    by_cell[a[i].cell].push_back(i);
+  }
+  for (const auto& [cell, idx] : by_cell) {
+    long long ok_a = 0, ok_b = 0, a_only = 0, b_only = 0;
+    std::vector<double> diff;
+    for (const std::size_t i : idx) {
+      ok_a += a[i].converged;
+      ok_b += b[i].converged;
+      a_only += a[i].converged && !b[i].converged;
+      b_only += b[i].converged && !a[i].converged;
+      if (a[i].converged && b[i].converged) diff.push_back(b[i].settling_time - a[i].settling_time);
+    }
+    const double n = static_cast<double>(idx.size());
+    std::vector<double> sorted = diff;
+    std::sort(sorted.begin(), sorted.end());
+    const double med = sorted.empty()
+                           ? std::nan("")
+                           : (sorted[(sorted.size() - 1) / 2] + sorted[sorted.size() / 2]) / 2;
+    out += std::to_string(cell);
+    out += cell_values(axes, cell);
+    add_cell(out, std::to_string(idx.size()));
+    for (double v : {ok_a / n, ok_b / n, (ok_b - ok_a) / n}) add_cell(out, format_number(v));
+    add_cell(out, std::to_string(a_only));
+    add_cell(out, std::to_string(b_only));
+    add_cell(out, format_number(mcnemar_exact_p(a_only, b_only)));
+    add_cell(out, std::to_string(diff.size()));
+    add_cell(out, format_number(med));
+    add_cell(out, format_number(wilcoxon_exact_p(diff)));
     out += '\n';
   }
   return out;
@@ -350,6 +510,12 @@ RunMetrics parse_runs_row(const std::string& header, const std::string& row,
   m.max_eta_rise = get("max_eta_rise");
   m.effort = get("effort");
   m.landmark_lost = static_cast<int>(get("landmark_lost"));
+  m.start = static_cast<int>(get("start"));
+  m.seed = static_cast<std::uint64_t>(get("seed"));
+  // Columns added later: a runs.csv without them counts every run as distinct.
+  const auto has = [&](const char* name) { return std::find(h.begin(), h.end(), name) != h.end(); };
+  m.seeded = !has("seeded") || get("seeded") != 0;
+  m.sheet_moved = has("sheet_moved") ? get("sheet_moved") : std::nan("");
   return m;
 }
 

@@ -1,5 +1,6 @@
-"""The paper's Fig. 4 from Python: success rate against the strength of a random disturbance
-force, on good traction and on shifting slabs (the preset assets/sweeps/fig4.toml).
+"""The paper's Fig. 4 from Python: success rate against how loose the ground is, on good
+traction and on shifting plastic sheets, both with the tripod gait (the preset
+assets/sweeps/fig4.toml), and the paired difference between the two.
 
     PYTHONPATH=build/python python3 examples/python/fig4.py --out fig4.png
 """
@@ -18,30 +19,39 @@ ROOT = Path(__file__).resolve().parents[2]
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("--preset", default=ROOT / "assets" / "sweeps" / "fig4.toml", type=Path)
 ap.add_argument("--out", default="fig4.png")
-ap.add_argument("--quick", action="store_true", help="5 forces and 4 seeds (a smoke test)")
+ap.add_argument("--quick", action="store_true", help="3 levels and 6 starts (a smoke test)")
 args = ap.parse_args()
 
 preset = tomllib.loads(args.preset.read_text())
 key, values = preset["grid"][0].split("=")
-lo, hi, n = values.split(":")
-forces = np.linspace(float(lo), float(hi), 5 if args.quick else int(n))
-seeds = 4 if args.quick else preset["seeds"]
+levels = np.array([float(v) for v in values.split(",")])
+if args.quick:
+    levels = levels[[0, len(levels) // 2, -1]]
+starts = 6 if args.quick else preset["starts"]
 
 fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+converged = {}
 for series in preset["series"]:
-    scene = panservo.load_scene(args.preset.parent / series["scene"])
-    res = panservo.sweep(scene, grid={key: forces}, seeds=seeds, seed=preset["seed"],
-                         tolerance=preset["tolerance"])
+    scene = panservo.load_scene(args.preset.parent / series["scene"],
+                                overrides=series.get("set", []))
+    res = panservo.sweep(scene, grid={key: levels}, starts=starts, seeds=preset["seeds"],
+                         seed=preset["seed"], tolerance=preset["tolerance"])
     c = res.cells
     rate = c["success_rate"]
     err = np.vstack([rate - c["success_lo95"], c["success_hi95"] - rate])
     ax.errorbar(c[key], rate, yerr=err, marker="o", capsize=3, label=series["name"])
-    print(f"{series['name']}: {res.runs.rows} runs, success {np.round(rate, 2)}")
-ax.set_xlabel(f"{key} [N]")
+    converged[series["name"]] = np.asarray(res.runs["converged"]).reshape(len(levels), -1)
+    print(f"{series['name']}: {res.runs.rows} runs ({int(c['distinct_runs'].sum())} distinct), "
+          f"success {np.round(rate, 2)}")
+a, b = (converged[n] for n in preset["paired"])
+print(f"paired, {preset['paired'][1]} minus {preset['paired'][0]}:",
+      np.round(b.mean(axis=1) - a.mean(axis=1), 2))
+ax.set_xscale("log")
+ax.set_xlabel(f"{key} (inter-layer friction)")
 ax.set_ylabel("success rate (95 % interval)")
 ax.set_ylim(-0.05, 1.05)
-ax.set_title(f"Fig. 4: {seeds} seeds per force")
-ax.legend(loc="lower left")
+ax.set_title(f"Fig. 4: {starts} distinct starts per level")
+ax.legend(loc="lower right")
 ax.grid(alpha=0.3)
 fig.tight_layout()
 fig.savefig(args.out)

@@ -109,10 +109,20 @@ void Box2dBackend::build_world(const BodyState& start) {
     add_polygon(ground, o.polygon, fd);
   }
 
-  // Slabs: bodies whose frame is the world frame at t = 0, held by friction to the ground.
+  // Slabs: bodies whose frame is the world frame moved by their jitter at t = 0, held by
+  // friction to what they lie on (the ground, or an earlier slab; a stack moves as one).
+  Rng placement(cfg_.seed * 2 + 3);
   for (const TerrainSlab& s : cfg_.terrain.slabs) {
+    Vec3 start = Vec3::Zero();
+    if (s.on >= 0) {
+      start = slabs_[static_cast<std::size_t>(s.on)].start;
+    } else if (const double j = cfg_.terrain.slab_jitter; j > 0) {
+      start[0] = j * (2 * placement.uniform() - 1);
+      start[1] = j * (2 * placement.uniform() - 1);
+    }
     b2BodyDef bd;
     bd.type = b2_dynamicBody;
+    bd.position.Set(static_cast<float>(start[0]), static_cast<float>(start[1]));
     b2Body* b = world_->CreateBody(&bd);
     b2FixtureDef fd;
     fd.density = static_cast<float>(s.mass / area(s.polygon));
@@ -120,20 +130,24 @@ void Box2dBackend::build_world(const BodyState& start) {
     fd.filter.maskBits = kCatObstacle;
     add_polygon(b, s.polygon, fd);
     b2FrictionJointDef jd;
-    jd.Initialize(ground, b, b->GetWorldCenter());
+    jd.Initialize(s.on >= 0 ? slabs_[static_cast<std::size_t>(s.on)].body : ground, b,
+                  b->GetWorldCenter());
     b2FrictionJoint* j = static_cast<b2FrictionJoint*>(world_->CreateJoint(&jd));
     Slab slab;
     slab.body = b;
     slab.ground = j;
+    slab.on = s.on;
+    slab.start = start;
     slab.mass = b->GetMass();
     slab.inertia = b->GetInertia();  // about the centre of mass
     slab.friction = s.friction;
-    slab.ground_friction = s.ground_friction;
+    slab.ground_friction = s.ground_friction * cfg_.terrain.slab_friction_scale;
     // Ground friction's torque arm: a uniformly loaded disc of the same area turns against
     // 2/3 of its radius.
     slab.radius = 2.0 / 3.0 * std::sqrt(area(s.polygon) / kPi);
     slabs_.push_back(slab);
   }
+  slab_load_.assign(slabs_.size(), 0.0);
 
   const RobotParams& r = cfg_.robot;
   b2BodyDef bd;
@@ -186,6 +200,9 @@ void Box2dBackend::reset(const BodyState& start) {
   // Separate streams, so adding sensor noise leaves the disturbance sequence unchanged.
   disturbance_rng_.seed(cfg_.seed * 2 + 1);
   noise_rng_.seed(cfg_.seed * 2 + 2);
+  // The tripods' phase at t = 0, from its own stream (the other streams stay as they were).
+  gait_phase_ = 0;
+  if (cfg_.robot.gait.kind == Gait::tripod) gait_phase_ = Rng(cfg_.seed * 2 + 4).uniform();
   // The random disturbance starts in its stationary distribution.
   ou_force_ = cfg_.random.force_std * Vec2(disturbance_rng_.normal(), disturbance_rng_.normal());
   ou_torque_ = cfg_.random.torque_std * disturbance_rng_.normal();
@@ -257,22 +274,26 @@ void Box2dBackend::physics_step(const Command& u) {
   }
   const Vec2 v_rel = vec(body_->GetLinearVelocity()) - v_surf;
   const double vr_long = v_rel.dot(e), vr_lat = v_rel.dot(n);
+  const double w_rel = body_->GetAngularVelocity() - w_surf;
 
-  // Fore-aft: u1_ref' = v1 (eq. 1), or the brake's u1_ref' = -u1_ref / tau.
+  // Fore-aft: u1_ref' = v1 (eq. 1), or the brake's u1_ref' = -u1_ref / tau. The tripod gait
+  // adds its stance forces as an oscillation of the legs' speed about u1_ref.
   u1_ref_ += h * (u.brake ? -u1_ref_ / r.brake_tau : u.v1);
-  const double f_drive = m_long * (u1_ref_ - vr_long) / h;
+  const Stance st = stance(h, std::abs(u1_ref_) + std::abs(w_rel) * r.yaw_lever);
+  const double target = u1_ref_ + st.dv;
+  const double f_drive = m_long * (target - vr_long) / h;
   double f_long = clamp_abs(f_drive, r.max_drive_force);
   saturated_ = std::abs(f_drive) > r.max_drive_force ? kSaturationKinds[0] : nullptr;
-  // Traction: the drive takes what it needs up to mu m g, the sideways grip gets the rest
+  // Traction: the drive takes what it needs up to mu N, the sideways grip gets the rest
   // of the friction circle (a foot that slips fore-aft holds nothing sideways).
-  const double f_max = mu * normal;
+  const double f_max = mu * normal * st.load;
   if (std::abs(f_long) > f_max) saturated_ = kSaturationKinds[1];
   f_long = clamp_abs(f_long, f_max);
   const double f_lat_max = std::sqrt(std::max(0.0, f_max * f_max - f_long * f_long));
   const double f_lat = clamp_abs(-m_lat * vr_lat / h, f_lat_max);
   // Anti-windup: the reference keeps what the force can realise.
   const double achieved = vr_long + f_long * h / m_long;
-  if (std::abs(u1_ref_ - achieved) > 1e-12) u1_ref_ = achieved;
+  if (std::abs(target - achieved) > 1e-12) u1_ref_ = achieved - st.dv;
   const Vec2 f = f_long * e + f_lat * n;
 
   // Pan: alphadot_ref' = v3 (eq. 2) in world coordinates, or the brake.
@@ -287,8 +308,7 @@ void Box2dBackend::physics_step(const Command& u) {
 
   // Yaw: thetadot = u2 (eq. 1; the safe command has u2 = 0) relative to the surface, with the
   // pan motor's reaction on the body cancelled.
-  const double w_rel = body_->GetAngularVelocity() - w_surf;
-  const double tau_limit = std::min(r.max_yaw_torque, mu * normal * r.yaw_lever);
+  const double tau_limit = std::min(r.max_yaw_torque, mu * normal * st.load * r.yaw_lever);
   const double tau_need = i_yaw * (u.u2 - w_rel) / h + tau_pan;
   if (std::abs(tau_need) > tau_limit)
     saturated_ = tau_limit < r.max_yaw_torque ? kSaturationKinds[3] : kSaturationKinds[4];
@@ -317,11 +337,16 @@ void Box2dBackend::physics_step(const Command& u) {
   camera_->ApplyForceToCenter(b2(f * (m_cam_ / m)), false);
   body_->ApplyTorque(static_cast<float>(tau_yaw - tau_pan + td), false);
   camera_->ApplyTorque(static_cast<float>(tau_pan), false);
+  // What presses each slab on its support: itself, the slabs on it and the robot's load.
+  for (std::size_t i = 0; i < slabs_.size(); ++i)
+    slab_load_[i] = slabs_[i].mass + (static_cast<int>(i) == si ? m * st.load : 0.0);
+  for (std::size_t i = slabs_.size(); i-- > 0;)
+    if (slabs_[i].on >= 0) slab_load_[static_cast<std::size_t>(slabs_[i].on)] += slab_load_[i];
   for (std::size_t i = 0; i < slabs_.size(); ++i) {
     Slab& s = slabs_[i];
-    const double load = s.mass + (static_cast<int>(i) == si ? m : 0.0);  // the robot's weight
-    s.ground->SetMaxForce(static_cast<float>(s.ground_friction * load * kGravity));
-    s.ground->SetMaxTorque(static_cast<float>(s.ground_friction * load * kGravity * s.radius));
+    const double limit = s.ground_friction * slab_load_[i] * kGravity;
+    s.ground->SetMaxForce(static_cast<float>(limit));
+    s.ground->SetMaxTorque(static_cast<float>(limit * s.radius));
   }
   if (slab) {
     slab->body->ApplyForce(b2(-f), pb, false);  // the feet push the slab back
@@ -343,6 +368,28 @@ void Box2dBackend::physics_step(const Command& u) {
     ++frames_;
   }
   deliver_frames();
+}
+
+// The tripod gait (docs/box2d.md, "Gait"): the legs stride at f = leg speed / stride_length,
+// two stances (one per tripod) a stride. Over a stance of phase psi in [0, 2 pi) the feet
+// push fore-aft with -A s m g sin(psi) (braking, then propulsive) under a normal load
+// m g (1 - B s cos(psi)) (largest at mid-stance). s = min(1, (f / full_hz)^2): a gait of fixed
+// surge amplitude, whose forces fade as the robot stops. As a speed about u1_ref the force is
+// dv = A s g cos(psi) / omega, omega = 4 pi f.
+Box2dBackend::Stance Box2dBackend::stance(double h, double leg_speed) {
+  const GaitParams& g = cfg_.robot.gait;
+  if (g.kind != Gait::tripod) return {};
+  const double f = leg_speed / g.stride_length;
+  gait_phase_ += h * f;
+  gait_phase_ -= std::floor(gait_phase_);
+  const double psi = 4 * kPi * gait_phase_;
+  const double ratio = f / g.full_hz, s = std::min(1.0, ratio * ratio);
+  // s / omega without dividing by a vanishing f: ratio / (4 pi full_hz) below full_hz.
+  const double s_over_omega = ratio < 1 ? ratio / (4 * kPi * g.full_hz) : 1 / (4 * kPi * f);
+  Stance st;
+  st.dv = g.amplitude * kGravity * s_over_omega * std::cos(psi);
+  st.load = 1 - g.load * s * std::cos(psi);
+  return st;
 }
 
 Box2dBackend::Frame Box2dBackend::capture() {
@@ -452,6 +499,17 @@ void Box2dBackend::extras(double* out) const {
   out[9] = saturation_index();
   for (int k = 0; k < kSaturationCount; ++k)
     out[10 + k] = ticks_ > 0 ? static_cast<double>(sat_ticks_[k]) / static_cast<double>(ticks_) : 0;
+}
+
+Vec3 Box2dBackend::movable_start(int i) const {
+  return i >= 0 && i < movable_count() ? slabs_[static_cast<std::size_t>(i)].start : Vec3::Zero();
+}
+
+bool Box2dBackend::seeded() const {
+  const RandomDisturbance& rd = cfg_.random;
+  const CameraParams& c = cfg_.camera;
+  return rd.force_std > 0 || rd.torque_std > 0 || c.noise > 0 || c.ydot_noise > 0 ||
+         (cfg_.terrain.slab_jitter > 0 && !slabs_.empty()) || cfg_.robot.gait.kind == Gait::tripod;
 }
 
 Vec3 Box2dBackend::movable_pose(int i) const {

@@ -26,6 +26,18 @@ struct Scene;
 
 inline constexpr double kGravity = 9.81;  // g [m/s^2], for the normal load m g
 
+// How the legs load the ground (docs/box2d.md, "Gait"): `smooth`, a steady force; `tripod`,
+// the alternating tripods' stance forces, periodic in the stride.
+enum class Gait { smooth, tripod };
+
+struct GaitParams {
+  Gait kind = Gait::smooth;    // robot.gait
+  double amplitude = 0.3;      // robot.gait_amplitude: fore-aft stance force / (m g)
+  double load = 0.3;           // robot.gait_load: normal load swing / (m g)
+  double stride_length = 0.3;  // robot.stride_length [m]: stride frequency = leg speed / this
+  double full_hz = 2.0;        // robot.gait_full_hz: stride frequency of the full amplitudes [Hz]
+};
+
 struct RobotParams {
   double length = 0.50;           // body box along the heading [m]
   double width = 0.40;            // body box across it [m]
@@ -37,6 +49,7 @@ struct RobotParams {
   double yaw_lever = 0.32;        // traction's yaw torque limit is mu m g times this [m]
   double max_pan_torque = 0.5;    // pan motor torque limit [N m]
   double brake_tau = kBrakeTau;   // time constant of the safe command's brake [s]
+  GaitParams gait;
 };
 
 struct CameraParams {
@@ -102,6 +115,9 @@ class Box2dBackend final : public RobotBackend {
   // the world origin and then moved by (x, y). (0, 0, 0) at t = 0.
   int movable_count() const override { return static_cast<int>(slabs_.size()); }
   Vec3 movable_pose(int i) const override;
+  Vec3 movable_start(int i) const override;
+  // Random disturbance, sensor noise, slab jitter or the tripod gait's starting phase.
+  bool seeded() const override;
 
   // A mouse joint pulls the body towards the target (the GUI's shove).
   bool drag_to(const Vec2* target) override;
@@ -128,9 +144,17 @@ class Box2dBackend final : public RobotBackend {
   };
   struct Slab {
     b2Body* body = nullptr;
-    b2FrictionJoint* ground = nullptr;
+    b2FrictionJoint* ground = nullptr;  // to what it lies on: the ground or slab `on`
     double mass = 0, inertia = 0, friction = 0, ground_friction = 0, radius = 0;
+    int on = -1;
+    Vec3 start = Vec3::Zero();  // its pose at t = 0 (the jitter)
   };
+  // The gait's stance forces at this step (docs/box2d.md, "Gait").
+  struct Stance {
+    double dv = 0;    // leg speed offset about u1_ref [m/s]
+    double load = 1;  // normal load / (m g)
+  };
+  Stance stance(double h, double leg_speed);
 
   void build_world(const BodyState& start);
   void physics_step(const Command& u);
@@ -161,6 +185,8 @@ class Box2dBackend final : public RobotBackend {
   Vec2 ou_force_ = Vec2::Zero();
   double ou_torque_ = 0;
   Rng disturbance_rng_, noise_rng_;
+  double gait_phase_ = 0;          // strides since the reset (tripod gait)
+  std::vector<double> slab_load_;  // per slab: what presses it on its support / g [kg]
 
   // For the extras: the last step's contact and disturbance.
   double last_mu_ = 0, last_slip_ = 0;

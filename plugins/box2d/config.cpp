@@ -18,6 +18,8 @@ using P = Param<Box2dConfig>;
   [](const Box2dConfig& c) -> double { return c.path; }, \
       [](Box2dConfig& c, double v) { c.path = v; }
 
+constexpr std::string_view kGaits[] = {"smooth", "tripod"};
+
 const P kBox2d[] = {
     {{.key = "sim.physics_hz",
       .def = 1000,
@@ -107,6 +109,45 @@ const P kBox2d[] = {
       .label = "brake time constant",
       .help = "time constant of the safe command's brake"},
      PANSERVO_B2(robot.brake_tau)},
+    {{.key = "robot.gait",
+      .type = ParamType::choice,
+      .def = 0,
+      .choices = kGaits,
+      .label = "gait",
+      .help = "how the legs load the ground: `smooth` a steady force, `tripod` the alternating "
+              "tripods' stance forces (docs/box2d.md, \"Gait\")"},
+     [](const Box2dConfig& c) { return static_cast<double>(c.robot.gait.kind); },
+     [](Box2dConfig& c, double v) { c.robot.gait.kind = static_cast<Gait>(static_cast<int>(v)); }},
+    {{.key = "robot.gait_amplitude",
+      .def = 0.3,
+      .range = {0.0, 2.0},
+      .unit = "m g",
+      .label = "stance force amplitude",
+      .help = "tripod gait: amplitude of the fore-aft stance force, a share of the weight"},
+     PANSERVO_B2(robot.gait.amplitude)},
+    {{.key = "robot.gait_load",
+      .def = 0.3,
+      .range = {0.0, 1.0},
+      .unit = "m g",
+      .label = "stance load swing",
+      .help = "tripod gait: amplitude of the normal load's swing over a stance, a share of the "
+              "weight (below 1: the feet never leave the ground)"},
+     PANSERVO_B2(robot.gait.load)},
+    {{.key = "robot.stride_length",
+      .def = 0.3,
+      .range = {0.01, 10.0},
+      .unit = "m",
+      .label = "stride length",
+      .help = "tripod gait: leg travel per stride; the stride frequency is the leg speed over it"},
+     PANSERVO_B2(robot.gait.stride_length)},
+    {{.key = "robot.gait_full_hz",
+      .def = 2.0,
+      .range = {0.01, 100.0},
+      .unit = "Hz",
+      .label = "full-amplitude stride rate",
+      .help = "tripod gait: stride frequency at and above which the stance forces have their "
+              "full amplitudes; below, they scale with its square"},
+     PANSERVO_B2(robot.gait.full_hz)},
     {{.key = "sensor.camera_hz",
       .def = 30,
       .range = {0.0, 1e5, true},

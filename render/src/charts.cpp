@@ -137,8 +137,8 @@ void Renderer::draw_heatmap(const Rect& r, const HeatmapChart& c) {
   for (const int n : c.runs) any_few = any_few || n < c.min_runs;
   if (any_few)
     cv.text({r.x + r.w - 8, r.y + r.h - 8},
-            format("hatched: fewer than %d runs; grey: no value", c.min_runs), FontSize::small,
-            kMuted, Align::right, VAlign::bottom);
+            format("hatched: fewer than %d distinct runs; grey: no value", c.min_runs),
+            FontSize::small, kMuted, Align::right, VAlign::bottom);
   im.border(r);
 }
 
@@ -156,13 +156,17 @@ void Renderer::draw_curves(const Rect& r, const CurveChart& c) {
     x0 -= 0.5;
     x1 += 0.5;
   }
-  const double pad = (x1 - x0) * 0.04;
-  x0 -= pad;
-  x1 += pad;
+  // Positive values over more than a factor of 20: a log axis, ticks at the values themselves.
+  const bool log_x = x0 > 0 && x1 / x0 >= 20;
+  const auto fx = [&](double x) { return log_x ? std::log10(x) : x; };
+  double l0 = fx(x0), l1 = fx(x1);
+  const double pad = (l1 - l0) * 0.04;
+  l0 -= pad;
+  l1 += pad;
   const double y0 = c.y_lo, y1 = c.y_hi > c.y_lo ? c.y_hi : c.y_lo + 1;
   const Rect plot{r.x + 64, r.y + 46, r.w - 64 - 24, r.h - 46 - 60};
   if (plot.w < 20 || plot.h < 20) return;
-  auto X = [&](double x) { return plot.x + (x - x0) / (x1 - x0) * plot.w; };
+  auto X = [&](double x) { return plot.x + (fx(x) - l0) / (l1 - l0) * plot.w; };
   auto Y = [&](double y) { return plot.y + plot.h - (y - y0) / (y1 - y0) * plot.h; };
   cv.fill_rect(plot, Color{1, 1, 1, 1});
   double ys = 0, xs = 0;
@@ -171,13 +175,21 @@ void Renderer::draw_curves(const Rect& r, const CurveChart& c) {
     cv.text({plot.x - 7, Y(v)}, tick_label(v, ys), FontSize::small, kText, Align::right,
             VAlign::middle);
   }
-  for (double v : nice_ticks(x0, x1, std::max(2, static_cast<int>(plot.w / 80)), &xs)) {
-    cv.line({X(v), plot.y}, {X(v), plot.y + plot.h}, 1, kGrid);
-    cv.text({X(v), plot.y + plot.h + 6}, tick_label(v, xs), FontSize::small, kText, Align::centre,
-            VAlign::top);
+  std::vector<double> xticks;
+  if (log_x) {
+    for (const auto& cu : c.curves) xticks.insert(xticks.end(), cu.x.begin(), cu.x.end());
+    std::sort(xticks.begin(), xticks.end());
+    xticks.erase(std::unique(xticks.begin(), xticks.end()), xticks.end());
+  } else {
+    xticks = nice_ticks(l0, l1, std::max(2, static_cast<int>(plot.w / 80)), &xs);
   }
-  cv.text({plot.x + plot.w / 2, plot.y + plot.h + 26}, c.x_key, FontSize::normal, kText,
-          Align::centre, VAlign::top);
+  for (double v : xticks) {
+    cv.line({X(v), plot.y}, {X(v), plot.y + plot.h}, 1, kGrid);
+    cv.text({X(v), plot.y + plot.h + 6}, log_x ? format("%.3g", v) : tick_label(v, xs),
+            FontSize::small, kText, Align::centre, VAlign::top);
+  }
+  cv.text({plot.x + plot.w / 2, plot.y + plot.h + 26}, log_x ? c.x_key + " (log scale)" : c.x_key,
+          FontSize::normal, kText, Align::centre, VAlign::top);
   cv.text({plot.x, plot.y - 6}, c.metric, FontSize::normal, kText, Align::left, VAlign::bottom);
   static constexpr Color kCurve[] = {{0.13f, 0.40f, 0.75f, 1},
                                      {0.85f, 0.37f, 0.05f, 1},
@@ -185,6 +197,7 @@ void Renderer::draw_curves(const Rect& r, const CurveChart& c) {
                                      {0.60f, 0.20f, 0.60f, 1},
                                      {0.40f, 0.40f, 0.40f, 1}};
   std::vector<std::pair<std::string, Color>> legend;
+  bool any_few = false;
   cv.clip(plot);
   for (std::size_t i = 0; i < c.curves.size(); ++i) {
     const auto& cu = c.curves[i];
@@ -203,6 +216,10 @@ void Renderer::draw_curves(const Rect& r, const CurveChart& c) {
       if (std::isfinite(cu.y[k])) {
         pts.emplace_back(px, Y(cu.y[k]));
         cv.fill_disc({px, Y(cu.y[k])}, 3.5f, col);
+        if (k < cu.few.size() && cu.few[k]) {
+          cv.fill_disc({px, Y(cu.y[k])}, 2.0f, Color{1, 1, 1, 1});
+          any_few = true;
+        }
       }
     }
     cv.polyline(pts, 2.0f, col);
@@ -211,6 +228,10 @@ void Renderer::draw_curves(const Rect& r, const CurveChart& c) {
   cv.clip_none();
   cv.stroke_rect(plot, 1, kBorder);
   im.legend(plot, legend, true);
+  if (any_few)
+    cv.text({r.x + r.w - 8, r.y + r.h - 8},
+            format("hollow: fewer than %d distinct runs", c.min_runs), FontSize::small, kMuted,
+            Align::right, VAlign::bottom);
   im.border(r);
 }
 

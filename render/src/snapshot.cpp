@@ -44,7 +44,11 @@ void capture_current(RobotBackend& backend, const Controller& controller, Snapsh
   s.current.extra = {};
   s.limits = backend.command_limits();
   s.slab_poses.clear();
-  for (int i = 0; i < backend.movable_count(); ++i) s.slab_poses.push_back(backend.movable_pose(i));
+  s.slab_starts.clear();
+  for (int i = 0; i < backend.movable_count(); ++i) {
+    s.slab_poses.push_back(backend.movable_pose(i));
+    s.slab_starts.push_back(backend.movable_start(i));
+  }
   s.camera.reset();
   if (Camera* cam = backend.camera()) {
     auto f = std::make_shared<CameraFrame>();

@@ -178,18 +178,27 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
         cv.text(P(polygon_centroid(t.polygon)), format("μ %.2f", t.friction), FontSize::small,
                 kText, Align::centre, VAlign::middle);
     }
+    // RobotBackend::movable_pose's convention: w -> R(angle) w + (x, y).
+    const auto posed = [](const Vec3& q, const Vec2& p) {
+      const double ca = std::cos(q[2]), sa = std::sin(q[2]);
+      return Vec2(q[0] + ca * p.x() - sa * p.y(), q[1] + sa * p.x() + ca * p.y());
+    };
     for (std::size_t i = 0; i < s.terrain.slabs.size(); ++i) {
       const TerrainSlab& sl = s.terrain.slabs[i];
       std::vector<Vec2> poly = sl.polygon;
-      if (i < s.slab_poses.size()) {  // RobotBackend::movable_pose's convention
-        const Vec3& q = s.slab_poses[i];
-        const double ca = std::cos(q[2]), sa = std::sin(q[2]);
-        for (Vec2& p : poly)
-          p = Vec2(q[0] + ca * p.x() - sa * p.y(), q[1] + sa * p.x() + ca * p.y());
-      }
+      if (i < s.slab_poses.size())
+        for (Vec2& p : poly) p = posed(s.slab_poses[i], p);
       const auto px = to_px(poly);
       cv.fill_convex(px, Color{0.62f, 0.46f, 0.30f, 0.55f});
       cv.polyline(px, 1.5f, Color{0.35f, 0.22f, 0.10f, 1}, true);
+      // How far the sheet has moved since t = 0 (its centroid).
+      if (o.labels && i < s.slab_poses.size() && i < s.slab_starts.size()) {
+        const Vec2 c = polygon_centroid(sl.polygon);
+        const Vec2 now = posed(s.slab_poses[i], c);
+        const double moved = (now - posed(s.slab_starts[i], c)).norm();
+        cv.text(P(now), format("moved %.2f m", moved), FontSize::small, kText, Align::centre,
+                VAlign::middle);
+      }
     }
     for (const Obstacle& ob : s.terrain.obstacles) {
       const auto px = to_px(ob.polygon);

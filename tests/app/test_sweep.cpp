@@ -333,22 +333,69 @@ TEST(Sweep, HeatmapAndCurvesAreDrawn) {
   EXPECT_NE(r.out.find("'controller.k1' is not a column"), std::string::npos) << r.out;
 }
 
-// The Fig. 4 preset runs as shipped (here with fewer levels and seeds) and draws its curves,
-// one folder per series.
+// The Fig. 4 preset runs as shipped (here with two levels and few starts) and draws its
+// curves, one folder per series, and the paired comparison of the two grounds.
 TEST(Sweep, TheFig4PresetRuns) {
   const std::string d = fresh("sweep_fig4");
   const test::CmdRun r = panservo("sweep --file " + std::string(PANSERVO_SOURCE_DIR) +
-                                  "/assets/sweeps/fig4.toml --grid disturbance.force_std=0,40 "
-                                  "--seeds 3 --out " +
+                                  "/assets/sweeps/fig4.toml --grid "
+                                  "terrain.slab_friction_scale=0.01,1 --starts 4 --out " +
                                   d);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_TRUE(fs::exists(d + "/plot_success_rate.png")) << r.out;
-  for (const char* s : {"/good-traction/cells.csv", "/shifting-slabs/cells.csv"}) {
+  EXPECT_TRUE(fs::exists(d + "/plot_settling_median.png")) << r.out;
+  for (const char* s : {"/good-traction/cells.csv", "/shifting-sheets/cells.csv"}) {
     const std::vector<std::string> rows = lines(slurp(d + s));
     ASSERT_EQ(rows.size(), 3u) << s;
-    // No disturbance: every seed reaches the goal on either ground.
-    EXPECT_EQ(rows[1].rfind("0,0,3,3,1,", 0), 0u) << rows[1];
+    // 4 runs, 4 distinct (different starts), too few to quote.
+    EXPECT_EQ(rows[1].rfind("0,0.01,4,4,few,", 0), 0u) << rows[1];
   }
+  const std::vector<std::string> paired = lines(slurp(d + "/paired.csv"));
+  ASSERT_EQ(paired.size(), 3u) << r.out;
+  EXPECT_EQ(paired[0].rfind("cell,terrain.slab_friction_scale,pairs,a_success_rate,", 0), 0u);
+  EXPECT_EQ(paired[1].rfind("0,0.01,4,", 0), 0u) << paired[1];
+  EXPECT_NE(r.out.find("sweep: paired good-traction (A) against shifting-sheets (B)"),
+            std::string::npos)
+      << r.out;
+  // The loose sheets (cell 0, runs 0-3) moved in every run, the firm ones (cell 1) did not;
+  // firm ground has no sheets.
+  const std::vector<std::string> shifting = lines(slurp(d + "/shifting-sheets/runs.csv"));
+  EXPECT_NE(shifting[0].find(",seeded,sheet_moved"), std::string::npos);
+  ASSERT_EQ(shifting.size(), 9u);
+  for (std::size_t i = 1; i < shifting.size(); ++i) {
+    const double moved = std::stod(shifting[i].substr(shifting[i].rfind(',') + 1));
+    if (i <= 4) {
+      EXPECT_GT(moved, 0.05) << shifting[i];
+    } else {
+      EXPECT_LT(moved, 0.01) << shifting[i];
+    }
+  }
+  EXPECT_NE(lines(slurp(d + "/good-traction/runs.csv"))[1].find(",1,nan"), std::string::npos);
+}
+
+// Seeds that change nothing are one run: cells.csv counts distinct runs and marks the cell,
+// the interval stands on the distinct runs, and the sweep warns before it runs.
+TEST(Sweep, RepeatedRunsAreCountedOnce) {
+  const std::string d = fresh("sweep_distinct");
+  const test::CmdRun r = panservo("sweep --scene " + kScene +
+                                  " --grid controller.k1=2 --starts 2 --seeds 3 --out " + d);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("sweep: warning: the scene has nothing random"), std::string::npos) << r.out;
+  const std::vector<std::string> cells = lines(slurp(d + "/cells.csv"));
+  ASSERT_EQ(cells.size(), 2u);
+  EXPECT_EQ(cells[1].rfind("0,2,6,2,repeats;few,", 0), 0u) << cells[1];
+  // Both starts converge: Wilson's interval for 2 of 2, not 6 of 6.
+  EXPECT_NE(cells[1].find(",1,0.3423802275,1,"), std::string::npos) << cells[1];
+  // A seeded scene: every run distinct, no warning.
+  const std::string e = fresh("sweep_distinct_seeded");
+  const test::CmdRun s = panservo("sweep --scene " + std::string(PANSERVO_SOURCE_DIR) +
+                                  "/assets/scenes/good-traction.toml --set sim.duration=2 "
+                                  "--set robot.gait=tripod --grid controller.k1=2 --starts 2 "
+                                  "--seeds 6 --out " +
+                                  e);
+  ASSERT_EQ(s.status, 0) << s.out;
+  EXPECT_EQ(s.out.find("warning"), std::string::npos) << s.out;
+  EXPECT_EQ(lines(slurp(e + "/cells.csv"))[1].rfind("0,2,12,12,ok,", 0), 0u);
 }
 
 // A basin map: every grid point is a start or says why not, the outcomes are the runs', and
@@ -377,6 +424,32 @@ TEST(Sweep, BasinMapCoversTheGrid) {
     EXPECT_EQ(r.status, 2) << bad << "\n" << r.out;
     EXPECT_FALSE(fs::exists(d + "_bad")) << bad;
   }
+}
+
+}  // namespace
+}  // namespace panservo
+
+#include "panservo/app/sweep.hpp"
+
+namespace panservo {
+namespace {
+
+// The paired tests against values worked by hand.
+TEST(PairedTests, McNemarAndWilcoxonExact) {
+  // 10 discordant pairs one way, 2 the other: 2 P(X <= 2), X ~ B(12, 1/2) = 2 * 79 / 4096.
+  EXPECT_NEAR(mcnemar_exact_p(10, 2), 2 * 79.0 / 4096, 1e-12);
+  EXPECT_NEAR(mcnemar_exact_p(2, 10), 2 * 79.0 / 4096, 1e-12);
+  EXPECT_EQ(mcnemar_exact_p(0, 0), 1);
+  EXPECT_EQ(mcnemar_exact_p(3, 3), 1);
+  // Five positive differences: W+ = 15 of 15, 2 / 32.
+  EXPECT_NEAR(wilcoxon_exact_p({1, 2, 3, 4, 5}), 2.0 / 32, 1e-12);
+  // Ranks 1..6 with rank 2 negative: P(W- <= 2) = 3 / 64 ({}, {1}, {2}).
+  EXPECT_NEAR(wilcoxon_exact_p({1, -2, 3, 4, 5, 6}), 6.0 / 64, 1e-12);
+  // Zeros dropped; ties share mid-ranks (|d| = 1, 1: ranks 1.5, 1.5; W+ = 3 of 3).
+  EXPECT_NEAR(wilcoxon_exact_p({0, 1, 1}), 2.0 / 4, 1e-12);
+  EXPECT_EQ(wilcoxon_exact_p({}), 1);
+  // Symmetric differences: no evidence.
+  EXPECT_NEAR(wilcoxon_exact_p({-1, 1, -2, 2}), 1.0, 1e-12);
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +24,13 @@ constexpr double kDeg = kPi / 180;
 
 Scene scene(const std::string& name, const std::vector<std::string>& ov = {}) {
   return load_scene_file(scene_path(name), ov);
+}
+
+std::string slurp_scene(const std::string& name) {
+  std::ifstream in(scene_path(name));
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
 }
 
 // A back-end built directly from a scene's config, with `edit` applied first.
@@ -92,18 +102,152 @@ TEST(Box2d, SlipperySlipsAndStillConverges) {
   EXPECT_TRUE(r.finite);
 }
 
-TEST(Box2d, ShiftingSlabsMoveUnderTheRobot) {
+// The largest distance a slab's centroid moved from its start over a run of `s`.
+double largest_sheet_move(const Scene& s) {
+  Session run(s);
+  run.run_to_end();
+  const RobotBackend& b = run.backend();
+  double moved = 0;
+  for (int i = 0; i < b.movable_count(); ++i) {
+    const auto& poly = s.terrain.slabs[static_cast<std::size_t>(i)].polygon;
+    Vec2 c = Vec2::Zero();
+    for (const Vec2& p : poly) c += p / static_cast<double>(poly.size());
+    const auto at = [&](const Vec3& q) {
+      return Vec2(q[0] + std::cos(q[2]) * c.x() - std::sin(q[2]) * c.y(),
+                  q[1] + std::sin(q[2]) * c.x() + std::cos(q[2]) * c.y());
+    };
+    moved = std::max(moved, (at(b.movable_pose(i)) - at(b.movable_start(i))).norm());
+  }
+  return moved;
+}
+
+// The paper's test (b): layered sheets whose inter-layer friction is far below the robot's
+// need. With the tripod gait and no injected force the sheets shift under its feet by tens of
+// cm; the smooth gait's steady force moves them far less.
+TEST(Box2d, ShiftingSheetsMoveUnderTheTripodGait) {
   const Scene s = scene("shifting.toml");
-  const Terrain t = s.terrain;
-  ASSERT_EQ(t.slabs.size(), 2u);
+  ASSERT_EQ(s.terrain.slabs.size(), 8u);
   const RunSummary r = run_scene(s);
-  EXPECT_GT(r.ticks_on_slab, 50);  // it does cross them
-  ASSERT_EQ(r.final_movable.size(), 2u);
-  // Every slab was pushed: moved by more than 1 cm or turned by more than 1 degree.
-  for (const Vec3& pose : r.final_movable)
-    EXPECT_TRUE(pose.head<2>().norm() > 0.01 || std::abs(pose[2]) > 1 * kDeg) << pose.transpose();
-  EXPECT_LT(r.final_error.position, 0.03);
-  EXPECT_EQ(r.landmark_lost, 0);
+  EXPECT_GT(r.ticks_on_slab, 50);  // it does walk on them
+  EXPECT_TRUE(r.finite);
+  const double tripod = largest_sheet_move(s);
+  const double smooth = largest_sheet_move(scene("shifting.toml", {"robot.gait=smooth"}));
+  EXPECT_GE(tripod, 0.2) << "tripod gait: the sheets moved " << tripod << " m";
+  std::printf("largest sheet move: tripod %.3f m, smooth %.3f m\n", tripod, smooth);
+}
+
+// "Even at constant speed": the robot cruises straight at 0.4 m/s over a loose sheet with no
+// command. The smooth gait pushes the sheet with nothing; each tripod stance makes it slide.
+TEST(Box2d, TripodStancesSlideASheetAtConstantSpeed) {
+  const auto travel = [](Gait g) {
+    Box2dBackend b = backend_for("good-traction.toml", [&](Box2dConfig& c) {
+      c.robot.gait.kind = g;
+      c.start = {0.0, -4.0, kPi / 2, 0.0, 0.4, 0.0};
+      c.terrain.slabs = {{{{-1, -4.6}, {1, -4.6}, {1, -2.4}, {-1, -2.4}}, 0.6, 0.02, 3.0}};
+    });
+    double path = 0;
+    Vec3 last = b.movable_pose(0);
+    for (int k = 0; k < 300; ++k) {  // 3 s, on the sheet the whole time
+      b.advance(0.01, {0, 0, 0, false}, nullptr);
+      path += (b.movable_pose(0) - last).head<2>().norm();
+      last = b.movable_pose(0);
+    }
+    return path;
+  };
+  const double smooth = travel(Gait::smooth), tripod = travel(Gait::tripod);
+  std::printf("sheet's path in 3 s at 0.4 m/s: smooth %.4f m, tripod %.4f m\n", smooth, tripod);
+  EXPECT_LT(smooth, 0.005);
+  EXPECT_GT(tripod, 0.05);
+}
+
+// On firm ground the tripod gait's stance forces average out: its path stays within a few cm
+// of the smooth gait's (each point of one within 5 cm of the other), and both end near the
+// goal.
+TEST(Box2d, TripodGaitKeepsTheSmoothPathOnFirmGround) {
+  const auto path = [](const std::vector<std::string>& ov) {
+    Session s(scene("good-traction.toml", ov));
+    std::vector<Vec2> p;
+    for (std::int64_t k = 0; k < s.total_ticks(); ++k) {
+      s.runner().step();
+      const BodyState x = s.backend().state();
+      p.emplace_back(x.p1, x.p2);
+    }
+    return p;
+  };
+  const std::vector<Vec2> smooth = path({}), tripod = path({"robot.gait=tripod"});
+  const auto farthest = [](const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+    double worst = 0;
+    for (const Vec2& p : a) {
+      double near = 1e300;
+      for (const Vec2& q : b) near = std::min(near, (p - q).norm());
+      worst = std::max(worst, near);
+    }
+    return worst;
+  };
+  const double d = std::max(farthest(tripod, smooth), farthest(smooth, tripod));
+  std::printf("tripod vs smooth path on firm ground: %.4f m apart at most, ends %.4f m apart\n", d,
+              (tripod.back() - smooth.back()).norm());
+  EXPECT_LT(d, 0.05);
+  EXPECT_LT((tripod.back() - smooth.back()).norm(), 0.03);
+}
+
+// Sheets in layers: each held by its own friction to what it lies on. A loose top sheet on a
+// firm bottom one slides alone; a firm top sheet on a loose bottom one carries the bottom
+// with it (the stack moves as one).
+TEST(Box2d, StackedSheetsSlideOnWhatTheyLieOn) {
+  const std::string sheets =
+      "[[terrain.slab]]\npolygon = [[-1.5, -4.5], [2.5, -4.5], [2.5, -2.5], [-1.5, -2.5]]\n"
+      "mass = 4\nground_friction = %g\n"
+      "[[terrain.slab]]\npolygon = [[-1.0, -4.2], [2.0, -4.2], [2.0, -2.8], [-1.0, -2.8]]\n"
+      "mass = 2\nground_friction = %g\non = 0\n";
+  const auto moves = [&](double bottom, double top) {
+    char text[1024];
+    std::snprintf(text, sizeof text, sheets.c_str(), bottom, top);
+    const std::string base =
+        slurp_scene("good-traction.toml") + "\n[robot]\ngait = \"tripod\"\n" + text;
+    const Scene s = parse_scene(base, "<stack>", {});
+    Session run(s);
+    run.run_to_end();
+    return std::pair(run.backend().movable_pose(0).head<2>().norm(),
+                     run.backend().movable_pose(1).head<2>().norm());
+  };
+  const auto [b1, t1] = moves(1.0, 0.01);
+  EXPECT_LT(b1, 0.01) << "a firm bottom sheet moved " << b1;
+  EXPECT_GT(t1, 0.05) << "a loose top sheet moved only " << t1;
+  const auto [b2, t2] = moves(0.01, 1.0);
+  EXPECT_GT(b2, 0.05) << "a loose bottom sheet moved only " << b2;
+  EXPECT_NEAR(b2, t2, 0.02) << "a firm top sheet slid on its support";
+}
+
+// Where each sheet starts: terrain.slab_jitter moves each stack by up to that, per seed.
+TEST(Box2d, SlabJitterPlacesStacksPerSeed) {
+  const auto starts = [](int seed) {
+    Session run(scene("shifting.toml", {"sim.seed=" + std::to_string(seed)}));
+    std::vector<Vec3> v;
+    for (int i = 0; i < run.backend().movable_count(); ++i)
+      v.push_back(run.backend().movable_start(i));
+    return v;
+  };
+  const std::vector<Vec3> a = starts(1), b = starts(1), c = starts(2);
+  ASSERT_EQ(a.size(), 8u);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_LE(a[i].head<2>().cwiseAbs().maxCoeff(), 0.1 + 1e-12);
+    if (i >= 4) {
+      EXPECT_EQ(a[i], a[i - 4]) << "a top sheet moves with its bottom sheet";
+    }
+  }
+}
+
+// Whether the seed changes a run: nothing random on good traction; the tripod's phase, the
+// jitter, a random force or noise make it so.
+TEST(Box2d, SeededOnlyWhenSomethingIsRandom) {
+  EXPECT_FALSE(Session(scene("good-traction.toml")).backend().seeded());
+  EXPECT_TRUE(Session(scene("good-traction.toml", {"robot.gait=tripod"})).backend().seeded());
+  EXPECT_TRUE(Session(scene("good-traction.toml", {"disturbance.force_std=1"})).backend().seeded());
+  EXPECT_TRUE(Session(scene("good-traction.toml", {"sensor.noise=0.001"})).backend().seeded());
+  EXPECT_TRUE(Session(scene("shifting.toml", {"robot.gait=smooth"})).backend().seeded());
 }
 
 TEST(Box2d, PushedSkidsAndRecovers) {
@@ -288,7 +432,7 @@ TEST(Box2d, ResetRestartsTheWorld) {
   b.reset(x0);
   EXPECT_EQ(b.time(), 0);
   EXPECT_NEAR(b.state().p1, x0.p1, 1e-6);
-  EXPECT_EQ(b.movable_pose(0), Vec3::Zero());
+  EXPECT_LT((b.movable_pose(0) - b.movable_start(0)).norm(), 1e-6);  // Box2D's floats
 }
 
 // Scene checks of the back-end's own keys.

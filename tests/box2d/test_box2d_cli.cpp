@@ -200,6 +200,48 @@ TEST(Box2dTerrain, BinaryRefusesBadTerrainWithExitTwo) {
   EXPECT_EQ(r.out.find("nan"), std::string::npos);
 }
 
+// Stacked sheets: `on` names an earlier slab that the sheet overlaps, else exit 2 naming the
+// key, nothing run.
+TEST(Box2dTerrain, StackedSheetsMustLieOnAnEarlierOverlappingSlab) {
+  const std::string two =
+      "[[terrain.slab]]\npolygon = [[0, -4], [1, -4], [1, -3], [0, -3]]\n"
+      "[[terrain.slab]]\npolygon = [[%s, -4], [%s, -4], [%s, -3], [%s, -3]]\non = %s\n";
+  const auto scene_with = [&](const char* name, const char* x0, const char* x1, const char* on) {
+    char text[512];
+    std::snprintf(text, sizeof text, two.c_str(), x0, x1, x1, x0, on);
+    return write_scene(name, text);
+  };
+  struct Case {
+    const char *x0, *x1, *on, *want;
+  };
+  for (const Case& c :
+       {Case{"2", "3", "0", "terrain.slab[1].on = 0: slab 1 does not overlap slab 0"},
+        Case{"0.2", "0.8", "1", "terrain.slab[1].on = 1: must be -1 (the ground) or"},
+        Case{"0.2", "0.8", "0.5", "terrain.slab[1].on = 0.5: expected an integer"},
+        Case{"0.2", "0.8", "-2", "terrain.slab[1].on = -2: must be >= -1"}}) {
+    const std::string path = scene_with("b2_stack_bad.toml", c.x0, c.x1, c.on);
+    const test::CmdRun r =
+        panservo("sim --scene " + path + " --trace " + ::testing::TempDir() + "b2_stack_never.csv");
+    EXPECT_EQ(r.status, 2) << c.on << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.want), std::string::npos) << r.out;
+  }
+  const std::string ok = scene_with("b2_stack_ok.toml", "0.2", "0.8", "0");
+  const test::CmdRun r = panservo("sim --scene " + ok + " --set sim.duration=1");
+  EXPECT_EQ(r.status, 0) << r.out;
+}
+
+// The gait's keys are checked like every other (exit 2, the key and why).
+TEST(Box2dCli, GaitKeysAreChecked) {
+  for (const char* set : {"robot.gait=walk", "robot.gait_amplitude=3", "robot.gait_amplitude=-0.1",
+                          "robot.gait_load=1.5", "robot.stride_length=0", "robot.gait_full_hz=nan",
+                          "terrain.slab_friction_scale=-1", "terrain.slab_jitter=20"}) {
+    const test::CmdRun r =
+        test::panservo("sim --scene " + test::scene_path("shifting.toml") + " --set " + set);
+    EXPECT_EQ(r.status, 2) << set << "\n" << r.out;
+    EXPECT_NE(r.out.find(std::string("--set ") + set + ": "), std::string::npos) << r.out;
+  }
+}
+
 }  // namespace
 }  // namespace panservo
 

@@ -245,11 +245,13 @@ void GuiApp::poll_sweep() {
   u.selected = -1;
   u.loaded.clear();
   std::vector<std::vector<double>> settling(u.cells.size());
+  std::vector<std::vector<const RunMetrics*>> by_cell(u.cells.size());
   for (std::size_t c = 0; c < u.cells.size(); ++c) u.cells[c].values = grid_cell(axes, c);
   for (std::size_t k = 0; k < res.runs.size(); ++k) {
     const RunMetrics& m = res.runs[k];
     SweepCell& c = u.cells[static_cast<std::size_t>(m.cell)];
     ++c.runs;
+    by_cell[m.cell].push_back(&m);
     c.converged += m.converged;
     c.lost += m.landmark_lost > 0;
     if (m.converged) settling[m.cell].push_back(m.settling_time);
@@ -264,6 +266,7 @@ void GuiApp::poll_sweep() {
   for (std::size_t c = 0; c < u.cells.size(); ++c) {
     SweepCell& cell = u.cells[c];
     cell.settling_median = median(settling[c]);
+    cell.distinct = static_cast<int>(distinct_runs(by_cell[c]));
     cell.mean_effort = cell.runs ? cell.mean_effort / cell.runs : NAN;
     if (cell.runs == 0) cell.worst_error = NAN;
   }
@@ -536,6 +539,11 @@ void GuiApp::sweep_heatmap() {
                     t > 0.6 ? IM_COL32(20, 20, 30, 255) : IM_COL32(240, 240, 240, 255),
                     label.c_str());
       }
+      // Too few distinct runs to quote: a corner mark (the tooltip says why).
+      const SweepCell& sc = u.cells[static_cast<std::size_t>(cell)];
+      if (sc.runs > 0 && sc.distinct < static_cast<int>(kFewRuns))
+        dl->AddTriangleFilled({b.x - std::min(cw, ch) * 0.3f, a.y}, {b.x, a.y},
+                              {b.x, a.y + std::min(cw, ch) * 0.3f}, IM_COL32(250, 250, 250, 230));
       if (cell == u.selected)
         dl->AddRect({a.x + 1, a.y + 1}, {b.x - 1, b.y - 1}, IM_COL32(255, 255, 255, 255), 0, 0, 3);
       else if (cell == hover)
@@ -580,7 +588,10 @@ void GuiApp::sweep_heatmap() {
     for (const auto& [key, v] : c.values)
       ImGui::Text("%s = %s", key.c_str(), value_text(key, v).c_str());
     ImGui::Separator();
-    ImGui::Text("runs %d, converged %d", c.runs, c.converged);
+    ImGui::Text("runs %d (%d distinct), converged %d", c.runs, c.distinct, c.converged);
+    if (c.distinct < c.runs) ImGui::TextDisabled("the seed changes nothing here: runs repeat");
+    if (c.distinct < static_cast<int>(kFewRuns))
+      ImGui::TextDisabled("marked: fewer than %d distinct runs", static_cast<int>(kFewRuns));
     ImGui::Text("success_rate %.3f", metric_of(c, 0));
     ImGui::Text("lost_rate %.3f", metric_of(c, 1));
     ImGui::Text("settling_median %.3g s", c.settling_median);

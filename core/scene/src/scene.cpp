@@ -139,26 +139,33 @@ void check_bounds(std::string_view text, const std::string& where, bool with_lin
 }
 
 // Refuses any key the table does not list, or a value of the wrong type; and tables nested
-// deeper than kMaxKeyParts (inline tables can nest a dotted key in another's value).
+// deeper than kMaxKeyParts (inline tables can nest a dotted key in another's value). `prefix`
+// is the schema's form of the path ("terrain.slab[]"), `shown` the document's
+// ("terrain.slab[2]"), which the refusals name.
 void check_keys(const Scene& s, const toml::table& t, const std::string& prefix,
-                std::size_t depth = 1) {
+                const std::string& shown, std::size_t depth = 1) {
   for (const auto& [k, node] : t) {
-    const std::string path =
-        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string name(k.str());
+    const std::string path = prefix.empty() ? name : prefix + "." + name;
+    const std::string at = shown.empty() ? name : shown + "." + name;
     if (depth > kMaxKeyParts)
-      throw SceneError(s.source + ": key " + truncated(path) + " is nested deeper than " +
+      throw SceneError(s.source + ": key " + truncated(at) + " is nested deeper than " +
                        std::to_string(kMaxKeyParts) + " tables");
     if (const ParamInfo* p = schema_entry(path)) {
-      if (!has_type(node, p->type)) s.fail(path, std::string("expected ") + type_name(p->type));
-      if (p->type == ParamType::table_array)
-        for (const auto& e : *node.as_array()) check_keys(s, *e.as_table(), path + "[]", depth + 1);
+      if (!has_type(node, p->type)) s.fail(at, std::string("expected ") + type_name(p->type));
+      if (p->type == ParamType::table_array) {
+        std::size_t i = 0;
+        for (const auto& e : *node.as_array())
+          check_keys(s, *e.as_table(), path + "[]", at + "[" + std::to_string(i++) + "]",
+                     depth + 1);
+      }
       continue;
     }
     if (const toml::table* sub = node.as_table()) {
-      check_keys(s, *sub, path, depth + 1);
+      check_keys(s, *sub, path, at, depth + 1);
       continue;
     }
-    s.fail(path, "unknown key (see docs/scenes.md)");
+    s.fail(at, "unknown key (see docs/scenes.md)");
   }
 }
 
@@ -418,7 +425,7 @@ Scene parse_scene(std::string_view text, const std::string& source,
   }
   for (const std::string& ov : overrides) apply_override(doc->table, ov);
   s.document = std::move(doc);
-  check_keys(s, s.document->table, "");
+  check_keys(s, s.document->table, "", "");
   for (const auto& section : sections()) section->read(s);
   return s;
 }

@@ -25,6 +25,23 @@ const P kTerrain[] = {
       .slider = {0.02, 1.5, true}},
      [](const Terrain& t) { return t.default_friction; },
      [](Terrain& t, double v) { t.default_friction = v; }},
+    {{.key = "terrain.slab_friction_scale",
+      .def = 1.0,
+      .range = {0.0, 1e3},
+      .label = "slab friction scale",
+      .help = "multiplies every slab's `ground_friction`: how loose the sheets are (a sweep's "
+              "axis; Fig. 4's looseness)"},
+     [](const Terrain& t) { return t.slab_friction_scale; },
+     [](Terrain& t, double v) { t.slab_friction_scale = v; }},
+    {{.key = "terrain.slab_jitter",
+      .def = 0.0,
+      .range = {0.0, 10.0},
+      .unit = "m",
+      .label = "slab placement jitter",
+      .help = "each slab starts moved by up to this along each axis, drawn from `sim.seed` "
+              "(a stack moves with its bottom sheet)"},
+     [](const Terrain& t) { return t.slab_jitter; },
+     [](Terrain& t, double v) { t.slab_jitter = v; }},
     {{.key = "terrain.patch",
       .type = ParamType::table_array,
       .label = "ground patches",
@@ -54,7 +71,13 @@ const P kTerrain[] = {
     {{.key = "terrain.slab[].ground_friction",
       .def = 0.1,
       .range = {0.0, 10.0},
-      .help = "mu between the slab and the ground"}},
+      .help = "mu between the slab and what it lies on (the ground, or the slab `on` names)"}},
+    {{.key = "terrain.slab[].on",
+      .type = ParamType::integer,
+      .def = -1,
+      .range = {-1.0, 1e6},
+      .help = "index of an earlier slab this one lies on (sheets in layers; it must overlap "
+              "it); -1: the ground"}},
     {{.key = "terrain.slab[].mass",
       .def = 2.0,
       .range = {0.0, 1e4, true},
@@ -81,6 +104,21 @@ constexpr double kMinArea = 1e-6;  // [m^2]
 
 double cross(const Vec2& a, const Vec2& b) {
   return a[0] * b[1] - a[1] * b[0];
+}
+
+// Two convex counter-clockwise polygons share interior points: no edge of either separates them.
+bool convex_overlap(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  const auto separates = [](const std::vector<Vec2>& p, const std::vector<Vec2>& q) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec2 e = p[(i + 1) % p.size()] - p[i];
+      bool all_outside = true;
+      for (const Vec2& v : q)
+        if (cross(e, v - p[i]) > 1e-12) all_outside = false;
+      if (all_outside) return true;
+    }
+    return false;
+  };
+  return !separates(a, b) && !separates(b, a);
 }
 
 std::string indexed(std::string_view base, std::size_t i, std::string_view field) {
@@ -117,6 +155,17 @@ void read_terrain(const SceneReader& r, Terrain& t) {
       if (b.mass <= 0) r.fail(mk, "mass must be positive [kg]");
       if (const std::string why = info("terrain.slab[].mass").check(b.mass); !why.empty())
         r.fail(mk, why);
+    }
+    const std::string ok = indexed("terrain.slab", i, "on");
+    if (r.has(ok)) {
+      const double on = r.number(ok, info("terrain.slab[].on"));
+      if (on != std::floor(on) || on < -1 || on >= static_cast<double>(i))
+        r.fail(ok, "must be -1 (the ground) or the index of an earlier slab (0.." +
+                       std::to_string(static_cast<long long>(i) - 1) + ")");
+      b.on = static_cast<int>(on);
+      if (b.on >= 0 && !convex_overlap(b.polygon, t.slabs[static_cast<std::size_t>(b.on)].polygon))
+        r.fail(ok, "slab " + std::to_string(i) + " does not overlap slab " + std::to_string(b.on) +
+                       ", its support");
     }
     t.slabs.push_back(std::move(b));
   }

@@ -97,6 +97,10 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
   capture_due();
 }
 
+bool VisionBackend::seeded() const {
+  return inner_->seeded() || (static_cast<Kind>(cfg_.kind) == Kind::synthetic && cfg_.noise > 0);
+}
+
 void VisionBackend::reset(const BodyState& start) {
   inner_->reset(start);
   queue_.clear();

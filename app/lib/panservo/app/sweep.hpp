@@ -51,9 +51,17 @@ struct RunMetrics {
   double saturated_share = 0;             // share of ticks with a command beyond a limit
   std::vector<double> saturated_by_kind;  // the same per saturation kind of the back-end
   double effort = 0;                      // integral of v1^2 + v3^2 + u2^2 dt
-  double min_margin = 0;  // smallest distance of y to the image boundary over the run
-  double t_end = 0;       // simulated time when the run stopped
+  double min_margin = 0;   // smallest distance of y to the image boundary over the run
+  double t_end = 0;        // simulated time when the run stopped
+  bool seeded = false;     // the seed changes this run (RobotBackend::seeded)
+  double sheet_moved = 0;  // largest distance a loose sheet's centroid moved [m]; NaN: none
 };
+
+// Runs a cell holds that are different runs: distinct starts, times distinct seeds when the
+// seed changes a run (seeded); a repeated run counts once (docs/sweeps.md, "Distinct runs").
+std::size_t distinct_runs(const std::vector<const RunMetrics*>& runs);
+// Fewer distinct runs than this and a rate is marked ("few" in cells.csv).
+inline constexpr std::size_t kFewRuns = 10;
 
 class Sweep {
  public:
@@ -64,6 +72,9 @@ class Sweep {
   // This shard's runs.
   std::uint64_t shard_runs() const;
   std::uint64_t runs() const { return runs_; }
+  // Whether the base scene's seed changes a run (RobotBackend::seeded): false for an ideal
+  // plant with no noise or a Box2D scene with nothing random, whose seeds repeat one run.
+  bool base_seeded() const { return base_seeded_; }
   // The start of index i: uniform over a box, at rest, in V with phi <= max_phi (docs).
   BodyState start(int i) const;
   // Runs one run (any thread).
@@ -93,10 +104,23 @@ class Sweep {
   std::uint64_t scene_hash_ = 0;  // of the base scene as written (write_scene)
   std::vector<BodyState> starts_;
   std::vector<std::string> saturation_kinds_;  // the base scene's back-end's
+  bool base_seeded_ = false;
 };
 
 // cells.csv of runs over `axes`.
 std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMetrics>& all);
+
+// Two series of one sweep compared run by run (the same run index: the same cell, start and
+// seed on two scenes): per cell the pairs, both success rates and their difference with
+// McNemar's exact test, and the median difference of the settling times of the pairs that
+// both settled with Wilcoxon's exact signed-rank test (docs/sweeps.md, "Paired comparison").
+// Throws SceneError when the two do not hold the same runs.
+std::string paired_csv(const std::vector<GridAxis>& axes, const std::vector<RunMetrics>& a,
+                       const std::vector<RunMetrics>& b);
+// Two-sided exact p-values: McNemar's test of b10 against b01 discordant pairs, and
+// Wilcoxon's signed-rank test of differences (zeros dropped, ties given mid-ranks).
+double mcnemar_exact_p(long long b10, long long b01);
+double wilcoxon_exact_p(std::vector<double> d);
 
 // One runs.csv row read back (the columns cells.csv needs); throws SceneError naming the file
 // and line when it is not a row of `header`.

@@ -58,10 +58,14 @@ class RobotBackend {
 
   // Poses (x, y, angle) of the world's moving bodies other than the robot, e.g. the loose
   // slabs of a Box2D scene in the order the scene lists them; for the views. A pose maps the
-  // body's outline as the scene gives it at t = 0 to where it is now: w -> R(angle) w + (x, y),
-  // so every pose is (0, 0, 0) at t = 0.
+  // body's outline as the scene gives it to where it is now: w -> R(angle) w + (x, y).
+  // movable_start is the pose at t = 0: (0, 0, 0) unless the body was placed at random.
   virtual int movable_count() const { return 0; }
   virtual Vec3 movable_pose(int /*i*/) const { return Vec3::Zero(); }
+  virtual Vec3 movable_start(int /*i*/) const { return Vec3::Zero(); }
+  // True when sim.seed changes the run (noise, random disturbances, random placement); false
+  // when runs differing only in their seed are one run repeated.
+  virtual bool seeded() const { return false; }
 
   // A hand on the robot: while `target` is set the back-end pulls the body towards that world
   // point (a shove from the GUI; Box2D uses a mouse joint); null lets go. Returns false when

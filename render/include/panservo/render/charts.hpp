@@ -11,7 +11,7 @@ struct HeatmapChart {
   std::string title, x_key, y_key, metric;
   std::vector<std::string> x_values, y_values;  // the axes' values, as tick labels
   std::vector<double> value;                    // value[iy * nx + ix]; NaN: nothing to show
-  std::vector<int> runs;                        // runs of each cell, same layout
+  std::vector<int> runs;                        // distinct runs of each cell, same layout
   int min_runs = 1;                             // cells with fewer runs are hatched
   double lo = 0, hi = 1;                        // the colour bar's range
   // Non-empty: each value is the index of a category, drawn in its colour with a legend
@@ -28,8 +28,10 @@ struct CurveChart {
   struct Curve {
     std::string name;
     std::vector<double> x, y, lo, hi;  // lo/hi: an interval per point (empty: none)
+    std::vector<char> few;             // per point: too few distinct runs, drawn hollow
   };
   std::vector<Curve> curves;
+  int min_runs = 0;  // for the legend's note on hollow points
   double y_lo = 0, y_hi = 1;
 };
 

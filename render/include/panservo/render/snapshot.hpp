@@ -29,6 +29,7 @@ struct Snapshot {
   // gives it (the slab's polygon at t = 0 rotated by angle about the world origin, then moved
   // by (x, y)); empty: slabs are drawn as at t = 0.
   std::vector<Vec3> slab_poses;
+  std::vector<Vec3> slab_starts;  // their poses at t = 0 (RobotBackend::movable_start)
   // The camera's latest frame (the back-end's Camera capability); null: the scene has none.
   std::shared_ptr<const CameraFrame> camera;
   double t_end = 0;      // right end of the plots' time axis [s]; 0: the time of the latest sample
@@ -47,7 +48,7 @@ Snapshot snapshot_of(const Scene& scene);
 void copy_trace(const Trace& trace, Snapshot& s);
 
 // Sets s.current to the back-end's state now with the controller's evaluation of it (not
-// committed), and s.slab_poses to the back-end's movable bodies.
+// committed), and s.slab_poses and s.slab_starts to the back-end's movable bodies.
 void capture_current(RobotBackend& backend, const Controller& controller, Snapshot& s);
 
 // Area centroid of a polygon.

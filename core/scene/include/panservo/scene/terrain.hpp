@@ -16,12 +16,13 @@ struct TerrainPatch {
   double friction = 0.8;      // mu against the robot's feet
 };
 
-// A loose sheet lying on the ground: a body of its own the robot can push.
+// A loose sheet lying on the ground or on another sheet: a body of its own the robot can push.
 struct TerrainSlab {
   std::vector<Vec2> polygon;     // convex, counter-clockwise, in world at t = 0 [m]
   double friction = 0.8;         // mu between the robot and the slab
-  double ground_friction = 0.1;  // mu between the slab and the ground
+  double ground_friction = 0.1;  // mu between the slab and what it lies on
   double mass = 2.0;             // [kg]
+  int on = -1;                   // index of the slab it lies on (an earlier one), -1: the ground
 };
 
 struct Obstacle {
@@ -29,7 +30,9 @@ struct Obstacle {
 };
 
 struct Terrain {
-  double default_friction = 0.8;  // mu where no patch lies
+  double default_friction = 0.8;   // mu where no patch lies
+  double slab_friction_scale = 1;  // multiplies every slab's ground_friction (a sweep's axis)
+  double slab_jitter = 0;          // each slab placed up to this far off its polygon [m], per seed
   std::vector<TerrainPatch> patches;
   std::vector<TerrainSlab> slabs;
   std::vector<Obstacle> obstacles;

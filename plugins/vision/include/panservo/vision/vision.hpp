@@ -82,6 +82,8 @@ class VisionBackend final : public RobotBackend, public Camera {
   void extras(double* out) const override;
   int movable_count() const override { return inner_->movable_count(); }
   Vec3 movable_pose(int i) const override { return inner_->movable_pose(i); }
+  Vec3 movable_start(int i) const override { return inner_->movable_start(i); }
+  bool seeded() const override;
   bool drag_to(const Vec2* target) override { return inner_->drag_to(target); }
   const char* saturated() const override { return inner_->saturated(); }
   std::span<const char* const> saturation_kinds() const override {
