@@ -183,6 +183,7 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
       const double ca = std::cos(q[2]), sa = std::sin(q[2]);
       return Vec2(q[0] + ca * p.x() - sa * p.y(), q[1] + sa * p.x() + ca * p.y());
     };
+    std::vector<std::pair<Vec2, std::string>> moved_labels;  // drawn over every sheet
     for (std::size_t i = 0; i < s.terrain.slabs.size(); ++i) {
       const TerrainSlab& sl = s.terrain.slabs[i];
       std::vector<Vec2> poly = sl.polygon;
@@ -196,9 +197,28 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
         const Vec2 c = polygon_centroid(sl.polygon);
         const Vec2 now = posed(s.slab_poses[i], c);
         const double moved = (now - posed(s.slab_starts[i], c)).norm();
-        cv.text(P(now), format("moved %.2f m", moved), FontSize::small, kText, Align::centre,
-                VAlign::middle);
+        moved_labels.emplace_back(P(now), format("moved %.2f m", moved));
       }
+    }
+    // Each label at its sheet's centroid, moved down a line at a time off the ones before it
+    // (a stack's sheets share nearly one centroid).
+    std::vector<std::array<double, 4>> taken;  // x0, y0, x1, y1 [px]
+    constexpr double kLine = 15;
+    for (auto& [at, text] : moved_labels) {
+      const double w = cv.text_width(text, FontSize::small);
+      for (int tries = 0; tries < 8; ++tries) {
+        const std::array<double, 4> box{at.x() - w / 2, at.y() - kLine / 2, at.x() + w / 2,
+                                        at.y() + kLine / 2};
+        const bool clear = std::none_of(taken.begin(), taken.end(), [&](const auto& b) {
+          return box[0] < b[2] && b[0] < box[2] && box[1] < b[3] && b[1] < box[3];
+        });
+        if (clear) {
+          taken.push_back(box);
+          break;
+        }
+        at.y() += kLine;
+      }
+      cv.text(at, text, FontSize::small, kText, Align::centre, VAlign::middle);
     }
     for (const Obstacle& ob : s.terrain.obstacles) {
       const auto px = to_px(ob.polygon);
