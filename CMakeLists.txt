@@ -1,6 +1,8 @@
 # 3.24: $<LINK_LIBRARY:WHOLE_ARCHIVE,...> keeps the plugins' registrars (plugins/CMakeLists.txt).
 cmake_minimum_required(VERSION 3.24)
 project(panservo VERSION 0.1.0 LANGUAGES CXX)
+# The install layout, cmake --install, find_package(panservo), the Debian packages.
+include(${PROJECT_SOURCE_DIR}/cmake/Install.cmake)
 
 option(PANSERVO_CORE_ONLY "Build only the controller core (for the robot's computer)" OFF)
 option(PANSERVO_WITH_RENDER "Build the OpenGL/EGL renderer and headless mode" ON)

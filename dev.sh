@@ -6,6 +6,8 @@
 #                            test suite, and the core, scene, codec and replay tests under
 #                            ASan + UBSan
 #   ./dev.sh sanitize        the whole suite under ASan + UBSan (build-san/, docs/testing.md)
+#   ./dev.sh package         the Debian packages panservo, python3-panservo and panservo-dev
+#                            (build-deb/, docs/install.md)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -25,10 +27,16 @@ TEST_PACKAGES=(
   "${RUN_PACKAGES[@]}"
   libopencv-contrib-dev
   libgtest-dev libbenchmark-dev
-  xvfb xauth xdotool socat clang-format
+  xvfb xauth xdotool socat clang-format strace help2man
   clang-14 libclang-rt-14-dev
   slurm-wlm munge parallel
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas
+)
+
+# And what the Debian packages need: the Python module's, the man page's and dpkg-shlibdeps.
+PACKAGE_PACKAGES=(
+  "${RUN_PACKAGES[@]}"
+  pybind11-dev python3-dev python3-numpy help2man dpkg-dev file
 )
 
 # install_missing PKG...: apt-get install those that are not installed.
@@ -99,8 +107,16 @@ case "${1:-}" in
     fi
     ctest --test-dir build-san --output-on-failure -j"${JOBS:-2}"
     ;;
+  package)
+    install_missing "${PACKAGE_PACKAGES[@]}"
+    cmake -S . -B build-deb -DCMAKE_BUILD_TYPE=Release -DPANSERVO_WITH_TESTS=OFF \
+      -DPANSERVO_WITH_PYTHON=ON >/dev/null
+    cmake --build build-deb -j"${JOBS:-2}"
+    (cd build-deb && cpack -G DEB)
+    ls -l build-deb/*.deb
+    ;;
   *)
-    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test | ./dev.sh sanitize" >&2
+    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test | ./dev.sh sanitize | ./dev.sh package" >&2
     exit 2
     ;;
 esac

@@ -5,13 +5,14 @@ add_executable(panservo main.cpp cmd_sim.cpp cmd_params.cpp cmd_sweep.cpp cmd_ce
 target_link_libraries(panservo PRIVATE panservo_app panservo_plugins CLI11::CLI11
                                        tomlplusplus::tomlplusplus)
 set_target_properties(panservo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# The version, from project(VERSION) alone: --version, check's manifests, the Debian package.
+target_compile_definitions(panservo PRIVATE PANSERVO_VERSION="${PROJECT_VERSION}")
 
 if(TARGET panservo_render)
   target_sources(panservo PRIVATE cmd_render.cpp cmd_check.cpp check_baseline.cpp run_frames.cpp
                                   sweep_figures.cpp)
   target_link_libraries(panservo PRIVATE panservo_render opencv_imgproc)
-  target_compile_definitions(panservo PRIVATE PANSERVO_VERSION="${PROJECT_VERSION}"
-                                             PANSERVO_WITH_RENDER=1)
+  target_compile_definitions(panservo PRIVATE PANSERVO_WITH_RENDER=1)
 endif()
 if(TARGET panservo_plugin_serial)
   target_sources(panservo PRIVATE cmd_link.cpp cmd_emulate.cpp)

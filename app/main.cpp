@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
       "panning camera.\nWith no subcommand it opens the GUI on the default scene, or renders it "
       "headless when there is no display."};
   app.require_subcommand(0, 1);
+  app.set_version_flag("--version", "panservo " PANSERVO_VERSION);
   std::vector<std::pair<CLI::App*, std::function<int()>>> runs;
   for (const auto& c : commands()) {
     CLI::App* sub = app.add_subcommand(c.name, c.help);

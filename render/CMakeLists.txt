@@ -31,6 +31,8 @@ target_link_libraries(panservo_render
   PUBLIC panservo_scene panservo_core opencv_core OpenGL::OpenGL OpenGL::EGL
   PRIVATE opencv_imgproc PkgConfig::SPNG Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(panservo_render PRIVATE GL_GLEXT_PROTOTYPES=1)
+set_property(SOURCE src/renderer.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             PANSERVO_SYSTEM_FONT="${PANSERVO_SYSTEM_FONT}")
 
 # The video encoder, loaded by FrameWriter only when a video is asked for (its OpenCV videoio
 # brings some 200 shared libraries that no other start of panservo needs).

@@ -10,6 +10,7 @@
 
 #include "gui_app.hpp"
 #include "panels/widgets.hpp"
+#include "panservo/scene/locate.hpp"
 
 namespace panservo::gui {
 
@@ -78,7 +79,7 @@ Script Script::load(const std::string& path) {
                a.find_first_not_of("0123456789", eq + 1) == std::string::npos && a.size() - eq < 9;
     } else if (e.command == "where") {
       ok = ok && (e.target == "goal" || e.target == "robot" || e.target == "plots" ||
-                  e.target == "items");
+                  e.target == "items" || e.target == "scenes");
     } else if (e.command == "wait") {
       ok = ok && (e.target == "sweep" || e.target == "basin");
     } else if (e.command == "click") {
@@ -125,6 +126,10 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       app.set_basin(e.target == "on");  // as key B and View > Basin overlay do
     } else if (e.command == "where" && frame == e.frame && e.target == "items") {
       item_trace().on = true;  // the named widgets say where they are (panels/widgets.hpp)
+    } else if (e.command == "where" && frame == e.frame && e.target == "scenes") {
+      for (const std::string& b : bundled_scenes())  // File > Bundled scenes' list
+        std::printf("gui: bundled scene %s\n", b.c_str());
+      std::fflush(stdout);
     } else if (e.command == "where" && frame == e.frame && e.target == "plots") {
       // The plots' time axis in the window's coordinates: the data area's left edge, its
       // width, a row inside the top plot, and the window's times at its ends.

@@ -31,6 +31,8 @@
 //   150 where items                   # from now on, named widgets print where they are drawn
 //                                     # and parameter tooltips their text (panels/widgets.hpp):
 //                                     # "gui: item menu:File at window pixel X Y"
+//   160 where scenes                  # prints File > Bundled scenes' files, one a line:
+//                                     # "gui: bundled scene PATH"
 #pragma once
 
 #include <string>

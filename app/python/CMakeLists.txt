@@ -28,8 +28,8 @@ endforeach()
 add_custom_target(panservo_python_files ALL DEPENDS ${py_outputs})
 add_dependencies(panservo_python panservo_python_files)
 
-set(PANSERVO_PYTHON_DIR lib/python3/dist-packages CACHE STRING
-    "Where cmake --install puts the panservo package, relative to the prefix")
-install(TARGETS panservo_python LIBRARY DESTINATION ${PANSERVO_PYTHON_DIR}/panservo)
-install(FILES ${py_sources} DESTINATION ${PANSERVO_PYTHON_DIR}/panservo)
+# PANSERVO_PYTHON_DIR: cmake/Install.cmake, also the Debian package python3-panservo.
+install(TARGETS panservo_python LIBRARY DESTINATION ${PANSERVO_PYTHON_DIR}/panservo
+        COMPONENT python)
+install(FILES ${py_sources} DESTINATION ${PANSERVO_PYTHON_DIR}/panservo COMPONENT python)
 set(PANSERVO_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "")

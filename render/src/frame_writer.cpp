@@ -10,6 +10,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "panservo/scene/locate.hpp"
+
 namespace panservo::render {
 
 void write_png_rgb(const std::string& path, const std::uint8_t* rgba, int width, int height,
@@ -42,8 +44,8 @@ void write_png_rgb(const std::string& path, const std::uint8_t* rgba, int width,
   if (!closed) throw std::runtime_error("cannot write " + path + " (disk full?)");
 }
 
-// The video module (video_module.cpp), loaded on first use: beside the executable, or where
-// PANSERVO_VIDEO_MODULE says.
+// The video module (video_module.cpp), loaded on first use: installed or in the build tree
+// (locate.hpp), or where PANSERVO_VIDEO_MODULE says.
 struct FrameWriter::Video {
   void* (*open)(const char*, double, int, int, char*, std::size_t) = nullptr;
   int (*write)(void*, const std::uint8_t*, int, int) = nullptr;
@@ -51,27 +53,14 @@ struct FrameWriter::Video {
   void* writer = nullptr;
 };
 
-namespace {
-
-std::string video_module_path() {
-  if (const char* env = std::getenv("PANSERVO_VIDEO_MODULE"); env && *env) return env;
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  const std::string name = "libpanservo_video.so";
-  if (ec) return name;
-  for (const auto& dir : {exe.parent_path(), exe.parent_path().parent_path() / "lib"})
-    if (std::filesystem::exists(dir / name)) return (dir / name).string();
-  return name;  // the loader's search path
-}
-
-}  // namespace
-
 FrameWriter::FrameWriter(const Options& o) : o_(o) {
   if (!o_.video.empty()) {
-    const std::string path = video_module_path();
+    const std::string path =
+        panservo::module_path("libpanservo_video.so", "PANSERVO_VIDEO_MODULE").string();
     void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!lib)
-      throw std::runtime_error("video output needs " + path + ", which did not load: " + dlerror());
+      throw std::runtime_error(panservo::module_error("video output", path, dlerror(),
+                                                      "panservo_video", "PANSERVO_WITH_RENDER"));
     auto v = std::make_unique<Video>();
     v->open = reinterpret_cast<decltype(v->open)>(dlsym(lib, "panservo_video_open"));
     v->write = reinterpret_cast<decltype(v->write)>(dlsym(lib, "panservo_video_write"));

@@ -1,13 +1,12 @@
 #include "panservo/render/renderer.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
 #include "panservo/render/style.hpp"
+#include "panservo/scene/locate.hpp"
 #include "renderer_impl.hpp"
 
 namespace panservo::render {
@@ -16,29 +15,20 @@ using namespace style;
 
 namespace {
 
+// The bundled copy in the data folder (locate.hpp), else Debian's fonts-dejavu-core.
 std::string find_font() {
   namespace fs = std::filesystem;
-  std::vector<fs::path> dirs;
-  if (const char* env = std::getenv("PANSERVO_ASSETS_DIR")) dirs.emplace_back(env);
-#ifdef PANSERVO_ASSETS_DIR
-  dirs.emplace_back(PANSERVO_ASSETS_DIR);
-#endif
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    dirs.push_back(exe.parent_path() / "assets");
-    dirs.push_back(exe.parent_path().parent_path() / "share" / "panservo" / "assets");
-  }
-  for (const fs::path& d : dirs) {
-    const fs::path f = d / "fonts" / "DejaVuSans.ttf";
-    if (fs::exists(f, ec)) return f.string();
-  }
-  // Debian's fonts-dejavu-core.
-  const fs::path deb = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
-  if (fs::exists(deb, ec)) return deb.string();
-  throw RenderError(
-      "cannot find the font DejaVuSans.ttf: set PANSERVO_ASSETS_DIR to the assets folder or "
-      "install fonts-dejavu-core");
+  const fs::path data = panservo::data_dir();
+  if (!data.empty() && fs::exists(data / "fonts" / "DejaVuSans.ttf", ec))
+    return (data / "fonts" / "DejaVuSans.ttf").string();
+  const fs::path system = PANSERVO_SYSTEM_FONT;
+  if (fs::exists(system, ec)) return system.string();
+  throw RenderError("cannot find the font DejaVuSans.ttf (looked in " +
+                    (data.empty() ? std::string("no data folder") : (data / "fonts").string()) +
+                    " and for " + system.string() +
+                    "): install fonts-dejavu-core, or set PANSERVO_ASSETS_DIR to a folder with "
+                    "fonts/DejaVuSans.ttf");
 }
 
 }  // namespace

@@ -11,7 +11,4 @@ foreach(line ${defs})
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PANSERVO=$<TARGET_FILE:panservo>;PANSERVO_SOURCE=${PROJECT_SOURCE_DIR};PYTHON=${PANSERVO_PYTHON_EXECUTABLE};MPLBACKEND=Agg"
     TIMEOUT 900)
 endforeach()
-add_test(NAME Python.InstalledModuleImports
-         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}
-                 -DPY=${PANSERVO_PYTHON_EXECUTABLE} -DDIR=${PANSERVO_PYTHON_DIR}
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
+# The module installed and imported from the prefix alone: Install.FromThePrefix (tests/install).

@@ -58,6 +58,23 @@ def test_simulate_equals_the_cli_trace(tmp_path, plant):
         assert got == want, f"column {name} differs first at row {next(i for i, (a, b) in enumerate(zip(got, want)) if a != b)}"
 
 
+def test_a_vision_scene_finds_the_camera_module_by_itself(tmp_path):
+    """The module loads libpanservo_vision.so from where it is built (or installed) with no
+    PANSERVO_VISION_MODULE; the same trace as the command's."""
+    env = {k: v for k, v in os.environ.items() if k != "PANSERVO_VISION_MODULE"}
+    scene, csv = SOURCE / "assets" / "scenes" / "vision.toml", tmp_path / "vision.csv"
+    code = ("import sys, panservo; t = panservo.simulate(panservo.load_scene(sys.argv[1], "
+            "overrides={'sim.duration': 1.0})); print(t.rows, t['phi'][-1])")
+    r = subprocess.run([sys.executable, "-c", code, str(scene)], capture_output=True, text=True,
+                       timeout=600, env=env, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    cli("sim", "--scene", scene, "--set", "sim.duration=1", "--trace", csv)
+    rows, phi = r.stdout.split()
+    lines = csv.read_text().splitlines()
+    assert int(rows) == len(lines) - 1 > 10
+    assert printed("phi", float(phi)) == lines[-1].split(",")[lines[0].split(",").index("phi")]
+
+
 def test_to_pandas_keeps_every_column():
     pd = pytest.importorskip("pandas")
     trace = panservo.simulate(panservo.load_scene(MODEL), duration=1.0)

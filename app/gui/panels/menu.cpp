@@ -12,30 +12,17 @@
 
 #include "../gui_app.hpp"
 #include "../sweep_ui.hpp"
+#include "panservo/scene/locate.hpp"
 #include "widgets.hpp"
 
 namespace panservo::gui {
 
 namespace {
 
-// The scenes that come with panservo (assets/scenes), sorted: the scenario list of File.
-const std::vector<std::string>& bundled_scenes() {
-  static const std::vector<std::string> list = [] {
-    std::vector<std::string> out;
-    std::vector<std::string> dirs;
-    if (const char* env = std::getenv("PANSERVO_ASSETS_DIR")) dirs.emplace_back(env);
-#ifdef PANSERVO_ASSETS_DIR
-    dirs.emplace_back(PANSERVO_ASSETS_DIR);
-#endif
-    for (const std::string& d : dirs) {
-      std::error_code ec;
-      for (const auto& e : std::filesystem::directory_iterator(d + "/scenes", ec))
-        if (e.path().extension() == ".toml") out.push_back(e.path().string());
-      if (!out.empty()) break;
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-  }();
+// The scenes that come with panservo (installed, or assets/scenes in the build tree), sorted:
+// the scenario list of File.
+const std::vector<std::string>& bundled_list() {
+  static const std::vector<std::string> list = bundled_scenes();
   return list;
 }
 
@@ -60,10 +47,10 @@ void GuiApp::menu_bar() {
   item_trace().item("menu", "File");
   if (file) {
     if (ImGui::MenuItem("Open scene...", "Ctrl+O")) open_popup_ = true;
-    const bool bundled = ImGui::BeginMenu("Bundled scenes", !bundled_scenes().empty());
+    const bool bundled = ImGui::BeginMenu("Bundled scenes", !bundled_list().empty());
     item_trace().item("menu", "Bundled scenes");
     if (bundled) {
-      for (const std::string& b : bundled_scenes()) {
+      for (const std::string& b : bundled_list()) {
         const std::string name = std::filesystem::path(b).stem().string();
         if (ImGui::MenuItem(name.c_str())) open_scene(b);
         item_trace().item("scene", name);
@@ -141,8 +128,8 @@ void GuiApp::file_popups() {
     if (!settings_.recent.empty()) ImGui::TextDisabled("recent");
     for (const std::string& r : settings_.recent)
       if (ImGui::Selectable(r.c_str())) open_path_ = r;
-    if (!bundled_scenes().empty()) ImGui::TextDisabled("bundled");
-    for (const std::string& b : bundled_scenes())
+    if (!bundled_list().empty()) ImGui::TextDisabled("bundled");
+    for (const std::string& b : bundled_list())
       if (ImGui::Selectable(std::filesystem::path(b).stem().string().c_str())) open_path_ = b;
     if (ImGui::Button("Open") || enter) {
       open_scene(open_path_);

@@ -11,35 +11,20 @@
 #include <stdexcept>
 
 #include "panservo/scene/backends.hpp"
+#include "panservo/scene/locate.hpp"
 #include "panservo/scene/scene.hpp"
 
 namespace panservo::vision {
 
-namespace {
-
-std::string module_path() {
-  if (const char* env = std::getenv("PANSERVO_VISION_MODULE"); env && *env) return env;
-  namespace fs = std::filesystem;
-  const std::string name = "libpanservo_vision.so";
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return name;
-  // Beside the executable, in ../lib, or (a test in the build tree) a folder or two up.
-  for (const fs::path& dir :
-       {exe.parent_path(), exe.parent_path().parent_path() / "lib", exe.parent_path().parent_path(),
-        exe.parent_path().parent_path().parent_path()})
-    if (fs::exists(dir / name, ec)) return (dir / name).string();
-  return name;  // the loader's search path
-}
-
-}  // namespace
-
 const EngineApi& load_engine() {
   static const EngineApi* api = [] {
-    const std::string path = module_path();
+    // Installed or in the build tree, for the program and the Python module alike (locate.hpp).
+    const std::string path =
+        module_path("libpanservo_vision.so", "PANSERVO_VISION_MODULE").string();
     void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!lib)
-      throw std::runtime_error("the camera needs " + path + ", which did not load: " + dlerror());
+      throw std::runtime_error(
+          module_error("the camera", path, dlerror(), "panservo_vision", "PANSERVO_WITH_VISION"));
     using Get = const EngineApi* (*)();
     const auto get = reinterpret_cast<Get>(dlsym(lib, "panservo_vision_api"));
     if (!get) throw std::runtime_error(path + " is not panservo's vision module");

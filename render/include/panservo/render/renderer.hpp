@@ -156,8 +156,8 @@ ViewTransform default_view(const Rect& r, const Snapshot& s);
 
 class Renderer {
  public:
-  // Compiles the shaders and loads the font (PANSERVO_ASSETS_DIR, or the environment variable
-  // of that name, or Debian's DejaVu). Needs a current OpenGL 3.3 core context; throws
+  // Compiles the shaders and loads the font (the data folder's fonts/, panservo/scene/locate.hpp,
+  // or Debian's fonts-dejavu-core). Needs a current OpenGL 3.3 core context; throws
   // RenderError.
   Renderer();
   ~Renderer();
