@@ -109,8 +109,10 @@ case "${1:-}" in
     ;;
   package)
     install_missing "${PACKAGE_PACKAGES[@]}"
+    # Without OpenCV's aruco (only the detector comparison's): the package then does not
+    # depend on libopencv-contrib406 and its 41 packages.
     cmake -S . -B build-deb -DCMAKE_BUILD_TYPE=Release -DPANSERVO_WITH_TESTS=OFF \
-      -DPANSERVO_WITH_PYTHON=ON >/dev/null
+      -DPANSERVO_WITH_PYTHON=ON -DPANSERVO_WITH_ARUCO=OFF >/dev/null
     cmake --build build-deb -j"${JOBS:-2}"
     (cd build-deb && cpack -G DEB)
     ls -l build-deb/*.deb

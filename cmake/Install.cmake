@@ -163,8 +163,6 @@ function(panservo_install_rules)
   # The Debian packages: panservo (program, modules, data), python3-panservo, panservo-dev.
   set(CPACK_PACKAGE_NAME panservo)
   set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
-  set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
-      "visual servo controller of a legged robot with a panning camera")
   set(CPACK_PACKAGE_CONTACT "${PANSERVO_MAINTAINER}")
   set(CPACK_GENERATOR DEB)
   set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
@@ -177,25 +175,28 @@ function(panservo_install_rules)
   # Besides the libraries dpkg-shlibdeps finds: the font, and Mesa's EGL and llvmpipe, which
   # libglvnd loads at run time for the headless renderer.
   set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "fonts-dejavu-core, libegl-mesa0, libgl1-mesa-dri")
+  # A description's first line is the package's summary.
   set(CPACK_DEBIAN_RUNTIME_DESCRIPTION
-      "visual servo controller of a legged robot with a panning camera\n"
-      "The panservo program: GUI, headless renderer, simulation, sweeps, basin maps,\n"
-      "certification, regression checks, the camera in the loop and the serial robot link.")
+      "visual servo controller of a legged robot with a panning camera\n\
+The panservo program: GUI, headless renderer, simulation, sweeps, basin maps,\n\
+certification, regression checks, the camera in the loop and the serial robot link.")
   set(CPACK_DEBIAN_DEV_PACKAGE_NAME panservo-dev)
   set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev")
   set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
   set(CPACK_DEBIAN_DEV_DESCRIPTION
-      "panservo's controller core and robot link for a robot's own build\n"
-      "Static libraries, headers, a CMake package (find_package(panservo)) and pkg-config files.")
+      "panservo's controller core and robot link for a robot's own build\n\
+Static libraries, headers, a CMake package (find_package(panservo)) and\n\
+pkg-config files.")
   if(TARGET panservo_python)
     list(APPEND CPACK_COMPONENTS_ALL python)
-    set(CPACK_COMPONENT_PYTHON_DEPENDS runtime)  # the vision module, the scenes
     set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-panservo)
-    set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS "python3, python3-numpy")
+    # panservo's: the camera module and the scenes.
+    set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS "panservo (= ${PROJECT_VERSION}), python3, python3-numpy")
     set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
     set(CPACK_DEBIAN_PYTHON_DESCRIPTION
-        "panservo's simulation, sweeps and sensor map from Python (import panservo)\n"
-        "The same core as the panservo program, with traces as NumPy arrays.")
+        "panservo's simulation, sweeps and sensor map from Python\n\
+import panservo: the same core as the panservo program, with traces as\n\
+NumPy arrays.")
   endif()
   include(CPack)
 endfunction()

@@ -152,6 +152,16 @@ c++ -std=c++20 -o "$R/pc_consumer" "$src/tests/install/consumer/main.cpp" \
   $(PKG_CONFIG_PATH=$(dirname "$pc") pkg-config --cflags --libs panservo) ||
   fail "pkg-config --cflags --libs panservo did not build the consumer"
 "$R/pc_consumer" || fail "the pkg-config consumer failed"
+# The robot's link library, when the build has it: panservo::robot and panservo-robot.pc.
+if [ -n "$(find "$P" -name libpanservo_robot.a)" ]; then
+  [ -x "$R/consumer/robot_consumer" ] || fail "libpanservo_robot.a installed but no panservo::robot"
+  "$R/consumer/robot_consumer" || fail "the consumer of panservo::robot failed"
+  # shellcheck disable=SC2046
+  c++ -x c "$src/tests/install/consumer/robot.c" -x none -o "$R/pc_robot" \
+    $(PKG_CONFIG_PATH=$(dirname "$pc") pkg-config --cflags --libs panservo-robot) ||
+    fail "pkg-config --cflags --libs panservo-robot did not build the robot consumer"
+  echo "panservo::robot and panservo-robot.pc link"
+fi
 
 # A module deleted after install: named, with what provides it; exit 1. --version and --help
 # need no module.
