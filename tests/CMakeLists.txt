@@ -22,8 +22,10 @@ set(part_serial TARGET panservo_plugin_serial)
 set(part_gui TARGET panservo_render AND PANSERVO_WITH_GUI)
 set(part_vision TARGET panservo_plugin_vision)
 set(part_python TARGET panservo_python)
+# Not sanitized: it runs the installed program with a scrubbed environment, which the
+# sanitizers' options and preloaded driver (dev.sh sanitize) would not pass.
 set(part_install TARGET panservo_render AND PANSERVO_WITH_GUI AND TARGET panservo_plugin_vision
-                 AND TARGET panservo_plugin_serial)
+                 AND TARGET panservo_plugin_serial AND NOT PANSERVO_SANITIZE)
 foreach(part core app box2d render serial gui vision python install)
   if(${part_${part}})
     add_subdirectory(${part})

@@ -4,6 +4,8 @@
 # from that command to the first rendered frame, then each command once. As root:
 #   debootstrap --variant=minbase bookworm ROOT http://deb.debian.org/debian
 #   tools/try_deb.sh ROOT build-deb/panservo_*.deb [build-deb/python3-panservo_*.deb]
+# apt-get installs with --no-install-recommends, as dev.sh does; RECOMMENDS=1: with them, as a
+# plain `apt-get install` does.
 # It mounts proc, sys and dev in ROOT for the run and unmounts them at the end.
 set -euo pipefail
 [ $# -ge 2 ] && [ "$(id -u)" -eq 0 ] || {
@@ -30,9 +32,11 @@ in_root() { chroot "$root" env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root 
 count() { in_root dpkg-query -W -f='${Status}\n' | grep -c "ok installed"; }
 before=$(count)
 usr_before=$(du -sm "$root/usr" | cut -f1)
+rec=(--no-install-recommends)
+[ "${RECOMMENDS:-0}" = 1 ] && rec=()
 in_root apt-get update -qq
 t0=$(date +%s.%N)
-in_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+in_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${rec[@]}" \
   "/tmp/deb/$(basename "$deb")" >/dev/null
 t1=$(date +%s.%N)
 in_root panservo render --at 1 --out /tmp/first-frame >/dev/null
@@ -62,7 +66,8 @@ panservo check --scene $s/scenes/default.toml --baseline $s/baselines/check-defa
 panservo vision board --out beacon.pdf
 panservo sim --scene $s/scenes/vision.toml --set sim.duration=1 --trace vision.csv
 man -w panservo 2>/dev/null || ls /usr/share/man/man1/panservo.1*
-ls -l sim.csv run.avi gui.png fig4/runs.csv basin/basin.png certify/map.png beacon.pdf vision.csv
+ls -l sim.csv run.avi gui.png fig4/*/runs.csv fig4/plot_success_rate.png basin/basin.png \
+  certify/map.png beacon.pdf vision.csv
 "
 # emulate and link on a pseudo-terminal pair made outside (the root has no socat).
 socat pty,raw,echo=0,link="$root/tmp/ttyA" pty,raw,echo=0,link="$root/tmp/ttyB" &
@@ -77,7 +82,7 @@ kill -TERM \$emu; wait \$emu; tail -1 /tmp/emulate.log
 "
 if [ -n "$pydeb" ]; then
   n=$(count)
-  in_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+  in_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${rec[@]}" \
     "/tmp/deb/$(basename "$pydeb")" >/dev/null
   echo "python3-panservo: $(($(count) - n)) more packages"
   in_root python3 -c "
