@@ -127,12 +127,12 @@ function(panservo_install_rules)
   endif()
   set(docdir ${CMAKE_INSTALL_DATADIR}/doc/panservo)
   # Debian's copyright format: panservo's stanza, then the font's own (assets/fonts).
-  configure_file(${src}/packaging/copyright.in ${PROJECT_BINARY_DIR}/install/copyright @ONLY)
+  configure_file(${src}/cmake/copyright.in ${PROJECT_BINARY_DIR}/install/copyright @ONLY)
   file(READ ${src}/assets/fonts/LICENSE-DejaVu.txt font)
   string(REGEX REPLACE "^Files: \\*" "Files: assets/fonts/DejaVuSans.ttf" font "${font}")
   file(APPEND ${PROJECT_BINARY_DIR}/install/copyright "${font}")
   set_property(DIRECTORY ${src} APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-               ${src}/packaging/copyright.in ${src}/assets/fonts/LICENSE-DejaVu.txt)
+               ${src}/cmake/copyright.in ${src}/assets/fonts/LICENSE-DejaVu.txt)
   install(FILES ${PROJECT_BINARY_DIR}/install/copyright ${src}/README.md DESTINATION ${docdir}
           COMPONENT runtime)
   install(DIRECTORY ${src}/docs/ DESTINATION ${docdir}/docs COMPONENT runtime

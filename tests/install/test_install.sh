@@ -80,9 +80,10 @@ run gui panservo gui --headless --frames 3 --size 640x360 --script gui.txt --scr
 listed=$(sed -n 's/^gui: bundled scene //p' "$R/gui.log" | sort)
 [ "$listed" = "$(ls "$scenes"/*.toml | sort)" ] || fail "Bundled scenes: $listed"
 run sweep panservo sweep --file "$P/share/panservo/sweeps/fig4.toml" \
-  --grid disturbance.force_std=0:40:2 --seeds 1 --set sim.duration=5 --out fig4 --jobs 2
-# The file's two series, each with its scene found relative to the file.
-for series in good-traction shifting-slabs; do
+  --grid terrain.slab_friction_scale=0.01,1 --starts 1 --set sim.duration=5 --out fig4 --jobs 2
+# The file's two series, each with its scene found relative to the file, and their pairs.
+[ -s fig4/paired.csv ] || fail "the sweep wrote no paired.csv"
+for series in good-traction shifting-sheets; do
   [ "$(wc -l <"fig4/$series/runs.csv")" -eq 3 ] || fail "the sweep's $series did not run 2 runs"
 done
 [ -s fig4/plot_success_rate.png ] || fail "the sweep drew no plot"
@@ -136,9 +137,17 @@ complete_words() {  # the completions of the command line "$@" (the last word be
            printf "%s\n" "${COMPREPLY[@]}"' _ "$P/share/bash-completion/completions/panservo" "$@"
 }
 [ "$(complete_words panservo si)" = sim ] || fail "completion of 'si': $(complete_words panservo si)"
-complete_words panservo sim --sc | grep -qx -- --scene || fail "completion of 'sim --sc'"
-complete_words panservo sweep me | grep -qx merge || fail "completion of 'sweep me'"
-complete_words panservo render --view "" | grep -qx camera || fail "completion of --view's values"
+# Each list read whole before grep looks at it: grep -q leaving early would cut the pipe, and
+# pipefail would then fail the line whenever the writer had more to write.
+has_word() {  # has_word WORD COMMAND-LINE...: WORD is one of the completions
+  local want=$1 words
+  shift
+  words=$(complete_words "$@")
+  grep -qx -- "$want" <<<"$words"
+}
+has_word --scene panservo sim --sc || fail "completion of 'sim --sc'"
+has_word merge panservo sweep me || fail "completion of 'sweep me'"
+has_word camera panservo render --view "" || fail "completion of --view's values"
 
 # find_package(panservo) and pkg-config from a robot's own build.
 cmake -S "$src/tests/install/consumer" -B "$R/consumer" -DCMAKE_PREFIX_PATH="$P" \
