@@ -13,7 +13,7 @@ cd "$(dirname "$0")"
 # the modules it uses, not the meta package libopencv-dev (README, "Dependencies").
 RUN_PACKAGES=(
   cmake g++ make pkg-config
-  libeigen3-dev libtomlplusplus-dev libcli11-dev
+  libeigen3-dev libtomlplusplus-dev libcli11-dev libboost-dev
   libbox2d-dev
   libimgui-dev libstb-dev libglfw3-dev libegl-dev libegl1-mesa-dev libgl-dev libgl1-mesa-dri
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev

@@ -1,6 +1,8 @@
 // panservo certify: Proposition 1 checked numerically over sampled states of V; a summary,
 // and with --out the samples, the map over the task plane as CSV and PNG (docs/certify.md).
 #include <algorithm>
+#include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +13,9 @@
 #include "command.hpp"
 #include "files.hpp"
 #include "panservo/app/certify.hpp"
+#include "panservo/app/observe.hpp"
+#include "panservo/app/prove.hpp"
+#include "panservo/app/sweep.hpp"
 #include "progress.hpp"
 #include "scene_options.hpp"
 
@@ -28,11 +33,92 @@ namespace {
 
 struct CertifyOptions {
   SceneOptions scene;
-  long long samples = CertifySpec{}.samples, seed = 0;
+  long long samples = CertifySpec{}.samples;
+  std::string seed = "0";  // parsed as a 64-bit unsigned number, range checked
   std::string grid = "60x50", out;
   double eta_level = CertifySpec{}.eta_level, max_phi = 1.0;
   double max_speed = 1.0, max_pan_rate = 1.0;
+  bool no_refine = false;
+  bool prove = false;
+  std::string band;  // LO:HI, default the band of the sampled figure
+  double budget = ProveSpec{}.budget;
+  bool observe = false;
+  int observe_starts = ObserveSpec{}.starts;
 };
+
+// --seed: every value of 0..2^64-1, nothing else (no sign, no wrap-around).
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [at, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec == std::errc::result_out_of_range)
+    throw SceneError("--seed " + truncated(text) + ": must be a whole number in 0..2^64-1");
+  if (ec != std::errc() || at != end)
+    throw SceneError("--seed " + truncated(text) + ": expected a whole number >= 0");
+  return v;
+}
+
+// --band LO:HI with 0 <= LO < HI <= 1.
+void parse_band(const std::string& text, double& lo, double& hi) {
+  const auto colon = text.find(':');
+  char* e1 = nullptr;
+  char* e2 = nullptr;
+  const std::string a = text.substr(0, colon),
+                    b = colon == std::string::npos ? "" : text.substr(colon + 1);
+  lo = std::strtod(a.c_str(), &e1);
+  hi = std::strtod(b.c_str(), &e2);
+  if (colon == std::string::npos || a.empty() || b.empty() || *e1 != 0 || *e2 != 0)
+    throw SceneError("--band " + truncated(text) + ": expected LO:HI, e.g. 0.05:0.5");
+  if (!(lo >= 0 && hi <= 1 && lo < hi))
+    throw SceneError("--band " + truncated(text) + ": needs 0 <= LO < HI <= 1 (LO < HI)");
+}
+
+// A byte count for a message: "320 bytes", "12.5 kB", "3.2 MB", "1.4 GB".
+std::string bytes_text(double b) {
+  char t[64];
+  if (b < 1e3)
+    std::snprintf(t, sizeof t, "%.0f bytes", b);
+  else if (b < 1e6)
+    std::snprintf(t, sizeof t, "%.1f kB", b / 1e3);
+  else if (b < 1e9)
+    std::snprintf(t, sizeof t, "%.1f MB", b / 1e6);
+  else
+    std::snprintf(t, sizeof t, "%.1f GB", b / 1e9);
+  return t;
+}
+
+// What the rate cannot see, said before the numbers (issue: gains the sampled rate certifies
+// while the loop diverges, or a navigation function too flat to move the robot).
+void warn_unseen(const Scene& scene, const Certify& cert) {
+  const Controller& c = cert.controller();
+  const Gains& k = c.config().gains;
+  // The control period: the Box2D back-end's controller.rate_hz, else the ideal plant's sim.dt.
+  const std::optional<double> hz = get_param(scene, "controller.rate_hz");
+  const bool ideal = scene.sim.plant == "ideal";
+  const double period = !ideal && hz && *hz > 0 ? 1 / *hz : scene.sim.dt;
+  // The closed loop's fastest rate near the goal: k0 (eq. 7), k1 (eq. 9), and the largest
+  // curvature of phi_z there (f = -grad phi_z, so zdot = f relaxes at the Hessian's rates).
+  const NfEval g = phi_z(c.sensor(), c.nf(), c.nf().z_goal);
+  const double curv = g.inside ? g.hess.cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
+  const double rate = std::max({k.k0, k.k1, curv});
+  if (rate * period > 0.5)
+    std::printf(
+        "warning: the closed loop is stiffer than its control period can follow: fastest rate "
+        "%.4g 1/s (k0 %.4g, k1 %.4g, phi's curvature at the goal %.4g) times the period %.4g s "
+        "= %.3g > 0.5; etadot is the continuous-time rate and cannot see this (a sampled or "
+        "RK4-integrated loop diverges from about 2.8)\n",
+        rate, k.k0, k.k1, curv, period, rate * period);
+  // Flatness: the field at the start moves the robot too little to reach the goal in a run.
+  const Vec3 z0 = scene.initial.z();
+  const NfEval s = phi_z(c.sensor(), c.nf(), z0);
+  const double dist = (z0 - c.nf().z_goal).norm();
+  if (s.inside && dist > 0 && s.grad.norm() * scene.sim.duration < 0.1 * dist)
+    std::printf(
+        "warning: the navigation function is so flat that the loop cannot move: |f| = %.3g at "
+        "the start, which covers %.3g of the %.3g to the goal in sim.duration = %.4g s; "
+        "etadot < 0 says nothing of how fast\n",
+        s.grad.norm(), s.grad.norm() * scene.sim.duration, dist, scene.sim.duration);
+}
 
 // Bytes per samples.csv row, generously (18 columns of up to 17 characters).
 constexpr double kRowBytes = 320;
@@ -120,18 +206,31 @@ void write_map_png(const std::string& path, const Certify& cert, const CertifyRe
 #endif
 
 int run_certify(const CertifyOptions& o) {
-  const Scene scene = o.scene.load();
-  CertifySpec spec;
+  // Every option checked before any work.
   if (o.samples < 1 || o.samples > kCertifyMaxSamples)
     throw SceneError("--samples " + std::to_string(o.samples) + ": must be in 1.." +
                      std::to_string(kCertifyMaxSamples));
+  CertifySpec spec;
   spec.samples = o.samples;
-  spec.seed = static_cast<std::uint64_t>(o.seed);
+  spec.seed = parse_seed(o.seed);
   parse_certify_grid(o.grid, spec.cols, spec.rows);
   spec.eta_level = o.eta_level;
   spec.max_phi = o.max_phi;
   spec.max_speed = o.max_speed;
   spec.max_pan_rate = o.max_pan_rate;
+  spec.refine = !o.no_refine;
+  ProveSpec pspec;
+  pspec.band_lo = o.eta_level;
+  pspec.band_hi = std::min(1.0, o.max_phi);
+  if (!o.band.empty()) parse_band(o.band, pspec.band_lo, pspec.band_hi);
+  if (!(o.budget > 0 && o.budget <= 1e6))
+    throw SceneError("--budget " + format_number(o.budget) +
+                     ": must be a number of seconds in (0, 1e6]");
+  pspec.budget = o.budget;
+  if (o.observe_starts < 1 || o.observe_starts > 10000)
+    throw SceneError("--observe-starts " + std::to_string(o.observe_starts) +
+                     ": must be in 1..10000");
+  const Scene scene = o.scene.load();
 
   namespace fs = std::filesystem;
   // Room for samples.csv, checked before any work.
@@ -143,11 +242,21 @@ int run_certify(const CertifyOptions& o) {
     const double need = kRowBytes * static_cast<double>(o.samples);
     if (!ec && need > static_cast<double>(room.available))
       throw SceneError("--samples " + std::to_string(o.samples) + " with --out " + o.out +
-                       ": samples.csv needs about " + std::to_string(std::llround(need / 1e6)) +
-                       " MB, " + std::to_string(room.available / 1000000) +
-                       " MB free; fewer samples, or no --out");
+                       ": samples.csv needs about " + bytes_text(need) + ", " +
+                       bytes_text(static_cast<double>(room.available)) +
+                       " free; fewer samples, or no --out");
   }
   const Certify cert(scene, spec);  // refuses what it cannot honour before any work
+  if (o.prove) check_prove_spec(cert, pspec);
+
+  std::printf(
+      "certify %s: a sampled search for counter-examples, not a proof: its disturbance figures "
+      "are upper estimates (a certificate can only be smaller)%s\n",
+      scene.source.c_str(), o.prove ? "; --prove gives a proved bound" : "");
+  std::printf(
+      "  it sees the ideal plant of eqs. 1-4 only: no actuator or traction limits, no sensor "
+      "rate or latency, no discrete control period\n");
+  warn_unseen(scene, cert);
 
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv(nullptr, &std::fclose);
   std::string csv_path;
@@ -164,24 +273,36 @@ int run_certify(const CertifyOptions& o) {
       throw std::runtime_error(csv_path + ": cannot write");
   };
   if (csv) put(Certify::csv_header());
+  // The observed tolerance's starts: the first samples with c < eta < band_top.
+  const double band_top = std::min(1.0, spec.max_phi);
+  std::vector<BodyState> starts;
   Progress progress(static_cast<std::uint64_t>(spec.samples), "samples");
+  const auto t0 = std::chrono::steady_clock::now();
   const CertifyResult r = cert.run([&](const CertifySample& s) {
     if (csv) put(Certify::csv_row(s));
+    if (s.refined) return;
+    if (o.observe && static_cast<int>(starts.size()) < o.observe_starts &&
+        s.r.eta > spec.eta_level && s.r.eta < band_top)
+      starts.push_back(s.x);
     if ((s.index & 4095) == 4095 || s.index + 1 == spec.samples)
       progress.update(static_cast<std::uint64_t>(s.index + 1));
   });
+  const double sampled_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (csv && std::fclose(csv.release()) != 0) throw std::runtime_error(csv_path + ": cannot close");
 
   std::printf(
-      "certify %s: %lld samples in V (%lld draws in the box, %.1f%% in V), seed %lld, "
-      "Upsilon2 %.6g, %s/%s\n",
-      scene.source.c_str(), r.samples, r.draws,
-      100.0 * static_cast<double>(r.samples) / static_cast<double>(r.draws), o.seed, r.upsilon2,
+      "%lld samples in V (%lld draws in the box, %.1f%% in V), %lld states refined by local "
+      "search, seed %llu, Upsilon2 %.6g, %s/%s, %.2f s\n",
+      r.samples, r.draws, 100.0 * static_cast<double>(r.samples) / static_cast<double>(r.draws),
+      r.refined, static_cast<unsigned long long>(spec.seed), r.upsilon2,
       scene.controller.orientation == Orientation::smooth ? "smooth" : "nonsmooth",
-      scene.controller.graph_error == GraphError::feedforward ? "feedforward" : "pd");
-  std::printf("largest etadot: %.9e at %s\n", r.max_etadot, state_text(r.argmax).c_str());
-  std::printf("etadot > 0: %lld samples (%.4f%%)\n", r.positive,
-              100.0 * static_cast<double>(r.positive) / static_cast<double>(r.samples));
+      scene.controller.graph_error == GraphError::feedforward ? "feedforward" : "pd", sampled_s);
+  std::printf("largest etadot: %.9e at %s%s\n", r.max_etadot, state_text(r.argmax).c_str(),
+              r.argmax.refined ? " (refined)" : "");
+  std::printf("etadot > 0: %lld samples (%.4f%%), and %lld of the refined states\n", r.positive,
+              100.0 * static_cast<double>(r.positive) / static_cast<double>(r.samples),
+              r.refined_positive);
   if (std::isfinite(r.c_low)) {
     std::printf("etadot >= 0 at samples with eta from c_low = %.6g (%s)\n", r.c_low,
                 state_text(r.c_low_at).c_str());
@@ -193,6 +314,82 @@ int run_certify(const CertifyOptions& o) {
               bound_text(r.outside).c_str());
   std::printf("disturbance, %.6g < eta < %.6g (%lld samples): %s\n", spec.eta_level, r.band_top,
               r.band.samples, bound_text(r.band).c_str());
+  // Whether the figure has settled: it after 1e4, 2e4, 4e4, ... samples.
+  std::printf("sampled band figure by sample count (upper estimates; refined states included):");
+  for (const CertifyCheckpoint& cp : r.checkpoints) {
+    if (cp.band_blocked)
+      std::printf(" %lld: none (etadot >= 0);", cp.samples);
+    else
+      std::printf(" %lld: %.4g;", cp.samples, cp.band_fore);
+  }
+  std::printf("\n");
+  const auto figure = [](const DisturbanceBound& b) {
+    if (b.samples == 0) return std::string("no sample in the band");
+    if (b.blocked) return std::string("none: a state with etadot >= 0 was found");
+    char t[96];
+    std::snprintf(t, sizeof t, "%.4g m/s^2 fore-aft", b.fore);
+    return std::string(t);
+  };
+  std::printf("sampled: %s on %.6g < eta < %.6g (an upper estimate)\n", figure(r.band).c_str(),
+              spec.eta_level, r.band_top);
+
+  if (o.prove) {
+    const ProveResult p = prove(cert, pspec);
+    const std::string on = "the band " + format_number(pspec.band_lo) + " < eta < " +
+                           format_number(pspec.band_hi) +
+                           (p.band_in_box ? "" : " within the sampled box");
+    if (p.proved) {
+      std::printf(
+          "proved: etadot(x, d) < 0 for |d| < %.6g m/s^2 fore-aft (|(d, w)| < %.6g with pan) on "
+          "%s (%lld boxes, %.1f s)\n",
+          p.fore, p.both, on.c_str(), p.boxes, p.seconds);
+    } else {
+      std::printf(
+          "not proved: %lld boxes of %s undecided after %lld boxes in %.1f s (budget %.4g s%s); "
+          "smallest box reached: %.3g of the first box's widths\n",
+          p.undecided, on.c_str(), p.boxes, p.seconds, pspec.budget, p.timed_out ? ", used up" : "",
+          p.smallest_share);
+      const std::size_t show = std::min<std::size_t>(5, p.undecided_boxes.size());
+      for (std::size_t i = 0; i < show; ++i) {
+        const ProveBox& b = p.undecided_boxes[i];
+        std::printf(
+            "  undecided: p1 [%.6g, %.6g], p2 [%.6g, %.6g], alpha [%.6g, %.6g], theta_r [%.3g, "
+            "%.3g], e_par [%.4g, %.4g], e3 [%.4g, %.4g]\n",
+            b.lo[0], b.hi[0], b.lo[1], b.hi[1], b.lo[2], b.hi[2], b.lo[3], b.hi[3], b.lo[4],
+            b.hi[4], b.lo[5], b.hi[5]);
+      }
+    }
+  }
+  if (o.observe) {
+    ObserveSpec ospec;
+    ospec.starts = o.observe_starts;
+    ospec.duration = scene.sim.duration;
+    ospec.dt = scene.sim.dt;
+    const ObservedTolerance t = observe(cert, starts, ospec);
+    if (starts.empty()) {
+      std::printf("observed: no sample with %.6g < eta < %.6g to start from\n", spec.eta_level,
+                  band_top);
+    } else if (t.undisturbed_fails) {
+      std::printf(
+          "observed: 0 m/s^2 fore-aft: a start of %zu with %.6g < eta < %.6g misses eta <= %.6g "
+          "within %.4g s with no disturbance\n",
+          t.starts, spec.eta_level, band_top, spec.eta_level, ospec.duration);
+    } else {
+      const auto side = [](const ObservedEdge& e) {
+        char t[64];
+        std::snprintf(t, sizeof t, "%.4g%s", e.pass, e.capped ? " or more" : "");
+        return std::string(t);
+      };
+      std::printf(
+          "observed: %.4g m/s^2 fore-aft (+%s / -%s), %.4g rad/s^2 pan (+%s / -%s): every one of "
+          "%zu starts with %.6g < eta < %.6g reaches eta <= %.6g within %.4g s on the ideal plant "
+          "under that constant disturbance (bisection to %.0f%%, %lld runs)\n",
+          std::min(t.fore_pos.pass, t.fore_neg.pass), side(t.fore_pos).c_str(),
+          side(t.fore_neg).c_str(), std::min(t.pan_pos.pass, t.pan_neg.pass),
+          side(t.pan_pos).c_str(), side(t.pan_neg).c_str(), t.starts, spec.eta_level, band_top,
+          spec.eta_level, ospec.duration, 100 * ospec.tolerance, t.runs);
+    }
+  }
 
   if (!o.out.empty()) {
     write_text_file((fs::path(o.out) / "map.csv").string(), cert.map_csv(r));
@@ -215,7 +412,7 @@ const Subcommand certify_command(
       o->scene.add_to(sub, false);
       sub.add_option("--samples", o->samples,
                      "States to sample in V (1.." + std::to_string(kCertifyMaxSamples) + ")");
-      sub.add_option("--seed", o->seed, "Seed of the samples")->check(CLI::NonNegativeNumber);
+      sub.add_option("--seed", o->seed, "Seed of the samples (0..2^64-1)")->type_name("N");
       sub.add_option("--grid", o->grid, "Map cells: N along p1 by M along p2 (each 1..1000)")
           ->type_name("NxM");
       sub.add_option("--eta-level", o->eta_level,
@@ -226,6 +423,20 @@ const Subcommand certify_command(
       sub.add_option("--max-pan-rate", o->max_pan_rate, "Pan rates drawn in [-W, W] [rad/s]")
           ->type_name("W");
       sub.add_option("--out", o->out, "Folder for samples.csv, map.csv and map.png");
+      sub.add_flag("--no-refine", o->no_refine,
+                   "Report the samples alone, without the local search from the lowest margins");
+      sub.add_flag("--prove", o->prove,
+                   "Bound etadot on the band by interval arithmetic and branch and bound");
+      sub.add_option("--band", o->band,
+                     "The band c_low < eta < c_high of --prove (default: --eta-level to "
+                     "min(1, --max-phi))")
+          ->type_name("LO:HI");
+      sub.add_option("--budget", o->budget, "Wall time of --prove [s] (default 60)")
+          ->type_name("SECONDS");
+      sub.add_flag("--observe", o->observe,
+                   "Bisect the largest constant disturbance every start with eta < 1 tolerates");
+      sub.add_option("--observe-starts", o->observe_starts,
+                     "Starts of --observe: the first samples in the band (default 20)");
       return [o] { return run_certify(*o); };
     });
 

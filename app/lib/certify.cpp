@@ -1,8 +1,11 @@
 #include "panservo/app/certify.hpp"
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "panservo/app/sweep.hpp"
@@ -77,15 +80,24 @@ const CertifySpec& checked(const CertifySpec& spec) {
 }  // namespace
 
 void parse_certify_grid(const std::string& text, int& cols, int& rows) {
-  int n = 0, m = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%dx%d%c", &n, &m, &tail) != 2 ||
-      text.find_first_of("+-") != std::string::npos)
+  // Each count read whole into 64 bits and range checked before it is narrowed.
+  const auto x = text.find('x');
+  long long n = 0, m = 0;
+  const auto whole = [](const std::string& t, long long& v) {
+    const char* end = t.data() + t.size();
+    const auto [at, ec] = std::from_chars(t.data(), end, v);
+    return !t.empty() && at == end && (ec == std::errc() || ec == std::errc::result_out_of_range)
+               ? (ec == std::errc() ? 1 : 2)
+               : 0;
+  };
+  const int a = x == std::string::npos ? 0 : whole(text.substr(0, x), n);
+  const int b = x == std::string::npos ? 0 : whole(text.substr(x + 1), m);
+  if (a == 0 || b == 0 || text.find_first_of("+-") != std::string::npos)
     throw SceneError("--grid " + text + ": expected NxM, e.g. 60x50");
-  if (n < 1 || n > 1000 || m < 1 || m > 1000)
+  if (a == 2 || b == 2 || n < 1 || n > 1000 || m < 1 || m > 1000)
     throw SceneError("--grid " + text + ": N and M must be in 1..1000");
-  cols = n;
-  rows = m;
+  cols = static_cast<int>(n);
+  rows = static_cast<int>(m);
 }
 
 EtaRate eta_rate(const Controller& c, const BodyState& x) {
@@ -133,6 +145,104 @@ Certify::Certify(const Scene& scene, const CertifySpec& spec)
   controller_.reset();
 }
 
+namespace {
+
+// A sample's margin for the refinement's ordering: the disturbance it tolerates, -etadot /
+// |fore|, negative (the rate itself, minus one) once etadot >= 0.
+double ratio_margin(const EtaRate& r) {
+  if (r.etadot >= 0) return -1 - r.etadot;
+  return r.fore != 0 ? -r.etadot / std::abs(r.fore) : std::numeric_limits<double>::max();
+}
+
+// The k samples of least key, kept as a max-heap.
+struct Lowest {
+  explicit Lowest(std::size_t k) : k(k) {}
+  std::size_t k;
+  std::vector<std::pair<double, CertifySample>> heap;
+  void offer(double key, const CertifySample& s) {
+    if (k == 0) return;
+    const auto less = [](const auto& a, const auto& b) { return a.first < b.first; };
+    if (heap.size() < k) {
+      heap.emplace_back(key, s);
+      std::push_heap(heap.begin(), heap.end(), less);
+    } else if (key < heap.front().first) {
+      std::pop_heap(heap.begin(), heap.end(), less);
+      heap.back() = {key, s};
+      std::push_heap(heap.begin(), heap.end(), less);
+    }
+  }
+  std::vector<CertifySample> take() {
+    std::sort(heap.begin(), heap.end(),
+              [](const auto& a, const auto& b) { return a.second.index < b.second.index; });
+    std::vector<CertifySample> out;
+    for (auto& [key, s] : heap) out.push_back(s);
+    heap.clear();
+    return out;
+  }
+};
+
+}  // namespace
+
+CertifySample Certify::refine(const CertifySample& s, double eta_lo, double eta_hi,
+                              bool ratio) const {
+  const CertifyBox& b = box_;
+  // q = (p1, p2, alpha, theta_r, u1, alphadot); theta = phi_dir(z) + theta_r.
+  using Q = std::array<double, 6>;
+  const auto state = [&](const Q& q, BodyState& x) {
+    const Vec3 z(q[0], q[1], q[2]);
+    if (!(q[0] >= b.p1_lo && q[0] <= b.p1_hi && q[1] >= b.p2_lo && q[1] <= b.p2_hi &&
+          q[2] >= b.alpha_lo && q[2] <= b.alpha_hi && std::abs(q[4]) <= spec_.max_speed &&
+          std::abs(q[5]) <= spec_.max_pan_rate))
+      return false;
+    const ControllerOutput o = controller_.evaluate_task(z, Vec3::Zero(), 0);
+    if (o.status != Status::ok || o.phi > spec_.max_phi) return false;
+    x = {q[0], q[1], wrap_angle(o.phi_dir + q[3]), q[2], q[4], q[5]};
+    return true;
+  };
+  // Larger is better: etadot / |fore| while negative (ratio), then etadot.
+  const auto score = [&](const EtaRate& r) {
+    if (!ratio || r.etadot >= 0) return r.etadot;
+    return r.fore != 0 ? r.etadot / std::abs(r.fore) : -std::numeric_limits<double>::max();
+  };
+  CertifySample best = s;
+  best.refined = true;
+  Q q{s.x.p1, s.x.p2, s.x.alpha, s.r.theta_r, s.x.u1, s.x.alphadot};
+  double top = score(s.r);
+  Q h{0.02,
+      0.02,
+      0.02,
+      0.5 * std::abs(s.r.theta_r) + 1e-6,
+      0.02 * spec_.max_speed + 1e-9,
+      0.02 * spec_.max_pan_rate + 1e-9};
+  for (int evals = 0; evals < spec_.refine_evals;) {
+    bool moved = false;
+    for (int d = 0; d < 6 && evals < spec_.refine_evals; ++d)
+      for (double sign : {1.0, -1.0}) {
+        Q t = q;
+        t[d] += sign * h[d];
+        ++evals;
+        BodyState x;
+        if (!state(t, x)) continue;
+        const EtaRate r = eta_rate(controller_, x);
+        if (!r.ok || !(r.eta > eta_lo && r.eta < eta_hi)) continue;
+        const double v = score(r);
+        if (v > top) {
+          top = v;
+          q = t;
+          best.x = x;
+          best.r = r;
+          moved = true;
+          break;
+        }
+      }
+    if (!moved) {
+      for (double& v : h) v *= 0.5;
+      if (h[0] < 1e-9) break;
+    }
+  }
+  return best;
+}
+
 CertifyResult Certify::run(const std::function<void(const CertifySample&)>& each) const {
   CertifyResult res;
   res.upsilon2 = controller_.upsilon2();
@@ -141,38 +251,15 @@ CertifyResult Certify::run(const std::function<void(const CertifySample&)>& each
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double c = spec_.eta_level;
   res.band_top = std::min(1.0, spec_.max_phi);
-  for (long long i = 0; i < spec_.samples; ++i) {
-    CertifySample s;
-    s.index = i;
-    Vec3 z;
-    if (!draw_z(rng, scene_, box_, spec_.max_phi, z, res.draws))
-      throw SceneError("no state of V with phi <= " + format_number(spec_.max_phi) + " in " +
-                       std::to_string(kMaxTries) + " draws of the box");
-    s.x.p1 = z[0];
-    s.x.p2 = z[1];
-    s.x.alpha = z[2];
-    s.x.u1 = spec_.max_speed * (2 * u(rng) - 1);
-    s.x.alphadot = spec_.max_pan_rate * (2 * u(rng) - 1);
-    // Half the headings uniform, half within 1e-6..1 rad of phi_dir (log-uniform, either
-    // side): Upsilon2 eta0 makes etadot very negative unless theta_r is small.
-    const double pick = u(rng), uniform = u(rng), mag = u(rng), side = u(rng);
-    s.aligned = pick < 0.5;
-    if (s.aligned) {
-      const double phi_dir = controller_.evaluate_task(z, Vec3::Zero(), 0).phi_dir;
-      const double r = std::pow(10.0, -6 * mag);
-      s.x.theta = phi_dir + (side < 0.5 ? -r : r);
-    } else {
-      s.x.theta = -kPi + 2 * kPi * uniform;
-    }
-    s.r = eta_rate(controller_, s.x);
-    if (!s.r.ok) continue;  // not reached: every state drawn is in V
-    ++res.samples;
+  const double inf = std::numeric_limits<double>::infinity();
+
+  // A sample or a refined state into the summary.
+  const auto account = [&](const CertifySample& s) {
     const EtaRate& r = s.r;
     if (r.etadot > res.max_etadot) {
       res.max_etadot = r.etadot;
       res.argmax = s;
     }
-    if (r.etadot > 0) ++res.positive;
     if (r.etadot >= 0 && r.eta > res.c0) {
       res.c0 = r.eta;
       res.c0_at = s;
@@ -181,29 +268,97 @@ CertifyResult Certify::run(const std::function<void(const CertifySample&)>& each
       res.c_low = r.eta;
       res.c_low_at = s;
     }
-    res.max_eta = std::max(res.max_eta, r.eta);
-    const int col =
-        std::clamp(static_cast<int>((z[0] - box_.p1_lo) / (box_.p1_hi - box_.p1_lo) * spec_.cols),
-                   0, spec_.cols - 1);
-    const int row =
-        std::clamp(static_cast<int>((z[1] - box_.p2_lo) / (box_.p2_hi - box_.p2_lo) * spec_.rows),
-                   0, spec_.rows - 1);
-    CertifyCell& cell = res.map[static_cast<std::size_t>(row) * spec_.cols + col];
-    ++cell.count;
-    if (r.etadot > 0) ++cell.positive;
-    cell.max_etadot = std::max(cell.max_etadot, r.etadot);
     if (r.eta > c) {
       add_to_bound(res.outside, s);
       if (r.eta < res.band_top) add_to_bound(res.band, s);
     }
-    if (each) each(s);
+  };
+
+  // Doubling segments: [0, 1e4), [1e4, 2e4), [2e4, 4e4), ... cut at the sample count.
+  long long begin = 0;
+  for (long long end = std::min<long long>(10000, spec_.samples); begin < spec_.samples;
+       begin = end, end = std::min(2 * end, spec_.samples)) {
+    const auto k = static_cast<std::size_t>(
+        spec_.refine
+            ? std::min<long long>(spec_.refine_cap,
+                                  static_cast<long long>(std::ceil(
+                                      spec_.refine_share * static_cast<double>(end - begin))))
+            : 0);
+    Lowest band(k), outside(k), rate(k);
+    for (long long i = begin; i < end; ++i) {
+      CertifySample s;
+      s.index = i;
+      Vec3 z;
+      if (!draw_z(rng, scene_, box_, spec_.max_phi, z, res.draws))
+        throw SceneError("no state of V with phi <= " + format_number(spec_.max_phi) + " in " +
+                         std::to_string(kMaxTries) + " draws of the box");
+      s.x.p1 = z[0];
+      s.x.p2 = z[1];
+      s.x.alpha = z[2];
+      s.x.u1 = spec_.max_speed * (2 * u(rng) - 1);
+      s.x.alphadot = spec_.max_pan_rate * (2 * u(rng) - 1);
+      // Half the headings uniform, half within 1e-6..1 rad of phi_dir (log-uniform, either
+      // side): Upsilon2 eta0 makes etadot very negative unless theta_r is small.
+      const double pick = u(rng), uniform = u(rng), mag = u(rng), side = u(rng);
+      s.aligned = pick < 0.5;
+      if (s.aligned) {
+        const double phi_dir = controller_.evaluate_task(z, Vec3::Zero(), 0).phi_dir;
+        const double r = std::pow(10.0, -6 * mag);
+        s.x.theta = phi_dir + (side < 0.5 ? -r : r);
+      } else {
+        s.x.theta = -kPi + 2 * kPi * uniform;
+      }
+      s.r = eta_rate(controller_, s.x);
+      if (!s.r.ok) continue;  // not reached: every state drawn is in V
+      ++res.samples;
+      const EtaRate& r = s.r;
+      account(s);
+      if (r.etadot > 0) ++res.positive;
+      res.max_eta = std::max(res.max_eta, r.eta);
+      const int col =
+          std::clamp(static_cast<int>((z[0] - box_.p1_lo) / (box_.p1_hi - box_.p1_lo) * spec_.cols),
+                     0, spec_.cols - 1);
+      const int row =
+          std::clamp(static_cast<int>((z[1] - box_.p2_lo) / (box_.p2_hi - box_.p2_lo) * spec_.rows),
+                     0, spec_.rows - 1);
+      CertifyCell& cell = res.map[static_cast<std::size_t>(row) * spec_.cols + col];
+      ++cell.count;
+      if (r.etadot > 0) ++cell.positive;
+      cell.max_etadot = std::max(cell.max_etadot, r.etadot);
+      if (r.eta > c) (r.eta < res.band_top ? band : outside).offer(ratio_margin(r), s);
+      rate.offer(-r.etadot, s);
+      if (each) each(s);
+    }
+    // The segment's lowest margins, each climbed to a local maximum of etadot (or of the
+    // disturbance ratio) in its own set.
+    const auto climb = [&](Lowest& l, double lo, double hi, bool ratio) {
+      for (const CertifySample& s : l.take()) {
+        const CertifySample t = refine(s, lo, hi, ratio);
+        ++res.refined;
+        if (t.r.etadot > 0) ++res.refined_positive;
+        account(t);
+        if (each) each(t);
+      }
+    };
+    climb(band, c, res.band_top, true);
+    climb(outside, c, inf, true);
+    climb(rate, -inf, inf, false);
+    CertifyCheckpoint cp;
+    cp.samples = end;
+    cp.refined = res.refined;
+    cp.max_etadot = res.max_etadot;
+    cp.band_blocked = res.band.blocked;
+    cp.band_fore = res.band.fore;
+    cp.outside_blocked = res.outside.blocked;
+    cp.outside_fore = res.outside.fore;
+    res.checkpoints.push_back(cp);
   }
   return res;
 }
 
 std::string Certify::csv_header() {
   return "sample,p1,p2,theta,alpha,u1,alphadot,aligned,theta_r,phi,eta0,eta1,eta,eta0dot,eta1dot,"
-         "etadot,fore,pan";
+         "etadot,fore,pan,refined";
 }
 
 std::string Certify::csv_row(const CertifySample& s) {
@@ -219,6 +374,7 @@ std::string Certify::csv_row(const CertifySample& s) {
     row += ',';
     row += format_number(v);
   }
+  row += s.refined ? ",1" : ",0";
   return row;
 }
 

@@ -136,15 +136,27 @@ TEST(Certify, SummaryIsWhatTheSamplesGive) {
   const test::CmdRun r = panservo(args + " --out " + a);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto rows = read_csv(a + "/samples.csv");
-  ASSERT_EQ(rows.size(), 20001u);
-  const std::size_t ce = column(rows[0], "etadot");
+  // The samples, then after each doubling segment the states refined from it (refined = 1).
+  const std::size_t ce = column(rows[0], "etadot"), cr = column(rows[0], "refined");
   double max_rate = -1e300;
-  long long positive = 0;
+  long long positive = 0, drawn = 0, refined = 0, refined_positive = 0;
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const double v = std::stod(rows[i][ce]);
     max_rate = std::max(max_rate, v);
+    if (rows[i][cr] == "1") {
+      ++refined;
+      if (v > 0) ++refined_positive;
+      continue;
+    }
+    ++drawn;
     if (v > 0) ++positive;
   }
+  EXPECT_EQ(drawn, 20000);
+  EXPECT_GT(refined, 0);
+  EXPECT_NE(r.out.find(std::to_string(refined) + " states refined"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("and " + std::to_string(refined_positive) + " of the refined states"),
+            std::string::npos)
+      << r.out;
   const auto at = r.out.find("largest etadot: ");
   ASSERT_NE(at, std::string::npos) << r.out;
   const double reported = std::stod(r.out.substr(at + 16));
@@ -162,9 +174,9 @@ TEST(Certify, SummaryIsWhatTheSamplesGive) {
     const std::string m = map[i][column(map[0], "max_etadot")];
     if (m != "nan") map_max = std::max(map_max, std::stod(m));
   }
-  EXPECT_EQ(count, 20000);
+  EXPECT_EQ(count, 20000);  // the map is of the samples drawn
   EXPECT_EQ(pos, positive);
-  EXPECT_NEAR(map_max, max_rate, 1e-8 * std::abs(max_rate));
+  EXPECT_LE(map_max, max_rate);
   if (r.out.find("no map.png") == std::string::npos) {
     EXPECT_GT(fs::file_size(a + "/map.png"), 1000u);
   }
@@ -185,6 +197,7 @@ TEST(Certify, DisturbanceBoundGrowsWithTheEtaLevel) {
   CertifySpec spec;
   spec.samples = 20000;
   spec.seed = 11;
+  spec.refine = false;  // the same states whatever c (the refinement searches within each set)
   const CertifyResult base = Certify(s, spec).run();
   ASSERT_GT(base.c0, 0) << "the saturation of eq. 5 gives etadot > 0 near the goal";
   std::vector<double> levels = {0.0,  0.5 * base.c0, base.c0, 2 * base.c0, 0.1, 1.0,
@@ -221,12 +234,80 @@ TEST(Certify, BadInputExitsTwoNamingIt) {
            {"--set nope.key=1", "nope.key"},
            {"--eta-level -1", "--eta-level"},
            {"--max-phi 0", "--max-phi"},
-           {"--max-speed -1", "--max-speed"}}) {
+           {"--max-speed -1", "--max-speed"},
+           // 64-bit counts are range checked before they are narrowed.
+           {"--grid 4294967297x2", "--grid 4294967297x2: N and M must be in 1..1000"},
+           {"--grid 2x18446744073709551617", "--grid 2x18446744073709551617"},
+           {"--seed 18446744073709551616", "--seed 18446744073709551616: must be a whole number"},
+           {"--seed -1", "--seed -1"},
+           {"--seed 1.5", "--seed 1.5"},
+           {"--prove --band 0.5:0.5", "--band 0.5:0.5"},
+           {"--prove --band 0.6:0.2", "--band 0.6:0.2"},
+           {"--prove --band 0.2", "--band 0.2"},
+           {"--prove --band 0.1:2", "--band 0.1:2"},
+           {"--prove --band a:b", "--band a:b"},
+           {"--prove --budget 0", "--budget 0"},
+           {"--prove --budget nan", "--budget"},
+           {"--prove --budget -5", "--budget -5"},
+           {"--prove --set controller.orientation=nonsmooth", "--prove"},
+           {"--observe --observe-starts 0", "--observe-starts 0"}}) {
     const test::CmdRun r = panservo("certify --scene " + kScene + " " + args + " --out " + out);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
     EXPECT_NE(r.out.find(says), std::string::npos) << args << "\n" << r.out;
     EXPECT_FALSE(fs::exists(out)) << args << ": refused after work began";
   }
+}
+
+// The seed takes the whole 64-bit range: 2^64 - 1 is a seed, and not the same one as 2^63 - 1.
+TEST(Certify, SeedTakesTheWhole64BitRange) {
+  const std::string args = "certify --scene " + kScene + " --samples 300 --no-refine --grid 2x2";
+  const test::CmdRun top = panservo(args + " --seed 18446744073709551615");
+  const test::CmdRun mid = panservo(args + " --seed 9223372036854775807");
+  ASSERT_EQ(top.status, 0) << top.out;
+  ASSERT_EQ(mid.status, 0) << mid.out;
+  EXPECT_NE(top.out.find("seed 18446744073709551615"), std::string::npos) << top.out;
+  const auto largest = [](const std::string& out) {
+    return out.substr(out.find("largest etadot"), 40);
+  };
+  EXPECT_NE(largest(top.out), largest(mid.out));
+}
+
+// What sampling cannot see is said: gains stiffer than the control period follows, and a
+// navigation function too flat to move the robot; the shipped scene has neither warning.
+TEST(Certify, WarnsOfWhatTheSamplingCannotSee) {
+  const std::string args = "certify --scene " + kScene + " --samples 2000 --grid 2x2";
+  const test::CmdRun stiff = panservo(args + " --set controller.k1=1e6");
+  ASSERT_EQ(stiff.status, 0) << stiff.out;
+  EXPECT_NE(stiff.out.find("warning: the closed loop is stiffer than its control period"),
+            std::string::npos)
+      << stiff.out;
+  const test::CmdRun flat = panservo(args + " --set nf.eps=1e6");
+  ASSERT_EQ(flat.status, 0) << flat.out;
+  EXPECT_NE(flat.out.find("warning: the navigation function is so flat"), std::string::npos)
+      << flat.out;
+  const test::CmdRun plain = panservo(args);
+  ASSERT_EQ(plain.status, 0) << plain.out;
+  EXPECT_EQ(plain.out.find("warning:"), std::string::npos) << plain.out;
+  EXPECT_NE(plain.out.find("no discrete control period"), std::string::npos) << plain.out;
+}
+
+// A disk too full for samples.csv is refused with sizes that mean something (not "needs about
+// 0 MB, 0 MB free"): a 64 kB tmpfs, filled, in a private mount namespace.
+TEST(Certify, NearFullDiskSaysHowMuchIsNeededAndFree) {
+  const std::string dir = fresh("certify_full");
+  fs::create_directories(dir);
+  const std::string inner = "mount -t tmpfs -o size=64k tmpfs " + dir +
+                            " && (dd if=/dev/zero of=" + dir +
+                            "/fill bs=4096 2>/dev/null; true) && " + PANSERVO_BINARY_DIR +
+                            "/panservo certify --scene " + kScene + " --samples 1000 --out " + dir +
+                            "/out; echo status=$?; test -e " + dir + "/out && echo out-exists";
+  const test::CmdRun r = test::run_command("unshare -rm sh -c '" + inner + "'");
+  if (r.out.find("status=") == std::string::npos)
+    GTEST_SKIP() << "no private mount namespace here: " << r.out;
+  EXPECT_NE(r.out.find("status=2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("samples.csv needs about 320.0 kB, "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("0 MB, 0 MB"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("out-exists"), std::string::npos) << r.out;
 }
 
 }  // namespace

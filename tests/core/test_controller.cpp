@@ -3,8 +3,10 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <new>
+#include <vector>
 
 #include "panservo/core/controller.hpp"
 #include "panservo/core/plant.hpp"
@@ -217,6 +219,63 @@ TEST(IdealPlant, AHandPullsThePositionAndLetsGo) {
   const double p1 = plant.state().p1;
   plant.advance(0.002, none, nullptr);
   EXPECT_DOUBLE_EQ(plant.state().p1, p1);  // at rest, let go: stays
+}
+
+// The ideal plant's disturbance accelerations (u1dot = v1 + d, alphaddot = v3 + w): a constant
+// one integrates exactly; the random one is the same sequence from the same seed and reset, has
+// its stationary spread, and all zero leaves the plant of eqs. 1-4 to the bit.
+TEST(IdealPlant, DisturbanceAccelerationsAddToTheActuatedDynamics) {
+  const BodyState start{0.8, -3.5, 0.3, 0.25, 0.1, -0.2};
+  const Command none{0, 0, 0, false};
+  IdealPlant plant(unit_sensor(), start);
+  PlantDisturbance d;
+  d.fore = 0.5;
+  d.pan = -0.25;
+  plant.set_disturbance(d, 0);
+  for (int i = 0; i < 500; ++i) plant.advance(0.002, none, nullptr);
+  EXPECT_NEAR(plant.state().u1, 0.1 + 0.5 * 1.0, 1e-12);
+  EXPECT_NEAR(plant.state().alphadot, -0.2 - 0.25 * 1.0, 1e-12);
+  EXPECT_NEAR(plant.state().alpha, 0.25 - 0.2 - 0.125, 1e-12);  // alpha0 + w0 t + w t^2 / 2
+  EXPECT_EQ(plant.last_disturbance(), Vec2(0.5, -0.25));
+
+  // Zero everywhere: the same bits as a plant never given one.
+  IdealPlant a(unit_sensor(), start), b(unit_sensor(), start);
+  b.set_disturbance(PlantDisturbance{}, 7);
+  const Command u{0.3, -0.1, 0.2, false};
+  for (int i = 0; i < 200; ++i) {
+    a.advance(0.002, u, nullptr);
+    b.advance(0.002, u, nullptr);
+  }
+  const BodyState xa = a.state(), xb = b.state();
+  EXPECT_EQ(std::memcmp(&xa, &xb, sizeof(BodyState)), 0);
+
+  // Random: reproducible from the seed, through reset; its spread is fore_std.
+  PlantDisturbance r;
+  r.fore_std = 2.0;
+  r.tau = 0.05;
+  const auto sequence = [&](std::uint64_t seed) {
+    IdealPlant p(unit_sensor(), start);
+    p.set_disturbance(r, seed);
+    p.reset(start);
+    std::vector<double> out;
+    for (int i = 0; i < 20000; ++i) {
+      p.advance(0.002, none, nullptr);
+      out.push_back(p.last_disturbance()[0]);
+    }
+    return out;
+  };
+  const std::vector<double> s1 = sequence(3), s2 = sequence(3), s3 = sequence(4);
+  EXPECT_EQ(s1, s2);
+  EXPECT_NE(s1, s3);
+  double sum = 0, sq = 0;
+  for (double v : s1) {
+    sum += v;
+    sq += v * v;
+  }
+  const double n = static_cast<double>(s1.size()), mean = sum / n;
+  // 40 s of a process with 0.05 s correlation: about 400 independent stretches.
+  EXPECT_NEAR(std::sqrt(sq / n - mean * mean), 2.0, 0.3);
+  EXPECT_NEAR(mean, 0.0, 0.4);
 }
 
 }  // namespace

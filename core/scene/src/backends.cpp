@@ -17,7 +17,9 @@ std::map<std::string, BackendInfo, std::less<>>& registry() {
       {"ideal",
        {"ideal", "the model of eqs. 1-4 integrated with RK4 at sim.dt",
         [](const Scene& s, std::string_view) {
-          return BackendInstance{std::make_unique<IdealPlant>(s.sensor, s.initial), s.sim.dt};
+          auto plant = std::make_unique<IdealPlant>(s.sensor, s.initial);
+          plant->set_disturbance(s.ideal_disturbance, s.sim.seed);
+          return BackendInstance{std::move(plant), s.sim.dt};
         },
         "core"}}};
   return r;

@@ -22,6 +22,13 @@ struct CertifySpec {
   double max_phi = 1.0;       // states with phi above this are drawn again (1: all of V)
   double max_speed = 1.0;     // |u1| [m/s]
   double max_pan_rate = 1.0;  // |alphadot| [rad/s]
+  // Local search from the lowest-margin samples (docs/certify.md, "Refinement"): the share of
+  // each doubling segment's samples refined, at most refine_cap per segment; refine = false
+  // reports the samples alone.
+  bool refine = true;
+  double refine_share = 0.01;
+  long long refine_cap = 2000;
+  int refine_evals = 400;  // evaluations of etadot per local search
 };
 
 // The largest --samples certify accepts.
@@ -50,6 +57,7 @@ struct CertifySample {
   long long index = 0;
   BodyState x;
   bool aligned = false;  // theta drawn near phi_dir (docs/certify.md, "Sampling")
+  bool refined = false;  // found by local search from sample `index`, not drawn
   EtaRate r;
 };
 
@@ -74,6 +82,15 @@ struct DisturbanceBound {
   CertifySample at;
 };
 
+// The sampled figures after the first `samples` samples (and their refinement): the doubling
+// sequence 1e4, 2e4, 4e4, ... that shows whether they have settled.
+struct CertifyCheckpoint {
+  long long samples = 0, refined = 0;
+  double max_etadot = 0;
+  bool band_blocked = false, outside_blocked = false;
+  double band_fore = 0, outside_fore = 0;
+};
+
 struct CertifyResult {
   double upsilon2 = 0;
   long long samples = 0, draws = 0;  // draws: states drawn in the box (in V or not)
@@ -93,6 +110,9 @@ struct CertifyResult {
   // phi < band_top, so lies in the sampled region (Proposition 2's set when max_phi = 1).
   DisturbanceBound band;
   double band_top = 1;
+  long long refined = 0;           // states found by local search (docs/certify.md)
+  long long refined_positive = 0;  // of which etadot > 0
+  std::vector<CertifyCheckpoint> checkpoints;
 };
 
 class Certify {
@@ -106,9 +126,15 @@ class Certify {
   double upsilon2() const { return controller_.upsilon2(); }
   const Controller& controller() const { return controller_; }
 
-  // Draws the samples in order (a pure function of the scene and the spec) and hands each to
-  // `each`; returns the summary.
+  // Draws the samples in order (a pure function of the scene and the spec), refines the
+  // lowest-margin ones at the end of each doubling segment, and hands each sample and each
+  // refined state to `each`; returns the summary.
   CertifyResult run(const std::function<void(const CertifySample&)>& each = {}) const;
+
+  // The largest etadot near s by compass search over (p1, p2, alpha, theta_r, u1, alphadot),
+  // staying in the box, in V, with phi <= max_phi and eta in (eta_lo, eta_hi); ratio = true
+  // maximises etadot / |fore| while etadot < 0 (the sample's disturbance figure), then etadot.
+  CertifySample refine(const CertifySample& s, double eta_lo, double eta_hi, bool ratio) const;
 
   // samples.csv: the header and one row.
   static std::string csv_header();
