@@ -44,6 +44,7 @@ struct CertifyOptions {
   double budget = ProveSpec{}.budget;
   bool observe = false;
   int observe_starts = ObserveSpec{}.starts;
+  double observe_duration = 0;  // 0: the scene's sim.duration
 };
 
 // --seed: every value of 0..2^64-1, nothing else (no sign, no wrap-around).
@@ -230,6 +231,9 @@ int run_certify(const CertifyOptions& o) {
   if (o.observe_starts < 1 || o.observe_starts > 10000)
     throw SceneError("--observe-starts " + std::to_string(o.observe_starts) +
                      ": must be in 1..10000");
+  if (!(o.observe_duration >= 0 && o.observe_duration <= 1e5))
+    throw SceneError("--observe-duration " + format_number(o.observe_duration) +
+                     ": must be in [0, 1e5] seconds (0: sim.duration)");
   const Scene scene = o.scene.load();
 
   namespace fs = std::filesystem;
@@ -363,17 +367,20 @@ int run_certify(const CertifyOptions& o) {
   if (o.observe) {
     ObserveSpec ospec;
     ospec.starts = o.observe_starts;
-    ospec.duration = scene.sim.duration;
+    ospec.duration = o.observe_duration > 0 ? o.observe_duration : scene.sim.duration;
     ospec.dt = scene.sim.dt;
     const ObservedTolerance t = observe(cert, starts, ospec);
     if (starts.empty()) {
       std::printf("observed: no sample with %.6g < eta < %.6g to start from\n", spec.eta_level,
                   band_top);
     } else if (t.undisturbed_fails) {
+      const BodyState& x = starts[t.undisturbed.start];
       std::printf(
-          "observed: 0 m/s^2 fore-aft: a start of %zu with %.6g < eta < %.6g misses eta <= %.6g "
-          "within %.4g s with no disturbance\n",
-          t.starts, spec.eta_level, band_top, spec.eta_level, ospec.duration);
+          "observed: 0 m/s^2 fore-aft: with no disturbance, start %zu of %zu (p = (%.4f, %.4f), "
+          "theta = %.4f, alpha = %.4f, u1 = %+.4f, alphadot = %+.4f) %s\n",
+          t.undisturbed.start, t.starts, x.p1, x.p2, x.theta, x.alpha, x.u1, x.alphadot,
+          t.undisturbed.left_v ? "leaves V before reaching eta <= c"
+                               : "does not reach eta <= c in time (--observe-duration)");
     } else {
       const auto side = [](const ObservedEdge& e) {
         char t[64];
@@ -437,6 +444,9 @@ const Subcommand certify_command(
                    "Bisect the largest constant disturbance every start with eta < 1 tolerates");
       sub.add_option("--observe-starts", o->observe_starts,
                      "Starts of --observe: the first samples in the band (default 20)");
+      sub.add_option("--observe-duration", o->observe_duration,
+                     "Time a start of --observe has to reach eta <= c [s] (default sim.duration)")
+          ->type_name("SECONDS");
       return [o] { return run_certify(*o); };
     });
 

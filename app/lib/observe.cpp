@@ -16,8 +16,9 @@ struct Stages final : CommandSource {
   Command command(const Measurement& m) override { return c.evaluate(m).cmd; }
 };
 
-bool reaches(const Certify& cert, const BodyState& start, double d, double w, double c,
-             const ObserveSpec& spec) {
+// 1: reached eta <= c; 0: not within the duration; -1: left V first.
+int reaches(const Certify& cert, const BodyState& start, double d, double w, double c,
+            const ObserveSpec& spec) {
   Controller ctl = cert.controller();
   ctl.reset();
   IdealPlant plant(ctl.sensor(), start);
@@ -29,12 +30,12 @@ bool reaches(const Certify& cert, const BodyState& start, double d, double w, do
   const long long steps = static_cast<long long>(std::ceil(spec.duration / spec.dt));
   for (long long k = 0; k <= steps; ++k) {
     const ControllerOutput o = ctl.evaluate(plant.measure());
-    if (o.status != Status::ok) return false;  // left V
-    if (o.eta <= c) return true;
+    if (o.status != Status::ok) return -1;  // left V
+    if (o.eta <= c) return 1;
     ctl.commit(o);
     plant.advance(spec.dt, o.cmd, &stages);
   }
-  return false;
+  return 0;
 }
 
 // The largest magnitude m in [0, limit] (to the tolerance) with every start reaching eta <= c
@@ -66,10 +67,11 @@ ObservedEdge bisect(const Certify& cert, const std::vector<BodyState>& starts, d
 }  // namespace
 
 bool all_reach(const Certify& cert, const std::vector<BodyState>& starts, double d, double w,
-               double c, const ObserveSpec& spec, std::vector<std::size_t>& order,
-               long long& runs) {
+               double c, const ObserveSpec& spec, std::vector<std::size_t>& order, long long& runs,
+               ObservedFailure* failed) {
   for (std::size_t k = 0; k < order.size(); ++k, ++runs)
-    if (!reaches(cert, starts[order[k]], d, w, c, spec)) {
+    if (const int how = reaches(cert, starts[order[k]], d, w, c, spec); how != 1) {
+      if (failed) *failed = {order[k], how < 0};
       std::rotate(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k),
                   order.begin() + static_cast<std::ptrdiff_t>(k) + 1);
       ++runs;
@@ -85,7 +87,7 @@ ObservedTolerance observe(const Certify& cert, const std::vector<BodyState>& sta
   const double c = cert.spec().eta_level;
   std::vector<std::size_t> order(starts.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (!all_reach(cert, starts, 0, 0, c, spec, order, r.runs)) {
+  if (!all_reach(cert, starts, 0, 0, c, spec, order, r.runs, &r.undisturbed)) {
     r.undisturbed_fails = true;
     return r;
   }

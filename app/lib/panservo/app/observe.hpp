@@ -17,11 +17,18 @@ struct ObserveSpec {
   double dt = 0.002;        // the plant's step and the control period
 };
 
+// Which start failed, and how.
+struct ObservedFailure {
+  std::size_t start = 0;
+  bool left_v = false;  // left V (else: eta > c for the whole duration)
+};
+
 // Whether every start reaches eta <= c with the constant disturbance (d, w) (u1dot = v1 + d,
 // alphaddot = v3 + w) before `duration`, leaving V counting as a failure. `order` is tried
 // first-failing-first and updated; `runs` counts the runs simulated.
 bool all_reach(const Certify& cert, const std::vector<BodyState>& starts, double d, double w,
-               double c, const ObserveSpec& spec, std::vector<std::size_t>& order, long long& runs);
+               double c, const ObserveSpec& spec, std::vector<std::size_t>& order, long long& runs,
+               ObservedFailure* failed = nullptr);
 
 // One direction's bracket: every start reaches eta <= c at `pass`, some start misses at `fail`
 // (fail - pass <= tolerance fail), unless `capped`: passed at the limit.
@@ -33,6 +40,7 @@ struct ObservedEdge {
 struct ObservedTolerance {
   std::size_t starts = 0;
   bool undisturbed_fails = false;                     // a start misses eta <= c with no disturbance
+  ObservedFailure undisturbed;                        // which, when it does
   ObservedEdge fore_pos, fore_neg, pan_pos, pan_neg;  // magnitudes, each sign
   long long runs = 0;                                 // closed-loop runs simulated
 };
