@@ -432,21 +432,27 @@ const Subcommand certify_command(
       sub.add_option("--out", o->out, "Folder for samples.csv, map.csv and map.png");
       sub.add_flag("--no-refine", o->no_refine,
                    "Report the samples alone, without the local search from the lowest margins");
-      sub.add_flag("--prove", o->prove,
-                   "Bound etadot on the band by interval arithmetic and branch and bound");
+      CLI::Option* prove =
+          sub.add_flag("--prove", o->prove,
+                       "Bound etadot on the band by interval arithmetic and branch and bound");
       sub.add_option("--band", o->band,
                      "The band c_low < eta < c_high of --prove (default: --eta-level to "
                      "min(1, --max-phi))")
-          ->type_name("LO:HI");
+          ->type_name("LO:HI")
+          ->needs(prove);
       sub.add_option("--budget", o->budget, "Wall time of --prove [s] (default 60)")
-          ->type_name("SECONDS");
-      sub.add_flag("--observe", o->observe,
-                   "Bisect the largest constant disturbance every start with eta < 1 tolerates");
+          ->type_name("SECONDS")
+          ->needs(prove);
+      CLI::Option* observe = sub.add_flag(
+          "--observe", o->observe,
+          "Bisect the largest constant disturbance every start with eta < 1 tolerates");
       sub.add_option("--observe-starts", o->observe_starts,
-                     "Starts of --observe: the first samples in the band (default 20)");
+                     "Starts of --observe: the first samples in the band (default 20)")
+          ->needs(observe);
       sub.add_option("--observe-duration", o->observe_duration,
                      "Time a start of --observe has to reach eta <= c [s] (default sim.duration)")
-          ->type_name("SECONDS");
+          ->type_name("SECONDS")
+          ->needs(observe);
       return [o] { return run_certify(*o); };
     });
 

@@ -617,7 +617,8 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
   using Leaf = std::pair<double, ProveBox>;
   const auto by_ratio = [](const Leaf& a, const Leaf& b) { return a.first > b.first; };
   std::priority_queue<Leaf, std::vector<Leaf>, decltype(by_ratio)> worst(by_ratio);
-  double both_min = inf;
+  double both_min = inf, unqueued = inf;
+  constexpr std::size_t kMaxLeaves = 2000000;
   while (!stack.empty()) {
     if ((res.boxes & 63) == 0 && elapsed() > spec.budget) {
       res.timed_out = true;
@@ -640,7 +641,12 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
       ++res.negative;
       res.fore = std::min(res.fore, e.ratio_fore);
       both_min = std::min(both_min, e.ratio_both);
-      worst.push({e.ratio_fore, b});
+      // Memory stays bounded: beyond kMaxLeaves the boxes only lower `unqueued`, and D can
+      // never be raised above it.
+      if (worst.size() < kMaxLeaves)
+        worst.push({e.ratio_fore, b});
+      else
+        unqueued = std::min(unqueued, e.ratio_fore);
       continue;
     }
     if (share < spec.min_share) {
@@ -660,6 +666,7 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
   if (res.proved) {
     for (int n = 0; n < 20000 && !worst.empty() && elapsed() < spec.budget; ++n) {
       const Leaf top = worst.top();
+      if (top.first >= unqueued) break;
       if (share_of(top.second) < spec.min_share) break;
       ProveBox l, r;
       split(top.second, split_axis(top.second), l, r);
@@ -679,8 +686,8 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
       for (const Leaf& x : next) worst.push(x);
       res.boxes += 2;
     }
-    // Every negative box of the current cover is in the queue: D is its least ratio.
-    res.fore = worst.empty() ? inf : worst.top().first;
+    // Every negative box of the current cover is in the queue or below `unqueued`.
+    res.fore = std::min(unqueued, worst.empty() ? inf : worst.top().first);
   }
   res.seconds = elapsed();
   return res;

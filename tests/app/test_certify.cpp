@@ -250,7 +250,11 @@ TEST(Certify, BadInputExitsTwoNamingIt) {
            {"--prove --budget nan", "--budget"},
            {"--prove --budget -5", "--budget -5"},
            {"--prove --set controller.orientation=nonsmooth", "--prove"},
-           {"--observe --observe-starts 0", "--observe-starts 0"}}) {
+           {"--observe --observe-starts 0", "--observe-starts 0"},
+           {"--observe --observe-duration -1", "--observe-duration -1"},
+           {"--band 0.1:0.2", "--band"},
+           {"--budget 5", "--budget"},
+           {"--observe-starts 5", "--observe-starts"}}) {
     const test::CmdRun r = panservo("certify --scene " + kScene + " " + args + " --out " + out);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
     EXPECT_NE(r.out.find(says), std::string::npos) << args << "\n" << r.out;

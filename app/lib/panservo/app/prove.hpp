@@ -27,7 +27,7 @@ struct ProveSpec {
   // Boxes narrower than this share of the first box in every coordinate are not split: they
   // stay undecided.
   double min_share = 1e-9;
-  std::size_t keep_undecided = 1000000;  // undecided boxes kept in the result
+  std::size_t keep_undecided = 100000;  // undecided boxes kept in the result
 };
 
 // What interval arithmetic says of one box.
