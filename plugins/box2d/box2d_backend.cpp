@@ -111,7 +111,7 @@ void Box2dBackend::build_world(const BodyState& start) {
 
   // Slabs: bodies whose frame is the world frame moved by their jitter at t = 0, held by
   // friction to what they lie on (the ground, or an earlier slab; a stack moves as one).
-  Rng placement(cfg_.seed * 2 + 3);
+  PortableRng placement(cfg_.seed * 2 + 3);
   for (const TerrainSlab& s : cfg_.terrain.slabs) {
     Vec3 start = Vec3::Zero();
     if (s.on >= 0) {
@@ -202,7 +202,7 @@ void Box2dBackend::reset(const BodyState& start) {
   noise_rng_.seed(cfg_.seed * 2 + 2);
   // The tripods' phase at t = 0, from its own stream (the other streams stay as they were).
   gait_phase_ = 0;
-  if (cfg_.robot.gait.kind == Gait::tripod) gait_phase_ = Rng(cfg_.seed * 2 + 4).uniform();
+  if (cfg_.robot.gait.kind == Gait::tripod) gait_phase_ = PortableRng(cfg_.seed * 2 + 4).uniform();
   // The random disturbance starts in its stationary distribution.
   ou_force_ = cfg_.random.force_std * Vec2(disturbance_rng_.normal(), disturbance_rng_.normal());
   ou_torque_ = cfg_.random.torque_std * disturbance_rng_.normal();

@@ -11,9 +11,9 @@
 #include "panservo/core/backend.hpp"
 #include "panservo/core/delay_queue.hpp"
 #include "panservo/core/plant.hpp"
+#include "panservo/core/rng.hpp"
 #include "panservo/core/sensor.hpp"
 #include "panservo/scene/terrain.hpp"
-#include "rng.hpp"
 
 class b2World;
 class b2Body;
@@ -184,7 +184,7 @@ class Box2dBackend final : public RobotBackend {
   double alphadot_ref_ = 0;  // the pan loop's reference, integrates v3 (eq. 2)
   Vec2 ou_force_ = Vec2::Zero();
   double ou_torque_ = 0;
-  Rng disturbance_rng_, noise_rng_;
+  PortableRng disturbance_rng_, noise_rng_;
   double gait_phase_ = 0;          // strides since the reset (tripod gait)
   std::vector<double> slab_load_;  // per slab: what presses it on its support / g [kg]
 

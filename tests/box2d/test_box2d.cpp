@@ -248,6 +248,12 @@ TEST(Box2d, SeededOnlyWhenSomethingIsRandom) {
   EXPECT_TRUE(Session(scene("good-traction.toml", {"disturbance.force_std=1"})).backend().seeded());
   EXPECT_TRUE(Session(scene("good-traction.toml", {"sensor.noise=0.001"})).backend().seeded());
   EXPECT_TRUE(Session(scene("shifting.toml", {"robot.gait=smooth"})).backend().seeded());
+  // The ideal plant: only its random disturbance parts.
+  EXPECT_FALSE(Session(scene("good-traction.toml"), "ideal").backend().seeded());
+  EXPECT_FALSE(
+      Session(scene("good-traction.toml", {"disturbance.fore=0.1"}), "ideal").backend().seeded());
+  EXPECT_TRUE(
+      Session(scene("good-traction.toml", {"disturbance.fore_std=0.1"}), "ideal").backend().seeded());
 }
 
 TEST(Box2d, PushedSkidsAndRecovers) {

@@ -44,6 +44,8 @@ class IdealPlant final : public RobotBackend {
   void reset(const BodyState& start) override;
   // The disturbance and the seed of its random part; applies from the next reset.
   void set_disturbance(const PlantDisturbance& d, std::uint64_t seed);
+  // Its random disturbance parts are the only thing the seed changes.
+  bool seeded() const override { return dist_.fore_std != 0 || dist_.pan_std != 0; }
   // The disturbance accelerations (d, w) acting over the last step.
   Vec2 last_disturbance() const { return now_; }
   // The model has no contact forces, so a hand moves the position itself: p relaxes towards
