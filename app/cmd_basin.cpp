@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -25,7 +26,8 @@ namespace {
 struct BasinOptions {
   SceneOptions scene;
   std::string grid = "41x31", x, y, out;
-  double theta = NAN, alpha = NAN, max_phi = 1.0, tolerance = 0.05;
+  std::optional<double> theta, alpha;  // none: the scene's
+  double max_phi = 1.0, tolerance = 0.05;
   int jobs = 0;
 };
 
@@ -40,9 +42,10 @@ int run_basin(const BasinOptions& o) {
   namespace fs = std::filesystem;
   const Scene base = o.scene.load();
   BasinSpec spec;
-  char tail = 0;
-  if (std::sscanf(o.grid.c_str(), "%dx%d%c", &spec.nx, &spec.ny, &tail) != 2 || spec.nx < 2 ||
-      spec.ny < 2 || spec.nx > 1000 || spec.ny > 1000)
+  const auto x = o.grid.find('x');
+  if (x == std::string::npos ||
+      !parse_whole(std::string_view(o.grid).substr(0, x), 2, 1000, spec.nx) ||
+      !parse_whole(std::string_view(o.grid).substr(x + 1), 2, 1000, spec.ny))
     throw SceneError("--grid " + o.grid + ": give NXxNY, each from 2 to 1000, e.g. 41x31");
   if (!o.x.empty() && !parse_range(o.x, spec.x0, spec.x1))
     throw SceneError("--x " + o.x + ": give LO:HI with LO < HI [m]");
@@ -102,8 +105,10 @@ const Subcommand basin_command(
           ->type_name("LO:HI");
       sub.add_option("--y", o->y, "The p2 range [m] (default: 3 m behind the goal to the goal)")
           ->type_name("LO:HI");
-      sub.add_option("--theta", o->theta, "Heading of every start [rad] (default: the scene's)");
-      sub.add_option("--alpha", o->alpha, "Pan angle of every start [rad] (default: the scene's)");
+      sub.add_option("--theta", o->theta, "Heading of every start [rad] (default: the scene's)")
+          ->check(finite_in(-100, 100));
+      sub.add_option("--alpha", o->alpha, "Pan angle of every start [rad] (default: the scene's)")
+          ->check(finite_in(-100, 100));
       sub.add_option("--max-phi", o->max_phi, "Points with phi above this are not starts")
           ->check(CLI::Range(0.0, 1.0))
           ->capture_default_str();

@@ -2,11 +2,15 @@
 // metrics in runs.csv and cells.csv (docs/sweeps.md).
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -33,6 +37,7 @@ namespace panservo {
 namespace {
 
 std::atomic<bool> g_stop{false};
+constexpr long long kMaxShards = 1000000;
 extern "C" void on_sweep_signal(int) {
   g_stop = true;
 }
@@ -60,10 +65,71 @@ struct SeriesSpec {
   std::vector<std::string> set;
 };
 
-// Writes and checks; a failed write is a runtime failure naming the file.
+// Writes and checks; a failed write is a runtime failure naming the file and why.
 void put(std::FILE* f, const std::string& path, const std::string& text) {
   if (std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fflush(f) != 0)
-    throw std::runtime_error(path + ": cannot write");
+    throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+}
+
+// cells.csv written as the rows come, one cell at a time (a shard's rows come in run order, so
+// a cell's rows are consecutive): memory does not grow with the run count. It goes to
+// cells.csv.part and becomes cells.csv only when whole.
+class CellsFile {
+ public:
+  CellsFile(const Sweep& sweep, std::string path) : sweep_(sweep), path_(std::move(path)) {}
+  ~CellsFile() {
+    if (!f_) return;
+    std::fclose(f_);  // not finished: the part goes
+    std::error_code ec;
+    std::filesystem::remove(part(), ec);
+  }
+  void add(const RunMetrics& m) {
+    if (!cell_.empty() && cell_.back().cell != m.cell) flush();
+    cell_.push_back(m);
+  }
+  // The last cell, the close, the rename.
+  void finish() {
+    flush();
+    open();
+    const std::FILE* f = f_;
+    f_ = nullptr;
+    if (std::fclose(const_cast<std::FILE*>(f)) != 0)
+      throw std::runtime_error(part() + ": cannot close: " + std::strerror(errno));
+    std::error_code ec;
+    std::filesystem::rename(part(), path_, ec);
+    if (ec) throw std::runtime_error(path_ + ": cannot write: " + ec.message());
+  }
+
+ private:
+  std::string part() const { return path_ + ".part"; }
+  void open() {
+    if (f_) return;
+    f_ = std::fopen(part().c_str(), "w");
+    if (!f_) throw std::runtime_error(part() + ": cannot write: " + std::strerror(errno));
+    const std::string head = sweep_.cells_csv({});
+    put(f_, part(), head);
+  }
+  void flush() {
+    if (cell_.empty()) return;
+    open();
+    const std::string text = sweep_.cells_csv(cell_);
+    put(f_, part(), text.substr(text.find('\n') + 1));  // the rows, without the header
+    cell_.clear();
+  }
+
+  const Sweep& sweep_;
+  std::string path_;
+  std::FILE* f_ = nullptr;
+  std::vector<RunMetrics> cell_;  // the current cell's rows
+};
+
+// The text with CRLF line ends as LF (a file edited on Windows).
+std::string without_cr(std::string text) {
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (!(text[i] == '\r' && i + 1 < text.size() && text[i + 1] == '\n')) text[w++] = text[i];
+  text.resize(w);
+  return text;
 }
 
 std::vector<std::string> split_lines(const std::string& text) {
@@ -87,36 +153,108 @@ void prepare_out(const std::string& out) {
                      "another --out");
 }
 
-// --resume: the complete rows of an earlier run of the same sweep in `out`, checked, and the
-// file cut after the last of them (a row cut by the interruption goes).
-std::vector<RunMetrics> resume_rows(const Sweep& sweep, const SweepSpec& spec,
-                                    const std::string& out) {
+// --resume: the complete rows of an earlier run of the same sweep in `out`, checked (each the
+// run that belongs at its place), handed to `each`, and the file cut after the last of them (a
+// row cut by the interruption goes). The number of rows kept.
+std::uint64_t resume_rows(const Sweep& sweep, const SweepSpec& spec, const std::string& out,
+                          const std::function<void(const RunMetrics&)>& each) {
   namespace fs = std::filesystem;
   const std::string mpath = (fs::path(out) / "sweep.txt").string();
   const std::string rpath = (fs::path(out) / "runs.csv").string();
-  if (!fs::exists(rpath)) return {};
-  if (!fs::exists(mpath) || read_text_file(mpath) != sweep.manifest())
+  if (!fs::exists(rpath)) return 0;
+  if (!fs::exists(mpath) || without_cr(read_text_file(mpath)) != sweep.manifest())
     throw SceneError("--resume: " + out +
                      " holds another sweep (its sweep.txt differs from this "
                      "one's); give the same scene, grid, starts, seeds, seed and shard");
-  const std::string text = read_text_file(rpath);
-  const std::vector<std::string> lines = split_lines(text);
-  if (lines.empty() || lines[0] != sweep.runs_header())
-    throw SceneError("--resume: " + rpath + " has another header than this sweep's");
-  std::vector<RunMetrics> rows;
-  std::size_t keep = lines[0].size() + 1;
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    const RunMetrics m = parse_runs_row(lines[0], lines[i], rpath + ":" + std::to_string(i + 1));
+  std::ifstream in(rpath, std::ios::binary);
+  if (!in) throw std::invalid_argument(rpath + ": cannot read");
+  const std::string header = sweep.runs_header();
+  std::string line;
+  std::uint64_t keep = 0, rows = 0;
+  bool crlf = false;
+  for (std::uint64_t i = 1; std::getline(in, line) && !in.eof(); ++i) {
+    // A complete line (with its newline); a CRLF file (edited on Windows) reads as LF.
+    keep += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') {
+      line.pop_back();
+      crlf = true;
+    }
+    const std::string where = rpath + ":" + std::to_string(i);
+    if (i == 1) {
+      if (line != header)
+        throw SceneError("--resume: " + rpath + " has another header than this sweep's");
+      continue;
+    }
     const std::uint64_t want =
-        static_cast<std::uint64_t>(spec.shard) + (i - 1) * static_cast<std::uint64_t>(spec.shards);
-    if (m.run != want)
-      throw SceneError(rpath + ":" + std::to_string(i + 1) + ": run " + std::to_string(m.run) +
-                       " where run " + std::to_string(want) + " belongs");
-    rows.push_back(m);
-    keep += lines[i].size() + 1;
+        static_cast<std::uint64_t>(spec.shard) + (i - 2) * static_cast<std::uint64_t>(spec.shards);
+    const std::string id = sweep.run_identity(want);
+    if (line.compare(0, id.size() + 1, id + ",") != 0)
+      throw SceneError(where + ": not run " + std::to_string(want) + " of this sweep: the row " +
+                       "begins '" + truncated(line, id.size()) + "', the run is '" + truncated(id) +
+                       "' (run,cell,grid values,start,start pose,seed)");
+    each(parse_runs_row(header, line, where));
+    ++rows;
   }
-  if (keep < text.size()) fs::resize_file(rpath, keep);
+  if (keep == 0) throw SceneError("--resume: " + rpath + " has no header line");
+  in.close();
+  if (crlf) {
+    // The complete rows again as this sweep writes them (LF), through a file beside it.
+    std::ifstream again(rpath, std::ios::binary);
+    const std::string tmp = rpath + ".lf";
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    if (!f) throw std::runtime_error(tmp + ": cannot write: " + std::strerror(errno));
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(f, &std::fclose);
+    for (std::uint64_t used = 0; used < keep && std::getline(again, line);) {
+      used += line.size() + 1;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      put(f, tmp, line + "\n");
+    }
+    if (std::fclose(file.release()) != 0)
+      throw std::runtime_error(tmp + ": cannot close: " + std::strerror(errno));
+    fs::rename(tmp, rpath);
+  } else if (keep < fs::file_size(rpath)) {
+    fs::resize_file(rpath, keep);
+  }
   return rows;
+}
+
+// Each merged row (in run order) is the run that belongs at its place as far as sweep.txt
+// says (docs/sweeps.md, "Runs, in one order"): its cell, grid values, start and seed; and a
+// start has one pose in every row (another scene's rows under a copied sweep.txt have others).
+void check_merged_rows(const std::vector<GridAxis>& axes, std::uint64_t starts, std::uint64_t seeds,
+                       std::uint64_t seed,
+                       const std::vector<std::pair<std::uint64_t, std::string>>& rows) {
+  const std::uint64_t n_starts = std::max<std::uint64_t>(starts, 1);
+  std::size_t seed_axis = axes.size();
+  for (std::size_t k = 0; k < axes.size(); ++k)
+    if (axes[k].key == "sim.seed") seed_axis = k;
+  std::map<std::string, std::string> pose;  // start -> p1_0,p2_0,theta_0,alpha_0
+  std::string own_seed;                     // the scene's one seed, when every run keeps it
+  for (const auto& [r, row] : rows) {
+    const std::uint64_t start = r / seeds % n_starts, cell = r / seeds / n_starts;
+    const std::vector<std::string> f = split_fields(row, ',');
+    const std::size_t at = 3 + axes.size();  // the start's pose, then the seed
+    const std::string where = "sweep merge: run " + std::to_string(r) + ": ";
+    std::string id = std::to_string(r) + "," + std::to_string(cell) + cell_values(axes, cell) +
+                     "," + std::to_string(start) + ",";
+    if (row.compare(0, id.size(), id) != 0 || f.size() < at + 5)
+      throw SceneError(where + "the row begins '" + truncated(row, id.size()) + "', not '" + id +
+                       "' (run,cell,grid values,start): not this sweep's row");
+    const std::string p = f[at] + "," + f[at + 1] + "," + f[at + 2] + "," + f[at + 3];
+    if (const auto [it, fresh] = pose.emplace(f[2 + axes.size()], p); !fresh && it->second != p)
+      throw SceneError(where + "start " + std::to_string(start) + " at (" + p +
+                       "), another row has it at (" + it->second + "): rows of two sweeps");
+    std::string want;
+    if (seed_axis < axes.size())
+      want = std::to_string(static_cast<std::uint64_t>(grid_cell(axes, cell)[seed_axis].second));
+    else if (seeds == 1 && starts == 0)
+      want = own_seed.empty() ? (own_seed = f[at + 4]) : own_seed;
+    else
+      want = std::to_string(mix(seed ^ mix(r + 1)) >> 12);
+    if (f[at + 4] != want)
+      throw SceneError(where + "seed " + truncated(f[at + 4]) + " where the sweep's seed is " +
+                       want + ": not this sweep's row");
+  }
 }
 
 // panservo sweep merge: shards of one sweep joined into the files one unsharded run writes.
@@ -175,13 +313,19 @@ int run_merge(const std::string& out, const std::vector<std::string>& dirs) {
   if (rows.size() != runs)
     throw SceneError("sweep merge: " + std::to_string(rows.size()) + " runs of " +
                      std::to_string(runs));
-  // The grid again, for cells.csv's values.
+  // The grid again, for cells.csv's values and the rows' check.
   std::vector<GridAxis> axes;
-  for (const std::string& l : split_lines(identity))
+  std::uint64_t starts = 0, seeds = 1, seed = 0;
+  for (const std::string& l : split_lines(identity)) {
     if (l.rfind("grid =", 0) == 0) {
       std::istringstream is(l.substr(6));
       for (std::string spec; is >> spec;) axes.push_back(parse_grid_axis(spec));
     }
+    if (l.rfind("starts = ", 0) == 0) starts = std::stoull(l.substr(9));
+    if (l.rfind("seeds = ", 0) == 0) seeds = std::stoull(l.substr(8));
+    if (l.rfind("seed = ", 0) == 0) seed = std::stoull(l.substr(7));
+  }
+  check_merged_rows(axes, starts, seeds, seed, rows);
   prepare_out(out);
   std::string manifest, runs_text = header + "\n";
   std::vector<RunMetrics> all;
@@ -235,62 +379,73 @@ SweepSpec spec_of(const SweepOptions& o) {
     }
   }
   if (!shard.empty()) {
-    int k = -1, n = -1;
-    char tail = 0;
-    if (std::sscanf(shard.c_str(), "%d/%d%c", &k, &n, &tail) != 2)
-      throw SceneError(from + ": expected K/N, e.g. 0/4");
-    spec.shard = k;
-    spec.shards = n;
+    const auto slash = shard.find('/');
+    const std::string_view text(shard);
+    if (slash == std::string::npos ||
+        !parse_whole(text.substr(0, slash), 0, kMaxShards, spec.shard) ||
+        !parse_whole(text.substr(slash + 1), 1, kMaxShards, spec.shards))
+      throw SceneError(from + ": expected K/N with 0 <= K < N <= " + std::to_string(kMaxShards) +
+                       ", e.g. 0/4");
   }
   return spec;
 }
 
-// One sweep of one base scene into `out`; 0, or 130 when interrupted.
+// One sweep of one base scene into `out`; 0, or 130 when interrupted. A failure (a write, a
+// thread) stops every worker and leaves runs.csv with its complete rows.
 int run_one(const Sweep& sweep, const SweepSpec& spec, const std::string& out, bool resume) {
   namespace fs = std::filesystem;
   const std::string runs_path = (fs::path(out) / "runs.csv").string();
   const std::string cells_path = (fs::path(out) / "cells.csv").string();
-  std::vector<RunMetrics> all;
-  if (resume) all = resume_rows(sweep, spec, out);
+  CellsFile cells(sweep, cells_path);
+  const std::uint64_t skip =
+      resume ? resume_rows(sweep, spec, out, [&](const RunMetrics& m) { cells.add(m); }) : 0;
   const bool resumed = resume && fs::exists(runs_path);
   if (!resumed) {
     prepare_out(out);
     write_text_file((fs::path(out) / "sweep.txt").string(), sweep.manifest());
   }
   std::FILE* f = std::fopen(runs_path.c_str(), resumed ? "a" : "w");
-  if (!f) throw std::runtime_error(runs_path + ": cannot write");
+  if (!f) throw std::runtime_error(runs_path + ": cannot write: " + std::strerror(errno));
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(f, &std::fclose);
   if (!resumed) put(f, runs_path, sweep.runs_header() + "\n");
+  std::uintmax_t whole = fs::file_size(runs_path);  // bytes up to the last complete row
   if (resumed)
-    std::fprintf(stderr, "sweep: resuming after %zu complete runs in %s\n", all.size(),
-                 runs_path.c_str());
+    std::fprintf(stderr, "sweep: resuming after %llu complete runs in %s\n",
+                 static_cast<unsigned long long>(skip), runs_path.c_str());
 
   std::signal(SIGINT, on_sweep_signal);
   std::signal(SIGTERM, on_sweep_signal);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::uint64_t skip = all.size();
   Progress progress(sweep.shard_runs() - skip, "runs");
   std::uint64_t done = 0;
-  sweep.run_all(
-      [&](const RunMetrics& m) {
-        const std::string row = sweep.runs_row(m);
-        put(f, runs_path, row + "\n");
-        // cells.csv from the rows as written, so that merged shards give the same bytes.
-        all.push_back(parse_runs_row(sweep.runs_header(), row, runs_path));
-        progress.update(++done);
-      },
-      &g_stop, skip);
-  if (std::fclose(file.release()) != 0) throw std::runtime_error(runs_path + ": cannot close");
+  try {
+    sweep.run_all(
+        [&](const RunMetrics& m) {
+          const std::string row = sweep.runs_row(m);
+          put(f, runs_path, row + "\n");
+          whole += row.size() + 1;
+          ++done;
+          // cells.csv from the rows as written, so that merged shards give the same bytes.
+          cells.add(parse_runs_row(sweep.runs_header(), row, runs_path));
+          progress.update(done);
+        },
+        &g_stop, skip);
+  } catch (const std::exception& e) {
+    // What did not reach the disk whole is cut off (a row cut in half), as --resume would.
+    std::fclose(file.release());
+    std::error_code ec;
+    fs::resize_file(runs_path, whole, ec);
+    throw std::runtime_error(std::string(e.what()) + "; " + runs_path + " keeps " +
+                             std::to_string(skip + done) + " complete rows (--resume continues)");
+  }
+  if (std::fclose(file.release()) != 0)
+    throw std::runtime_error(runs_path + ": cannot close: " + std::strerror(errno));
   if (g_stop) {
     std::fprintf(stderr, "sweep: interrupted after %llu complete rows in %s\n",
                  static_cast<unsigned long long>(done), runs_path.c_str());
     return 130;
   }
-  std::FILE* c = std::fopen(cells_path.c_str(), "w");
-  if (!c) throw std::runtime_error(cells_path + ": cannot write");
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> cells(c, &std::fclose);
-  put(c, cells_path, sweep.cells_csv(all));
-  if (std::fclose(cells.release()) != 0) throw std::runtime_error(cells_path + ": cannot close");
+  cells.finish();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("sweep: %llu runs (%llu cells) in %.2f s on %d threads: %s, %s\n",
               static_cast<unsigned long long>(done), static_cast<unsigned long long>(sweep.cells()),
@@ -603,7 +758,7 @@ const Subcommand sweep_command(
           sub.add_option("--seeds", o->seeds, "Disturbance and noise seeds per start")
               ->check(CLI::Range(1, 1000000));
       o->given["--seed"] = sub.add_option("--seed", o->seed, "Seed of the starts and the run seeds")
-                               ->check(CLI::NonNegativeNumber);
+                               ->check(whole_in(0, std::numeric_limits<long long>::max()));
       o->given["--max-phi"] = sub.add_option("--max-phi", o->max_phi, "Largest phi of a start")
                                   ->check(CLI::Range(0.0, 1.0));
       o->given["--tolerance"] = sub.add_option("--tolerance", o->tolerance,

@@ -2,10 +2,13 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cmath>
 #include <functional>
 #include <sstream>
 #include <string>
+#include <string_view>
+#include <system_error>
 
 namespace panservo {
 
@@ -40,6 +43,31 @@ inline CLI::Validator finite_in(double lo, double hi, bool open_lo = false) {
         return std::string();
       },
       desc.str());
+}
+
+// A whole number from `text` (all of it) into `out` when it lies in [lo, hi]: read as 64 bits
+// and range-checked before any narrowing, so 4294967297 is not 1. False otherwise.
+template <class Int>
+bool parse_whole(std::string_view text, long long lo, long long hi, Int& out) {
+  long long v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || text.empty() || v < lo || v > hi)
+    return false;
+  out = static_cast<Int>(v);
+  return true;
+}
+
+// A whole-number option's check on its text, before CLI11 converts it (which saturates
+// 18446744073709551616 to 2^63 - 1): a whole number in [lo, hi].
+inline CLI::Validator whole_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [=](std::string& text) {
+        long long v = 0;
+        if (parse_whole(text, lo, hi, v)) return std::string();
+        return "'" + text.substr(0, 40) + (text.size() > 40 ? "...'" : "'") +
+               " is not a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+      },
+      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
 struct Subcommand {

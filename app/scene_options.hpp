@@ -1,11 +1,13 @@
 // The options every scene-driven subcommand shares: --scene and --set.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "command.hpp"
 #include "panservo/scene/scene.hpp"
 
 namespace panservo {
@@ -29,7 +31,7 @@ struct SceneOptions {
     sub.add_option("--seed", seed,
                    "Seed of the scene's random disturbances and noise "
                    "(sim.seed); same scene and seed, same trace bytes")
-        ->check(CLI::NonNegativeNumber);
+        ->check(whole_in(0, std::numeric_limits<long long>::max()));
   }
   Scene load() const {
     std::vector<std::string> all = overrides;

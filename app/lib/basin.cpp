@@ -56,8 +56,8 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
   if (!finite_range(x0, x1)) throw SceneError("basin: the p1 range must be finite with LO < HI");
   if (!finite_range(y0, y1)) throw SceneError("basin: the p2 range must be finite with LO < HI");
   BasinMap map;
-  map.theta = std::isnan(spec.theta) ? base.initial.theta : spec.theta;
-  map.alpha = std::isnan(spec.alpha) ? base.initial.alpha : spec.alpha;
+  map.theta = spec.theta.value_or(base.initial.theta);
+  map.alpha = spec.alpha.value_or(base.initial.alpha);
   if (!std::isfinite(map.theta) || std::abs(map.theta) > 100 || !std::isfinite(map.alpha) ||
       std::abs(map.alpha) > 100)
     throw SceneError("basin: theta and alpha must be finite angles [rad], |angle| <= 100");
@@ -73,7 +73,7 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
   // The grid's starts: at rest, in V, phi <= max_phi; the others are not starts.
   SweepSpec sweep_spec;
   sweep_spec.tolerance = spec.tolerance;
-  sweep_spec.jobs = std::max(1, spec.jobs);
+  sweep_spec.jobs = spec.jobs;
   const auto points = static_cast<std::size_t>(nx * ny);
   std::vector<int> start_of(points, -1);
   for (std::size_t k = 0; k < points; ++k) {

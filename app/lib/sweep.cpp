@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <exception>
 #include <map>
 #include <mutex>
 #include <random>
+#include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "panservo/app/session.hpp"
@@ -53,8 +57,36 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
   if (spec_.shards < 1 || spec_.shard < 0 || spec_.shard >= spec_.shards)
     throw SceneError("--shard " + std::to_string(spec_.shard) + "/" + std::to_string(spec_.shards) +
                      ": K must be in 0..N-1");
-  if (spec_.jobs < 1) spec_.jobs = 1;
+  // The same checks whoever asks (the CLI, a sweep file, Python, basin).
+  if (!(spec_.max_phi >= 0 && spec_.max_phi <= 1))
+    throw SceneError("max_phi " + format_number(spec_.max_phi) + ": must be in [0, 1]");
+  if (!(spec_.tolerance >= 1e-6 && spec_.tolerance <= 10))
+    throw SceneError("tolerance " + format_number(spec_.tolerance) + ": must be in [1e-6, 10] m");
+  if (spec_.jobs < 1 || spec_.jobs > kMaxJobs)
+    throw SceneError("jobs " + std::to_string(spec_.jobs) + ": must be in [1, " +
+                     std::to_string(kMaxJobs) + "]");
+  for (std::size_t i = 0; i < spec_.axes.size(); ++i) {
+    const GridAxis& a = spec_.axes[i];
+    for (std::size_t j = 0; j < i; ++j)
+      if (spec_.axes[j].key == a.key)
+        throw SceneError("--grid " + truncated(a.spec) + ": " + a.key + " has an axis already (" +
+                         truncated(spec_.axes[j].spec) + "); give its values in one --grid");
+    // Every axis takes effect: the starts replace initial.*, the seeds sim.seed.
+    if (a.key.rfind("initial.", 0) == 0 && spec_.starts > 0)
+      throw SceneError("--grid " + truncated(a.spec) +
+                       ": the starts replace the scene's initial.*; a grid over " + a.key +
+                       " needs --starts 0");
+    if (a.key == "sim.seed") {
+      if (spec_.seeds > 1)
+        throw SceneError("--grid " + truncated(a.spec) + ": --seeds " +
+                         std::to_string(spec_.seeds) +
+                         " gives each run its own sim.seed; a grid "
+                         "over sim.seed needs --seeds 1");
+      seed_axis_ = true;
+    }
+  }
   cells_ = grid_cell_count(spec_.axes);
+  check_cells();
   scene_hash_ = scene_hash(base_);
   const std::uint64_t per_cell = static_cast<std::uint64_t>(std::max(spec_.starts, 1)) *
                                  static_cast<std::uint64_t>(spec_.seeds);
@@ -92,6 +124,34 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
     saturation_kinds_.emplace_back(kind);
 }
 
+void Sweep::check_cells() const {
+  // Each axis's values in this scene (a key of a section it has).
+  std::vector<GridAxis> geometry;  // the axes that move the goal, the start or V
+  for (const GridAxis& a : spec_.axes) {
+    Scene s = base_;
+    for (const double v : a.values)
+      if (const std::string why = set_param(s, a.key, v); !why.empty())
+        throw SceneError("--grid " + truncated(a.spec) + ": " + why);
+    for (const char* prefix : {"goal.", "initial.", "beacon.", "camera."})
+      if (a.key.rfind(prefix, 0) == 0) geometry.push_back(a);
+  }
+  // The goal (and the scene's own start) of every cell in V, as a scene file's must be.
+  const std::uint64_t n = grid_cell_count(geometry);
+  for (std::uint64_t c = 0; c < n; ++c) {
+    const Scene s = apply_grid_cell(base_, geometry, c);
+    const char* what = !in_visible_set(s.sensor, s.nf.z_goal) ? "the goal"
+                       : spec_.starts == 0 && !in_visible_set(s.sensor, s.initial.z())
+                           ? "the scene's start"
+                           : nullptr;
+    if (!what) continue;
+    std::string where;
+    for (const auto& [key, v] : grid_cell(geometry, c))
+      where += (where.empty() ? "" : ", ") + key + " = " + format_number(v);
+    throw SceneError("--grid: the cell with " + where + ": " + what +
+                     " is outside the visible set V (docs/model.md)");
+  }
+}
+
 // Upsilon2 depends on the NF and the sensor only: estimated once per distinct pair.
 double Sweep::upsilon2(const Scene& s) const {
   const std::array<double, 9> key = {s.sensor.h,
@@ -117,20 +177,29 @@ BodyState Sweep::start(int i) const {
   return starts_[static_cast<std::size_t>(i)];
 }
 
-RunMetrics Sweep::run(std::uint64_t r) const {
-  RunMetrics m;
-  m.run = r;
-  m.seed_index = static_cast<int>(r % static_cast<std::uint64_t>(spec_.seeds));
+Scene Sweep::scene_of(std::uint64_t r, RunMetrics* m) const {
+  RunMetrics local;
+  if (!m) m = &local;
+  m->run = r;
+  m->seed_index = static_cast<int>(r % static_cast<std::uint64_t>(spec_.seeds));
   const std::uint64_t rest = r / static_cast<std::uint64_t>(spec_.seeds);
   const std::uint64_t n_starts = starts_.size();
-  m.start = static_cast<int>(rest % n_starts);
-  m.cell = rest / n_starts;
-  m.seed =
-      spec_.seeds == 1 && spec_.starts == 0 ? base_.sim.seed : mix(spec_.seed ^ mix(r + 1)) >> 12;
-  Scene s = apply_grid_cell(base_, spec_.axes, m.cell);
-  s.initial = starts_[static_cast<std::size_t>(m.start)];
-  s.sim.seed = m.seed;
-  m.x0 = s.initial;
+  m->start = static_cast<int>(rest % n_starts);
+  m->cell = rest / n_starts;
+  Scene s = apply_grid_cell(base_, spec_.axes, m->cell);
+  // The scene's own start (and a grid over initial.*), or the sweep's start.
+  if (spec_.starts > 0) s.initial = starts_[static_cast<std::size_t>(m->start)];
+  // The scene's own seed (and a grid over sim.seed), or the run's.
+  if (!seed_axis_ && !(spec_.seeds == 1 && spec_.starts == 0))
+    s.sim.seed = mix(spec_.seed ^ mix(r + 1)) >> 12;
+  m->seed = s.sim.seed;
+  m->x0 = s.initial;
+  return s;
+}
+
+RunMetrics Sweep::run(std::uint64_t r) const {
+  RunMetrics m;
+  const Scene s = scene_of(r, &m);
   Session session(s, {}, upsilon2(s));
   Runner& run = session.runner();
   const double dt = session.control_dt();
@@ -190,35 +259,66 @@ std::uint64_t Sweep::shard_runs() const {
 
 void Sweep::run_all(const std::function<void(const RunMetrics&)>& row,
                     const std::atomic<bool>* stop, std::uint64_t skip) const {
-  // This shard's runs, in order; workers take the next index, results are handed out in order.
-  std::vector<std::uint64_t> mine;
-  for (std::uint64_t r = static_cast<std::uint64_t>(spec_.shard) +
-                         skip * static_cast<std::uint64_t>(spec_.shards);
-       r < runs_; r += static_cast<std::uint64_t>(spec_.shards))
-    mine.push_back(r);
-  std::vector<RunMetrics> done(mine.size());
-  std::vector<char> ready(mine.size(), 0);
-  std::size_t next = 0, written = 0;
+  // This shard's runs from the `skip`-th on, in order: workers take the next index, at most
+  // `window` ahead of the first one not yet handed out, so memory does not grow with the run
+  // count; results are handed out in order. The first exception of any worker (a failed write
+  // in `row`, a thread that cannot start) stops the others and is rethrown here.
+  const auto n = static_cast<std::uint64_t>(spec_.shards);
+  const std::uint64_t first = static_cast<std::uint64_t>(spec_.shard) + skip * n;
+  const std::uint64_t count = first < runs_ ? (runs_ - first + n - 1) / n : 0;
+  const auto threads = static_cast<int>(std::min<std::uint64_t>(
+      static_cast<std::uint64_t>(spec_.jobs), std::max<std::uint64_t>(count, 1)));
+  const std::uint64_t window = 4 * static_cast<std::uint64_t>(threads);
+  std::map<std::uint64_t, RunMetrics> done;  // finished, waiting for an earlier one
+  std::uint64_t next = 0, written = 0;
+  std::exception_ptr failure;
   std::mutex mu;
+  std::condition_variable cv;
+  const auto halted = [&] { return failure || (stop && stop->load()); };
+  const auto fail = [&](std::exception_ptr e) {
+    std::lock_guard lock(mu);
+    if (!failure) failure = std::move(e);
+    cv.notify_all();
+  };
   auto work = [&] {
-    for (;;) {
-      std::size_t i;
-      {
+    try {
+      for (;;) {
+        std::uint64_t i;
+        {
+          std::unique_lock lock(mu);
+          // `stop` is set by a signal handler, which cannot notify: looked at every 50 ms.
+          while (!halted() && next < count && next >= written + window)
+            cv.wait_for(lock, std::chrono::milliseconds(50));
+          if (halted() || next >= count) return;
+          i = next++;
+        }
+        RunMetrics m = run(first + i * n);
         std::lock_guard lock(mu);
-        if (next >= mine.size() || (stop && stop->load())) return;
-        i = next++;
+        if (failure) return;
+        done.emplace(i, std::move(m));
+        for (auto it = done.begin(); it != done.end() && it->first == written;
+             it = done.erase(it), ++written)
+          row(it->second);
+        cv.notify_all();
       }
-      RunMetrics m = run(mine[i]);
-      std::lock_guard lock(mu);
-      done[i] = m;
-      ready[i] = 1;
-      for (; written < mine.size() && ready[written]; ++written) row(done[written]);
+    } catch (...) {
+      fail(std::current_exception());
     }
   };
   std::vector<std::thread> pool;
-  for (int j = 1; j < spec_.jobs; ++j) pool.emplace_back(work);
+  for (int j = 1; j < threads; ++j) {
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error& e) {
+      fail(std::make_exception_ptr(
+          std::runtime_error("cannot start thread " + std::to_string(j + 1) + " of " +
+                             std::to_string(threads) + " (" + e.what() + "): ask for fewer jobs")));
+      break;
+    }
+  }
   work();
   for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
 }
 
 // ",v1,v2,...": the cell's grid values (a choice by its name).
@@ -249,13 +349,25 @@ std::string Sweep::runs_header() const {
   return h;
 }
 
-std::string Sweep::runs_row(const RunMetrics& m) const {
+// A row's first columns, which say which run it is: run,cell,grid values,start,pose,seed.
+std::string Sweep::identity_row(const RunMetrics& m) const {
   std::string r = std::to_string(m.run);
   add_cell(r, std::to_string(m.cell));
   r += cell_values(spec_.axes, m.cell);
   add_cell(r, std::to_string(m.start));
   for (double v : {m.x0.p1, m.x0.p2, m.x0.theta, m.x0.alpha}) add_cell(r, format_number(v));
   add_cell(r, std::to_string(m.seed));
+  return r;
+}
+
+std::string Sweep::run_identity(std::uint64_t r) const {
+  RunMetrics m;
+  scene_of(r, &m);
+  return identity_row(m);
+}
+
+std::string Sweep::runs_row(const RunMetrics& m) const {
+  std::string r = identity_row(m);
   add_cell(r, m.converged ? "1" : "0");
   for (double v : {m.settling_time, m.final_error, m.final_alpha_error, m.max_phi, m.max_eta_rise})
     add_cell(r, format_number(v));

@@ -32,8 +32,9 @@ namespace {
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+// 0: every core; any other number as given (the study refuses what is outside [1, kMaxJobs]).
 int all_cores(int jobs) {
-  return jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return jobs != 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 // Runs `work(stop)` on a thread of its own with the GIL released, so other Python threads run
@@ -203,6 +204,7 @@ py::tuple simulate(const Scene& scene, const std::string& robot) {
       run.step();
     }
     run.finish();
+    session.backend().finish();
     const auto t2 = std::chrono::steady_clock::now();
     setup = std::chrono::duration<double>(t1 - t0).count();
     wall = std::chrono::duration<double>(t2 - t1).count();
@@ -377,7 +379,8 @@ py::tuple sweep(const Scene& base, const std::vector<std::string>& grid, int sta
 }
 
 py::dict basin(const Scene& base, int nx, int ny, double x0, double x1, double y0, double y1,
-               double theta, double alpha, double max_phi, double tolerance, int jobs) {
+               std::optional<double> theta, std::optional<double> alpha, double max_phi,
+               double tolerance, int jobs) {
   BasinSpec spec{nx, ny, x0, x1, y0, y1, theta, alpha, max_phi, tolerance, all_cores(jobs)};
   BasinMap map;
   run_released([&](const std::atomic<bool>& stop) { map = compute_basin(base, spec, {}, &stop); });

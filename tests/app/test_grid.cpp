@@ -2,10 +2,15 @@
 // refusal naming the spec.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "minimal_scene.hpp"
+#include "panservo/app/sweep.hpp"
 #include "panservo/scene/grid.hpp"
+#include "panservo/scene/section.hpp"
 
 namespace panservo {
 namespace {
@@ -72,6 +77,59 @@ TEST(Grid, RefusalsNameTheSpecAndWhy) {
             "--grid nf.kind=new,best: 'best': must be one of \"new\", \"kr\"");
   EXPECT_EQ(refusal("controller.k0=1,x"), "--grid controller.k0=1,x: 'x' is not a number");
   EXPECT_NE(refusal("controller.k0"), "(accepted)");
+}
+
+// A grid axis takes effect or is refused: for every key a grid accepts, each run's scene has the
+// grid's value (sim.seed and initial.* too, which the seeds and starts otherwise set).
+TEST(Grid, EveryKeyAGridAcceptsTakesEffect) {
+  const Scene base = parse_scene(default_scene_text(), "default.toml");
+  int accepted = 0, refused = 0;
+  for (const ParamRef& ref : all_params()) {
+    const ParamInfo& info = ref.info();
+    if (!info.scalar() || info.key.find("[]") != std::string_view::npos) continue;
+    const std::string key(info.key);
+    // Two values the table accepts, other than each other.
+    std::vector<double> values;
+    const double def = get_param(base, key).value_or(info.def);
+    for (const double v : {def, def + 1, def * 1.1 + 0.01, def * 0.9, def - 1, 0.5, 1.0, 0.0}) {
+      const double x = info.type == ParamType::real ? v : std::round(v);
+      if (info.check(x).empty() && std::find(values.begin(), values.end(), x) == values.end())
+        values.push_back(x);
+    }
+    if (info.type == ParamType::choice) values = {0, static_cast<double>(info.choices.size() - 1)};
+    if (values.size() < 2 || values[0] == values[1]) continue;
+    std::string spec = key + "=";
+    for (std::size_t i = 0; i < 2; ++i) {
+      if (i) spec += ",";
+      spec += info.type == ParamType::choice
+                  ? std::string(info.choices[static_cast<std::size_t>(values[i])])
+                  : format_number(values[i]);
+    }
+    SweepSpec sp;
+    sp.axes.push_back(parse_grid_axis(spec));
+    try {
+      const Sweep sweep(base, sp);
+      ++accepted;
+      for (std::uint64_t r = 0; r < sweep.runs(); ++r) {
+        const Scene s = sweep.scene_of(r);
+        EXPECT_EQ(get_param(s, key), sp.axes[0].values[r]) << spec << " run " << r;
+      }
+    } catch (const SceneError& e) {
+      ++refused;
+      EXPECT_NE(std::string(e.what()).find("--grid"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(accepted, 40) << refused << " refused";
+  // The seeds and starts would override these: with --seeds 1 and --starts 0 they take effect,
+  // else they are refused.
+  SweepSpec seeds;
+  seeds.axes = {parse_grid_axis("sim.seed=7,8")};
+  seeds.seeds = 2;
+  EXPECT_THROW(Sweep(base, seeds), SceneError);
+  SweepSpec starts;
+  starts.axes = {parse_grid_axis("initial.theta=1,2")};
+  starts.starts = 2;
+  EXPECT_THROW(Sweep(base, starts), SceneError);
 }
 
 }  // namespace

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "common/process.hpp"
+#include "common/small_fs.hpp"
+#include "panservo/scene/grid.hpp"
 
 namespace panservo {
 namespace {
@@ -174,6 +176,35 @@ TEST(Sweep, BadInputIsRefusedBeforeAnythingIsWritten) {
     EXPECT_EQ(r.status, 2) << bad << "\n" << r.out;
     EXPECT_FALSE(fs::exists(d + "/runs.csv")) << bad;
   }
+  // What would have run something else than asked: refused with what is wrong.
+  struct Case {
+    std::string args, says;
+  };
+  const Case cases[] = {
+      {" --grid controller.k0=1:2:2 --grid controller.k0=3:4:2",
+       "controller.k0 has an axis already (controller.k0=1:2:2)"},
+      {" --grid sim.seed=1,2,3 --seeds 2", "a grid over sim.seed needs --seeds 1"},
+      {" --grid initial.theta=1,2 --starts 2", "a grid over initial.theta needs --starts 0"},
+      {" --grid goal.alpha=0,3", "the cell with goal.alpha = 3: the goal is outside the visible"},
+      {" --grid camera.half_fov_deg=45,5",
+       "the cell with camera.half_fov_deg = 5: the goal is outside the visible"},
+      {" --shard 0/4294967297", "--shard 0/4294967297: expected K/N with 0 <= K < N <= 1000000"},
+      {" --shard 0/1000000000000", "--shard 0/1000000000000: expected K/N"},
+      {" --shard 4294967296/2", "--shard 4294967296/2: expected K/N"},
+      {" --shard -1/2", "--shard -1/2: expected K/N"},
+      {" --tolerance nan", "tolerance nan: must be in [1e-6, 10] m"},
+      {" --max-phi nan", "max_phi nan: must be in [0, 1]"},
+      {" --starts 4294967297", "--starts"},
+      {" --jobs 4294967297", "--jobs"},
+      {" --seed 18446744073709551616", "is not a whole number in [0, 9223372036854775807]"},
+      {" --seed -1", "is not a whole number"},
+  };
+  for (const Case& c : cases) {
+    const test::CmdRun r = panservo("sweep --scene " + kScene + c.args + " --out " + d);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.says), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(d + "/runs.csv")) << c.args;
+  }
   // An earlier sweep's rows are not written over.
   ASSERT_EQ(panservo("sweep --scene " + kScene + " --out " + d).status, 0);
   const std::string before = slurp(d + "/runs.csv");
@@ -232,6 +263,181 @@ TEST(Sweep, InterruptedSweepKeepsCompleteRows) {
                " --resume");
   EXPECT_EQ(other.status, 2) << other.out;
   EXPECT_NE(other.out.find("holds another sweep"), std::string::npos) << other.out;
+}
+
+// A sweep that cannot write (a full 48 KiB file system) on two threads: every worker stops, the
+// message says why, exit 1; runs.csv keeps whole rows only. Not std::terminate (exit 134).
+TEST(Sweep, AFullDiskStopsEveryWorkerAndKeepsWholeRows) {
+  const test::SmallFs small(fresh("sweep_small_fs"), "48k");
+  if (!small.mounted()) GTEST_SKIP() << small.kWhyNot;
+  for (const char* jobs : {"2", "1"}) {
+    const std::string d = small.dir() + "/j" + jobs;
+    const test::CmdRun r = panservo("sweep --scene " + kScene +
+                                    " --set sim.duration=1 --grid controller.k0=1:8:2000 --jobs " +
+                                    jobs + " --out " + d);
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find(": cannot write: No space left on device"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("runs.csv keeps "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("complete rows (--resume continues)"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("terminate"), std::string::npos) << r.out;
+    const std::string runs = slurp(d + "/runs.csv");
+    ASSERT_FALSE(runs.empty());
+    EXPECT_EQ(runs.back(), '\n') << "a row cut in half";
+    const std::vector<std::string> rows = lines(runs);
+    EXPECT_GT(rows.size(), 10u);
+    EXPECT_LT(rows.size(), 2001u);
+    const auto commas = [](const std::string& x) { return std::count(x.begin(), x.end(), ','); };
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      EXPECT_EQ(commas(rows[i]), commas(rows[0])) << rows[i];
+      EXPECT_EQ(rows[i].rfind(std::to_string(i - 1) + ",", 0), 0u) << rows[i];
+    }
+    EXPECT_FALSE(fs::exists(d + "/cells.csv"));
+    EXPECT_FALSE(fs::exists(d + "/cells.csv.part"));
+    // As many rows as it says it keeps.
+    EXPECT_NE(r.out.find("keeps " + std::to_string(rows.size() - 1) + " complete rows"),
+              std::string::npos)
+        << r.out;
+  }
+}
+
+// Threads that cannot be made (1024 asked under a 400 MB address-space limit: their stacks do
+// not fit) are a clear runtime failure, exit 1, not std::terminate.
+TEST(Sweep, AThreadThatCannotStartIsAnError) {
+  const std::string d = fresh("sweep_ulimit");
+  const test::CmdRun r = test::run_command(
+      "ulimit -v 400000; exec " + std::string(PANSERVO_BINARY_DIR) + "/panservo sweep --scene " +
+      kScene + " --set sim.duration=1 --grid controller.k0=1:8:4000 --jobs 1024 --out " + d);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("cannot start thread"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ask for fewer jobs"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("terminate"), std::string::npos) << r.out;
+}
+
+// A sweep of 10^7 runs starts at once, in bounded memory (rows streamed, cells written as they
+// end): its peak resident size after the first rows is far below the 2 GB that holding every
+// run took; then Ctrl-C.
+TEST(Sweep, MemoryDoesNotGrowWithTheRunCount) {
+  const std::string d = fresh("sweep_1e7"), log = d + ".log";
+  const pid_t pid = test::spawn_process(
+      {std::string(PANSERVO_BINARY_DIR) + "/panservo", "sweep", "--scene", kScene, "--set",
+       "sim.duration=0.5", "--grid", "controller.k0=1:8:1000000", "--grid", "controller.k1=1:4:10",
+       "--jobs", "2", "--out", d},
+      log);
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (lines(slurp(d + "/runs.csv")).size() < 50 && std::chrono::steady_clock::now() < deadline &&
+         waitpid(pid, nullptr, WNOHANG) == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  long peak_kb = -1;
+  {
+    std::istringstream status(slurp("/proc/" + std::to_string(pid) + "/status"));
+    for (std::string l; std::getline(status, l);)
+      if (l.rfind("VmHWM:", 0) == 0) peak_kb = std::stol(l.substr(6));
+  }
+  const int st = test::signal_and_wait(pid, SIGINT, std::chrono::seconds(60));
+  ASSERT_TRUE(WIFEXITED(st)) << slurp(log);
+  EXPECT_EQ(WEXITSTATUS(st), 130) << slurp(log);
+  EXPECT_GE(lines(slurp(d + "/runs.csv")).size(), 50u) << slurp(log);
+  ASSERT_GT(peak_kb, 0);
+  EXPECT_LT(peak_kb, 200 * 1024) << "peak resident " << peak_kb << " kB";
+  std::printf("1e7-run sweep: peak resident %ld kB after its first 50 rows\n", peak_kb);
+}
+
+// --resume and merge check every field that says which run a row is: an edited grid value, seed
+// or start pose, or another sweep's rows under a copied sweep.txt, are refused (exit 2); a CRLF
+// runs.csv (edited on Windows) is resumed.
+TEST(Sweep, KeptRowsMustBeTheirRuns) {
+  const std::string grid = " --grid controller.k0=1:8:3 --starts 3 --set sim.duration=2";
+  const std::string full = fresh("ident_full");
+  ASSERT_EQ(panservo("sweep --scene " + kScene + grid + " --out " + full).status, 0);
+  const std::vector<std::string> rows = lines(slurp(full + "/runs.csv"));
+  ASSERT_EQ(rows.size(), 10u);
+  // Run 3: cell 1 (k0 = 4.5), start 0 (in shard 1 of 2; start 0 is in both shards).
+  const auto edited = [&](std::size_t field, const std::string& value) {
+    std::vector<std::string> f = split_fields(rows[4], ',');
+    f[field] = value;
+    std::string r;
+    for (const std::string& x : f) r += (r.empty() ? "" : ",") + x;
+    return r;
+  };
+  struct Case {
+    std::string row, says;
+  };
+  const Case cases[] = {
+      {edited(2, "4"), "not run 3 of this sweep"},      // the grid value
+      {edited(1, "2"), "not run 3 of this sweep"},      // the cell
+      {edited(4, "0.1"), "not run 3 of this sweep"},    // the start pose
+      {edited(8, "12345"), "not run 3 of this sweep"},  // the seed
+  };
+  for (const Case& c : cases) {
+    const std::string d = fresh("ident_resume");
+    fs::create_directories(d);
+    fs::copy_file(full + "/sweep.txt", d + "/sweep.txt");
+    std::string kept;
+    for (std::size_t i = 0; i < 4; ++i) kept += rows[i] + "\n";
+    test::write_file(d + "/runs.csv", kept + c.row + "\n");
+    const test::CmdRun r = panservo("sweep --scene " + kScene + grid + " --out " + d + " --resume");
+    EXPECT_EQ(r.status, 2) << c.row << "\n" << r.out;
+    EXPECT_NE(r.out.find("runs.csv:5: " + c.says), std::string::npos) << r.out;
+  }
+  // CRLF: resumed, and the result is the uninterrupted sweep's bytes.
+  {
+    const std::string d = fresh("ident_crlf");
+    fs::create_directories(d);
+    std::string crlf;
+    for (std::size_t i = 0; i < 4; ++i) crlf += rows[i] + "\r\n";
+    std::string manifest = slurp(full + "/sweep.txt"), m;
+    for (const char ch : manifest) m += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
+    test::write_file(d + "/sweep.txt", m);
+    test::write_file(d + "/runs.csv", crlf);
+    const test::CmdRun r = panservo("sweep --scene " + kScene + grid + " --out " + d + " --resume");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_EQ(slurp(d + "/runs.csv"), slurp(full + "/runs.csv"));
+    EXPECT_EQ(slurp(d + "/cells.csv"), slurp(full + "/cells.csv"));
+  }
+  // merge: two shards, one edited, or another scene's rows under the first's sweep.txt.
+  std::vector<std::string> shard;
+  for (int k = 0; k < 2; ++k) {
+    shard.push_back(fresh("ident_shard" + std::to_string(k)));
+    ASSERT_EQ(panservo("sweep --scene " + kScene + grid + " --shard " + std::to_string(k) +
+                       "/2 --out " + shard.back())
+                  .status,
+              0);
+  }
+  const std::string other = fresh("ident_other");
+  ASSERT_EQ(panservo("sweep --scene " + kScene + grid +
+                     " --set 'goal.p=[0.2,-2.2]' --shard 1/2 --out " + other)
+                .status,
+            0);
+  const std::string good1 = slurp(shard[1] + "/runs.csv");
+  const std::vector<std::string> s1 = lines(good1);  // runs 1, 3, 5, 7
+  const auto shard1_with = [&](const std::string& row3) {
+    std::string text;
+    for (std::size_t i = 0; i < s1.size(); ++i) text += (i == 2 ? row3 : s1[i]) + "\n";
+    test::write_file(shard[1] + "/runs.csv", text);
+  };
+  const Case merges[] = {
+      {edited(2, "4"), "run 3: the row begins"},
+      {edited(4, "0.1"), "run 3: start 0 at"},
+      {edited(8, "12345"), "run 3: seed 12345 where the sweep's seed is"},
+  };
+  for (const Case& c : merges) {
+    shard1_with(c.row);
+    const std::string out = fresh("ident_merged");
+    const test::CmdRun r = panservo("sweep merge --out " + out + " " + shard[0] + " " + shard[1]);
+    EXPECT_EQ(r.status, 2) << c.row << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out + "/runs.csv"));
+  }
+  test::write_file(shard[1] + "/runs.csv", slurp(other + "/runs.csv"));
+  const test::CmdRun r =
+      panservo("sweep merge --out " + fresh("ident_merged") + " " + shard[0] + " " + shard[1]);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("rows of two sweeps"), std::string::npos) << r.out;
+  test::write_file(shard[1] + "/runs.csv", good1);
+  const test::CmdRun ok =
+      panservo("sweep merge --out " + fresh("ident_merged") + " " + shard[0] + " " + shard[1]);
+  EXPECT_EQ(ok.status, 0) << ok.out;
 }
 
 // On Box2D every tick's saturation is counted by kind; the kinds add up to the total.
@@ -372,7 +578,9 @@ TEST(Sweep, BasinMapCoversTheGrid) {
   EXPECT_LT(starts, 8 * 6) << "the grid's corners lie outside V";
   EXPECT_NE(r.out.find(std::to_string(starts) + " starts of 48"), std::string::npos) << r.out;
   EXPECT_GT(fs::file_size(d + "/basin.png"), 5000u);
-  for (const char* bad : {" --grid 1x5", " --grid 10", " --x 2:1", " --max-phi 2"}) {
+  for (const char* bad : {" --grid 1x5", " --grid 10", " --x 2:1", " --max-phi 2",
+                          " --grid 4294967298x2", " --grid 2x4294967298", " --grid 2x-4294967294",
+                          " --theta nan", " --alpha nan", " --theta inf", " --jobs 100000"}) {
     r = panservo("basin --scene " + kScene + bad + " --out " + d + "_bad");
     EXPECT_EQ(r.status, 2) << bad << "\n" << r.out;
     EXPECT_FALSE(fs::exists(d + "_bad")) << bad;

@@ -73,6 +73,14 @@ inline int signal_and_wait(pid_t pid, int sig, std::chrono::seconds timeout) {
   return st;
 }
 
+// Writes `text` to the file (made or replaced); false when it cannot.
+inline bool write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  return !out.fail();
+}
+
 inline std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream os;

@@ -251,6 +251,38 @@ def test_basin_equals_the_cli_map(tmp_path):
     assert np.isnan(b["settling_time"][~conv]).all()
 
 
+@pytest.mark.parametrize("args, says", [
+    ({"jobs": 100000}, r"jobs 100000: must be in \[1, 1024\]"),
+    ({"jobs": -1}, r"jobs -1: must be in \[1, 1024\]"),
+    ({"tolerance": 0}, r"tolerance 0: must be in \[1e-6, 10\]"),
+    ({"tolerance": float("nan")}, r"tolerance nan"),
+    ({"tolerance": -1}, r"tolerance -1"),
+    ({"max_phi": 2}, r"max_phi 2: must be in \[0, 1\]"),
+    ({"max_phi": float("nan")}, r"max_phi nan"),
+    ({"starts": 1.5}, r"starts = 1.5: expected a whole number"),
+    ({"seeds": 2.5}, r"seeds = 2.5: expected a whole number"),
+])
+def test_sweep_refuses_what_the_cli_refuses(args, says):
+    """The checks of panservo sweep, the same implementation: an exception, before any run."""
+    scene = panservo.load_scene(MODEL, overrides=["sim.duration=1"])
+    with pytest.raises(panservo.SceneError, match=says):
+        panservo.sweep(scene, grid={"controller.k0": [1, 2]}, **args)
+
+
+@pytest.mark.parametrize("args, says", [
+    ({"jobs": 100000}, r"jobs 100000: must be in \[1, 1024\]"),
+    ({"jobs": -1}, r"jobs -1"),
+    ({"theta": float("nan")}, r"theta and alpha must be finite"),
+    ({"alpha": float("inf")}, r"theta and alpha must be finite"),
+    ({"nx": 4294967298}, r"nx = 4294967298|incompatible function arguments"),
+    ({"nx": 2.5}, r"nx = 2.5: expected a whole number"),
+])
+def test_basin_refuses_what_the_cli_refuses(args, says):
+    scene = panservo.load_scene(MODEL, overrides=["sim.duration=1"])
+    with pytest.raises((panservo.SceneError, TypeError), match=says):
+        panservo.basin(scene, **{"nx": 3, "ny": 3, **args})
+
+
 # --- Examples ---------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("script", ["fig4.py", "levelsets.py"])

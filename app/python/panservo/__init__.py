@@ -11,6 +11,7 @@ Everything is computed by the same C++ core, scene layer and parameter table as 
 
 import csv as _csv
 import io as _io
+import operator as _operator
 
 import numpy as _np
 
@@ -294,6 +295,14 @@ def upsilon2(scene):
     return _panservo.upsilon2(_native(scene))
 
 
+def _whole(v, name):
+    """A whole number argument: an int (or numpy integer) as it is; 1.5 or "2" refused."""
+    try:
+        return _operator.index(v)
+    except TypeError:
+        raise SceneError(f"{name} = {v!r}: expected a whole number") from None
+
+
 def _axis_spec(key, values):
     if isinstance(values, str):
         return values if "=" in values else f"{key}={values}"
@@ -322,8 +331,9 @@ def sweep(scene, grid=None, starts=0, seeds=1, seed=0, max_phi=0.9, tolerance=0.
     `starts` random starts per cell (0: the scene's own start), `seeds` seeds per start;
     `jobs` threads (0: every core). The same values in the same order as the CLI's files."""
     specs = [_axis_spec(k, v) for k, v in (grid or {}).items()]
-    runs, cells = _panservo.sweep(_native(scene), specs, int(starts), int(seeds), int(seed),
-                                  float(max_phi), float(tolerance), int(jobs))
+    runs, cells = _panservo.sweep(_native(scene), specs, _whole(starts, "starts"),
+                                  _whole(seeds, "seeds"), _whole(seed, "seed"), float(max_phi),
+                                  float(tolerance), _whole(jobs, "jobs"))
     return SweepResult(runs, cells)
 
 
@@ -339,7 +349,8 @@ def basin(scene, nx=41, ny=31, x=None, y=None, theta=None, alpha=None, max_phi=1
     nan = float("nan")
     x0, x1 = x if x is not None else (nan, nan)
     y0, y1 = y if y is not None else (nan, nan)
-    return _panservo.basin(_native(scene), int(nx), int(ny), float(x0), float(x1), float(y0),
-                           float(y1), nan if theta is None else float(theta),
-                           nan if alpha is None else float(alpha), float(max_phi),
-                           float(tolerance), int(jobs))
+    return _panservo.basin(_native(scene), _whole(nx, "nx"), _whole(ny, "ny"), float(x0),
+                           float(x1), float(y0), float(y1),
+                           None if theta is None else float(theta),
+                           None if alpha is None else float(alpha), float(max_phi),
+                           float(tolerance), _whole(jobs, "jobs"))

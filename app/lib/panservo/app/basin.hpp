@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,10 @@ struct BasinSpec {
   int nx = 41, ny = 31;  // points along p1 and p2, each 2 to 1000
   // The ranges [m]; NaN: the goal's p1 +- 2, and from 3 m behind the goal to the goal.
   double x0 = NAN, x1 = NAN, y0 = NAN, y1 = NAN;
-  double theta = NAN, alpha = NAN;  // of every start [rad]; NaN: the scene's initial ones
-  double max_phi = 1.0;             // points with phi above this are not starts
-  double tolerance = 0.05;          // converged: the camera within this of the goal [m]
+  // Of every start [rad]; none: the scene's initial ones (a NaN is refused).
+  std::optional<double> theta, alpha;
+  double max_phi = 1.0;     // points with phi above this are not starts
+  double tolerance = 0.05;  // converged: the camera within this of the goal [m]
   int jobs = 1;
 };
 

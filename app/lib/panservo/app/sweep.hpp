@@ -23,6 +23,9 @@ std::uint64_t mix(std::uint64_t x);
 // certify's tables).
 std::string format_number(double v);
 
+// The most threads a sweep or basin map may ask for.
+inline constexpr int kMaxJobs = 1024;
+
 struct SweepSpec {
   std::vector<GridAxis> axes;
   int starts = 0;           // random starts per cell; 0: the scene's own start
@@ -57,7 +60,8 @@ struct RunMetrics {
 
 class Sweep {
  public:
-  // Throws SceneError when the grid, the starts or the shards are impossible.
+  // Throws SceneError when the grid, the starts, the shards, the tolerance, max_phi or the jobs
+  // are impossible: a key given twice, an axis the starts or seeds would override.
   Sweep(const Scene& base, const SweepSpec& spec);
 
   std::uint64_t cells() const { return cells_; }
@@ -66,6 +70,9 @@ class Sweep {
   std::uint64_t runs() const { return runs_; }
   // The start of index i: uniform over a box, at rest, in V with phi <= max_phi (docs).
   BodyState start(int i) const;
+  // Run r's scene: the base with its cell's grid values, its start and its seed; `m` (when
+  // given) gets the run's numbers (cell, start, seed, x0).
+  Scene scene_of(std::uint64_t r, RunMetrics* m = nullptr) const;
   // Runs one run (any thread).
   RunMetrics run(std::uint64_t r) const;
   // Runs this shard's runs on spec.jobs threads, but its first `skip` (done before: --resume);
@@ -77,12 +84,19 @@ class Sweep {
   // runs.csv: the header and one row.
   std::string runs_header() const;
   std::string runs_row(const RunMetrics& m) const;
+  // The first columns of run r's row, which say which run it is: run, cell, the grid values,
+  // start, the start pose, seed (what --resume checks a kept row against).
+  std::string run_identity(std::uint64_t r) const;
   // cells.csv from a whole sweep's runs (in run order).
   std::string cells_csv(const std::vector<RunMetrics>& all) const;
   // sweep.txt: what makes two shards parts of one sweep (all but `shard`), and the shard.
   std::string manifest() const;
 
  private:
+  // Throws SceneError unless every axis value fits this scene and every cell's goal (and the
+  // scene's own start) lies in V.
+  void check_cells() const;
+  std::string identity_row(const RunMetrics& m) const;
   double upsilon2(const Scene& s) const;
 
   Scene base_;
@@ -90,10 +104,14 @@ class Sweep {
   mutable std::mutex ups_mu_;
   mutable std::map<std::array<double, 9>, double> ups_;
   std::uint64_t cells_ = 0, runs_ = 0;
+  bool seed_axis_ = false;        // a grid axis over sim.seed
   std::uint64_t scene_hash_ = 0;  // of the base scene as written (write_scene)
   std::vector<BodyState> starts_;
   std::vector<std::string> saturation_kinds_;  // the base scene's back-end's
 };
+
+// ",v1,v2,...": cell `cell`'s grid values as runs.csv and cells.csv write them.
+std::string cell_values(const std::vector<GridAxis>& axes, std::uint64_t cell);
 
 // cells.csv of runs over `axes`.
 std::string cells_csv(const std::vector<GridAxis>& axes, const std::vector<RunMetrics>& all);
