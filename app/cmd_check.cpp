@@ -1,6 +1,9 @@
 // panservo check: a scene's run against a baseline of rendered frames (exact first, then a
 // tolerance) or of a trace (per column), with a report of what differs (docs/regression.md).
 // Exit 0: all match; 1: something differs; 2: bad usage or input; 3: the check could not run.
+#include <fcntl.h>
+#include <stdio.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -64,6 +67,50 @@ std::string beside(const std::string& p, const std::string& suffix) {
   fs::path q = fs::path(p).lexically_normal();
   if (q.filename().empty()) q = q.parent_path();
   return (q.parent_path() / (q.stem().string() + suffix)).string();
+}
+
+// Where an update makes the new baseline: beside the old one, on its file system.
+std::string updating_path(const std::string& p) {
+  fs::path q = fs::path(p).lexically_normal();
+  if (q.filename().empty()) q = q.parent_path();
+  return (q.parent_path() / (q.filename().string() + ".updating")).string();
+}
+
+// Removes a new baseline that was not made whole (a failed write, an exception).
+struct RemovedUnlessKept {
+  std::string path;
+  bool kept = false;
+  ~RemovedUnlessKept() {
+    std::error_code ec;
+    if (!kept) fs::remove_all(path, ec);
+  }
+};
+
+// Puts the folder `fresh`, made whole, in the place of the folder `target` in one step (the
+// two are exchanged); the files of the old one that are not a baseline's move across, the rest
+// goes.
+void swap_in(const std::string& fresh, const std::string& target) {
+  std::error_code ec;
+  if (!fs::is_directory(target, ec)) {
+    fs::remove(target, ec);  // an empty leftover
+    fs::rename(fresh, target);
+    return;
+  }
+  if (renameat2(AT_FDCWD, fresh.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) != 0) {
+    // A file system without the exchange: the old one aside, the new one in.
+    const std::string aside = fresh + ".old";
+    fs::remove_all(aside, ec);
+    fs::rename(target, aside);
+    fs::rename(fresh, target);
+    fs::rename(aside, fresh);
+  }
+  static const std::regex frame(R"(frame_\d+(_\d+)?\.png)");
+  for (const auto& e : fs::directory_iterator(fresh)) {
+    const std::string name = e.path().filename().string();
+    if (!std::regex_match(name, frame) && name != kManifestName)
+      fs::rename(e.path(), fs::path(target) / name);
+  }
+  fs::remove_all(fresh);
 }
 
 // Removes what an earlier check wrote into the report folder (only its own files).
@@ -183,19 +230,21 @@ int update_frames(const CheckOptions& o, const Scene& scene) {
   m.tolerance = m.tolerance.merged(cli);
   if (const std::string why = m.tolerance.check(); !why.empty()) throw Usage("--" + why);
 
-  render::ensure_writable_dir(o.baseline);
+  // The new baseline is made beside the old one and swapped in only when whole: a full disk
+  // or Ctrl-C leaves the old one as it was.
+  const std::string fresh = updating_path(o.baseline);
+  std::error_code ec;
+  fs::remove_all(fresh, ec);
+  RemovedUnlessKept partial{fresh};
+  render::ensure_writable_dir(fresh);
   const int last = static_cast<int>(n_frames) - 1;
   // The plots' time axis ends at the last frame, as when it is checked.
   RunFrames frames(scene, {m.width, m.height, m.view, std::max(last / fps, 1.0)});
   m.renderer = frames.context().renderer();
-  // Frames of an earlier baseline go: they would be taken for alternates.
-  static const std::regex old(R"(frame_\d+(_\d+)?\.png)");
-  for (const auto& e : fs::directory_iterator(o.baseline))
-    if (std::regex_match(e.path().filename().string(), old)) fs::remove(e.path());
 
   // Committed to users' repositories, so compressed harder than panservo render's frames.
   render::FrameWriter::Options wo;
-  wo.dir = o.baseline;
+  wo.dir = fresh;
   wo.width = m.width;
   wo.height = m.height;
   wo.compression_level = 6;
@@ -216,8 +265,10 @@ int update_frames(const CheckOptions& o, const Scene& scene) {
   }
   writer.finish();
   for (BaselineFrame& f : m.frames)
-    f.file_hash = render::file_hash((fs::path(o.baseline) / f.file).string());
-  write_text_file((fs::path(o.baseline) / kManifestName).string(), manifest_toml(m));
+    f.file_hash = render::file_hash((fs::path(fresh) / f.file).string());
+  write_text_file((fs::path(fresh) / kManifestName).string(), manifest_toml(m));
+  swap_in(fresh, o.baseline);
+  partial.kept = true;
   std::printf(
       "check: wrote the baseline %s: %d frames (%dx%d, view %s, t = 0 .. %s s at %g fps) "
       "and %s\n",
@@ -404,13 +455,18 @@ std::map<std::string, ColumnTolerance> trace_tolerances(const CheckOptions& o,
 
 int check_trace(const CheckOptions& o, const Scene& scene) {
   if (o.update) {
+    // Written beside the old baseline and renamed over it only when whole.
+    const std::string fresh = updating_path(o.baseline_trace);
+    RemovedUnlessKept partial{fresh};
     Session session(scene);
     {
-      CsvTraceWriter csv(o.baseline_trace, session.backend());
+      CsvTraceWriter csv(fresh, session.backend());
       session.runner().add_sink(&csv);
       session.run_to_end();
       csv.flush();
     }
+    fs::rename(fresh, o.baseline_trace);
+    partial.kept = true;
     std::printf("check: wrote the baseline trace %s (%.3f s)\n", o.baseline_trace.c_str(),
                 session.runner().time());
     return kExitOk;
@@ -460,8 +516,10 @@ int check_trace(const CheckOptions& o, const Scene& scene) {
     ColumnDiff d{name, 0, 0, 0, 0, 0};
     for (std::size_t i = 0; i < n_rows; ++i) {
       const double b = base.rows[i][c], a = run.rows[i][static_cast<std::size_t>(rc)];
+      // A non-finite value matches only the same one (inf - inf is no difference to bound).
       const bool same = (std::isnan(a) && std::isnan(b)) || a == b ||
-                        std::fabs(a - b) <= tol.abs + tol.rel * std::fabs(b);
+                        (std::isfinite(a) && std::isfinite(b) &&
+                         std::fabs(a - b) <= tol.abs + tol.rel * std::fabs(b));
       if (same) continue;
       if (d.rows++ == 0) {
         d.first_row = i;

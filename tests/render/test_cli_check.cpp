@@ -3,12 +3,17 @@
 // refusals (exit 2) of bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <string>
+#include <thread>
 
 #include "common/process.hpp"
+#include "common/small_fs.hpp"
 #include "panservo/render/image_compare.hpp"
 
 namespace {
@@ -162,6 +167,59 @@ TEST(CheckCommand, TracesPassOnARerunAndFailNamingColumnAndTime) {
   EXPECT_NE(r.out.find("no column 'nosuch'"), std::string::npos) << r.out;
   r = panservo("check --baseline-trace " + (d / "missing.csv").string());
   EXPECT_EQ(r.status, 2) << r.out;
+  // A baseline of inf (or -inf) matches only inf, not every run (inf - x is no difference
+  // within a tolerance).
+  for (const char* value : {"inf", "-inf"}) {
+    std::istringstream in(panservo::test::slurp(trace));
+    std::string line, text;
+    std::getline(in, line);
+    text = line + "\n";
+    while (std::getline(in, line)) {
+      std::string row = line.substr(0, line.find(','));  // t
+      for (std::size_t c = std::count(line.begin(), line.end(), ','); c-- > 0;)
+        row += std::string(",") + value;
+      text += row + "\n";
+    }
+    const std::string allinf = (d / "allinf.csv").string();
+    ASSERT_TRUE(panservo::test::write_file(allinf, text));
+    r = panservo("check --baseline-trace " + allinf + " --set sim.duration=3 --tolerance '*=1:1'");
+    EXPECT_EQ(r.status, 1) << value << "\n" << r.out;
+    EXPECT_NE(r.out.find("the trace differs"), std::string::npos) << r.out;
+  }
+}
+
+// check --update makes the new baseline beside the old one and swaps it in only when whole: a
+// full disk (a real small tmpfs) or Ctrl-C midway leave the old baseline, which still passes.
+TEST(CheckCommand, AnUpdateThatFailsLeavesTheOldBaseline) {
+  const fs::path d = scratch("update_fails");
+  const panservo::test::SmallFs small((d / "fs").string(), "1m");
+  if (!small.mounted()) GTEST_SKIP() << small.kWhyNot;
+  const std::string b = small.dir() + "/base";
+  CmdRun r = panservo("check --update --baseline " + b + " --fps 1 --duration 2 --size 320x180");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string manifest = panservo::test::slurp(b + "/baseline.toml");
+  // Too large for what is left: the disk fills.
+  r = panservo("check --update --baseline " + b + " --fps 10 --duration 10 --size 1280x720");
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_EQ(panservo::test::slurp(b + "/baseline.toml"), manifest);
+  EXPECT_FALSE(fs::exists(b + ".updating")) << "the partial baseline stays behind";
+  r = panservo("check --baseline " + b);
+  EXPECT_EQ(r.status, 0) << r.out;
+  // Ctrl-C while the frames are written.
+  const std::string log = (d / "sigint.log").string();
+  const pid_t pid = panservo::test::spawn_process(
+      {std::string(PANSERVO_BINARY_DIR) + "/panservo", "check", "--update", "--baseline", b,
+       "--fps", "30", "--duration", "20", "--size", "160x90"},
+      log);
+  ASSERT_GT(pid, 0);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(b + ".updating/frame_00003.png") && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const int st = panservo::test::signal_and_wait(pid, SIGINT, std::chrono::seconds(60));
+  EXPECT_NE(st, 0) << panservo::test::slurp(log);
+  EXPECT_EQ(panservo::test::slurp(b + "/baseline.toml"), manifest);
+  r = panservo("check --baseline " + b);
+  EXPECT_EQ(r.status, 0) << r.out;
 }
 
 // The comparison itself: an anti-aliased line moved by one pixel fails the default tolerance
