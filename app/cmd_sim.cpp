@@ -41,6 +41,8 @@ int run_sim(const SceneOptions& opts, const std::string& trace_path, const std::
        ++i)
     run.step();
   run.finish();
+  if (csv) csv->flush();  // the trace whole before a recording's failure is reported
+  session.backend().finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (csv) csv->flush();
 

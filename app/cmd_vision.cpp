@@ -23,7 +23,7 @@ namespace {
 struct BoardOptions {
   SceneOptions scene;
   std::string out;
-  double dpi = 300;
+  double dpi = 0;  // 0: the most up to 300 that a PNG of the board allows
 };
 
 struct FrameOptions {
@@ -71,7 +71,10 @@ const Subcommand kVision(
           "board", "Write the beacon of the scene's vision.family, ids and marker size");
       o->scene.add_to(*board, false);
       board->add_option("--out", o->out, "beacon.png or beacon.pdf (vector, to scale)")->required();
-      board->add_option("--dpi", o->dpi, "PNG resolution [dots per inch]")
+      board
+          ->add_option("--dpi", o->dpi,
+                       "PNG resolution [dots per inch] (default: 300, or less when the board "
+                       "would exceed 30000 pixels)")
           ->check(finite_in(10, 2400));
       auto fo = std::make_shared<FrameOptions>();
       CLI::App* frame = sub.add_subcommand(

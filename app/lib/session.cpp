@@ -61,6 +61,7 @@ void Session::check_bounds(bool with_trace) const {
 void Session::run_to_end() {
   for (std::int64_t i = runner_.stats().ticks; i < ticks_; ++i) runner_.step();
   runner_.finish();
+  backend().finish();
 }
 
 GoalError goal_error(const Scene& s, const BodyState& x) {

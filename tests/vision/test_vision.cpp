@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "common/process.hpp"
+#include "common/small_fs.hpp"
 #include "panservo/app/session.hpp"
 #include "panservo/scene/scene.hpp"
 #include "panservo/vision/vision.hpp"
@@ -304,6 +305,11 @@ TEST(VisionCli, BadInputIsRefusedNamingIt) {
   expect_refused("--set sensor.kind=camera --set sensor.source=" + not_video,
                  "cannot open the video source");
   expect_refused("--set sensor.kind=camera", "needs sensor.source");
+  // A device number, as docs/vision.md writes it (no camera here: it does not open), and one
+  // too large for a device.
+  expect_refused("--set sensor.kind=camera --set sensor.source=0", "the video source '0'");
+  expect_refused("--set sensor.kind=camera --set sensor.source=99999999999999999999",
+                 "sensor.source = 99999999999999999999: a device number is 0 to 9999");
   expect_refused("--set vision.family=36h12", "vision.family");
   expect_refused("--set vision.id3=1", "vision.id3 = 1: the same id as vision.id2");
   expect_refused("--set vision.family=16h5 --set vision.id3=40", "has ids 0..29");
@@ -439,6 +445,44 @@ TEST(VisionCli, BoardIsPrintedToScale) {
   EXPECT_NE(text.find("%%EOF"), std::string::npos);
   EXPECT_NE(text.find(" re f"), std::string::npos);
   EXPECT_EQ(panservo("vision board --out beacon.jpg").status, 2);
+  // The default dpi gives a PNG of the 2.6 m board; a --dpi that does not is refused (exit 2)
+  // with the most that fits, before anything is written.
+  const std::string def = ::testing::TempDir() + "beacon_default.png";
+  const test::CmdRun d = panservo("vision board --scene " + kScenes + "vision.toml --out " + def);
+  ASSERT_EQ(d.status, 0) << d.out;
+  const cv::Mat di = cv::imread(def, cv::IMREAD_GRAYSCALE);
+  EXPECT_GT(di.cols, 20000);
+  EXPECT_LE(di.cols, 30000);
+  const std::string big = ::testing::TempDir() + "beacon_300.png";
+  std::remove(big.c_str());
+  const test::CmdRun b =
+      panservo("vision board --scene " + kScenes + "vision.toml --dpi 300 --out " + big);
+  EXPECT_EQ(b.status, 2) << b.out;
+  EXPECT_NE(b.out.find("--dpi 300: the board would be 30709x7087 pixels"), std::string::npos)
+      << b.out;
+  EXPECT_NE(b.out.find("choose at most 293 dpi"), std::string::npos) << b.out;
+  EXPECT_FALSE(std::ifstream(big).good());
+}
+
+// A recording that does not reach the disk whole (a 256 KiB tmpfs) fails the run (exit 1) naming
+// it; not exit 0 with 5 of 150 frames.
+TEST(VisionCli, ARecordingOnAFullDiskFailsTheRun) {
+  const test::SmallFs small(::testing::TempDir() + "vision_small_fs", "256k");
+  if (!small.mounted()) GTEST_SKIP() << small.kWhyNot;
+  const std::string video = small.dir() + "/run.avi", trace = ::testing::TempDir() + "vr.csv";
+  const test::CmdRun r = panservo("sim --scene " + kScenes +
+                                  "vision.toml --set sim.duration=5 --set vision.record=" + video +
+                                  " --trace " + trace);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("vision.record: the recording " + video + " was not written whole"),
+            std::string::npos)
+      << r.out;
+  // The trace (on another disk) is whole.
+  std::ifstream in(trace);
+  std::string line, last;
+  int rows = 0;
+  while (std::getline(in, line)) last = line, ++rows;
+  EXPECT_EQ(rows, 502) << last;
 }
 
 // The camera view: the frame with the detections drawn, valid or not.

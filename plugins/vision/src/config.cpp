@@ -247,9 +247,11 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
   const Kind kind = static_cast<Kind>(c.kind);
   if (kind == Kind::camera && c.source.empty())
     r.fail("sensor.kind", "a camera needs sensor.source (a device or a video file)");
-  if (kind == Kind::camera && !std::all_of(c.source.begin(), c.source.end(), ::isdigit) &&
-      !std::filesystem::exists(c.source))
+  const bool number = std::all_of(c.source.begin(), c.source.end(), ::isdigit);
+  if (kind == Kind::camera && !number && !std::filesystem::exists(c.source))
     r.fail("sensor.source", "no such device or file");
+  if (kind == Kind::camera && number && (c.source.size() > 4))
+    r.fail("sensor.source", "a device number is 0 to 9999 (/dev/videoN)");
   if (!c.record.empty() && kind != Kind::synthetic)
     r.fail("vision.record", "only the synthetic camera records");
   if (!c.calibration.empty()) {

@@ -19,6 +19,7 @@
 #endif
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -346,10 +347,35 @@ class CvEngine final : public Engine {
     if (!writer_.isOpened()) return;
     cv::cvtColor(frame_, bgr_, cv::COLOR_GRAY2BGR);
     writer_.write(bgr_);
+    ++recorded_;
+  }
+
+  std::string finish_recording() override {
+    if (!writer_.isOpened()) return {};
+    writer_.release();
+    // Read back: the container's frame count, and its last frame decoded.
+    cv::VideoCapture back(record_path_, cv::CAP_FFMPEG);
+    long readable = -1;
+    if (back.isOpened()) {
+      readable = static_cast<long>(back.get(cv::CAP_PROP_FRAME_COUNT));
+      cv::Mat last;
+      if (readable >= recorded_ && recorded_ > 0 &&
+          !(back.set(cv::CAP_PROP_POS_FRAMES, static_cast<double>(recorded_ - 1)) &&
+            back.read(last) && !last.empty()))
+        readable = recorded_ - 1;
+    }
+    if (readable >= recorded_) return {};
+    return "the recording " + record_path_ + " was not written whole (" +
+           (readable < 0 ? std::string("it does not open")
+                         : std::to_string(readable) + " of " + std::to_string(recorded_) +
+                               " frames readable") +
+           "; disk full?)";
   }
 
   void open_source(const std::string& source) {
     source_ = source;
+    // A source that does not open is said once, by the caller: not OpenCV's warnings.
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
     const bool number = !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
     // A camera through V4L2, a file through FFmpeg: not every back-end OpenCV can try (its
     // GStreamer probe of a file it cannot read leaks and prints pipeline errors).
@@ -366,6 +392,8 @@ class CvEngine final : public Engine {
     if (!writer_.open(path, cv::CAP_OPENCV_MJPEG, fourcc, fps, frame_.size(), true))
       throw std::runtime_error("cannot open the video " + path + " for writing (an .avi file)");
     writer_.set(cv::VIDEOWRITER_PROP_QUALITY, 100);
+    record_path_ = path;
+    recorded_ = 0;
   }
 
  private:
@@ -379,6 +407,8 @@ class CvEngine final : public Engine {
   int pad_ = 0;
   cv::VideoCapture cap_;
   cv::VideoWriter writer_;
+  std::string record_path_;
+  long recorded_ = 0;  // frames given to the recording
   std::string source_;
 };
 
@@ -481,6 +511,10 @@ void write_board(const std::string& path, const EngineSetup& s, double marker_si
   std::vector<cv::Mat> cells;
   for (int id : s.ids) cells.push_back(tag_cells_image(s.family, id));
   const bool pdf = path.size() >= 4 && path.compare(path.size() - 4, 4, ".pdf") == 0;
+  // The PNG's side is at most kMaxBoardPx: dpi 0 takes the most up to 300 that keeps to it.
+  constexpr int kMaxBoardPx = 30000;
+  const double fits = std::floor(kMaxBoardPx * 0.0254 / std::max(board_w, board_h));
+  if (!pdf && dpi <= 0) dpi = std::min(300.0, fits);
   const double unit = pdf ? 72.0 / 0.0254 : dpi / 0.0254;  // points or pixels per metre
   std::vector<cv::Point2d> origin;
   for (int i = 0; i < 3; ++i)
@@ -489,9 +523,13 @@ void write_board(const std::string& path, const EngineSetup& s, double marker_si
   if (pdf) return write_pdf(path, cells, cell_m * unit, origin, board_w * unit, board_h * unit);
   const int w = static_cast<int>(std::lround(board_w * unit)),
             h = static_cast<int>(std::lround(board_h * unit));
-  if (w < 8 || h < 8 || w > 30000 || h > 30000)
-    throw std::runtime_error("the board would be " + std::to_string(w) + "x" + std::to_string(h) +
-                             " pixels; choose another --dpi");
+  if (w < 8 || h < 8 || w > kMaxBoardPx || h > kMaxBoardPx) {
+    std::ostringstream os;
+    os << "--dpi " << dpi << ": the board would be " << w << "x" << h << " pixels (at most "
+       << kMaxBoardPx << " on a side, at least 8): choose at most " << fits
+       << " dpi for this board, or a .pdf";
+    throw std::invalid_argument(os.str());  // a bad option, found before anything is written
+  }
   cv::Mat img(h, w, CV_8U, cv::Scalar(255));
   for (int i = 0; i < 3; ++i) {
     const int side = static_cast<int>(std::lround(marker_size_m * unit));

@@ -108,6 +108,12 @@ void VisionBackend::reset(const BodyState& start) {
   capture_due();
 }
 
+void VisionBackend::finish() {
+  inner_->finish();
+  if (const std::string why = engine_->finish_recording(); !why.empty())
+    throw std::runtime_error("vision.record: " + why);
+}
+
 void VisionBackend::advance(double dt, const Command& u, CommandSource* /*stages*/) {
   // No stages: an integrator that re-evaluated the controller would give it the exact y.
   inner_->advance(dt, u, nullptr);

@@ -50,6 +50,9 @@ class RobotBackend {
   virtual double time() const = 0;
   // Restarts at t = 0 from `start`.
   virtual void reset(const BodyState& start) = 0;
+  // The run is over: what the back-end wrote (a recording) is closed and checked; throws
+  // std::runtime_error naming it when it was not written whole.
+  virtual void finish() {}
 
   // Extra trace columns this back-end adds (slip, slab positions, link statistics).
   virtual int extra_count() const { return 0; }

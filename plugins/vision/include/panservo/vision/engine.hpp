@@ -75,6 +75,9 @@ class Engine {
   // Appends the current frame to the recording opened with record (a lossless-enough MJPG
   // AVI); no-op when none.
   virtual void record_frame() = 0;
+  // Closes the recording and reads it back: empty when it holds every frame given, else why
+  // not (a full disk: OpenCV's writer reports no write error).
+  virtual std::string finish_recording() = 0;
 };
 
 // What libpanservo_vision.so exports, looked up by load_engine. Every function throws
@@ -90,7 +93,8 @@ struct EngineApi {
   // image_height), as OpenCV's calibration tools write it.
   Intrinsics (*read_calibration)(const std::string& path) = nullptr;
   // The printable beacon: three tiles with their quiet zones at the feature spacing, to scale
-  // at `dpi`; PNG or PDF by the extension.
+  // at `dpi` (0: the most up to 300 within 30000 pixels a side); PNG or PDF by the extension.
+  // A dpi that makes the PNG too large or too small throws std::invalid_argument.
   void (*write_board)(const std::string& path, const EngineSetup& s, double marker_size_m,
                       double half_spacing_m, double dpi) = nullptr;
   // A camera frame (the Camera capability's) as a PNG with what detection found drawn on it:

@@ -76,6 +76,7 @@ class VisionBackend final : public RobotBackend, public Camera {
   BodyState state() const override { return inner_->state(); }
   double time() const override { return inner_->time(); }
   void reset(const BodyState& start) override;
+  void finish() override;
 
   int extra_count() const override { return inner_->extra_count() + kExtras; }
   const char* extra_name(int i) const override;
