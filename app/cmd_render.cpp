@@ -1,8 +1,11 @@
 // panservo render: draw a scene's run with no display (EGL, offscreen framebuffer) into a PNG
 // sequence paced by simulated time, one PNG (--at), and optionally a video (docs/rendering.md).
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -57,6 +60,14 @@ int run_render(const RenderOptions& o) {
     os << "--duration " << o.duration << " at --fps " << o.fps << " is " << frames_asked
        << " frames: at most " << kMaxFrames;
     return refuse(os.str());
+  }
+  if (!o.video.empty() && !single) {
+    std::string ext = std::filesystem::path(o.video).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext != ".mp4" && ext != ".avi")
+      return refuse("--video " + truncated(o.video) +
+                    ": the supported containers are .mp4 (mp4v) and .avi (MJPG)");
   }
   const Scene scene = o.scene.load();
   // The run to the last instant drawn: its trace is kept whole for the plots.

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
@@ -38,6 +39,8 @@ void* panservo_video_open(const char* path, double fps, int width, int height, c
                                        p.compare(p.size() - 4, 4, ".AVI") == 0);
     const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
                            : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+    // A refusal is said once, by the caller: not OpenCV's log of every back-end it tried.
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
     auto* v = new Video;
     v->path = p;
     if (!v->w.open(p, fourcc, fps, cv::Size(width, height), true)) {

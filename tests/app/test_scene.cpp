@@ -1,7 +1,13 @@
 // Scene loading: defaults, overrides, and every kind of refusal with file, line, key, value.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
 #include <string>
+#include <thread>
 
 #include "minimal_scene.hpp"
 #include "panservo/scene/scene.hpp"
@@ -88,6 +94,53 @@ TEST(Scene, StartOutsideTheVisibleSetIsRefusedWithItsImage) {
   const std::string side = refusal(kMinimal, {"initial.alpha=1.2"});
   EXPECT_NE(side.find("outside the field of view"), std::string::npos) << side;
   EXPECT_NE(refusal(kMinimal, {"goal.p=[0, 3]"}).find("the goal is outside"), std::string::npos);
+  // The --set that moved the goal or the start out of V is blamed, not the file's goal.p line.
+  const std::string alpha = refusal(kMinimal, {"goal.alpha=3"});
+  EXPECT_EQ(alpha.rfind("--set goal.alpha=3: goal.alpha = 3: the goal is outside", 0), 0u) << alpha;
+  const std::string fov = refusal(kMinimal, {"camera.half_fov_deg=5"});
+  EXPECT_EQ(fov.rfind("--set camera.half_fov_deg=5: camera.half_fov_deg = 5: the goal", 0), 0u)
+      << fov;
+  const std::string theta = refusal(kMinimal, {"initial.alpha=3"});
+  EXPECT_EQ(theta.rfind("--set initial.alpha=3: initial.alpha = 3: the start", 0), 0u) << theta;
+}
+
+// A scene read is bounded in size (16 MiB) and refuses devices and folders: /dev/zero was read
+// for ever (913 MB in 5 s).
+TEST(Scene, EndlessOrHugeScenesAreRefused) {
+  const auto says = [](const std::string& path) {
+    try {
+      (void)load_scene_file(path);
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(says("/dev/zero"), "/dev/zero: not a scene file (a folder or a device)");
+  EXPECT_EQ(says("/"), "/: not a scene file (a folder or a device)");
+  const std::string big = ::testing::TempDir() + "scene_17mib.toml";
+  {
+    std::ofstream out(big, std::ios::binary);
+    const std::string line(1000, '#');
+    for (int i = 0; i < 17 * 1100; ++i) out << line << "\n";
+  }
+  EXPECT_EQ(says(big), big + ": more than 16 MiB: not a scene file");
+  std::remove(big.c_str());
+  // A pipe that never ends: refused once 16 MiB came, not read for ever.
+  const std::string fifo = ::testing::TempDir() + "scene_fifo";
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  std::thread feeder([&] {
+    std::FILE* f = std::fopen(fifo.c_str(), "wb");
+    if (!f) return;
+    const std::string chunk(65536, '#');
+    while (std::fwrite(chunk.data(), 1, chunk.size(), f) == chunk.size()) {
+    }
+    std::fclose(f);
+  });
+  signal(SIGPIPE, SIG_IGN);
+  EXPECT_EQ(says(fifo), fifo + ": more than 16 MiB: not a scene file");
+  feeder.join();
+  std::remove(fifo.c_str());
 }
 
 // Key depth and line length are bounded before the TOML parser sees the text: a key of 50,000

@@ -109,11 +109,16 @@ TEST(RenderCommand, AbsurdTimesAndRatesAreRefused) {
                         Case{"--at -1", "--at: '-1' is outside [0, 1e+06]"},
                         Case{"--duration 10000", "is 300001 frames: at most 100000"},
                         Case{"--duration 200 --fps 1000", "is 200001 frames: at most 100000"},
-                        Case{"--at 1e6", "keeps 1e+08 trace rows"}}) {
+                        Case{"--at 1e6", "keeps 1e+08 trace rows"},
+                        Case{"--video x.webm",
+                             "--video x.webm: the supported containers are "
+                             ".mp4 (mp4v) and .avi (MJPG)"},
+                        Case{"--video x", "--video x: the supported containers are"}}) {
     const Result r = run(std::string("render ") + c.args + " --out " + out);
     EXPECT_EQ(r.status, 2) << c.args << ": " << r.output;
     EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << ": " << r.output;
     EXPECT_EQ(r.output.find("wrote"), std::string::npos) << c.args << ": " << r.output;
+    EXPECT_EQ(r.output.find("OpenCV"), std::string::npos) << c.args << ": " << r.output;
   }
   EXPECT_TRUE(fs::is_empty(out));
 }

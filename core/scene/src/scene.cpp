@@ -1,8 +1,11 @@
 #include "panservo/scene/scene.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 
 #include "document.hpp"
@@ -183,6 +186,10 @@ void apply_override(toml::table& root, const std::string& ov) {
   } catch (const toml::parse_error&) {
     parsed.insert("v", text);
   }
+  // A text key takes what follows '=' as its text: sensor.source=0 is the device "0".
+  if (const ParamInfo* p = schema_entry(key);
+      p && p->type == ParamType::text && !parsed.get("v")->is_string())
+    parsed.insert_or_assign("v", text);
   toml::table* t = &root;
   std::string_view rest = key;
   for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
@@ -238,12 +245,22 @@ void read_core(const SceneReader& r, SceneConfig& c) {
   // A plant may carry an argument: "serial:/dev/ttyUSB0@115200", "replay:run.csv".
   if (!find_backend(c.sim.plant.substr(0, c.sim.plant.find(':'))))
     r.fail("sim.plant", "unknown plant; known: " + backend_names());
+  // The goal and the start depend on several keys: a --set of one of them is what to blame.
+  const auto blamed = [&](std::initializer_list<std::string_view> keys) {
+    std::string_view key = *keys.begin();
+    for (const std::string& ov : r.scene().overrides)
+      for (const std::string_view k : keys)
+        if (ov.size() > k.size() && ov.compare(0, k.size(), k) == 0 && ov[k.size()] == '=') key = k;
+    return key;
+  };
   if (!in_visible_set(c.sensor, c.nf.z_goal))
-    r.fail("goal.p", "the goal is " + why_not_visible(c.sensor, c.nf.z_goal));
+    r.fail(blamed({"goal.p", "goal.alpha", "beacon.half_spacing", "camera.half_fov_deg"}),
+           "the goal is " + why_not_visible(c.sensor, c.nf.z_goal));
   const Vec3 z0 = c.initial.z();
   if (!in_visible_set(c.sensor, z0))
-    r.fail("initial.p", "the start (with initial.alpha = " + std::to_string(z0[2]) + ") is " +
-                            why_not_visible(c.sensor, z0));
+    r.fail(blamed({"initial.p", "initial.alpha", "beacon.half_spacing", "camera.half_fov_deg"}),
+           "the start (with initial.alpha = " + std::to_string(z0[2]) + ") is " +
+               why_not_visible(c.sensor, z0));
 }
 
 SceneConfig& core_slot(Scene& s) {
@@ -424,11 +441,29 @@ Scene parse_scene(std::string_view text, const std::string& source,
 }
 
 Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+  // Bounded in size and time: /dev/zero or a pipe that never ends is not read forever.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!ec && (fs::is_directory(st) || fs::is_character_file(st) || fs::is_block_file(st) ||
+              fs::is_socket(st)))
+    throw SceneError(path + ": not a scene file (a folder or a device)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open the scene file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scene(text.str(), path, overrides);
+  std::string text;
+  char chunk[65536];
+  const auto t0 = std::chrono::steady_clock::now();
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxSceneBytes)
+      throw SceneError(path + ": more than " + std::to_string(kMaxSceneBytes >> 20) +
+                       " MiB: not a scene file");
+    if (std::chrono::steady_clock::now() - t0 > kMaxSceneRead)
+      throw SceneError(path + ": still reading after " + std::to_string(kMaxSceneRead.count()) +
+                       " s: not a scene file");
+  }
+  if (in.bad()) throw SceneError(path + ": cannot read the scene file");
+  return parse_scene(text, path, overrides);
 }
 
 std::string truncated(std::string_view text, std::size_t n) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <any>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -30,6 +31,9 @@ class SceneError : public std::runtime_error {
 // at most this many characters. Beyond them the parser's recursion would overflow the stack.
 inline constexpr std::size_t kMaxKeyParts = 32;
 inline constexpr std::size_t kMaxSceneLine = 8192;
+// A scene file is read up to this size and for this long at most.
+inline constexpr std::size_t kMaxSceneBytes = std::size_t{16} << 20;
+inline constexpr std::chrono::seconds kMaxSceneRead{10};
 
 struct SceneDocument;  // the parsed TOML, with source lines (scene layer only)
 
