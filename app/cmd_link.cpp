@@ -18,15 +18,11 @@
 #include "panservo/core/params.hpp"
 #include "panservo/scene/trace.hpp"
 #include "scene_options.hpp"
+#include "stop_signal.hpp"
 
 namespace panservo {
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) {
-  g_stop = 1;
-}
 
 // The trace is flushed this often at least (wall time), so a crash loses at most this much
 // (plus one drain period of the writer thread).
@@ -169,8 +165,7 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
     bg = std::make_unique<BackgroundTrace>(trace_path, session.backend());
     session.runner().add_sink(bg.get());
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  StopSignal::install();
   std::signal(SIGPIPE, SIG_IGN);
 
   auto print_log = [&] {
@@ -180,7 +175,7 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
   Runner& r = session.runner();
   r.reset(scene.initial);
   std::vector<bool> done(changes.size(), false);
-  while (!g_stop && r.time() < duration) {
+  while (!StopSignal::requested() && r.time() < duration) {
     r.step();
     for (std::size_t i = 0; i < changes.size(); ++i) {
       if (done[i] || r.time() < changes[i].at) continue;
@@ -225,6 +220,25 @@ int run_link(const SceneOptions& so, const std::string& robot, double duration,
       st.cmd_latency_p99_all_us, st.cmd_latency_max_us,
       static_cast<unsigned long long>(st.meas_superseded),
       static_cast<unsigned long long>(bg ? bg->dropped() : 0));
+  // README.md's statuses, as for sim and render: a signal is 128 + its number; a link that
+  // never came up or a port that failed and stayed closed is a runtime failure.
+  if (StopSignal::requested()) {
+    std::fprintf(stderr, "panservo link: interrupted at t = %.3f s\n", r.time());
+    return StopSignal::exit_status();
+  }
+  if (!st.port_open) {
+    std::fprintf(stderr, "panservo link: the port failed during the run and did not reopen: %s\n",
+                 st.error.c_str());
+    return kExitRuntime;
+  }
+  if (!st.link_up && st.link_lost == 0) {
+    std::fprintf(stderr,
+                 "panservo link: the link never came up in %.2f s: no HELLO and measurements "
+                 "from the robot (%llu intact frames, %llu bytes received)\n",
+                 r.time(), static_cast<unsigned long long>(st.frames_rx),
+                 static_cast<unsigned long long>(st.bytes_rx));
+    return kExitRuntime;
+  }
   // Commands that were sent but not applied are a failure of the run (docs/link.md, "Link
   // faults"), whatever the rest says.
   if (st.link_faults > 0) {

@@ -304,17 +304,31 @@ class RobotThread {
   std::thread th_;
 };
 
-TEST(SerialBackend, DrivesARobotOverAPty) {
-  const Scene s = default_scene();
+// The "serial" back-end on the slave side of a pty driving a RobotThread on its master side,
+// with the default scene's controller in a Runner.
+struct HostOverPty {
+  Scene s = default_scene();
   Pty p = open_pty();
-  RobotThread robot(s, p.master);
-  SerialLinkConfig cfg;
-  cfg.path = p.path;
-  SerialBackend host(cfg, s.sensor);
-  ASSERT_TRUE(host.stats().port_open) << host.stats().error;
+  RobotThread robot{s, p.master};
+  SerialLinkConfig cfg = [this] {
+    SerialLinkConfig c;
+    c.path = p.path;
+    return c;
+  }();
+  SerialBackend host{cfg, s.sensor};
   Controller ctl = make_controller(s);
-  Runner r(host, ctl, cfg.period, 1);
-  r.reset(s.initial);
+  Runner r{host, ctl, cfg.period, 1};
+  HostOverPty() { r.reset(s.initial); }
+  ~HostOverPty() { ::close(p.slave); }
+};
+
+TEST(SerialBackend, DrivesARobotOverAPty) {
+  HostOverPty h;
+  RobotThread& robot = h.robot;
+  SerialBackend& host = h.host;
+  Controller& ctl = h.ctl;
+  Runner& r = h.r;
+  ASSERT_TRUE(host.stats().port_open) << host.stats().error;
   double phi0 = -1;
   while (r.time() < 3.0) {
     r.step();
@@ -398,7 +412,26 @@ TEST(SerialBackend, DrivesARobotOverAPty) {
   for (int i = 0; i < 40; ++i) r.step();
   EXPECT_FALSE(robot.estopped());  // the link-loss e-stop was released on reconnection
   EXPECT_EQ(r.last().out.status, Status::ok);
-  ::close(p.slave);
+}
+
+// A host that did not run for 300 ms (descheduled on a loaded machine, longer than the 100 ms
+// timeout) while the robot kept sending finds the measurements waiting in the port and keeps
+// the link: it reads its input before it judges the loss (docs/link.md, "A loaded host").
+TEST(SerialBackend, AHostThatDidNotRunFindsTheWaitingMeasurements) {
+  HostOverPty h;
+  SerialBackend& host = h.host;
+  Runner& r = h.r;
+  ASSERT_TRUE(host.stats().port_open) << host.stats().error;
+  while (!host.stats().link_up && r.time() < 10) r.step();
+  ASSERT_TRUE(host.stats().link_up);
+  for (int starved = 0; starved < 3; ++starved) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the host does not run
+    for (int i = 0; i < 20; ++i) r.step();
+    EXPECT_EQ(host.stats().link_lost, 0) << "stop " << starved;
+  }
+  EXPECT_TRUE(host.stats().link_up);
+  for (const auto& line : host.take_log())
+    EXPECT_EQ(line.find("link lost"), std::string::npos) << line;
 }
 
 TEST(Replay, PlaysATraceBackAndSeeks) {

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -23,6 +25,7 @@
 #include <vector>
 
 #include "common/process.hpp"
+#include "common/small_fs.hpp"
 #include "pty_cable.hpp"
 
 extern char** environ;
@@ -230,6 +233,17 @@ int rows_written(const std::string& path) {
   return std::max(0, count(slurp(path), "\n") - 1);
 }
 
+// emulate on one end of `cable`, then link (600 s, writing `trace`) on the other until it says
+// "link up"; logs NAME_emu.log and NAME_link.log. False when either did not get there.
+bool start_linked(panservo::test::PtyCable& cable, const std::string& name,
+                  const std::string& trace, Proc& emu, Proc& link) {
+  emu = spawn({"emulate", "--port", cable.a()}, tmp(name + "_emu.log"));
+  if (!wait_ready(emu)) return false;
+  link = spawn({"link", "--robot", "serial:" + cable.b(), "--duration", "600", "--trace", trace},
+               tmp(name + "_link.log"));
+  return wait_for_output(link, "link up");
+}
+
 double goal_distance(const Csv& c, std::size_t r) {
   return std::hypot(c.at(r, "p1") - 0.0, c.at(r, "p2") + 2.0);  // default scene goal (0, -2)
 }
@@ -371,12 +385,8 @@ TEST(Process, KeepsUpAt500Hz) {
 TEST(Process, LinkLostAndReconnected) {
   panservo::test::PtyCable cable;
   const std::string trace = tmp("ll_link.csv");
-  Proc emu = spawn({"emulate", "--port", cable.a()}, tmp("ll_emu1.log"));
-  ASSERT_TRUE(wait_ready(emu)) << slurp(emu.out);
-  Proc link =
-      spawn({"link", "--robot", "serial:" + cable.b(), "--duration", "600", "--trace", trace},
-            tmp("ll_link.log"));
-  ASSERT_TRUE(wait_for_output(link, "link up")) << slurp(link.out);
+  Proc emu, link;
+  ASSERT_TRUE(start_linked(cable, "ll", trace, emu, link)) << slurp(emu.out) << slurp(link.out);
   const int rows_up = rows_written(trace);
   ASSERT_TRUE(wait_until([&] { return rows_written(trace) >= rows_up + 50; })) << slurp(link.out);
   kill9(emu);  // the robot's program dies mid-run
@@ -390,7 +400,7 @@ TEST(Process, LinkLostAndReconnected) {
   ASSERT_TRUE(wait_for_output(link, "link up", 2)) << slurp(link.out);
   const int rows_back = rows_written(trace);
   ASSERT_TRUE(wait_until([&] { return rows_written(trace) >= rows_back + 50; }));
-  EXPECT_EQ(stop(link), 0) << slurp(link.out);
+  EXPECT_EQ(stop(link), 143) << slurp(link.out);  // SIGTERM, the trace whole
   EXPECT_EQ(stop(emu2), 0);
   const std::string log = slurp(link.out);
   EXPECT_EQ(count(log, "link lost at"), 1) << log;
@@ -420,6 +430,108 @@ TEST(Process, LinkLostAndReconnected) {
   EXPECT_EQ(c.at(c.rows.size() - 1, "link_lost"), 1);
   std::printf("link loss: noticed %.0f ms after the last measurement; down %.2f s\n",
               (t_lost - t_last_ok) * 1e3, t_back - t_lost);
+}
+
+// link's exit statuses (README.md, as for sim and render): a link that never came up (a silent
+// peer, or one that sends only garbage) or a port that failed mid-run and stayed closed is a
+// runtime failure (1), not 0 with "0 measurements/s"; SIGINT and SIGTERM are 130 and 143.
+TEST(Process, LinkStatusesSayWhatHappened) {
+  {
+    panservo::test::Pty silent = panservo::test::open_pty();
+    Proc link = spawn({"link", "--robot", "serial:" + silent.path, "--duration", "1"},
+                      tmp("st_silent.log"));
+    EXPECT_EQ(wait_exit(link, 60), 1) << slurp(link.out);
+    EXPECT_NE(slurp(link.out).find("the link never came up in"), std::string::npos)
+        << slurp(link.out);
+    panservo::test::close_pty(silent);
+  }
+  {
+    panservo::test::Pty noisy = panservo::test::open_pty();
+    std::atomic<bool> done{false};
+    std::thread garbage([&] {
+      std::uint32_t x = 12345;
+      unsigned char b[64];
+      while (!done) {
+        for (unsigned char& c : b)
+          c = static_cast<unsigned char>((x = x * 1664525u + 1013904223u) >> 24);
+        (void)!::write(noisy.master, b, sizeof b);
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    });
+    Proc link =
+        spawn({"link", "--robot", "serial:" + noisy.path, "--duration", "1"}, tmp("st_noisy.log"));
+    EXPECT_EQ(wait_exit(link, 60), 1) << slurp(link.out);
+    done = true;
+    garbage.join();
+    EXPECT_NE(slurp(link.out).find("the link never came up in"), std::string::npos)
+        << slurp(link.out);
+    panservo::test::close_pty(noisy);
+  }
+  for (const int sig : {SIGINT, SIGTERM}) {
+    panservo::test::PtyCable cable;
+    Proc emu = spawn({"emulate", "--port", cable.a()}, tmp("st_sig_emu.log"));
+    ASSERT_TRUE(wait_ready(emu)) << slurp(emu.out);
+    Proc link = spawn({"link", "--robot", "serial:" + cable.b(), "--duration", "600"},
+                      tmp("st_sig_link.log"));
+    ASSERT_TRUE(wait_for_output(link, "link up")) << slurp(link.out);
+    kill(link.pid, sig);
+    EXPECT_EQ(wait_exit(link, 60), 128 + sig) << slurp(link.out);
+    EXPECT_NE(slurp(link.out).find("interrupted at t ="), std::string::npos) << slurp(link.out);
+  }
+  {
+    // The line cut: the cable (its pseudo-terminals) goes; the port fails and cannot reopen.
+    auto cable = std::make_unique<panservo::test::PtyCable>();
+    Proc emu = spawn({"emulate", "--port", cable->a()}, tmp("st_cut_emu.log"));
+    ASSERT_TRUE(wait_ready(emu)) << slurp(emu.out);
+    Proc link = spawn({"link", "--robot", "serial:" + cable->b(), "--duration", "4"},
+                      tmp("st_cut_link.log"));
+    ASSERT_TRUE(wait_for_output(link, "link up")) << slurp(link.out);
+    kill9(emu);
+    cable.reset();
+    EXPECT_EQ(wait_exit(link, 60), 1) << slurp(link.out);
+    EXPECT_NE(slurp(link.out).find("the port failed during the run and did not reopen"),
+              std::string::npos)
+        << slurp(link.out);
+  }
+}
+
+// The link on a loaded machine (docs/link.md, "A loaded host"): beside a CPU hog of twice the
+// cores, a host that is itself stopped for 300 ms (SIGSTOP, longer than the 100 ms timeout)
+// finds the robot's measurements waiting and keeps the link; a robot that really goes silent
+// (SIGSTOP of the emulator) is still dropped within the timeout of its last measurement.
+TEST(Process, AStarvedHostKeepsTheLinkASilentRobotLosesIt) {
+  std::vector<Proc> hogs;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  for (unsigned i = 0; i < 2 * cores; ++i)
+    hogs.push_back(spawn_program({"/bin/sh", "-c", "while :; do :; done"}, "/dev/null"));
+  panservo::test::PtyCable cable;
+  const std::string trace = tmp("starve_link.csv");
+  Proc emu, link;
+  ASSERT_TRUE(start_linked(cable, "starve", trace, emu, link)) << slurp(emu.out) << slurp(link.out);
+  ASSERT_TRUE(wait_until([&] { return rows_written(trace) >= 100; })) << slurp(link.out);
+  for (int i = 0; i < 5; ++i) {
+    kill(link.pid, SIGSTOP);
+    sleep_s(0.3);
+    kill(link.pid, SIGCONT);
+    const int rows = rows_written(trace);
+    ASSERT_TRUE(wait_until([&] { return rows_written(trace) >= rows + 50; })) << slurp(link.out);
+  }
+  EXPECT_EQ(count(slurp(link.out), "link lost at"), 0) << slurp(link.out);
+  // Now the robot goes silent.
+  kill(emu.pid, SIGSTOP);
+  ASSERT_TRUE(wait_for_output(link, "link lost at")) << slurp(link.out);
+  kill(emu.pid, SIGCONT);
+  EXPECT_EQ(stop(link), 143);
+  const std::string log = slurp(link.out);
+  const auto at = log.find("no measurement for ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const double silent_ms = std::atof(log.c_str() + at + 19);
+  // The timeout (100 ms), judged at the first look after it: at most a poll or two later even
+  // on this loaded machine, never before.
+  EXPECT_GE(silent_ms, 100) << log;
+  EXPECT_LT(silent_ms, 100 + 150) << log;
+  std::printf("starved host: 5 stops of 300 ms, no link lost; silent robot dropped after %.0f ms\n",
+              silent_ms);
 }
 
 // Commands that reach the robot too late to be applied are a link fault (docs/link.md, "Link
@@ -455,17 +567,9 @@ TEST(Process, EmulateTraceOnAFullDiskFailsClearly) {
 // render --video into a folder too small for the video (a 256 KiB tmpfs, mounted by the test
 // when it may): exit 1 naming the video, not "wrote ... video" with a cut file.
 TEST(Process, RenderVideoOnAFullDiskFailsClearly) {
-  const std::string dir = tmp("small_fs");
-  std::filesystem::create_directories(dir);
-  if (std::system(("mount -t tmpfs -o size=256k tmpfs " + dir + " 2>/dev/null").c_str()) != 0)
-    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
-  struct Unmount {
-    std::string d;
-    ~Unmount() {
-      const int rc = std::system(("umount " + d).c_str());
-      (void)rc;
-    }
-  } unmount{dir};
+  const panservo::test::SmallFs fs(tmp("small_fs"), "256k");
+  if (!fs.mounted()) GTEST_SKIP() << fs.kWhyNot;
+  const std::string& dir = fs.dir();
   Proc r = spawn({"render", "--scene", kDefaultScene, "--duration", "3", "--fps", "30", "--size",
                   "640x360", "--out", tmp("small_fs_frames"), "--video", dir + "/run.avi"},
                  tmp("full_render.log"));

@@ -245,12 +245,30 @@ void SerialBackend::wake() {
   port_->wake();
 }
 
+bool SerialBackend::read_into_link(std::uint8_t* buf, std::size_t size, int ms) {
+  const long n = port_->read(buf, size, ms);
+  if (n < 0) {
+    const std::string why =
+        port_->error().empty() ? port_->describe() + ": read failed" : port_->error();
+    log("port failed: " + why);
+    link_.lose(now(), "the port failed");
+    sync();
+    return false;
+  }
+  if (n > 0) receive(buf, n, now());
+  return n > 0;
+}
+
 Measurement SerialBackend::measure() {
   const double start = now();
   std::uint8_t buf[512];
   for (;;) {
-    const double t = now();
     const bool open = ensure_open();
+    // What came while this thread did not run (a loaded host) is read before the loss is
+    // judged: the timeout measures the robot's silence, not the host's (docs/link.md).
+    for (int i = 0; i < 64 && open && port_->is_open() && read_into_link(buf, sizeof buf, 0); ++i) {
+    }
+    const double t = now();
     service(t);
     if (link_.fresh()) {
       const Measurement m = link_.take();
@@ -272,16 +290,7 @@ Measurement SerialBackend::measure() {
       wait_closed(std::max(ms, 1));
       continue;
     }
-    const long n = port_->read(buf, sizeof buf, ms);
-    if (n < 0) {
-      const std::string why =
-          port_->error().empty() ? port_->describe() + ": read failed" : port_->error();
-      log("port failed: " + why);
-      link_.lose(now(), "the port failed");
-      sync();
-      continue;
-    }
-    receive(buf, n, now());
+    read_into_link(buf, sizeof buf, ms);
   }
 }
 

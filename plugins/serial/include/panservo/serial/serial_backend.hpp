@@ -93,6 +93,9 @@ class SerialBackend final : public RobotBackend, public LiveLink {
   bool ensure_open();
   void service(double t);
   void receive(const std::uint8_t* data, long n, double t);
+  // Reads what the port has, waiting at most `ms`, into the link; false when nothing came. A
+  // failed port is said and the link lost.
+  bool read_into_link(std::uint8_t* buf, std::size_t size, int ms);
   // HostLink's counters and events into stats_ and the log; after every call into link_.
   void sync();
   void log(std::string line);
