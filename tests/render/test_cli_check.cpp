@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -175,9 +176,15 @@ TEST(CheckCommand, TracesPassOnARerunAndFailNamingColumnAndTime) {
     std::getline(in, line);
     text = line + "\n";
     while (std::getline(in, line)) {
-      std::string row = line.substr(0, line.find(','));  // t
-      for (std::size_t c = std::count(line.begin(), line.end(), ','); c-- > 0;)
-        row += std::string(",") + value;
+      // Every number but t; words (the status) as they are.
+      std::istringstream cells(line);
+      std::string cell, row;
+      for (int c = 0; std::getline(cells, cell, ','); ++c) {
+        char* end = nullptr;
+        std::strtod(cell.c_str(), &end);
+        const bool number = !cell.empty() && *end == '\0';
+        row += (c ? "," : "") + (c > 0 && number ? std::string(value) : cell);
+      }
       text += row + "\n";
     }
     const std::string allinf = (d / "allinf.csv").string();

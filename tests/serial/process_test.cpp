@@ -17,7 +17,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -479,15 +478,21 @@ TEST(Process, LinkStatusesSayWhatHappened) {
     EXPECT_NE(slurp(link.out).find("interrupted at t ="), std::string::npos) << slurp(link.out);
   }
   {
-    // The line cut: the cable (its pseudo-terminals) goes; the port fails and cannot reopen.
-    auto cable = std::make_unique<panservo::test::PtyCable>();
-    Proc emu = spawn({"emulate", "--port", cable->a()}, tmp("st_cut_emu.log"));
+    // The line cut: socat, the cable, ends; its pseudo-terminals and their names go, so the
+    // port fails (end of file) and cannot reopen.
+    const std::string robot = tmp("st_cut_robot"), host = tmp("st_cut_host");
+    Proc cable = spawn_program(
+        {"/usr/bin/socat", "pty,raw,echo=0,link=" + robot, "pty,raw,echo=0,link=" + host},
+        tmp("st_cut_socat.log"));
+    ASSERT_TRUE(wait_until([&] {
+      return std::filesystem::exists(robot) && std::filesystem::exists(host);
+    })) << slurp(cable.out);
+    Proc emu = spawn({"emulate", "--port", robot}, tmp("st_cut_emu.log"));
     ASSERT_TRUE(wait_ready(emu)) << slurp(emu.out);
-    Proc link = spawn({"link", "--robot", "serial:" + cable->b(), "--duration", "4"},
-                      tmp("st_cut_link.log"));
+    Proc link =
+        spawn({"link", "--robot", "serial:" + host, "--duration", "4"}, tmp("st_cut_link.log"));
     ASSERT_TRUE(wait_for_output(link, "link up")) << slurp(link.out);
-    kill9(emu);
-    cable.reset();
+    stop(cable);
     EXPECT_EQ(wait_exit(link, 60), 1) << slurp(link.out);
     EXPECT_NE(slurp(link.out).find("the port failed during the run and did not reopen"),
               std::string::npos)

@@ -309,7 +309,7 @@ TEST(VisionCli, BadInputIsRefusedNamingIt) {
   // too large for a device.
   expect_refused("--set sensor.kind=camera --set sensor.source=0", "the video source '0'");
   expect_refused("--set sensor.kind=camera --set sensor.source=99999999999999999999",
-                 "sensor.source = 99999999999999999999: a device number is 0 to 9999");
+                 "sensor.source = '99999999999999999999': a device number is 0 to 9999");
   expect_refused("--set vision.family=36h12", "vision.family");
   expect_refused("--set vision.id3=1", "vision.id3 = 1: the same id as vision.id2");
   expect_refused("--set vision.family=16h5 --set vision.id3=40", "has ids 0..29");
