@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "panservo/app/session.hpp"
+#include "panservo/scene/section.hpp"
 
 namespace panservo {
 
@@ -124,10 +125,40 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
     saturation_kinds_.emplace_back(kind);
 }
 
+namespace {
+
+// Why a grid over `key` would change nothing in runs of `base`: a key of a part its runs do not
+// use (the serial link, Box2D on another plant, the camera with the ideal sensor); else empty.
+std::string unused_key(const Scene& base, const std::vector<GridAxis>& axes,
+                       const std::string& key) {
+  const auto ref = find_param(key);
+  if (!ref) return {};
+  const std::string_view section = ref->section->name();
+  const std::string& plant = base.sim.plant;
+  bool camera = false;  // sensor.kind is not "ideal" in the scene or in a cell
+  if (const auto kind = find_param("sensor.kind"))
+    if (const auto v = get_param(base, "sensor.kind"))
+      camera = kind->info().choices[static_cast<std::size_t>(*v)] != "ideal";
+  for (const GridAxis& a : axes) camera |= a.key == "sensor.kind";
+  if (section == "link") return "the serial link's, which a sweep's runs do not use";
+  if ((section == "box2d" || section == "terrain") && plant != "box2d")
+    return "the Box2D back-end's, and the scene's sim.plant is " + plant;
+  if (section == "vision" && key != "sensor.kind" && !camera)
+    return "the camera's, and the scene's sensor.kind is ideal";
+  if (key == "sim.dt" && plant != "ideal")
+    return "the ideal plant's step, and the scene's sim.plant is " + plant;
+  return {};
+}
+
+}  // namespace
+
 void Sweep::check_cells() const {
-  // Each axis's values in this scene (a key of a section it has).
+  // Each axis's values in this scene (a key of a section it has and uses).
   std::vector<GridAxis> geometry;  // the axes that move the goal, the start or V
   for (const GridAxis& a : spec_.axes) {
+    if (const std::string why = unused_key(base_, spec_.axes, a.key); !why.empty())
+      throw SceneError("--grid " + truncated(a.spec) + ": " + a.key + " is " + why +
+                       ": the axis would change nothing");
     Scene s = base_;
     for (const double v : a.values)
       if (const std::string why = set_param(s, a.key, v); !why.empty())
