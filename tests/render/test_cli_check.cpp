@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -176,13 +177,13 @@ TEST(CheckCommand, TracesPassOnARerunAndFailNamingColumnAndTime) {
     std::getline(in, line);
     text = line + "\n";
     while (std::getline(in, line)) {
-      // Every number but t; words (the status) as they are.
+      // Every finite number but t; words (the status) and nan as they are.
       std::istringstream cells(line);
       std::string cell, row;
       for (int c = 0; std::getline(cells, cell, ','); ++c) {
         char* end = nullptr;
-        std::strtod(cell.c_str(), &end);
-        const bool number = !cell.empty() && *end == '\0';
+        const double v = std::strtod(cell.c_str(), &end);
+        const bool number = !cell.empty() && *end == '\0' && std::isfinite(v);
         row += (c ? "," : "") + (c > 0 && number ? std::string(value) : cell);
       }
       text += row + "\n";
