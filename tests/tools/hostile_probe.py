@@ -244,9 +244,9 @@ class Probe:
         ]:
             self.add("scene", ["sim", *args], 2, says)
         # render
-        for args, says in [(["--video", "x.webm"], ".mp4 (mp4v) and .avi"),
-                           (["--video", "x"], "supported containers"),
-                           (["--video", "x.mkv"], "supported containers"),
+        for args, says in [(["--video", self.tmp / "x.webm"], ".mp4 (mp4v) and .avi"),
+                           (["--video", self.tmp / "x"], "supported containers"),
+                           (["--video", self.tmp / "x.mkv"], "supported containers"),
                            (["--fps", "nan"], "--fps"), (["--size", "0x0"], "--size"),
                            (["--duration", "1e300"], "--duration")]:
             self.add("render", ["render", *args, *out("r")], 2, says)
