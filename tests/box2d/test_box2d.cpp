@@ -252,8 +252,9 @@ TEST(Box2d, SeededOnlyWhenSomethingIsRandom) {
   EXPECT_FALSE(Session(scene("good-traction.toml"), "ideal").backend().seeded());
   EXPECT_FALSE(
       Session(scene("good-traction.toml", {"disturbance.fore=0.1"}), "ideal").backend().seeded());
-  EXPECT_TRUE(
-      Session(scene("good-traction.toml", {"disturbance.fore_std=0.1"}), "ideal").backend().seeded());
+  EXPECT_TRUE(Session(scene("good-traction.toml", {"disturbance.fore_std=0.1"}), "ideal")
+                  .backend()
+                  .seeded());
 }
 
 TEST(Box2d, PushedSkidsAndRecovers) {

@@ -184,7 +184,8 @@ TEST(CheckCommand, TracesPassOnARerunAndFailNamingColumnAndTime) {
         char* end = nullptr;
         const double v = std::strtod(cell.c_str(), &end);
         const bool number = !cell.empty() && *end == '\0' && std::isfinite(v);
-        row += (c ? "," : "") + (c > 0 && number ? std::string(value) : cell);
+        if (c > 0) row += ',';
+        row += c > 0 && number ? std::string(value) : cell;
       }
       text += row + "\n";
     }

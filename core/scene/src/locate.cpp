@@ -51,7 +51,7 @@ const Layout& layout() {
     Layout out;
     std::error_code ec;
     const fs::path dir = self_path().parent_path();
-    for (const fs::path tail :
+    for (const fs::path& tail :
          {fs::path(PANSERVO_INSTALL_BINDIR), fs::path(PANSERVO_INSTALL_PYDIR)}) {
       if (!ends_with(dir, tail)) continue;
       fs::path prefix = dir;
