@@ -1,8 +1,8 @@
 #include "panservo/core/params.hpp"
 
+#include <array>
+#include <charconv>
 #include <cmath>
-#include <sstream>
-#include <vector>
 
 namespace panservo {
 
@@ -33,7 +33,9 @@ constexpr std::string_view kAngleLabels[] = {"lifted (continuous)", "literal ata
         c.path = static_cast<decltype(c.path)>(static_cast<int>(v));          \
       }
 
-const P kCore[] = {
+// constexpr: built by the compiler into read-only data (flash on a microcontroller), not at
+// start-up into RAM.
+constexpr P kCore[] = {
     {{.key = "beacon.half_spacing",
       .def = 1.0,
       .range = {0.0, 1e3, true},
@@ -257,10 +259,11 @@ const P kCore[] = {
 #undef PANSERVO_REAL
 #undef PANSERVO_ENUM
 
+// As std::ostream's default (%g, precision 6) without pulling iostreams into a firmware build.
 std::string show_number(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 6);
+  return std::string(buf, r.ptr);
 }
 
 }  // namespace
@@ -287,18 +290,25 @@ int ParamInfo::choice_index(std::string_view name) const {
   return -1;
 }
 
+bool ParamInfo::accepts(double v) const {
+  if (type == ParamType::choice)
+    return std::isfinite(v) && v >= 0 && v < static_cast<double>(choices.size()) &&
+           v == std::floor(v);
+  if (type == ParamType::integer && v != std::floor(v)) return false;
+  return range.contains(v);
+}
+
 std::string ParamInfo::check(double v) const {
+  if (accepts(v)) return {};
   if (!std::isfinite(v)) return "must be finite";
   if (type == ParamType::choice) {
-    if (v >= 0 && v < static_cast<double>(choices.size()) && v == std::floor(v)) return {};
     std::string known;
     for (std::string_view c : choices)
       known += (known.empty() ? "\"" : ", \"") + std::string(c) + "\"";
     return "must be one of " + known;
   }
   if (type == ParamType::integer && v != std::floor(v)) return "must be a whole number";
-  if (!range.contains(v)) return range.describe(v);
-  return {};
+  return range.describe(v);
 }
 
 std::span<const Param<SceneConfig>> core_params() {
@@ -310,13 +320,18 @@ const Param<SceneConfig>* find_core_param(std::string_view key) {
 }
 
 std::span<const Param<SceneConfig>* const> wire_params() {
-  static const std::vector<const P*> wire = [] {
-    std::vector<const P*> w;
+  // A fixed array, not a vector: no heap for a robot's first HELLO.
+  struct Wire {
+    std::array<const P*, std::size(kCore)> p{};
+    std::size_t n = 0;
+  };
+  static const Wire wire = [] {
+    Wire w;
     for (const P& p : kCore)
-      if (p.info.flags & kWire) w.push_back(&p);
+      if (p.info.flags & kWire) w.p[w.n++] = &p;
     return w;
   }();
-  return wire;
+  return {wire.p.data(), wire.n};
 }
 
 }  // namespace panservo

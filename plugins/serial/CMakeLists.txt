@@ -7,13 +7,8 @@
 # panservo_add_plugin, so that app/ may also link panservo_plugin_serial by name (CMake does not
 # allow one library both whole-archive and plain in the same link).
 add_subdirectory(codec)
-
-add_library(panservo_serial_transport STATIC transport/src/posix_serial.cpp)
-target_include_directories(panservo_serial_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/transport/include)
-
-add_library(panservo_robot_link STATIC robot/src/robot_link.cpp robot/src/params_wire.cpp)
-target_include_directories(panservo_robot_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/robot/include)
-target_link_libraries(panservo_robot_link PUBLIC panservo_core panservo_serial_codec)
+add_subdirectory(transport)
+add_subdirectory(robot)
 
 add_library(panservo_plugin_serial STATIC src/serial_backend.cpp src/host_link.cpp src/link_meters.cpp)
 target_include_directories(panservo_plugin_serial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -5,6 +5,9 @@ panservo_test(test_core
   test_closed_loop.cpp
   LIBS panservo_core)
 
+if(PANSERVO_ROBOT_ONLY)
+  return()  # the benchmarks and measurements are the host's
+endif()
 find_package(benchmark REQUIRED)
 add_executable(bench_core bench_core.cpp)
 target_link_libraries(bench_core PRIVATE panservo_core benchmark::benchmark)

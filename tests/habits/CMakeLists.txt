@@ -11,6 +11,8 @@ file(GLOB_RECURSE cxx_files CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/app/*.cpp ${PROJECT_SOURCE_DIR}/app/*.hpp
      ${PROJECT_SOURCE_DIR}/plugins/*.cpp ${PROJECT_SOURCE_DIR}/plugins/*.hpp
      ${PROJECT_SOURCE_DIR}/render/*.cpp ${PROJECT_SOURCE_DIR}/render/*.hpp
+     ${PROJECT_SOURCE_DIR}/robot/*.cpp ${PROJECT_SOURCE_DIR}/robot/*.hpp
+     ${PROJECT_SOURCE_DIR}/robot/*.h ${PROJECT_SOURCE_DIR}/tests/*.c
      ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
 add_test(NAME Habits.Format
          COMMAND ${PANSERVO_CLANG_FORMAT} --style=file --dry-run -Werror ${cxx_files}

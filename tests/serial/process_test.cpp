@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/children.hpp"
 #include "common/process.hpp"
 #include "pty_cable.hpp"
 
@@ -29,72 +30,25 @@ extern char** environ;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using panservo::test::Clock;
+using panservo::test::count;
+using panservo::test::Csv;
+using panservo::test::kill9;
+using panservo::test::last_row;
+using panservo::test::Proc;
+using panservo::test::read_csv;
+using panservo::test::rows_written;
+using panservo::test::slurp;
+using panservo::test::spawn_program;
+using panservo::test::stop;
+using panservo::test::wait_exit;
+using panservo::test::wait_for_output;
+using panservo::test::wait_until;
 const std::string kBin = std::string(PANSERVO_BINARY_DIR) + "/panservo";
 const std::string kDefaultScene = std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/default.toml";
 
 std::string tmp(const std::string& name) {
   return ::testing::TempDir() + "serial_" + std::to_string(::getpid()) + "_" + name;
-}
-
-// Waits for the child to end, `timeout` seconds at most: its exit status (128 + signal when a
-// signal ended it), or -1 when it is still running.
-int reap(pid_t pid, double timeout) {
-  const auto until = Clock::now() + std::chrono::duration<double>(timeout);
-  int st = 0;
-  for (;;) {
-    const pid_t r = waitpid(pid, &st, WNOHANG);
-    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-    if (r < 0) return 255;  // not our child any more
-    if (Clock::now() >= until) return -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-}
-
-// A child process of a test. It is ended whatever happens to the test (a failed ASSERT returns
-// early): the destructor sends SIGTERM, waits up to 3 s, then SIGKILL, and reaps it.
-struct Proc {
-  pid_t pid = -1;
-  std::string out;  // stdout and stderr
-  Clock::time_point started;
-
-  Proc() = default;
-  Proc(const Proc&) = delete;
-  Proc& operator=(const Proc&) = delete;
-  Proc(Proc&& o) noexcept
-      : pid(std::exchange(o.pid, -1)), out(std::move(o.out)), started(o.started) {}
-  Proc& operator=(Proc&& o) noexcept {
-    if (this != &o) {
-      end();
-      pid = std::exchange(o.pid, -1);
-      out = std::move(o.out);
-      started = o.started;
-    }
-    return *this;
-  }
-  ~Proc() { end(); }
-
-  // SIGTERM, up to 3 s, SIGKILL; reaped. The exit status, as reap() gives it; -1 when killed.
-  int end() {
-    if (pid <= 0) return -1;
-    kill(pid, SIGTERM);
-    int code = reap(pid, 3);
-    if (code < 0) {
-      kill(pid, SIGKILL);
-      reap(pid, 60);
-    }
-    pid = -1;
-    return code;
-  }
-};
-
-// Starts `args` (args[0] a program's path) with stdout and stderr to `out`.
-Proc spawn_program(const std::vector<std::string>& args, const std::string& out) {
-  Proc p;
-  p.out = out;
-  p.started = Clock::now();
-  p.pid = panservo::test::spawn_process(args, out);
-  return p;
 }
 
 // `panservo ARGS` of this build.
@@ -103,98 +57,9 @@ Proc spawn(std::vector<std::string> args, const std::string& out) {
   return spawn_program(args, out);
 }
 
-// Exit status, or -1 when it had to be killed after `timeout` seconds.
-int wait_exit(Proc& p, double timeout) {
-  const int code = reap(p.pid, timeout);
-  if (code >= 0) {
-    p.pid = -1;
-    return code;
-  }
-  kill(p.pid, SIGKILL);
-  reap(p.pid, 60);
-  p.pid = -1;
-  return -1;
-}
-
-void kill9(Proc& p) {
-  kill(p.pid, SIGKILL);
-  reap(p.pid, 60);
-  p.pid = -1;
-}
-
-int stop(Proc& p) {
-  return p.end();
-}
-
-// Whatever the machine's load, a test waits for what it needs to have happened rather than
-// sleeping a fixed time: polls `cond` every 10 ms, for `timeout` seconds at most (generous:
-// under a sanitizer the emulator needs seconds to start). False when it never held.
-template <class Cond>
-bool wait_until(Cond cond, double timeout = 60) {
-  const auto until = Clock::now() + std::chrono::duration<double>(timeout);
-  while (!cond()) {
-    if (Clock::now() >= until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-int count(const std::string& hay, const std::string& needle) {
-  int n = 0;
-  for (auto at = hay.find(needle); at != std::string::npos; at = hay.find(needle, at + 1)) ++n;
-  return n;
-}
-
-// Waits until the output of `p` says `text` (at least `n` times).
-bool wait_for_output(const Proc& p, const std::string& text, int n = 1, double timeout = 60) {
-  return wait_until([&] { return count(slurp(p.out), text) >= n; }, timeout);
-}
-
 // Waits until the emulator serves its port (it prints its settings line once the port is open).
 bool wait_ready(const Proc& emu) {
   return wait_for_output(emu, " control\n");
-}
-
-struct Csv {
-  std::vector<std::string> head;
-  std::vector<std::vector<double>> rows;
-  bool cut = false;  // the last line had no newline
-  int col(const std::string& name) const {
-    for (std::size_t i = 0; i < head.size(); ++i)
-      if (head[i] == name) return static_cast<int>(i);
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-  double at(std::size_t r, const std::string& name) const { return rows[r][col(name)]; }
-};
-
-Csv read_csv(const std::string& path) {
-  Csv c;
-  const std::string all = slurp(path);
-  std::istringstream in(all);
-  std::string line;
-  std::getline(in, line);
-  std::istringstream hs(line);
-  for (std::string h; std::getline(hs, h, ',');) c.head.push_back(h);
-  c.cut = !all.empty() && all.back() != '\n';
-  while (std::getline(in, line)) {
-    if (in.eof() && c.cut) break;
-    std::vector<double> row;
-    std::istringstream ls(line);
-    for (std::string cell; std::getline(ls, cell, ',');) {
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      row.push_back(end == cell.c_str() ? std::nan("") : v);
-    }
-    EXPECT_EQ(row.size(), c.head.size()) << path << ": " << line;
-    c.rows.push_back(row);
-  }
-  return c;
 }
 
 void sleep_s(double s) {
@@ -209,25 +74,6 @@ double last_row_t(const std::string& path) {
   const auto begin = text.rfind('\n', end - 1);
   const std::string row = text.substr(begin == std::string::npos ? 0 : begin + 1, end);
   return row.empty() || !(std::isdigit(row[0]) || row[0] == '-') ? -1 : std::atof(row.c_str());
-}
-
-// The last complete row of a CSV being written, by column name; empty while there is none.
-std::map<std::string, double> last_row(const std::string& path) {
-  const std::string text = slurp(path);
-  std::map<std::string, double> row;
-  const auto head_end = text.find('\n');
-  const auto end = text.rfind('\n');
-  if (head_end == std::string::npos || end == head_end) return row;
-  const auto begin = text.rfind('\n', end - 1) + 1;
-  std::istringstream hs(text.substr(0, head_end)), ls(text.substr(begin, end - begin));
-  for (std::string h, cell; std::getline(hs, h, ',') && std::getline(ls, cell, ',');)
-    row[h] = std::strtod(cell.c_str(), nullptr);
-  return row;
-}
-
-// Complete rows written so far.
-int rows_written(const std::string& path) {
-  return std::max(0, count(slurp(path), "\n") - 1);
 }
 
 double goal_distance(const Csv& c, std::size_t r) {

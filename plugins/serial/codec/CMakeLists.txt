@@ -4,7 +4,12 @@
 cmake_minimum_required(VERSION 3.20)
 if(NOT TARGET panservo_serial_codec)
   add_library(panservo_serial_codec STATIC src/crc.cpp src/cobs.cpp src/frame.cpp src/messages.cpp)
-  target_include_directories(panservo_serial_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(panservo_serial_codec PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
   target_compile_features(panservo_serial_codec PUBLIC cxx_std_20)
-  set_target_properties(panservo_serial_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # Position-independent for the host's Python module; not on a microcontroller, whose startup
+  # does not relocate a .got (docs/robot.md).
+  if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
+    set_target_properties(panservo_serial_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  endif()
 endif()

@@ -72,6 +72,8 @@ struct ParamInfo {
   std::string_view name() const { return key.substr(key.find('.') + 1); }
   // A choice's index by name; -1 when unknown.
   int choice_index(std::string_view name) const;
+  // Whether v can be this parameter's value (check() without the message: no allocation).
+  bool accepts(double v) const;
   // Why v cannot be this parameter's value, or empty when it can.
   std::string check(double v) const;
 };

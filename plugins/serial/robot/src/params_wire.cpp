@@ -1,5 +1,7 @@
 #include "panservo/serial/params_wire.hpp"
 
+#include <string_view>
+
 #include "panservo/core/params.hpp"
 
 namespace panservo::serial {
@@ -18,23 +20,43 @@ wire::ParamsLayout params_layout() {
   return l;
 }
 
+namespace {
+
+// The schema text piece by piece (messages.hpp: kSchemaHead, PARAMS=..., kSchemaTail), to a
+// string on the host or into its hash on a robot, which then needs no heap.
+template <class Out>
+void schema_pieces(Out out) {
+  out(wire::kSchemaHead);
+  out("PARAMS=");
+  bool first = true;
+  for (const bool choices : {false, true})
+    for (const Param<SceneConfig>* p : wire_params())
+      if (is_choice(p) == choices) {
+        out(first ? (choices ? "u8 " : "f32 ") : (choices ? ",u8 " : ",f32 "));
+        out(p->info.name());
+        first = false;
+      }
+  const wire::ParamsLayout l = params_layout();
+  for (std::size_t i = 4u * l.reals + l.choices; i < l.size(); ++i) out(",u8 reserved");
+  out(wire::kSchemaTail);
+}
+
+}  // namespace
+
 const std::string& link_schema() {
   static const std::string schema = [] {
-    std::string fields;
-    for (const Param<SceneConfig>* p : wire_params())
-      if (!is_choice(p))
-        fields += (fields.empty() ? "f32 " : ",f32 ") + std::string(p->info.name());
-    for (const Param<SceneConfig>* p : wire_params())
-      if (is_choice(p)) fields += (fields.empty() ? "u8 " : ",u8 ") + std::string(p->info.name());
-    const wire::ParamsLayout l = params_layout();
-    for (std::size_t i = 4u * l.reals + l.choices; i < l.size(); ++i) fields += ",u8 reserved";
-    return std::string(wire::kSchemaHead) + "PARAMS=" + fields + wire::kSchemaTail;
+    std::string s;
+    schema_pieces([&s](std::string_view piece) { s += piece; });
+    return s;
   }();
   return schema;
 }
 
 std::uint32_t link_schema_hash() {
-  static const std::uint32_t h = wire::fnv1a32(link_schema().c_str());
+  std::uint32_t h = 2166136261u;  // FNV-1a (messages.hpp: fnv1a32), over the pieces
+  schema_pieces([&h](std::string_view piece) {
+    for (const char ch : piece) h = (h ^ static_cast<std::uint8_t>(ch)) * 16777619u;
+  });
   return h;
 }
 
@@ -65,7 +87,7 @@ bool params_valid(const wire::Params& m) {
   std::size_t r = 0, k = 0;
   for (const Param<SceneConfig>* p : wire_params()) {
     const double v = is_choice(p) ? m.choices[k++] : static_cast<double>(m.reals[r++]);
-    if (!p->info.check(v).empty()) return false;
+    if (!p->info.accepts(v)) return false;
   }
   return true;
 }
