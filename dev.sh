@@ -6,6 +6,9 @@
 #                            test suite, and the core, scene, codec and replay tests under
 #                            ASan + UBSan
 #   ./dev.sh sanitize        the whole suite under ASan + UBSan (build-san/, docs/testing.md)
+#   ./dev.sh test-targets    the robot's side on a Cortex-M7 too: install the bare-metal
+#                            toolchain and qemu-system-arm, build the firmware, run its tests
+#                            (docs/robot.md; CI runs it after ./dev.sh test)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -29,7 +32,16 @@ TEST_PACKAGES=(
   clang-14 libclang-rt-14-dev
   slurm-wlm munge parallel
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas
+  g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user
 )
+# The robot's Linux computers (arm64, armhf) are in the test set above; the microcontroller's
+# bare-metal toolchain is a 412 MB download (2.5 GB installed), for ./dev.sh test-targets.
+TARGET_PACKAGES=(
+  "${TEST_PACKAGES[@]}"
+  gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi qemu-system-arm
+)
+# The robot targets each set-up cross-builds and tests (docs/robot.md, "Cross builds").
+LINUX_TARGETS="aarch64-linux-gnu;arm-linux-gnueabihf"
 
 # install_missing PKG...: apt-get install those that are not installed.
 install_missing() {
@@ -45,13 +57,15 @@ install_missing() {
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# build run|test: configure build/ and build the main job only (no tests, benchmarks, Python
-# module or fuzz target: their packages are not installed by run) or everything.
+# build run|test|targets: configure build/ and build the main job only (no tests, benchmarks,
+# Python module, fuzz target or robot targets: their packages are not installed by run), or
+# everything with the robot's Linux computers, or also with its microcontroller.
 build() {
-  local on=ON
-  [ "$1" = run ] && on=OFF
+  local on=ON cross="$LINUX_TARGETS"
+  [ "$1" = run ] && on=OFF && cross=""
+  [ "$1" = targets ] && cross="$LINUX_TARGETS;cortex-m7"
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPANSERVO_WITH_TESTS=$on \
-    -DPANSERVO_WITH_PYTHON=$on -DPANSERVO_SERIAL_FUZZ=$on >/dev/null
+    -DPANSERVO_WITH_PYTHON=$on -DPANSERVO_SERIAL_FUZZ=$on -DPANSERVO_CROSS_TARGETS="$cross" >/dev/null
   local targets=()
   [ "$1" = run ] && targets=(--target panservo panservo_video)
   cmake --build build -j"${JOBS:-2}" "${targets[@]}"
@@ -68,9 +82,9 @@ sanitized_subset() {
   cmake -S . -B build-sanq -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON \
     -DPANSERVO_WITH_RENDER=OFF -DPANSERVO_WITH_GUI=OFF -DPANSERVO_WITH_PYTHON=OFF >/dev/null
   cmake --build build-sanq -j"${JOBS:-2}" --target test_core test_app test_serial_codec \
-    test_serial_link
+    test_serial_link test_robot
   ctest --test-dir build-sanq --output-on-failure -j"${JOBS:-2}" \
-    -R '^(NavigationFunction|SensorMap|Controller|ClosedLoop|Scene|ParamTable|Grid|Parser|Cobs|Messages|Replay)\.'
+    -R '^(NavigationFunction|SensorMap|Controller|ClosedLoop|Scene|ParamTable|Grid|Parser|Cobs|Messages|Replay|RobotLibrary|RobotCApi)\.'
 }
 
 case "${1:-}" in
@@ -86,6 +100,11 @@ case "${1:-}" in
     ctest --test-dir build --output-on-failure -j"${JOBS:-2}"
     sanitized_subset
     ;;
+  test-targets)
+    install_missing "${TARGET_PACKAGES[@]}"
+    build targets
+    ctest --test-dir build --output-on-failure -j"${JOBS:-2}" -R '^Firmware\.'
+    ;;
   sanitize)
     install_missing "${TEST_PACKAGES[@]}"
     cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON \
@@ -100,7 +119,7 @@ case "${1:-}" in
     ctest --test-dir build-san --output-on-failure -j"${JOBS:-2}"
     ;;
   *)
-    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test | ./dev.sh sanitize" >&2
+    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test | ./dev.sh test-targets | ./dev.sh sanitize" >&2
     exit 2
     ;;
 esac

@@ -15,6 +15,7 @@
 
 #include "common/children.hpp"
 #include "panservo/robot/robot.hpp"
+#include "panservo/scene/scene.hpp"
 #include "serial/pty_cable.hpp"
 
 namespace {
@@ -87,6 +88,30 @@ double median(std::vector<double> v) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+// The robot's compiled-in configuration is the shipped default scene's, the one the host loads.
+TEST(RobotDefaults, AreTheDefaultScene) {
+  const panservo::Scene s =
+      panservo::load_scene_file(std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/default.toml");
+  const panservo::robot::RobotConfig c = panservo::robot::RobotConfig::defaults();
+  EXPECT_EQ(c.sensor.h, s.sensor.h);
+  EXPECT_EQ(c.sensor.tan_half_fov, s.sensor.tan_half_fov);
+  EXPECT_EQ(c.nf.kind, s.nf.kind);
+  EXPECT_EQ(c.nf.eps, s.nf.eps);
+  EXPECT_EQ(c.nf.k, s.nf.k);
+  EXPECT_EQ(c.nf.alpha_weight, s.nf.alpha_weight);
+  EXPECT_EQ(c.nf.z_goal, s.nf.z_goal);
+  const panservo::Gains &a = c.controller.gains, &b = s.controller.gains;
+  EXPECT_EQ(a.k0, b.k0);
+  EXPECT_EQ(a.k1, b.k1);
+  EXPECT_EQ(a.eps_angle, b.eps_angle);
+  EXPECT_EQ(a.kp, b.kp);
+  EXPECT_EQ(a.kd, b.kd);
+  EXPECT_EQ(c.controller.orientation, s.controller.orientation);
+  EXPECT_EQ(c.controller.graph_error, s.controller.graph_error);
+  EXPECT_EQ(c.controller.angle, s.controller.angle);
+  EXPECT_EQ(c.upsilon2, panservo::estimate_upsilon2(s.sensor, s.nf));
 }
 
 // Host mode: the link comes up, the host's commands drive the simulated robot to the goal.
