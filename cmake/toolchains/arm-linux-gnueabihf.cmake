@@ -4,3 +4,6 @@ set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR arm)
 set(PANSERVO_TRIPLE arm-linux-gnueabihf)
 include(${CMAKE_CURRENT_LIST_DIR}/linux-common.cmake)
+# GCC's note that GCC 7.1 changed how some structures are passed on 32-bit Arm concerns only
+# mixing objects built by GCC older than 7.1: not this build.
+set(CMAKE_CXX_FLAGS_INIT "-Wno-psabi")

@@ -21,8 +21,9 @@ endif()
 # (PANSERVO_CROSS_TARGETS, cmake/CrossTargets.cmake) are built first.
 set(cross_linux ${PANSERVO_CROSS_TARGETS})
 list(FILTER cross_linux INCLUDE REGEX "linux")
-panservo_test(test_robot_targets targets_test.cpp LIBS panservo_robot panservo_scene util)
-string(REPLACE ";" "\\;" cross_linux_def "${cross_linux}")
+# The default scene names a plugin's plant: the plugins are linked in to read it.
+panservo_test(test_robot_targets targets_test.cpp LIBS panservo_robot panservo_app panservo_plugins util)
+string(REPLACE ";" "," cross_linux_def "${cross_linux}")
 target_compile_definitions(test_robot_targets PRIVATE PANSERVO_CROSS_LINUX="${cross_linux_def}")
 if("cortex-m7" IN_LIST PANSERVO_CROSS_TARGETS)
   target_compile_definitions(test_robot_targets PRIVATE PANSERVO_CROSS_FIRMWARE)

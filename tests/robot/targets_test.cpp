@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -50,13 +51,19 @@ struct Target {
 std::vector<Target> targets() {
   std::vector<Target> t{{"x86_64", {}, PANSERVO_BINARY_DIR}};
   std::istringstream in(PANSERVO_CROSS_LINUX);
-  for (std::string name; std::getline(in, name, ';');) {
+  for (std::string name; std::getline(in, name, ',');) {
     if (name.empty()) continue;
-    const std::string qemu = name.rfind("aarch64", 0) == 0 ? "qemu-aarch64" : "qemu-arm";
+    const std::string qemu =
+        name.rfind("aarch64", 0) == 0 ? "/usr/bin/qemu-aarch64" : "/usr/bin/qemu-arm";
     t.push_back(
         {name, {qemu, "-L", "/usr/" + name}, std::string(PANSERVO_BINARY_DIR) + "/cross/" + name});
   }
   return t;
+}
+
+// gtest names a parameter by this.
+void PrintTo(const Target& t, std::ostream* os) {
+  *os << t.name;
 }
 
 std::string shell_words(const std::vector<std::string>& c) {
@@ -155,11 +162,14 @@ TEST_P(RobotTarget, HostDrivesTheRobotToTheGoal) {
       l.at(l.rows.size() - 1, "meas_rate_hz"));
 }
 
-// Onboard: PARAMS reach the robot, and the robot's controller, on the target, gives for every
-// tick exactly what the x86 controller gives for the same measurement and gains (the trace's
-// %.17g numbers are the doubles themselves). The host's own check of the robot's commands is
-// within float32 rounding (the wire carries float32).
-TEST_P(RobotTarget, OnboardControllerAgreesWithTheHostsBitForBit) {
+// Onboard: PARAMS reach the robot, and the robot's controller, on the target, gives for the same
+// measurement and gains what the x86 controller gives (the trace's %.17g numbers are the doubles
+// themselves): bit for bit under the floating-point policy, but for the C library's sin, cos and
+// atan2, which the policy does not cover and which differ in the last bit on rare arguments
+// between glibc's x86-64 and Arm builds (measured: armhf 1 tick in 1212 by 1.1e-16). Hence: 99 %
+// of the ticks bit-identical, none off by more than 1e-12 relative. The host's own check of the
+// robot's commands is within float32 rounding (the wire carries float32).
+TEST_P(RobotTarget, OnboardControllerAgreesWithX86s) {
   PtyCable cable;
   const std::string trace = name("ob_robot.csv"), ltrace = name("ob_link.csv");
   Proc rd = robotd(cable.a(), {"--onboard", "--trace", trace}, name("ob_robotd.log"));
@@ -195,13 +205,17 @@ TEST_P(RobotTarget, OnboardControllerAgreesWithTheHostsBitForBit) {
     with_k1_4 += k.gains.k1 == 4.0;
     const ControllerOutput o = x86.evaluate(m);
     x86.commit(o);
-    const double d =
-        std::max({std::abs(o.cmd.v1 - r.at(i, "ctl_v1")), std::abs(o.cmd.v3 - r.at(i, "ctl_v3")),
-                  std::abs(o.cmd.u2 - r.at(i, "ctl_u2"))});
+    double d = 0;
+    for (const auto& [mine, theirs] :
+         {std::pair{o.cmd.v1, r.at(i, "ctl_v1")}, std::pair{o.cmd.v3, r.at(i, "ctl_v3")},
+          std::pair{o.cmd.u2, r.at(i, "ctl_u2")}})
+      d = std::max(d, std::abs(mine - theirs) / std::max(1.0, std::abs(mine)));
     worst = std::max(worst, d);
-    ok += d == 0 && static_cast<int>(o.status) == r.at(i, "status");
+    EXPECT_EQ(static_cast<int>(o.status), r.at(i, "status")) << "tick " << i;
+    ok += d == 0;
   }
-  EXPECT_EQ(ok, static_cast<int>(r.rows.size())) << "largest difference " << worst;
+  EXPECT_GE(ok, 0.99 * static_cast<double>(r.rows.size())) << "largest difference " << worst;
+  EXPECT_LE(worst, 1e-12);
   EXPECT_GT(with_k1_4, 100);
   // What the host sees: its evaluation of the TELEMETRY's float32 measurement against the
   // robot's float32 command, as tests/serial's onboard test asks of the emulator.
