@@ -8,6 +8,9 @@
 #   ./dev.sh sanitize        the whole suite under ASan + UBSan (build-san/, docs/testing.md)
 #   ./dev.sh package         the Debian packages panservo, python3-panservo and panservo-dev
 #                            (build-deb/, docs/install.md)
+#   ./dev.sh test-targets    the robot's side on a Cortex-M7 too: install the bare-metal
+#                            toolchain and qemu-system-arm, build the firmware, run its tests
+#                            (docs/robot.md; CI runs it after ./dev.sh test)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -31,7 +34,16 @@ TEST_PACKAGES=(
   clang-14 libclang-rt-14-dev
   slurm-wlm munge parallel
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-pandas
+  g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user
 )
+# The robot's Linux computers (arm64, armhf) are in the test set above; the microcontroller's
+# bare-metal toolchain is a 412 MB download (2.5 GB installed), for ./dev.sh test-targets.
+TARGET_PACKAGES=(
+  "${TEST_PACKAGES[@]}"
+  gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi qemu-system-arm
+)
+# The robot targets each set-up cross-builds and tests (docs/robot.md, "Cross builds").
+LINUX_TARGETS="aarch64-linux-gnu;arm-linux-gnueabihf"
 
 # And what the Debian packages need: the Python module's, the man page's and dpkg-shlibdeps.
 PACKAGE_PACKAGES=(
@@ -53,13 +65,15 @@ install_missing() {
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# build run|test: configure build/ and build the main job only (no tests, benchmarks, Python
-# module or fuzz target: their packages are not installed by run) or everything.
+# build run|test|targets: configure build/ and build the main job only (no tests, benchmarks,
+# Python module, fuzz target or robot targets: their packages are not installed by run), or
+# everything with the robot's Linux computers, or also with its microcontroller.
 build() {
-  local on=ON
-  [ "$1" = run ] && on=OFF
+  local on=ON cross="$LINUX_TARGETS"
+  [ "$1" = run ] && on=OFF && cross=""
+  [ "$1" = targets ] && cross="$LINUX_TARGETS;cortex-m7"
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPANSERVO_WITH_TESTS=$on \
-    -DPANSERVO_WITH_PYTHON=$on -DPANSERVO_SERIAL_FUZZ=$on >/dev/null
+    -DPANSERVO_WITH_PYTHON=$on -DPANSERVO_SERIAL_FUZZ=$on -DPANSERVO_CROSS_TARGETS="$cross" >/dev/null
   local targets=()
   [ "$1" = run ] && targets=(--target panservo panservo_video)
   cmake --build build -j"${JOBS:-2}" "${targets[@]}"
@@ -76,9 +90,9 @@ sanitized_subset() {
   cmake -S . -B build-sanq -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPANSERVO_SANITIZE=ON \
     -DPANSERVO_WITH_RENDER=OFF -DPANSERVO_WITH_GUI=OFF -DPANSERVO_WITH_PYTHON=OFF >/dev/null
   cmake --build build-sanq -j"${JOBS:-2}" --target test_core test_app test_serial_codec \
-    test_serial_link
+    test_serial_link test_robot
   ctest --test-dir build-sanq --output-on-failure -j"${JOBS:-2}" \
-    -R '^(NavigationFunction|SensorMap|Controller|ClosedLoop|Scene|ParamTable|Grid|Parser|Cobs|Messages|Replay)\.'
+    -R '^(NavigationFunction|SensorMap|Controller|ClosedLoop|Scene|ParamTable|Grid|Parser|Cobs|Messages|Replay|RobotLibrary|RobotCApi)\.'
 }
 
 case "${1:-}" in
@@ -93,6 +107,11 @@ case "${1:-}" in
     build test
     ctest --test-dir build --output-on-failure -j"${JOBS:-2}"
     sanitized_subset
+    ;;
+  test-targets)
+    install_missing "${TARGET_PACKAGES[@]}"
+    build targets
+    ctest --test-dir build --output-on-failure -j"${JOBS:-2}" -R '^Firmware\.'
     ;;
   sanitize)
     install_missing "${TEST_PACKAGES[@]}"
@@ -118,7 +137,7 @@ case "${1:-}" in
     ls -l build-deb/*.deb
     ;;
   *)
-    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test | ./dev.sh sanitize | ./dev.sh package" >&2
+    echo "usage: ./dev.sh run [ARGS...] | ./dev.sh test | ./dev.sh test-targets | ./dev.sh sanitize | ./dev.sh package" >&2
     exit 2
     ;;
 esac

@@ -1,5 +1,18 @@
 # Tests (ctest) and benchmarks. Each part's tests live in their own folder.
-find_package(GTest REQUIRED)
+if(PANSERVO_ROBOT_ONLY)
+  # A robot's sysroot has no GoogleTest: built for the target from Debian's sources.
+  set(INSTALL_GTEST OFF CACHE BOOL "")
+  set(BUILD_GMOCK OFF CACHE BOOL "")
+  add_subdirectory(/usr/src/googletest ${PROJECT_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  # Its own code, not this project's: GCC 12 warns falsely on it (-Wrestrict in std::string).
+  target_compile_options(gtest PRIVATE -w)
+  target_compile_options(gtest_main PRIVATE -w)
+  if(NOT TARGET GTest::gtest_main)
+    add_library(GTest::gtest_main ALIAS gtest_main)
+  endif()
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
 
 # panservo_test(<name> <sources...> LIBS <libs...>): one GoogleTest binary, its tests in ctest.
@@ -26,10 +39,17 @@ set(part_python TARGET panservo_python)
 # sanitizers' options and preloaded driver (dev.sh sanitize) would not pass.
 set(part_install TARGET panservo_render AND PANSERVO_WITH_GUI AND TARGET panservo_plugin_vision
                  AND TARGET panservo_plugin_serial AND NOT PANSERVO_SANITIZE)
-foreach(part core app box2d render serial gui vision python install)
+set(part_robot TARGET panservo_robot)
+set(parts core app box2d render serial gui vision python robot install)
+if(PANSERVO_ROBOT_ONLY)
+  set(parts core robot)  # what runs on the robot's computer
+endif()
+foreach(part IN LISTS parts)
   if(${part_${part}})
     add_subdirectory(${part})
   endif()
 endforeach()
-add_subdirectory(habits)
-add_subdirectory(tools)
+if(NOT PANSERVO_ROBOT_ONLY)
+  add_subdirectory(habits)
+  add_subdirectory(tools)
+endif()
