@@ -52,6 +52,12 @@ function(panservo_install_library t)
   get_target_property(dirs ${t} INTERFACE_INCLUDE_DIRECTORIES)
   set(iface)
   foreach(d IN LISTS dirs)
+    # A target may give its folders as $<BUILD_INTERFACE:dir> and $<INSTALL_INTERFACE:...>:
+    # the build folder's headers are installed, the install interface is the one added below.
+    if(d MATCHES "^\\$<INSTALL_INTERFACE:")
+      continue()
+    endif()
+    string(REGEX REPLACE "^\\$<BUILD_INTERFACE:(.*)>$" "\\1" d "${d}")
     if(IS_ABSOLUTE "${d}" AND (d MATCHES "^${PROJECT_SOURCE_DIR}/" OR d MATCHES "^${PROJECT_BINARY_DIR}/"))
       install(DIRECTORY ${d}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
               FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")

@@ -78,25 +78,6 @@ double last_row_t(const std::string& path) {
   return row.empty() || !(std::isdigit(row[0]) || row[0] == '-') ? -1 : std::atof(row.c_str());
 }
 
-// The last complete row of a CSV being written, by column name; empty while there is none.
-std::map<std::string, double> last_row(const std::string& path) {
-  const std::string text = slurp(path);
-  std::map<std::string, double> row;
-  const auto head_end = text.find('\n');
-  const auto end = text.rfind('\n');
-  if (head_end == std::string::npos || end == head_end) return row;
-  const auto begin = text.rfind('\n', end - 1) + 1;
-  std::istringstream hs(text.substr(0, head_end)), ls(text.substr(begin, end - begin));
-  for (std::string h, cell; std::getline(hs, h, ',') && std::getline(ls, cell, ',');)
-    row[h] = std::strtod(cell.c_str(), nullptr);
-  return row;
-}
-
-// Complete rows written so far.
-int rows_written(const std::string& path) {
-  return std::max(0, count(slurp(path), "\n") - 1);
-}
-
 // emulate on one end of `cable`, then link (600 s, writing `trace`) on the other until it says
 // "link up"; logs NAME_emu.log and NAME_link.log. False when either did not get there.
 bool start_linked(panservo::test::PtyCable& cable, const std::string& name,
