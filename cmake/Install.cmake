@@ -114,7 +114,8 @@ function(panservo_install_rules)
     panservo_pkg_config(panservo-robot "panservo's robot side: core, wire codec and link" eigen3
                         panservo_robot)
   endif()
-  if(PANSERVO_CORE_ONLY)
+  # A core-only or robot-only build (a robot's computer) has no program to install.
+  if(PANSERVO_CORE_ONLY OR PANSERVO_ROBOT_ONLY OR NOT TARGET panservo)
     return()
   endif()
 
