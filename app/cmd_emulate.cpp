@@ -59,8 +59,8 @@ void say(const char* fmt, double t, const std::string& what) {
 
 int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   const Scene scene = so.load();
-  const std::string plant_name = scene.sim.plant.substr(0, scene.sim.plant.find(':'));
-  if (plant_name == "serial" || plant_name == "replay")
+  const BackendInfo* info = find_backend(scene.sim.plant.substr(0, scene.sim.plant.find(':')));
+  if (info && info->kind != BackendKind::simulation)
     throw std::invalid_argument("emulate needs a simulated plant; the scene's sim.plant is '" +
                                 scene.sim.plant + "'");
   BackendInstance plant = make_backend(scene);

@@ -37,7 +37,12 @@ struct Options {
   std::string dump_ghost;
   bool lockstep = false;
   bool deterministic = false;
+  bool paused = false;
 };
+
+std::string window_title(const std::string& scene_path) {
+  return "panservo: " + (scene_path.empty() ? std::string("default scene") : scene_path);
+}
 
 // Pixels of the bound read framebuffer, top row first.
 std::vector<std::uint8_t> read_window(int w, int h) {
@@ -83,7 +88,7 @@ class Loop {
       const std::string path =
           "panservo-plots-" + stamp() + "-" + std::to_string(shots_++) + ".png";
       render::write_png_rgb(path, px.data(), w, h);
-      app_.notify(Level::info, "plots PNG " + path + ": " + std::to_string(w) + "x" +
+      app_.notify(Level::done, "plots PNG " + path + ": " + std::to_string(w) + "x" +
                                    std::to_string(h) + " pixels");
     }
   }
@@ -93,7 +98,7 @@ class Loop {
       const std::string path =
           "panservo-screenshot-" + stamp() + "-" + std::to_string(shots_++) + ".png";
       render::write_png_rgb(path, read_window(fb_w, fb_h).data(), fb_w, fb_h);
-      std::printf("gui: screenshot %s\n", path.c_str());
+      app_.notify(Level::done, "screenshot " + path);
     }
     if (app_.recording() && !writer_) {
       render::FrameWriter::Options fo;
@@ -103,7 +108,7 @@ class Loop {
       render::ensure_writable_dir(fo.dir);
       writer_ = std::make_unique<render::FrameWriter>(fo);
       rec_frame_ = 0;
-      std::printf("gui: recording into %s/\n", fo.dir.c_str());
+      app_.notify(Level::done, "recording into " + fo.dir + "/");
     }
     if (writer_ && (!app_.recording() || last)) {
       writer_->finish();
@@ -154,6 +159,7 @@ int run_gui(const Options& o) {
   go.robot = o.robot;
   go.lockstep = o.lockstep || o.headless;
   go.deterministic = o.deterministic;
+  go.paused = o.paused;
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -167,10 +173,8 @@ int run_gui(const Options& o) {
       win = open_headless_window(w, h);
     } else {
       const bool size_given = o.size != "1600x900";
-      win = open_glfw_window(
-          size_given ? w : settings.window_w, size_given ? h : settings.window_h,
-          "panservo: " + (o.scene.path.empty() ? std::string("default scene") : o.scene.path),
-          !o.lockstep);
+      win = open_glfw_window(size_given ? w : settings.window_w, size_given ? h : settings.window_h,
+                             window_title(o.scene.path), !o.lockstep);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "panservo gui: %s\n", e.what());
@@ -184,7 +188,10 @@ int run_gui(const Options& o) {
     // Offscreen, a run without --frames is 60 frames (one simulated second at rtf 1).
     const long n = frames > 0 ? frames : (win->offscreen() ? 60 : 0);
     std::vector<std::string> dropped;
+    std::string title = window_title(o.scene.path);
     for (long f = 1; !win->should_close() && !app.quit_requested(); ++f) {
+      if (const std::string& now = window_title(app.scene_path()); now != title)
+        win->set_title(title = now);  // after File > Open or a drop
       win->poll(dropped);
       app.drop_files(std::exchange(dropped, {}));
       if (go.lockstep) app.sim().advance_blocking(settings.rtf / 60.0);
@@ -250,6 +257,7 @@ const Subcommand gui_command(
           ->type_name("OUT.csv");
       sub.add_flag("--lockstep", o->lockstep,
                    "Advance the simulation by rtf/60 s per frame instead of by the wall clock");
+      sub.add_flag("--paused", o->paused, "Start paused (Space runs)");
       sub.add_flag("--deterministic", o->deterministic,
                    "Hide wall-clock readouts (frame rate, measured real-time factor)");
       return [o] { return run_gui(*o); };

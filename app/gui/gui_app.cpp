@@ -47,11 +47,29 @@ Scene lane_scene(const Scene& base, int i, std::string* label) {
 
 }  // namespace
 
+Columns columns(float w, float h, const Settings& s) {
+  constexpr float kMinLeft = 200, kMinRight = 220;
+  Columns c;
+  c.left = std::clamp(s.left_width, kMinLeft, std::max(kMinLeft, w * 0.45f));
+  c.right = std::clamp(s.right_width, kMinRight, std::max(kMinRight, w * 0.5f));
+  const float task = std::max(240.0f, w / 3);
+  if (c.left + c.right + task > w) {
+    const float k = std::max(0.0f, w - task) / (c.left + c.right);
+    c.left *= k;
+    c.right *= k;
+    c.squeezed = true;
+  }
+  c.image_h = std::clamp(s.image_height, 120.0f, std::max(120.0f, h * 0.45f));
+  c.squeezed |= c.image_h < s.image_height;
+  return c;
+}
+
 GuiApp::GuiApp(const Scene& scene, const GuiOptions& opts, Settings& settings)
     : base_(scene), opts_(opts), settings_(settings) {
   renderer_ = std::make_unique<render::Renderer>();
   sweep_ui_ = std::make_unique<SweepUi>();
   rebuild_sim();
+  if (opts_.paused) sim_->paused = true;
 }
 
 GuiApp::~GuiApp() = default;
@@ -111,6 +129,8 @@ bool GuiApp::open_scene(const std::string& path) {
 void GuiApp::refuse(const std::string& why) {
   message_ = why;
   message_time_ = ImGui::GetTime();
+  // A gesture (a drag of the goal or the start) is refused once, not on every motion.
+  if (dragging_ != 0 && std::exchange(drag_refused_, true)) return;
   notify(Level::error, why);
 }
 
@@ -148,6 +168,12 @@ void GuiApp::pull() {
   watch_events();
 }
 
+bool GuiApp::waiting_for_first_frame(int lane) const {
+  const LaneView& l = lanes_[lane];
+  return l.state.current.out.status != Status::ok &&
+         l.state.current.t < l.scene.frames.latency - 1e-9;
+}
+
 // Landmark losses, saturation onsets and link events become messages of the session.
 void GuiApp::watch_events() {
   constexpr double kSatBurstGap = 2.0;  // [s] of simulated time without saturation
@@ -159,6 +185,8 @@ void GuiApp::watch_events() {
     if (st.stats.landmark_lost < lost_seen_[i]) lost_seen_[i] = 0;  // a reset
     // With no link there is no landmark to lose: the status bar says NO ROBOT instead.
     if (i == 0 && link_ && !link_stats_.link_up) lost_seen_[i] = st.stats.landmark_lost;
+    // Nor before the camera's first frame can have arrived (its latency).
+    if (waiting_for_first_frame(i)) lost_seen_[i] = st.stats.landmark_lost;
     if (st.stats.landmark_lost > lost_seen_[i]) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "%sLANDMARK LOST at t = %.2f s (%s): safe command",
@@ -354,11 +382,23 @@ std::string GuiApp::summary() {
 void GuiApp::build(float fb_scale) {
   fb_scale_ = fb_scale;
   ++frames_;
+  typing_new_frame();
   for (const std::string& path : std::exchange(dropped_, {})) open_scene(path);
   pull();
   const ImGuiIO& io = ImGui::GetIO();
+  if (const Columns c = columns(io.DisplaySize.x, io.DisplaySize.y, settings_);
+      c.left != cols_.left || c.right != cols_.right || c.image_h != cols_.image_h ||
+      (item_trace().on && !layout_told_)) {
+    cols_ = c;
+    layout_told_ = item_trace().on;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%.0f %.0f controls 0 %.0f task %.0f %.0f right %.0f %.0f",
+                  io.DisplaySize.x, io.DisplaySize.y, c.left, c.left, io.DisplaySize.x - c.right,
+                  io.DisplaySize.x - c.right, io.DisplaySize.x);
+    item_trace().layout(buf);
+  }
 
-  if (!io.WantTextInput) {
+  if (!typing_text()) {
     if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) toggle_pause();
     if (ImGui::IsKeyPressed(GLFW_KEY_S, true)) request_step();
     if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) reset();

@@ -36,17 +36,20 @@ struct GuiOptions {
   std::string robot;           // back-end spec overriding the scene's sim.plant
   bool lockstep = false;       // each frame advances the simulation by rtf / 60 s (deterministic)
   bool deterministic = false;  // hide wall-clock readouts (golden images)
+  bool paused = false;         // start paused (--paused)
   std::string dump_ghost;      // write the final predicted trajectory as CSV here
 };
 
 // How much a message of the session matters (the Log window, notifications, status bar).
-enum class Level { info, warning, error };
+// `done` confirms work the user asked for (a file written): shown on screen like a warning.
+enum class Level { info, done, warning, error };
 
 struct LogLine {
   double wall = 0;   // ImGui's clock [s]
   double sim_t = 0;  // lane 1's simulated time then [s]
   Level level = Level::info;
   std::string text;
+  int count = 1;  // the same message this many times in a row (coalesced)
 };
 
 // A lane's predicted run (the "ghost"): the closed loop run ahead with its parameters.
@@ -72,6 +75,16 @@ struct LaneView {
   std::vector<std::pair<double, double>> saturated;  // this run's saturated intervals [s]
   Prediction ghost;
 };
+
+// The window's columns this frame (docs/gui.md, "Layout"): the Controls on the left, the camera
+// image and the plots on the right, the task views between, never narrower than a third of the
+// window. The user's widths (Settings) are kept when they fit and squeezed in proportion when
+// the window is too narrow; only a width the user drags is remembered.
+struct Columns {
+  float left = 0, right = 0, image_h = 0;  // [ImGui units]
+  bool squeezed = false;                   // narrower than the user's widths
+};
+Columns columns(float display_w, float display_h, const Settings& s);
 
 class GuiApp {
  public:
@@ -131,6 +144,8 @@ class GuiApp {
   double frame_time_median(bool whole_run) const;
 
   SimThread& sim() { return *sim_; }
+  // The scene file shown (empty: the built-in default scene).
+  const std::string& scene_path() const { return opts_.scene_path; }
   const LaneView& lane(int i) const { return lanes_[i]; }
   int lanes() const { return static_cast<int>(lanes_.size()); }
   const std::string& message() const { return message_; }
@@ -197,6 +212,8 @@ class GuiApp {
   float status_height() const;  // the status bar's height [ImGui units]
   static std::string format_log_line(const LogLine& l);
   void watch_events();  // landmark loss, saturation onsets, link events -> notify
+  // No measurement yet because the camera's first frame is still in flight (sensor.latency).
+  bool waiting_for_first_frame(int lane) const;
   void find_robot();
   std::string robot_summary() const;
   void estop(bool engage);
@@ -216,6 +233,8 @@ class GuiApp {
   std::unique_ptr<render::Renderer> renderer_;
   std::unique_ptr<SceneEditor> editor_;  // every parameter change goes through it
 
+  Columns cols_;              // this frame's layout
+  bool layout_told_ = false;  // the item trace has printed it
   render::Rect image_rect_, plots_rect_;
   float fb_scale_ = 1;
   bool ghost_dirty_ = true;   // the lanes' predictions are out of date
@@ -223,6 +242,7 @@ class GuiApp {
   int dragging_ = 0;          // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
   int drag_lane_ = 0;         // the task view the drag started in
   int goal_drags_ = 0, start_drags_ = 0, shoves_ = 0;  // drags begun, by what they moved
+  bool drag_refused_ = false;  // this drag was refused once: told once, not on every motion
   bool quit_ = false, screenshot_ = false, recording_ = false;
   bool plots_follow_ = true, plots_png_ = false;
   double plots_t0_ = 0, plots_t1_ = 20;  // the window when not following [s]

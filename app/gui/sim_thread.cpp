@@ -296,6 +296,8 @@ void SimThread::publish() {
       s.slab_starts[k] = b.movable_start(k);
     }
     s.limits = b.command_limits();
+    const Timeline* tl = b.timeline();
+    s.ended = tl && tl->at_end();
     const char* sat = b.saturated();
     s.saturated = sat ? sat : "";
     s.sat_ticks = l.sat_ticks;

@@ -1,4 +1,4 @@
-// The GUI's simulation thread (ARCHITECTURE.md, "Threads"): it owns the sessions (one per
+// The GUI's simulation thread (docs/gui.md, "Threads"): it owns the sessions (one per
 // compared configuration) and steps them at the real-time factor; the UI thread never waits
 // for it except to copy the newest samples under a mutex, and sends it requests through a
 // queue. A pause keeps the views drawing (dt = 0, not a frozen frame).
@@ -74,6 +74,7 @@ struct LaneState {
   std::vector<std::string> sat_kinds;
   std::vector<std::int64_t> sat_ticks;
   CommandLimits limits;  // now, in the commands' units
+  bool ended = false;    // a recording played to its end
   int generation = 0;
   // The back-end's live parameters (table entries it takes) and their values now.
   std::vector<std::pair<const ParamInfo*, double>> params;

@@ -23,11 +23,13 @@ std::vector<std::string>* g_dropped = nullptr;
 // instead: each key or button changes at most once per frame, and a release waits for a frame
 // in which nothing went down, so a chord is seen whole even when its modifier is let go first
 // (xdotool's Ctrl+D: Ctrl down, D down, Ctrl up, D up). Later events (and everything after
-// them, to keep the order) wait for the next frames.
+// them, to keep the order) wait for the next frames. A typed character waits for a frame in
+// which no key went down before it: ImGui's text fields take a frame's characters before its
+// keys, so "Ctrl+A, 1" in one frame would insert the 1 and then select it.
 struct InputEvent {
   GLFWwindow* w;
-  bool button;  // a mouse button (code = the button), else a key (code = the key)
-  int code, scancode, action, mods;
+  enum Kind : unsigned char { key, button, character } kind;
+  int code, scancode, action, mods;  // character: code is the code point
 };
 struct InputQueue {
   std::deque<InputEvent> pending;
@@ -35,14 +37,19 @@ struct InputQueue {
   bool pressed = false;      // something went down this frame
   // Delivers e if it may change the input this frame.
   bool offer(const InputEvent& e) {
+    if (e.kind == InputEvent::character) {
+      if (pressed) return false;
+      ImGui_ImplGlfw_CharCallback(e.w, static_cast<unsigned>(e.code));
+      return true;
+    }
     if (e.action != GLFW_REPEAT) {
-      const int id = e.button ? -1 - e.code : e.code;
+      const int id = e.kind == InputEvent::button ? -1 - e.code : e.code;
       if (e.action == GLFW_RELEASE && pressed) return false;
       if (std::find(touched.begin(), touched.end(), id) != touched.end()) return false;
       touched.push_back(id);
       pressed = pressed || e.action == GLFW_PRESS;
     }
-    if (e.button)
+    if (e.kind == InputEvent::button)
       ImGui_ImplGlfw_MouseButtonCallback(e.w, e.code, e.action, e.mods);
     else
       ImGui_ImplGlfw_KeyCallback(e.w, e.code, e.scancode, e.action, e.mods);
@@ -60,11 +67,15 @@ struct InputQueue {
 } g_input;
 
 void on_key(GLFWwindow* w, int key, int scancode, int action, int mods) {
-  g_input.push({w, false, key, scancode, action, mods});
+  g_input.push({w, InputEvent::key, key, scancode, action, mods});
 }
 
 void on_mouse_button(GLFWwindow* w, int button, int action, int mods) {
-  g_input.push({w, true, button, 0, action, mods});
+  g_input.push({w, InputEvent::button, button, 0, action, mods});
+}
+
+void on_char(GLFWwindow* w, unsigned codepoint) {
+  g_input.push({w, InputEvent::character, static_cast<int>(codepoint), 0, 0, 0});
 }
 
 void on_drop(GLFWwindow*, int n, const char** paths) {
@@ -94,6 +105,7 @@ class GlfwWindow final : public Window {
     ImGui_ImplGlfw_InitForOpenGL(win_, true);
     glfwSetKeyCallback(win_, on_key);  // in front of ImGui's (InputQueue)
     glfwSetMouseButtonCallback(win_, on_mouse_button);
+    glfwSetCharCallback(win_, on_char);
     glfwSetDropCallback(win_, on_drop);
   }
   ~GlfwWindow() override {
@@ -121,6 +133,7 @@ class GlfwWindow final : public Window {
     glReadBuffer(GL_BACK);
   }
   void present() override { glfwSwapBuffers(win_); }
+  void set_title(const std::string& title) override { glfwSetWindowTitle(win_, title.c_str()); }
   Size window_size() const override {
     int ww, wh;
     glfwGetWindowSize(win_, &ww, &wh);

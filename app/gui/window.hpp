@@ -28,6 +28,8 @@ class Window {
   virtual void bind() = 0;
   // Shows the frame drawn.
   virtual void present() = 0;
+  // The window's title (the scene shown); offscreen: nothing.
+  virtual void set_title(const std::string& /*title*/) {}
   // The window's size now, to remember for the next launch (0: nothing to remember).
   virtual Size window_size() const { return {}; }
   // A window paces frames by the display; offscreen frames are 1/60 s of simulated time each.

@@ -83,11 +83,8 @@ static_assert(std::size(Box2dBackend::kSaturationKinds) == Box2dBackend::kSatura
 
 }  // namespace
 
-Box2dBackend::Box2dBackend(const Box2dConfig& cfg) : cfg_(cfg) {
-  // Frames wait at most `latency`; one slot more for the frame in flight.
-  const auto cap =
-      static_cast<std::size_t>(std::ceil(cfg_.camera.latency * cfg_.camera.rate_hz)) + 2;
-  queue_.reset(cap);
+Box2dBackend::Box2dBackend(const Box2dConfig& cfg)
+    : cfg_(cfg), frames_({cfg.camera.rate_hz, cfg.camera.latency}) {
   reset(cfg_.start);
 }
 
@@ -190,11 +187,9 @@ void Box2dBackend::build_world(const BodyState& start) {
 void Box2dBackend::reset(const BodyState& start) {
   build_world(start);
   steps_ = 0;
-  frames_ = 0;
   ticks_ = 0;
   sat_ticks_.fill(0);
   saturated_ = nullptr;
-  queue_.clear();
   u1_ref_ = start.u1;
   alphadot_ref_ = start.alphadot;
   // Separate streams, so adding sensor noise leaves the disturbance sequence unchanged.
@@ -212,7 +207,7 @@ void Box2dBackend::reset(const BodyState& start) {
   last_disturbance_torque_ = 0;
   // The camera has been looking before t = 0: the first frame is there at once.
   current_ = capture();
-  frames_ = 1;
+  frames_.reset(1);
 }
 
 int Box2dBackend::slab_under_robot() const {
@@ -361,13 +356,8 @@ void Box2dBackend::physics_step(const Command& u) {
   last_disturbance_ = fd;
   last_disturbance_torque_ = td;
 
-  // Frames due by now (frame k at k / rate_hz, exact in step counts).
-  while (static_cast<double>(frames_) / cfg_.camera.rate_hz <= time() + 1e-12) {
-    const Frame fr = capture();
-    queue_.push(fr);
-    ++frames_;
-  }
-  deliver_frames();
+  frames_.capture_due(time(), [this] { return capture(); });
+  frames_.deliver_due(time(), [this](const Frame& f) { current_ = f; });
 }
 
 // The tripod gait (docs/box2d.md, "Gait"): the legs stride at f = leg speed / stride_length,
@@ -408,13 +398,6 @@ Box2dBackend::Frame Box2dBackend::capture() {
     for (int i = 0; i < 3; ++i) f.ydot[i] += cam.ydot_noise * noise_rng_.normal();
   if (!f.y.allFinite() || !f.ydot.allFinite()) f.valid = false;
   return f;
-}
-
-void Box2dBackend::deliver_frames() {
-  while (!queue_.empty() && queue_.front().t + cfg_.camera.latency <= time() + 1e-12) {
-    current_ = queue_.front();
-    queue_.pop();
-  }
 }
 
 Measurement Box2dBackend::measure() {

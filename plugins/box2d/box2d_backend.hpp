@@ -159,7 +159,6 @@ class Box2dBackend final : public RobotBackend {
   void build_world(const BodyState& start);
   void physics_step(const Command& u);
   Frame capture();
-  void deliver_frames();
   double friction_under(int slab) const;
 
   Box2dConfig cfg_;
@@ -176,9 +175,8 @@ class Box2dBackend final : public RobotBackend {
   double m_body_ = 0, m_cam_ = 0, i_body_ = 0, i_cam_ = 0;
 
   std::int64_t steps_ = 0;
-  std::int64_t frames_ = 0;  // frames captured so far (frame k is due at k / rate_hz)
-  DelayQueue<Frame> queue_;  // frames captured but not yet delivered
-  Frame current_;            // the newest delivered frame: what the controller sees
+  DelayedFrames<Frame> frames_;  // captured, not yet delivered
+  Frame current_;                // the newest delivered frame: what the controller sees
 
   double u1_ref_ = 0;        // the legs' fore-aft speed reference, integrates v1 (eq. 1)
   double alphadot_ref_ = 0;  // the pan loop's reference, integrates v3 (eq. 2)

@@ -148,21 +148,6 @@ const P kBox2d[] = {
       .help = "tripod gait: stride frequency at and above which the stance forces have their "
               "full amplitudes; below, they scale with its square"},
      PANSERVO_B2(robot.gait.full_hz)},
-    {{.key = "sensor.camera_hz",
-      .def = 30,
-      .range = {0.0, 1e5, true},
-      .unit = "Hz",
-      .label = "camera rate",
-      .help = "frame rate; a frame is held until the next (zero-order hold); at or above "
-              "`sim.physics_hz` every physics step gives a frame"},
-     PANSERVO_B2(camera.rate_hz)},
-    {{.key = "sensor.latency",
-      .def = 0,
-      .range = {0.0, 10.0},
-      .unit = "s",
-      .label = "latency",
-      .help = "from capture to the controller"},
-     PANSERVO_B2(camera.latency)},
     {{.key = "sensor.noise",
       .def = 0,
       .range = {0.0, 10.0},
@@ -241,12 +226,7 @@ const ParamInfo& info(std::string_view key) {
   return find_entry(std::span<const P>(kBox2d), key)->info;
 }
 
-// The camera's delay line holds latency * rate frames.
-constexpr double kMaxDelayedFrames = 1e6;
-
 void read_box2d(const SceneReader& r, Box2dConfig& c) {
-  if (c.camera.latency * c.camera.rate_hz > kMaxDelayedFrames)
-    r.fail("sensor.latency", "sensor.latency * sensor.camera_hz must be at most 1e6 frames");
   const double ratio = c.physics_hz / c.rate_hz;
   if (ratio < 1 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9) {
     std::ostringstream os;
@@ -292,6 +272,8 @@ Box2dConfig box2d_config(const Scene& s) {
   (void)kSection;
   Box2dConfig c = s.section<Box2dConfig>("box2d");
   c.sensor = s.sensor;
+  c.camera.rate_hz = s.frames.rate_hz;
+  c.camera.latency = s.frames.latency;
   c.start = s.initial;
   c.seed = s.sim.seed;
   c.terrain = s.terrain;

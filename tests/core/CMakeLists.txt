@@ -3,6 +3,7 @@ panservo_test(test_core
   test_nav.cpp
   test_controller.cpp
   test_closed_loop.cpp
+  test_backend.cpp
   LIBS panservo_core)
 
 if(PANSERVO_ROBOT_ONLY)

@@ -488,7 +488,8 @@ bool have_xdotool() {
 // are sent 40 ms apart: GLFW takes a release and a press of the same key within 20 ms for the
 // X server's autorepeat (no person taps that fast); each tap itself has zero length.
 CmdRun in_window(const std::string& args, const std::string& actions,
-                 const std::string& ready = "gui: first frame") {
+                 const std::string& ready = "gui: first frame",
+                 const std::string& screen = "1280x800") {
   // One script per test: ctest runs tests in parallel processes sharing the temporary folder.
   const std::string sh_path =
       tmp(std::string("gui_xdo_") +
@@ -520,7 +521,7 @@ CmdRun in_window(const std::string& args, const std::string& actions,
             "wait $pid; st=$?\n"
             "cat $LOG\n"
             "exit $st\n");
-  return sh("xvfb-run -a -s '-screen 0 1280x800x24' sh " + sh_path);
+  return sh("xvfb-run -a -s '-screen 0 " + screen + "x24' sh " + sh_path);
 }
 
 // Key taps of zero length (xdotool's press and release in one event batch) are each seen:
@@ -757,6 +758,128 @@ TEST(GuiInput, TooltipLogWindowAndBundledScenesMenu) {
   EXPECT_NE(r.out.find("gui: info: opened "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("slippery.toml"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("| backend box2d"), std::string::npos) << "slippery is a Box2D scene";
+}
+
+// at NAME: $X and $Y of the widget's last "gui: item NAME at" line (script `where items`).
+const std::string kAt =
+    "at() { L=$(grep \"item $1 at\" $LOG | tail -1); X=$(echo $L | awk '{print $(NF-1)}');\n"
+    "  Y=$(echo $L | awk '{print $NF}'); }\n";
+
+// in_window on the model example with named widgets printing where they are (`where items`,
+// and `extra` script lines) and `at NAME` defined for the actions.
+CmdRun with_items(const std::string& actions, const std::string& ready,
+                  const std::string& extra = "", const std::string& screen = "1280x800") {
+  const std::string script =
+      tmp(std::string("gui_items_") +
+          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
+  write(script, "3 where items\n" + extra);
+  return in_window("--scene " + kScene + " --script " + script, kAt + actions, ready, screen);
+}
+
+long count_of(const std::string& text, const std::string& what) {
+  long n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// A value typed into a slider (Ctrl+click) with no delay between keys is applied once, on
+// Enter, whole: a bad one is refused once, never applied in part ("2" of "2e6").
+TEST(GuiTyping, ATypedSliderValueIsAppliedOnEnterWholeAndRefusedOnce) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const CmdRun r = with_items(
+      "w 'item param:controller.k1 at' 1; at param:controller.k1\n"
+      "xdotool mousemove --window $W $X $Y keydown ctrl click 1 keyup ctrl\n"
+      "xdotool type --delay 0 2e6; xdotool key Return\n"
+      "w 'must be <= 1e+06' 1\n"
+      "xdotool mousemove --window $W $X $Y keydown ctrl click 1 keyup ctrl\n"
+      "xdotool type --delay 0 0.25; xdotool key Return\n"
+      "w 'value controller.k1 = ' 1\n",
+      "gui: item param:controller.k1");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(count_of(r.out, "gui: error: controller.k1: must be <= 1e+06"), 1) << r.out;
+  EXPECT_EQ(count_of(r.out, "gui: value controller.k1 = "), 1) << r.out;
+  EXPECT_NE(r.out.find("gui: value controller.k1 = 0.25\n"), std::string::npos) << r.out;
+}
+
+// Every character typed right after Ctrl+A arrives (no pause between the keys), and Tab
+// commits the field.
+TEST(GuiTyping, CharactersRightAfterSelectAllArrive) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const CmdRun r = with_items(
+      "w 'item field:starts at' 1; at field:starts\n"
+      "xdotool mousemove --window $W $X $Y click 1\n"
+      "xdotool key --delay 0 ctrl+a; xdotool type --delay 0 117; xdotool key --delay 0 Tab\n"
+      "w 'value starts = ' 1\n"
+      "xdotool mousemove --window $W $X $Y click 1\n"
+      "xdotool key --delay 0 ctrl+a; xdotool type --delay 0 12; xdotool key --delay 0 Tab\n"
+      "w 'value starts = ' 2\n",
+      "gui: item field:starts", "3 sweep on\n");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("gui: value starts = 117\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gui: value starts = 12\n"), std::string::npos) << r.out;
+}
+
+// The real window resized to 800x600, 1920x1080 and back to 1280x800: the Controls, the task
+// view and the right column side by side, none overlapping, the task view at least a third of
+// the window; the screenshot is the window's size; the widths the window squeezed are not
+// what it remembers.
+TEST(GuiLayout, EverySizeFromSmallToLargeKeepsEveryPanelInSight) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const CmdRun r = with_items(
+      "for s in '800 600' '1920 1080' '1280 800'; do\n"
+      "  xdotool windowsize --sync $W $s; w \"gui: layout ${s}\" 1\n"
+      "  n=$(grep -c 'done: screenshot' $LOG); xdotool key F12; w 'done: screenshot' $((n+1))\n"
+      "done\n",
+      "gui: layout 1280 800", "", "1920x1080");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::regex line(
+      R"(gui: layout (\d+) (\d+) controls 0 (\d+) task (\d+) (\d+) right (\d+) (\d+))");
+  int seen = 0;
+  for (auto it = std::sregex_iterator(r.out.begin(), r.out.end(), line);
+       it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    const int w = std::stoi(m[1]), left = std::stoi(m[3]), t0 = std::stoi(m[4]),
+              t1 = std::stoi(m[5]), right0 = std::stoi(m[6]), right1 = std::stoi(m[7]);
+    EXPECT_GE(left, 150) << m[0];
+    EXPECT_LE(left, t0) << m[0];
+    EXPECT_GE(t1 - t0, w / 3 - 1) << "the task view " << m[0];
+    EXPECT_LE(t1, right0) << m[0];
+    EXPECT_EQ(right1, w) << m[0];
+    EXPECT_GE(right1 - right0, 150) << m[0];
+    ++seen;
+  }
+  EXPECT_GE(seen, 3) << r.out;  // 1280x800 (the first size, and the last), 800x600, 1920x1080
+  for (const char* size : {"800 600", "1920 1080"})
+    EXPECT_NE(r.out.find(std::string("gui: layout ") + size), std::string::npos) << r.out;
+  // Each screenshot is the whole window at its size then.
+  std::vector<std::pair<int, int>> sizes;
+  const std::regex shot(R"(gui: done: screenshot (\S+))");
+  for (auto it = std::sregex_iterator(r.out.begin(), r.out.end(), shot);
+       it != std::sregex_iterator(); ++it) {
+    const std::string path = (*it)[1];
+    const cv::Mat img = cv::imread(path);
+    std::filesystem::remove(path);
+    ASSERT_FALSE(img.empty()) << path;
+    sizes.emplace_back(img.cols, img.rows);
+  }
+  std::sort(sizes.begin(), sizes.end());
+  const std::vector<std::pair<int, int>> expected = {{800, 600}, {1280, 800}, {1920, 1080}};
+  EXPECT_EQ(sizes, expected);
+}
+
+// Tab moves from field to field, so a shortcut typed then goes to the field; Escape leaves
+// the field and the shortcut acts again.
+TEST(GuiTyping, EscapeLeavesATextFieldAndShortcutsActAgain) {
+  if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
+  const CmdRun r = with_items(
+      "w 'item field:starts at' 1; at field:starts\n"
+      "xdotool mousemove --window $W $X $Y click 1\n"
+      "xdotool key --delay 40 Tab b Escape b\n"
+      "w 'value basin = ' 1\n",
+      "gui: item field:starts", "3 sweep on\n");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(count_of(r.out, "gui: value basin = "), 1) << r.out;
+  EXPECT_NE(r.out.find("gui: value basin = 1\n"), std::string::npos) << r.out;
 }
 
 // A serial port that does not exist: no robot is drawn, the status bar and the link panel say

@@ -101,7 +101,7 @@ class Probe:
             (["sim.plant=a,b"], "cannot be a grid"), (["controller.k0=nan,1"], "not a number"),
             (["controller.k0=inf"], "not a number"), (["controller.k0=-1,1"], "positive"),
             (["nf.kind=new,best"], "best"), (["controller.k0"], "expected KEY="),
-            (["vision.camera_hz=10,20"], "would change nothing"),
+            (["vision.blur=0.5,1"], "would change nothing"),
             (["link.timeout=0.1,0.2"], "would change nothing"),
             (["robot.mass=10,20"], "would change nothing"), (["a" * 5000 + "=1"], "unknown key"),
         ]:

@@ -54,8 +54,7 @@ void GuiApp::camera_panel() {
     ImGui::Checkbox("large camera window", &camera_window_);
   if (!camera_window_) return;
   const ImVec2 size(500, 430);
-  ImGui::SetNextWindowPos({settings_.left_width + 20, ImGui::GetFrameHeight() + 20},
-                          ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos({cols_.left + 20, ImGui::GetFrameHeight() + 20}, ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(size, ImGuiCond_FirstUseEver);
   if (ImGui::Begin("Camera", &camera_window_, ImGuiWindowFlags_NoSavedSettings)) camera_contents();
   ImGui::End();

@@ -16,13 +16,15 @@ void GuiApp::controls_panel() {
   const ImGuiIO& io = ImGui::GetIO();
   const float top = ImGui::GetFrameHeight();
   ImGui::SetNextWindowPos({0, top}, ImGuiCond_Always);
-  ImGui::SetNextWindowSize({settings_.left_width, io.DisplaySize.y - top - status_height()},
+  ImGui::SetNextWindowSize({cols_.left, io.DisplaySize.y - top - status_height()},
                            ImGuiCond_Always);
   ImGui::SetNextWindowSizeConstraints(
-      {240, io.DisplaySize.y - top - status_height()},
+      {std::min(240.0f, cols_.left), io.DisplaySize.y - top - status_height()},
       {io.DisplaySize.x * 0.5f, io.DisplaySize.y - top - status_height()});
   ImGui::Begin("Controls", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
-  settings_.left_width = ImGui::GetWindowWidth();
+  // A width the user dragged to is remembered; one the window squeezed is not.
+  if (const float w = ImGui::GetWindowWidth(); w != cols_.left && !cols_.squeezed)
+    settings_.left_width = cols_.left = w;
   ImGui::PushItemWidth(-110);
 
   // Transport.
@@ -34,12 +36,18 @@ void GuiApp::controls_panel() {
   double rtf = settings_.rtf;
   if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx")) set_param("rtf", rtf);
 
+  // A control's new value through the editor: applied (and traced), or refused once.
+  const auto apply = [&](std::string_view key, double v, bool settled = true) {
+    const std::string why = editor_->set(key, v, settled);
+    if (why.empty()) item_trace().value(key, v);
+    refuse_if(why);
+  };
   Scene& s = lanes_[0].scene;
   if (ImGui::CollapsingHeader("Gains", ImGuiTreeNodeFlags_DefaultOpen))
     for (const Param<SceneConfig>& p : core_params()) {
       if (!p.info.live() || p.info.group() != "controller") continue;
       double v = p.get(s);
-      if (control(p.info, &v)) refuse_if(editor_->set(p.info.key, v));
+      if (control(p.info, &v)) apply(p.info.key, v);
     }
   if (ImGui::CollapsingHeader("Navigation function", ImGuiTreeNodeFlags_DefaultOpen)) {
     // A drag of eps, k or the goal redraws coarse level sets until it settles.
@@ -48,7 +56,7 @@ void GuiApp::controls_panel() {
       if (!p.info.live() || p.info.group() != "nf") continue;
       const bool choice = p.info.type == ParamType::choice;
       double v = p.get(s);
-      if (control(p.info, &v)) refuse_if(editor_->set(p.info.key, v, choice));
+      if (control(p.info, &v)) apply(p.info.key, v, choice);
       settled |= !choice && ImGui::IsItemDeactivatedAfterEdit();
     }
     const Vec3 z = s.nf.z_goal;
@@ -81,7 +89,7 @@ void GuiApp::controls_panel() {
     // The back-end's live parameters (their descriptions were read when the lanes were made).
     for (auto [p, value] : st.params) {
       double v = value;
-      if (control(*p, &v)) refuse_if(editor_->set(p->key, v));
+      if (control(*p, &v)) apply(p->key, v);
     }
     // The seed of the random disturbance and noise: a new seed restarts the run (simulations
     // only: a robot or a recording has no seed).
@@ -108,9 +116,12 @@ void GuiApp::controls_panel() {
       for (int i = 0; i < lanes(); ++i) {
         const Prediction& g = lanes_[i].ghost;
         const std::string who = lanes() > 1 ? std::to_string(i + 1) + ": " : "";
-        ImGui::TextDisabled("%s%s plant%s, %.1f s ahead", who.c_str(), g.plant.c_str(),
-                            g.coarse ? " (preview while dragging)" : "",
-                            g.samples.empty() ? 0.0 : g.samples.back().t - g.samples.front().t);
+        if (g.samples.empty())
+          ImGui::TextDisabled("%spredicting ...", who.c_str());
+        else
+          ImGui::TextDisabled("%s%s plant%s, %.1f s ahead", who.c_str(), g.plant.c_str(),
+                              g.coarse ? " (preview while dragging)" : "",
+                              g.samples.back().t - g.samples.front().t);
         if (g.steps > 0 && g.saturated > 0)
           ImGui::TextColored({1, 0.7f, 0.2f, 1}, "%spredicted: saturated %.1f %% of ticks",
                              who.c_str(), 100.0 * g.saturated / static_cast<double>(g.steps));
@@ -158,6 +169,8 @@ void GuiApp::readouts() {
   }
   if (ok)
     ImGui::TextColored({0.3f, 0.8f, 0.3f, 1}, "landmark visible");
+  else if (waiting_for_first_frame(0))
+    ImGui::TextColored({1, 0.7f, 0.2f, 1}, "waiting for the first frame");
   else
     ImGui::TextColored({1, 0.35f, 0.3f, 1}, "LANDMARK LOST (%s): safe command",
                        to_string(o.status));

@@ -28,7 +28,7 @@ void GuiApp::push_gains_to_robot() {
 }
 
 void GuiApp::link_panel() {
-  if (ImGui::IsKeyPressed(GLFW_KEY_E, false) && !ImGui::GetIO().WantTextInput) estop(!estopped_);
+  if (ImGui::IsKeyPressed(GLFW_KEY_E, false) && !typing_text()) estop(!estopped_);
   if (!panels_open_) return;
   const LinkStats st = link_->stats();
   ImGui::PushStyleColor(ImGuiCol_Button,

@@ -26,6 +26,17 @@ const std::vector<std::string>& bundled_list() {
   return list;
 }
 
+// Where Save proposes to write: the scene's own file, unless it is a bundled one (installed
+// with panservo, or the source tree's assets/): then a file of its name in the working folder.
+std::string default_save_path(const std::string& scene_path) {
+  if (scene_path.empty()) return "scene.toml";
+  const std::filesystem::path p(scene_path);
+  std::error_code ec;
+  for (const std::string& b : bundled_list())
+    if (std::filesystem::equivalent(p, b, ec)) return p.filename().string();
+  return scene_path;
+}
+
 }  // namespace
 
 bool GuiApp::save_scene(const std::string& path) {
@@ -38,6 +49,7 @@ bool GuiApp::save_scene(const std::string& path) {
   }
   opts_.scene_path = path;
   settings_.add_recent(path);
+  notify(Level::done, "saved " + path);
   return true;
 }
 
@@ -63,7 +75,7 @@ void GuiApp::menu_bar() {
       ImGui::EndMenu();
     }
     if (ImGui::MenuItem("Save scene as...", "Ctrl+S")) {
-      save_path_ = opts_.scene_path.empty() ? "scene.toml" : opts_.scene_path;
+      save_path_ = default_save_path(opts_.scene_path);
       save_popup_ = true;
     }
     ImGui::Separator();
@@ -101,17 +113,21 @@ void GuiApp::menu_bar() {
   if (ImGui::BeginMenu("Help")) {
     ImGui::TextUnformatted(
         "Space pause/run, S single step, R reset, F reset view, F12 screenshot,\n"
-        "B basin overlay, E e-stop (live robot)\n"
+        "B basin overlay, L log window, Z freeze the plots, E e-stop (live robot)\n"
+        "Ctrl+O open a scene, Ctrl+S save it, Ctrl+D plots as CSV, Ctrl+P plots as PNG,\n"
+        "Ctrl+Q quit. Escape leaves a text field or closes this.\n"
+        "Ctrl+click a slider to type its value (applied on Enter).\n"
         "Task view: drag to pan, wheel to zoom, double-click to reset the view.\n"
         "Drag the goal marker to move the goal. Paused: drag the robot to set the start,\n"
         "Shift+drag to turn it. Running: drag the robot to shove it.");
+    if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) ImGui::CloseCurrentPopup();
     ImGui::EndMenu();
   }
   ImGui::EndMainMenuBar();
   const bool ctrl = ImGui::GetIO().KeyCtrl;
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) open_popup_ = true;
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
-    save_path_ = opts_.scene_path.empty() ? "scene.toml" : opts_.scene_path;
+    save_path_ = default_save_path(opts_.scene_path);
     save_popup_ = true;
   }
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_ = true;
@@ -123,8 +139,11 @@ void GuiApp::file_popups() {
   open_popup_ = save_popup_ = false;
   if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::SetNextItemWidth(420);
-    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();  // type the path at once
-    const bool enter = ImGui::InputText("file", &open_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    // The path is selected when the dialog opens: typing replaces it.
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+    const bool enter =
+        ImGui::InputText("file", &open_path_,
+                         ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
     if (!settings_.recent.empty()) ImGui::TextDisabled("recent");
     for (const std::string& r : settings_.recent)
       if (ImGui::Selectable(r.c_str())) open_path_ = r;
@@ -141,7 +160,10 @@ void GuiApp::file_popups() {
   }
   if (ImGui::BeginPopupModal("Save scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::SetNextItemWidth(420);
-    const bool enter = ImGui::InputText("file", &save_path_, ImGuiInputTextFlags_EnterReturnsTrue);
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+    const bool enter =
+        ImGui::InputText("file", &save_path_,
+                         ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
     if (ImGui::Button("Save") || enter) {
       save_scene(save_path_);
       ImGui::CloseCurrentPopup();

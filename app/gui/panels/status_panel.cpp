@@ -24,20 +24,33 @@ ImVec4 level_colour(Level l) {
       return {1.0f, 0.42f, 0.35f, 1};
     case Level::warning:
       return {1.0f, 0.72f, 0.25f, 1};
+    case Level::done:
+      return {0.45f, 0.88f, 0.5f, 1};
     default:
       return {0.85f, 0.87f, 0.90f, 1};
   }
 }
 
 const char* level_name(Level l) {
-  return l == Level::error ? "error" : l == Level::warning ? "warning" : "info";
+  return l == Level::error     ? "error"
+         : l == Level::warning ? "warning"
+         : l == Level::done    ? "done"
+                               : "info";
 }
 
 }  // namespace
 
 void GuiApp::notify(Level level, const std::string& text) {
+  const double wall = ImGui::GetCurrentContext() ? ImGui::GetTime() : 0.0;
+  // The same message again while the last one is still shown: one line with a count.
+  if (!log_.empty() && log_.back().level == level && log_.back().text == text &&
+      wall - log_.back().wall < kToastSeconds) {
+    ++log_.back().count;
+    log_.back().wall = wall;
+    return;
+  }
   LogLine line;
-  line.wall = ImGui::GetCurrentContext() ? ImGui::GetTime() : 0.0;
+  line.wall = wall;
   line.sim_t = lanes_.empty() ? 0.0 : lanes_[0].state.current.t;
   line.level = level;
   line.text = text;
@@ -53,7 +66,7 @@ float GuiApp::status_height() const {
 
 void GuiApp::status_bar() {
   const ImGuiIO& io = ImGui::GetIO();
-  if (!io.WantTextInput && ImGui::IsKeyPressed(GLFW_KEY_L, false)) log_open_ = !log_open_;
+  if (!typing_text() && ImGui::IsKeyPressed(GLFW_KEY_L, false)) log_open_ = !log_open_;
   const float h = status_height();
   ImGui::SetNextWindowPos({0, io.DisplaySize.y - h}, ImGuiCond_Always);
   ImGui::SetNextWindowSize({io.DisplaySize.x, h}, ImGuiCond_Always);
@@ -68,6 +81,8 @@ void GuiApp::status_bar() {
   const bool no_robot = link_ && !link_stats_.link_up;
   if (sim_->paused)
     ImGui::TextColored({0.95f, 0.85f, 0.3f, 1}, "PAUSED");
+  else if (lanes_[0].state.ended)
+    ImGui::TextColored({0.95f, 0.85f, 0.3f, 1}, "ENDED");
   else
     ImGui::TextColored({0.4f, 0.85f, 0.4f, 1}, "RUNNING");
   ImGui::SameLine();
@@ -78,6 +93,8 @@ void GuiApp::status_bar() {
                        link_stats_.port_open ? "silent" : "port not open, retrying");
   else if (c.out.status == Status::ok)
     ImGui::TextColored({0.4f, 0.85f, 0.4f, 1}, "landmark visible");
+  else if (waiting_for_first_frame(0))
+    ImGui::TextColored(level_colour(Level::warning), "waiting for the first frame");
   else
     ImGui::TextColored(level_colour(Level::error), "LANDMARK LOST (%s)", to_string(c.out.status));
   if (!lanes_[0].state.saturated.empty()) {
@@ -107,7 +124,7 @@ void GuiApp::notifications() {
   const double now = ImGui::GetTime();
   int shown = 0;
   const ImGuiIO& io = ImGui::GetIO();
-  const float right = io.DisplaySize.x - settings_.right_width - 12;
+  const float right = io.DisplaySize.x - cols_.right - 12;
   float y = io.DisplaySize.y - status_height() - 40;
   for (auto it = log_.rbegin(); it != log_.rend() && shown < kToastsShown; ++it) {
     if (now - it->wall > kToastSeconds) break;
@@ -122,6 +139,10 @@ void GuiApp::notifications() {
                      ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_NoNav);
     ImGui::PushTextWrapPos(400);
     ImGui::TextColored(level_colour(it->level), "%s", it->text.c_str());
+    if (it->count > 1) {
+      ImGui::SameLine();
+      ImGui::TextDisabled("(x%d)", it->count);
+    }
     ImGui::PopTextWrapPos();
     y -= ImGui::GetWindowHeight() + 6;
     ImGui::End();
@@ -132,8 +153,7 @@ void GuiApp::notifications() {
 void GuiApp::log_window() {
   if (!log_open_) return;
   const ImGuiIO& io = ImGui::GetIO();
-  ImGui::SetNextWindowPos({settings_.left_width + 20, io.DisplaySize.y * 0.45f},
-                          ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos({cols_.left + 20, io.DisplaySize.y * 0.45f}, ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize({620, 260}, ImGuiCond_FirstUseEver);
   if (!ImGui::Begin("Log", &log_open_)) {
     ImGui::End();
@@ -160,7 +180,7 @@ std::string GuiApp::format_log_line(const LogLine& l) {
   char head[64];
   std::snprintf(head, sizeof head, "[%7.2f s, sim %6.2f s] %-7s ", l.wall, l.sim_t,
                 level_name(l.level));
-  return head + l.text;
+  return head + l.text + (l.count > 1 ? " (x" + std::to_string(l.count) + ")" : "");
 }
 
 }  // namespace panservo::gui

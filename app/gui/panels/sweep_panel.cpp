@@ -15,6 +15,7 @@
 #include "panservo/core/sensor.hpp"
 #include "panservo/render/charts.hpp"
 #include "panservo/scene/section.hpp"
+#include "widgets.hpp"
 
 namespace panservo::gui {
 
@@ -320,6 +321,7 @@ void GuiApp::load_sweep_cell(long cell) {
     base_.initial = res.sweep->start(m.start);
     base_.sim.seed = m.seed;
     rebuild_sim();
+    for (LaneView& l : lanes_) l.view_set = false;  // framed on the run loaded (its start)
     text += "; the views: its worst run (start " + std::to_string(m.start) + ", seed " +
             std::to_string(m.seed) + ", final error " + num(m.final_error) + " m)";
   }
@@ -346,9 +348,9 @@ void GuiApp::sweep_panel() {
   }
   const ImGuiIO& io = ImGui::GetIO();
   // At first over the plots (the task view stays in sight); it moves and resizes.
-  const float top = ImGui::GetFrameHeight() + settings_.image_height;
-  ImGui::SetNextWindowPos({io.DisplaySize.x - settings_.right_width, top}, ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize({settings_.right_width, std::max(300.0f, io.DisplaySize.y - top)},
+  const float top = ImGui::GetFrameHeight() + cols_.image_h;
+  ImGui::SetNextWindowPos({io.DisplaySize.x - cols_.right, top}, ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize({cols_.right, std::max(300.0f, io.DisplaySize.y - top)},
                            ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowBgAlpha(1.0f);
   if (!ImGui::Begin("Sweep", &u.open)) {
@@ -404,6 +406,8 @@ void GuiApp::sweep_panel() {
   }
   ImGui::SetNextItemWidth(50);
   ImGui::InputInt("starts", &u.starts, 0);
+  item_trace().item("field", "starts");
+  if (ImGui::IsItemDeactivatedAfterEdit()) item_trace().value("starts", u.starts);
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("Random starts per cell (0: the scene's own start), as panservo sweep's");
   ImGui::SameLine();
@@ -613,6 +617,7 @@ void GuiApp::sweep_heatmap() {
 void GuiApp::set_basin(bool on) {
   SweepUi& u = *sweep_ui_;
   u.basin_on = on;
+  item_trace().value("basin", on);
   if (on) {
     u.wanted_sig = basin_signature(lanes_[0].scene);
     u.wanted_since = -1e9;  // the first map starts at once

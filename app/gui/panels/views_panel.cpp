@@ -50,7 +50,7 @@ std::string lane_status(const LaneState& st) {
 
 void GuiApp::task_views(const ImGuiIO& io) {
   const float top = ImGui::GetFrameHeight();
-  const float x0 = settings_.left_width, x1 = io.DisplaySize.x - settings_.right_width;
+  const float x0 = cols_.left, x1 = io.DisplaySize.x - cols_.right;
   const float h = io.DisplaySize.y - top - status_height();
   // Side by side while each lane is at least 360 px wide, else stacked (1280x800: stacked).
   const bool stacked = lanes() > 1 && std::max(100.0f, x1 - x0) / lanes() < 360;
@@ -112,6 +112,7 @@ void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, int lane) {
   if (dragging_ != 0 && drag_lane_ != lane) return;  // another view has the pointer
   if (ImGui::IsItemActivated()) {
     drag_lane_ = lane;
+    drag_refused_ = false;
     const double to_goal = (l.view.world_to_pixel(l.rect, goal.head<2>()) - mouse).norm();
     const double to_robot = (l.view.world_to_pixel(l.rect, {x.p1, x.p2}) - mouse).norm();
     // Running, a press on the robot shoves it even where it stands on the goal (the goal can be
@@ -133,7 +134,7 @@ void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, int lane) {
   if (!ImGui::IsItemActive()) {
     if (dragging_ == 1) editor_->settle_nf();
     if (dragging_ == 3) sim_->send(req::Shove{});
-    if (ImGui::IsItemDeactivated()) dragging_ = 0;
+    if (ImGui::IsItemDeactivated()) dragging_ = 0, drag_refused_ = false;
     return;
   }
   switch (dragging_) {
@@ -171,15 +172,18 @@ void GuiApp::task_view_input(LaneView& l, const ImGuiIO& io, int lane) {
 void GuiApp::image_panel() {
   const ImGuiIO& io = ImGui::GetIO();
   const float top = ImGui::GetFrameHeight();
-  ImGui::SetNextWindowPos({io.DisplaySize.x - settings_.right_width, top}, ImGuiCond_Always);
-  ImGui::SetNextWindowSize({settings_.right_width, settings_.image_height}, ImGuiCond_Always);
-  ImGui::SetNextWindowSizeConstraints({240, 120},
+  ImGui::SetNextWindowPos({io.DisplaySize.x - cols_.right, top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({cols_.right, cols_.image_h}, ImGuiCond_Always);
+  ImGui::SetNextWindowSizeConstraints({std::min(240.0f, cols_.right), 120},
                                       {io.DisplaySize.x * 0.6f, io.DisplaySize.y * 0.7f});
   ImGui::Begin("Camera image", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse |
                    ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoScrollbar);
-  settings_.right_width = ImGui::GetWindowWidth();
-  settings_.image_height = ImGui::GetWindowHeight();
+  if (const ImVec2 sz = ImGui::GetWindowSize();
+      (sz.x != cols_.right || sz.y != cols_.image_h) && !cols_.squeezed) {
+    settings_.right_width = cols_.right = sz.x;
+    settings_.image_height = cols_.image_h = sz.y;
+  }
   const ImVec2 p = ImGui::GetCursorScreenPos(), a = ImGui::GetContentRegionAvail();
   // With a camera, its image beside the image line (as the "all" layout of panservo render).
   const float iw = camera_ ? std::round(a.x * 0.54f) : a.x;
@@ -199,9 +203,9 @@ void GuiApp::image_panel() {
 
 void GuiApp::plots_panel() {
   const ImGuiIO& io = ImGui::GetIO();
-  const float top = ImGui::GetFrameHeight() + settings_.image_height;
-  ImGui::SetNextWindowPos({io.DisplaySize.x - settings_.right_width, top}, ImGuiCond_Always);
-  ImGui::SetNextWindowSize({settings_.right_width, io.DisplaySize.y - top - status_height()},
+  const float top = ImGui::GetFrameHeight() + cols_.image_h;
+  ImGui::SetNextWindowPos({io.DisplaySize.x - cols_.right, top}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({cols_.right, io.DisplaySize.y - top - status_height()},
                            ImGuiCond_Always);
   ImGui::Begin("Plots", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
@@ -320,7 +324,7 @@ bool GuiApp::export_plots_csv() {
   }
   char buf[160];
   std::snprintf(buf, sizeof buf, "plots CSV %s: %ld samples, t %.3f to %.3f s", name, n, t0, t1);
-  notify(Level::info, buf);
+  notify(Level::done, buf);
   return true;
 }
 

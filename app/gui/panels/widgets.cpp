@@ -2,6 +2,7 @@
 #include "widgets.hpp"
 
 #include <imgui.h>
+#include <imgui_internal.h>
 
 #include <cstdio>
 #include <string>
@@ -10,8 +11,28 @@
 namespace panservo::gui {
 
 bool slider(const char* label, double* v, double lo, double hi, bool log, const char* fmt) {
-  return ImGui::SliderScalar(label, ImGuiDataType_Double, v, &lo, &hi, fmt,
-                             log ? ImGuiSliderFlags_Logarithmic : 0);
+  // A dragged slider applies as it moves; a typed value (Ctrl+click) waits for Enter or the
+  // focus leaving, so no half-typed number ("2" of "2e6", "-" of "-5") is ever applied.
+  static ImGuiID typed_id = 0;  // the slider being typed into, if any
+  static double typed = 0;      // its value as typed so far
+  double x = *v;
+  const bool moved = ImGui::SliderScalar(label, ImGuiDataType_Double, &x, &lo, &hi, fmt,
+                                         log ? ImGuiSliderFlags_Logarithmic : 0);
+  const ImGuiID id = ImGui::GetItemID();
+  if (ImGui::TempInputIsActive(id)) {
+    if (typed_id != id) typed_id = id, typed = *v;
+    if (moved) typed = x;
+    return false;
+  }
+  if (typed_id == id) {  // the typing just ended: Enter, Tab or a click elsewhere
+    typed_id = 0;
+    if (moved) typed = x;
+    if (typed == *v) return false;
+    *v = typed;
+    return true;
+  }
+  if (moved) *v = x;
+  return moved;
 }
 
 bool combo(const char* label, const ParamInfo& p, double* v,
@@ -56,6 +77,24 @@ bool control(const ParamInfo& p, double* v) {
   return changed;
 }
 
+namespace {
+bool g_escaped_before = false;  // Escape went down in the last frame
+}  // namespace
+
+void typing_new_frame() {
+  static bool now = false;
+  g_escaped_before = now;
+  now = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false);
+}
+
+bool typing_text() {
+  if (const ImGuiID id = ImGui::GetActiveID(); id != 0)
+    return ImGui::GetInputTextState(id) != nullptr;
+  // None active: between two fields after Tab (the next one takes the keyboard this frame),
+  // unless Escape left the field.
+  return ImGui::GetIO().WantTextInput && !g_escaped_before;
+}
+
 ItemTrace& item_trace() {
   static ItemTrace t;
   return t;
@@ -91,6 +130,18 @@ void ItemTrace::tooltip(const std::string& key, const std::string& text) {
   for (char& c : one)
     if (c == '\n') c = ' ';
   std::printf("gui: tooltip %s: %s\n", key.c_str(), one.c_str());
+  std::fflush(stdout);
+}
+
+void ItemTrace::value(std::string_view name, double v) {
+  if (!on) return;
+  std::printf("gui: value %.*s = %.17g\n", static_cast<int>(name.size()), name.data(), v);
+  std::fflush(stdout);
+}
+
+void ItemTrace::layout(const std::string& text) {
+  if (!on) return;
+  std::printf("gui: layout %s\n", text.c_str());
   std::fflush(stdout);
 }
 

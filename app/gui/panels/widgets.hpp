@@ -31,9 +31,20 @@ struct ItemTrace {
   void item(std::string_view kind, std::string_view name);
   void window(std::string_view title);  // inside a window: its title bar's centre
   void tooltip(const std::string& key, const std::string& text);
+  // A value committed: "gui: value NAME = V" (a field whose typing ended, a parameter applied).
+  void value(std::string_view name, double v);
+  // The window's columns when they change: "gui: layout W H controls X0 X1 task X0 X1 ...".
+  void layout(const std::string& text);
   void end_frame();
 };
 ItemTrace& item_trace();
+
+// A text field has the keyboard now (the shortcuts wait): one is active, or Tab is moving the
+// keyboard to the next. Unlike io.WantTextInput, decided at the end of the previous frame, it
+// is false at once after Escape or a click has left the field, so the next key acts.
+bool typing_text();
+// Called at the start of each frame, before typing_text.
+void typing_new_frame();
 
 // One row of a two-column readout table: name, then v printed with fmt.
 void readout_row(const char* name, const char* fmt, double v);

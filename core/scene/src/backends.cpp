@@ -37,8 +37,8 @@ BackendWrapperRegistrar::BackendWrapperRegistrar(BackendWrapper wrap) {
 }
 
 BackendRegistrar::BackendRegistrar(std::string name, std::string help, BackendFactory make,
-                                   std::string section) {
-  registry()[name] = {name, std::move(help), make, std::move(section)};
+                                   std::string section, BackendKind kind) {
+  registry()[name] = {name, std::move(help), make, std::move(section), kind};
 }
 
 const BackendInfo* find_backend(std::string_view name) {

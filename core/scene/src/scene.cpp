@@ -7,6 +7,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
+#include <utility>
 
 #include "document.hpp"
 #include "panservo/scene/backends.hpp"
@@ -141,6 +142,13 @@ void check_bounds(std::string_view text, const std::string& where, bool with_lin
   }
 }
 
+// Keys that were renamed: the new name, for a message that says what to write.
+constexpr std::pair<std::string_view, std::string_view> kRenamed[] = {
+    {"vision.camera_hz", "sensor.camera_hz"},
+    {"vision.latency", "sensor.latency"},
+};
+constexpr double kMaxDelayedFrames = 1e6;
+
 // Refuses any key the table does not list, or a value of the wrong type; and tables nested
 // deeper than kMaxKeyParts (inline tables can nest a dotted key in another's value). `prefix`
 // is the schema's form of the path ("terrain.slab[]"), `shown` the document's
@@ -168,6 +176,9 @@ void check_keys(const Scene& s, const toml::table& t, const std::string& prefix,
       check_keys(s, *sub, path, at, depth + 1);
       continue;
     }
+    for (const auto& [from, to] : kRenamed)
+      if (path == from)
+        s.fail(at, "renamed " + std::string(to) + " (one pair of keys for every camera)");
     s.fail(at, "unknown key (see docs/scenes.md)");
   }
 }
@@ -268,6 +279,9 @@ void read_core(const SceneReader& r, SceneConfig& c) {
     r.fail(blamed({"initial.p", "initial.alpha", "beacon.half_spacing", "camera.half_fov_deg"}),
            "the start (with initial.alpha = " + std::to_string(z0[2]) + ") is " +
                why_not_visible(c.sensor, z0));
+  // A camera's delay line holds latency * rate frames.
+  if (c.frames.latency * c.frames.rate_hz > kMaxDelayedFrames)
+    r.fail("sensor.latency", "sensor.latency * sensor.camera_hz must be at most 1e6 frames");
 }
 
 SceneConfig& core_slot(Scene& s) {

@@ -21,7 +21,7 @@ const BackendRegistrar replay_registrar(
     "replay",
     "plays back a trace CSV (docs/link.md): replay:FILE.csv; the controller runs again on "
     "the recorded measurements",
-    make_replay);
+    make_replay, {}, BackendKind::recording);
 
 }  // namespace
 

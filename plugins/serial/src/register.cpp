@@ -87,7 +87,7 @@ const BackendRegistrar serial_registrar(
     "serial",
     "a robot over a serial line (docs/link.md): serial:PATH[@BAUD], e.g. "
     "serial:/dev/ttyUSB0@115200; wall-clock, the controller period is the robot's",
-    make_serial, "link");
+    make_serial, "link", BackendKind::robot);
 
 }  // namespace
 

@@ -110,20 +110,6 @@ const P kVision[] = {
     {{.key = "vision.p1", .def = 0, .range = kDistortion, .help = "tangential p1"}, PANSERVO_V(p1)},
     {{.key = "vision.p2", .def = 0, .range = kDistortion, .help = "tangential p2"}, PANSERVO_V(p2)},
     {{.key = "vision.k3", .def = 0, .range = kDistortion, .help = "radial k3"}, PANSERVO_V(k3)},
-    {{.key = "vision.camera_hz",
-      .def = 30,
-      .range = {0.0, 1e4, true},
-      .unit = "Hz",
-      .label = "frame rate",
-      .help = "frames per second, captured at the control ticks; held until the next"},
-     PANSERVO_V(camera_hz)},
-    {{.key = "vision.latency",
-      .def = 0,
-      .range = {0.0, 10.0},
-      .unit = "s",
-      .label = "vision latency",
-      .help = "from capture to the controller (exposure and processing)"},
-     PANSERVO_V(latency)},
     {{.key = "vision.blur",
       .def = 0.8,
       .range = {0.0, 20.0},
@@ -188,6 +174,9 @@ std::string resolve(const Scene& s, const std::string& path) {
   return path;
 }
 
+// The frames a camera renders and detects at most, per second and in flight.
+constexpr double kMaxRate = 1e4, kMaxDelayedImages = 1e5;
+
 void read_vision(const SceneReader& r, VisionConfig& c) {
   const Scene& s = r.scene();
   c.calibration = resolve(s, r.text("camera.calibration", ""));
@@ -242,8 +231,12 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
        << "spacing beacon.half_spacing = " << s.half_spacing << " m";
     r.fail("vision.marker_size", os.str());
   }
-  if (c.latency * c.camera_hz > 1e5)
-    r.fail("vision.latency", "vision.latency * vision.camera_hz must be at most 1e5 frames");
+  c.frames = s.frames;
+  if (c.frames.rate_hz > kMaxRate)
+    r.fail("sensor.camera_hz", "a rendered camera takes at most 1e4 Hz");
+  if (c.frames.latency * c.frames.rate_hz > kMaxDelayedImages)
+    r.fail("sensor.latency",
+           "sensor.latency * sensor.camera_hz must be at most 1e5 frames of images");
   const Kind kind = static_cast<Kind>(c.kind);
   if (kind == Kind::camera && c.source.empty())
     r.fail("sensor.kind", "a camera needs sensor.source (a device or a video file)");

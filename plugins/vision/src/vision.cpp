@@ -67,58 +67,58 @@ std::array<TileView, 3> tile_views(const SensorModel& m, const Intrinsics& k, do
 }
 
 VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner)
-    : inner_(std::move(inner)), sensor_(s.sensor), cfg_(vision_config(s)), seed_(s.sim.seed) {
+    : ForwardingBackend(std::move(inner)),
+      sensor_(s.sensor),
+      cfg_(vision_config(s)),
+      seed_(s.sim.seed),
+      frames_(cfg_.frames) {
   const EngineApi& api = load_engine();
   engine_ = api.make(engine_setup(cfg_));
   const Kind kind = static_cast<Kind>(cfg_.kind);
   try {
     if (kind == Kind::camera) api.open_source(*engine_, cfg_.source);
     if (kind == Kind::synthetic && !cfg_.record.empty())
-      api.record(*engine_, cfg_.record, cfg_.camera_hz);
+      api.record(*engine_, cfg_.record, cfg_.frames.rate_hz);
   } catch (const std::exception& e) {
     s.fail(kind == Kind::camera ? "sensor.source" : "vision.record", e.what());
   }
-  queue_.reset(static_cast<std::size_t>(std::ceil(cfg_.latency * cfg_.camera_hz)) + 2);
   capture_due();
 }
 
 bool VisionBackend::seeded() const {
-  return inner_->seeded() || (static_cast<Kind>(cfg_.kind) == Kind::synthetic && cfg_.noise > 0);
+  return inner().seeded() || (static_cast<Kind>(cfg_.kind) == Kind::synthetic && cfg_.noise > 0);
 }
 
 void VisionBackend::reset(const BodyState& start) {
-  inner_->reset(start);
-  queue_.clear();
+  inner().reset(start);
   {
     const std::lock_guard<std::mutex> lock(frame_mutex_);
-    frames_ = lost_ = 0;
+    frames_.reset();
+    lost_ = 0;
     current_ = last_ = Frame{};
   }
   capture_due();
 }
 
 void VisionBackend::finish() {
-  inner_->finish();
+  inner().finish();
   if (const std::string why = engine_->finish_recording(); !why.empty())
     throw std::runtime_error("vision.record: " + why);
 }
 
 void VisionBackend::advance(double dt, const Command& u, CommandSource* /*stages*/) {
   // No stages: an integrator that re-evaluated the controller would give it the exact y.
-  inner_->advance(dt, u, nullptr);
+  inner().advance(dt, u, nullptr);
   capture_due();
 }
 
 void VisionBackend::capture_due() {
-  const double now = inner_->time();
-  while (static_cast<double>(frames_) / cfg_.camera_hz <= now + 1e-9) {
+  const double now = inner().time();
+  frames_.capture_due(now, [this] {
     const std::lock_guard<std::mutex> lock(frame_mutex_);
-    const Frame f = capture();
-    queue_.push(f);
-    ++frames_;
-  }
-  while (!queue_.empty() && queue_.front().t + cfg_.latency <= now + 1e-9) {
-    const Frame& f = queue_.front();
+    return capture();
+  });
+  frames_.deliver_due(now, [this](const Frame& f) {
     Frame next = f;
     // ydot: the backward difference over consecutive delivered frames, smoothed (eq. in
     // docs/vision.md, "ydot"); 0 on a frame after a lost one.
@@ -130,24 +130,24 @@ void VisionBackend::capture_due() {
       next.ydot.setZero();
     }
     current_ = next;
-    queue_.pop();
-  }
+  });
 }
 
 VisionBackend::Frame VisionBackend::capture() {
-  const BodyState x = inner_->state();
+  const BodyState x = inner().state();
   const Vec3 z = x.z();
-  const double t = inner_->time();
+  const double t = inner().time();
   const Intrinsics& k = cfg_.intrinsics;
   Frame f;
   f.t = t;
+  f.index = frames_.captured();
   if (static_cast<Kind>(cfg_.kind) == Kind::synthetic) {
     RenderSettings r;
     r.tiles = tile_views(sensor_, k, cfg_.marker_size, z);
     r.optics_sigma = cfg_.optics_blur;
     r.brightness = cfg_.brightness;
     r.noise = cfg_.noise;
-    r.seed = seed_ * 1000003u + static_cast<std::uint64_t>(frames_) + 1;
+    r.seed = seed_ * 1000003u + static_cast<std::uint64_t>(f.index) + 1;
     if (cfg_.exposure > 0) {
       // The image moves at du/dt = fx tan(half FOV) ydot (u = cx + fx tan(half FOV) y).
       const Vec3 ydot = Dc(sensor_, z) * x.zdot();
@@ -191,7 +191,7 @@ VisionBackend::Frame VisionBackend::capture() {
 
 bool VisionBackend::latest_frame(CameraFrame& out) const {
   const std::lock_guard<std::mutex> lock(frame_mutex_);
-  if (frames_ == 0) return false;
+  if (last_.index < 0) return false;
   const Intrinsics& k = engine_->camera();
   out.t = last_.t;
   out.width = k.width;
@@ -216,7 +216,7 @@ bool VisionBackend::latest_frame(CameraFrame& out) const {
   out.found = last_.markers;
   out.valid = last_.valid;
   out.detect_ms = last_.ms;
-  out.index = static_cast<std::uint64_t>(frames_ - 1);
+  out.index = static_cast<std::uint64_t>(last_.index);
   return true;
 }
 
@@ -226,20 +226,20 @@ Measurement VisionBackend::measure() {
   m.y = current_.y;
   m.ydot = current_.ydot;
   m.valid = current_.valid;
-  m.theta = inner_->measure().theta;  // the heading sensor is the back-end's
+  m.theta = inner().measure().theta;  // the heading sensor is the back-end's
   return m;
 }
 
 const char* VisionBackend::extra_name(int i) const {
   static constexpr const char* kNames[kExtras] = {"vision_ms", "vision_markers", "vision_y_err"};
-  const int n = inner_->extra_count();
-  if (i < n) return inner_->extra_name(i);
+  const int n = inner().extra_count();
+  if (i < n) return inner().extra_name(i);
   return i - n < kExtras ? kNames[i - n] : "";
 }
 
 void VisionBackend::extras(double* out) const {
-  inner_->extras(out);
-  double* v = out + inner_->extra_count();
+  inner().extras(out);
+  double* v = out + inner().extra_count();
   v[0] = current_.ms;
   v[1] = current_.markers;
   v[2] = current_.y_err;

@@ -25,6 +25,13 @@ class Timeline;
 class LiveLink;
 class Camera;
 
+// The capabilities a back-end has (capabilities.hpp); null where it has none.
+struct Capabilities {
+  Timeline* timeline = nullptr;   // a recording that can be scrubbed (replay)
+  LiveLink* live_link = nullptr;  // a real robot behind a link (serial)
+  Camera* camera = nullptr;       // a camera in the loop (vision)
+};
+
 // How large a command the robot can follow, in the commands' units: beyond these the motors
 // or the feet's traction saturate. NaN: no such limit.
 struct CommandLimits {
@@ -89,10 +96,14 @@ class RobotBackend {
   virtual std::optional<double> param(std::string_view /*key*/) const { return std::nullopt; }
   virtual bool set_param(std::string_view /*key*/, double /*value*/) { return false; }
 
-  // Capabilities (capabilities.hpp): null when the back-end has none.
-  virtual Timeline* timeline() { return nullptr; }
-  virtual LiveLink* live_link() { return nullptr; }
-  virtual Camera* camera() { return nullptr; }
+  // What the back-end offers beyond stepping (capabilities.hpp); a decorator adds its own to
+  // its inner back-end's.
+  virtual Capabilities capabilities() { return {}; }
+
+  // Shorthands for capabilities(): null when the back-end has none.
+  Timeline* timeline() { return capabilities().timeline; }
+  LiveLink* live_link() { return capabilities().live_link; }
+  Camera* camera() { return capabilities().camera; }
 };
 
 }  // namespace panservo

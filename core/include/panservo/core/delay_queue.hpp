@@ -1,12 +1,28 @@
-// Frames in flight from capture to delivery (a sensor's latency): a FIFO of fixed capacity that
-// allocates once, at reset. A push into a full queue drops the oldest frame.
+// A camera's frames (docs/scenes.md, sensor.camera_hz): frame k is captured at k / rate_hz and
+// reaches the controller `latency` later, held until the next one arrives (zero-order hold). One
+// type for every camera: the Box2D plant's and the vision plugin's.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace panservo {
 
+// The keys sensor.camera_hz and sensor.latency.
+struct FrameTiming {
+  double rate_hz = 30;  // [Hz]
+  double latency = 0;   // from capture to the controller [s]
+
+  // Frames in flight at once: latency * rate_hz, one more for the frame being captured.
+  std::size_t capacity() const {
+    return static_cast<std::size_t>(std::ceil(latency * rate_hz)) + 2;
+  }
+};
+
+// Frames in flight from capture to delivery: a FIFO of fixed capacity that allocates once, at
+// reset. A push into a full queue drops the oldest frame.
 template <class T>
 class DelayQueue {
  public:
@@ -29,6 +45,50 @@ class DelayQueue {
  private:
   std::vector<T> buf_;
   std::size_t head_ = 0, size_ = 0;
+};
+
+// The frame clock and delay line of a camera. F has `double t`, its capture time. Times are
+// sums of steps, so "at or before" allows kTimeTol.
+template <class F>
+class DelayedFrames {
+ public:
+  static constexpr double kTimeTol = 1e-9;  // [s]
+
+  explicit DelayedFrames(const FrameTiming& timing = {}) : timing_(timing) {
+    queue_.reset(timing.capacity());
+  }
+  const FrameTiming& timing() const { return timing_; }
+
+  // No frame captured or in flight; frame `first` is the next due (1: frame 0 was taken
+  // outside the clock, e.g. by a camera that was looking before t = 0).
+  void reset(std::int64_t first = 0) {
+    queue_.clear();
+    captured_ = first;
+  }
+  // Frames captured so far (the next one's index).
+  std::int64_t captured() const { return captured_; }
+
+  // Captures (capture() returns the frame at `now`) every frame due by `now`.
+  template <class Capture>
+  void capture_due(double now, Capture&& capture) {
+    while (static_cast<double>(captured_) / timing_.rate_hz <= now + kTimeTol) {
+      queue_.push(capture());
+      ++captured_;
+    }
+  }
+  // Hands every frame whose delivery time has come by `now` to deliver(frame), oldest first.
+  template <class Deliver>
+  void deliver_due(double now, Deliver&& deliver) {
+    while (!queue_.empty() && queue_.front().t + timing_.latency <= now + kTimeTol) {
+      deliver(queue_.front());
+      queue_.pop();
+    }
+  }
+
+ private:
+  FrameTiming timing_;
+  DelayQueue<F> queue_;
+  std::int64_t captured_ = 0;
 };
 
 }  // namespace panservo

@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "panservo/core/controller.hpp"
+#include "panservo/core/delay_queue.hpp"
 #include "panservo/core/plant.hpp"
 
 namespace panservo {
@@ -131,6 +132,7 @@ struct SceneConfig {
   ControllerConfig controller;
   BodyState initial;
   SimSettings sim;
+  FrameTiming frames;                  // sensor.camera_hz, sensor.latency (Box2D's and vision's)
   PlantDisturbance ideal_disturbance;  // the ideal plant's (disturbance.fore, ...)
 
   void update_sensor() { sensor = SensorModel::from_degrees(half_spacing, half_fov_deg); }

@@ -3,6 +3,7 @@
 // "serial:/dev/ttyUSB0@115200").
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -21,15 +22,20 @@ struct BackendInstance {
 // Makes a back-end for a scene; `arg` is what followed "name:" in the spec (may be empty).
 using BackendFactory = BackendInstance (*)(const Scene& scene, std::string_view arg);
 
+// What stands behind a back-end: a simulation (it can be run anywhere, e.g. by emulate), a
+// real robot, or a recording.
+enum class BackendKind : std::uint8_t { simulation, robot, recording };
+
 struct BackendInfo {
   std::string name, help;
   BackendFactory make;
   std::string section;  // the scene section (section.hpp) whose live parameters it takes
+  BackendKind kind = BackendKind::simulation;
 };
 
 struct BackendRegistrar {
   BackendRegistrar(std::string name, std::string help, BackendFactory make,
-                   std::string section = {});
+                   std::string section = {}, BackendKind kind = BackendKind::simulation);
 };
 
 // Wraps every back-end make_backend makes, in registration order (a camera in front of the

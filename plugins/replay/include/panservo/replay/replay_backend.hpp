@@ -53,7 +53,7 @@ class ReplayBackend final : public RobotBackend, public Timeline {
   const char* extra_name(int i) const override;
   void extras(double* out) const override;
 
-  Timeline* timeline() override { return this; }
+  Capabilities capabilities() override { return {.timeline = this}; }
 
   // --- Timeline ---
   void seek(double t) override;

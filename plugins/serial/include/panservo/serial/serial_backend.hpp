@@ -68,7 +68,7 @@ class SerialBackend final : public RobotBackend, public LiveLink {
   const char* extra_name(int i) const override;
   void extras(double* out) const override;
 
-  LiveLink* live_link() override { return this; }
+  Capabilities capabilities() override { return {.live_link = this}; }
 
   // --- LiveLink (capabilities.hpp): any thread, except settle_stats and send_brake ---
   LinkStats stats() const override;

@@ -13,6 +13,7 @@
 #include "panservo/core/backend.hpp"
 #include "panservo/core/capabilities.hpp"
 #include "panservo/core/delay_queue.hpp"
+#include "panservo/core/forwarding_backend.hpp"
 #include "panservo/core/sensor.hpp"
 #include "panservo/vision/engine.hpp"
 
@@ -39,10 +40,10 @@ struct VisionConfig {
   double marker_size = 0.4;                       // side of the tag's black square [m]
   double width = 640, height = 480;               // [px]
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  // OpenCV's distortion of the synthetic lens
-  double camera_hz = 30, latency = 0;
-  double optics_blur = 0.8;  // [px]
-  double exposure = 0;       // [s]: motion blur from the image's motion during it
-  double noise = 0;          // [grey levels]
+  FrameTiming frames;                             // the scene's sensor.camera_hz and sensor.latency
+  double optics_blur = 0.8;                       // [px]
+  double exposure = 0;  // [s]: motion blur from the image's motion during it
+  double noise = 0;     // [grey levels]
   double brightness = 1;
   double ydot_smoothing = 0;  // a of the ydot filter (docs/vision.md)
   std::string calibration, source, record;
@@ -63,44 +64,33 @@ inline double y_of(const SensorModel& m, double x_norm) {
   return x_norm / m.tan_half_fov;
 }
 
-class VisionBackend final : public RobotBackend, public Camera {
+class VisionBackend final : public ForwardingBackend, public Camera {
  public:
   VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner);
 
-  const char* name() const override { return inner_->name(); }
   // The newest delivered frame's y and ydot; the heading from the inner back-end.
   Measurement measure() override;
   // Advances the inner back-end (holding u: the camera is its only sensor) and captures the
   // frames due by the new time.
   void advance(double dt, const Command& u, CommandSource* stages) override;
-  BodyState state() const override { return inner_->state(); }
-  double time() const override { return inner_->time(); }
   void reset(const BodyState& start) override;
   void finish() override;
 
-  int extra_count() const override { return inner_->extra_count() + kExtras; }
+  int extra_count() const override { return inner().extra_count() + kExtras; }
   const char* extra_name(int i) const override;
   void extras(double* out) const override;
-  int movable_count() const override { return inner_->movable_count(); }
-  Vec3 movable_pose(int i) const override { return inner_->movable_pose(i); }
-  Vec3 movable_start(int i) const override { return inner_->movable_start(i); }
   bool seeded() const override;
-  bool drag_to(const Vec2* target) override { return inner_->drag_to(target); }
-  const char* saturated() const override { return inner_->saturated(); }
-  std::span<const char* const> saturation_kinds() const override {
-    return inner_->saturation_kinds();
+  Capabilities capabilities() override {
+    Capabilities c = inner().capabilities();
+    c.camera = this;
+    return c;
   }
-  CommandLimits command_limits() const override { return inner_->command_limits(); }
-  std::optional<double> param(std::string_view key) const override { return inner_->param(key); }
-  bool set_param(std::string_view key, double v) override { return inner_->set_param(key, v); }
-  Timeline* timeline() override { return inner_->timeline(); }
-  LiveLink* live_link() override { return inner_->live_link(); }
-  Camera* camera() override { return this; }
   // The newest captured frame with its image (Camera, capabilities.hpp); any thread.
   bool latest_frame(CameraFrame& out) const override;
 
   struct Frame {
     double t = 0;
+    std::int64_t index = -1;  // frame k of the run, captured at k / sensor.camera_hz
     Vec3 y = Vec3::Zero(), ydot = Vec3::Zero();
     bool valid = false;
     int markers = 0;   // of the beacon's, found
@@ -111,7 +101,7 @@ class VisionBackend final : public RobotBackend, public Camera {
   // The newest captured frame (not yet delivered when there is latency) and its image.
   const Frame& last_frame() const { return last_; }
   const Engine& engine() const { return *engine_; }
-  std::int64_t frames() const { return frames_; }
+  std::int64_t frames() const { return frames_.captured(); }
   std::int64_t frames_lost() const { return lost_; }
 
   static constexpr int kExtras = 3;
@@ -120,13 +110,12 @@ class VisionBackend final : public RobotBackend, public Camera {
   void capture_due();
   Frame capture();
 
-  std::unique_ptr<RobotBackend> inner_;
   SensorModel sensor_;
   VisionConfig cfg_;
   std::uint64_t seed_ = 0;
   std::unique_ptr<Engine> engine_;
-  std::int64_t frames_ = 0, lost_ = 0;
-  DelayQueue<Frame> queue_;  // captured, not yet delivered
+  std::int64_t lost_ = 0;
+  DelayedFrames<Frame> frames_;  // captured, not yet delivered
   Frame current_, last_;
   bool source_ended_ = false;
   // Held while a frame is captured (the engine's image and last_ change) and while
