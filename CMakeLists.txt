@@ -65,10 +65,6 @@ if(PANSERVO_ROBOT_ONLY)
 endif()
 
 find_package(tomlplusplus REQUIRED)
-# Numbers written as the shortest text that reads back exactly (std::to_chars): 0.03, not
-# 0.029999999999999999. Every user of toml++ gets it, so its inline functions agree.
-set_property(TARGET tomlplusplus::tomlplusplus APPEND PROPERTY INTERFACE_COMPILE_DEFINITIONS
-                                                               TOML_FLOAT_CHARCONV=1)
 find_package(CLI11 REQUIRED)
 # OpenCV's modules, each from its own Debian package (cmake/OpenCVParts.cmake).
 include(${PROJECT_SOURCE_DIR}/cmake/OpenCVParts.cmake)

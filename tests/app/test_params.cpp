@@ -92,6 +92,23 @@ TEST(ParamTable, EveryScalarIsReadFromAFileAndFromSet) {
   }
 }
 
+// Numbers are written in the shortest form that reads back exactly, floats stay floats, and
+// the text is read back to the same values.
+TEST(ParamTable, TheWriterWritesTheShortestNumberThatReadsBack) {
+  const Scene s = parse_scene(kMinimal, "s.toml",
+                              {"controller.eps_angle=0.03", "controller.k0=4", "nf.eps=1e-5",
+                               "controller.k1=0.1", "sim.duration=20.000000000000004"});
+  const std::string text = write_scene(s);
+  for (const char* line : {"eps_angle = 0.03\n", "k0 = 4.0\n", "k1 = 0.1\n", "eps = 1e-05\n",
+                           "duration = 20.000000000000004\n"})
+    EXPECT_NE(text.find(line), std::string::npos) << line << " in\n" << text;
+  EXPECT_EQ(text.find("9999999"), std::string::npos) << text;
+  const Scene again = parse_scene(text, "written.toml");
+  for (const char* key : {"controller.eps_angle", "controller.k0", "nf.eps", "sim.duration"})
+    EXPECT_EQ(*get_param(again, key), *get_param(s, key)) << key;
+  EXPECT_EQ(scene_hash(again), scene_hash(s));
+}
+
 TEST(ParamTable, EveryScalarRefusesWhatItsRangeExcludes) {
   for (const ParamRef& p : scalars()) {
     const ParamInfo& i = p.info();

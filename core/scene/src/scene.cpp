@@ -1,6 +1,8 @@
 #include "panservo/scene/scene.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -491,13 +493,10 @@ std::string truncated(std::string_view text, std::size_t n) {
   return text.size() <= n ? std::string(text) : std::string(text.substr(0, n)) + "...";
 }
 
-std::uint64_t scene_hash(const Scene& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (const char ch : write_scene(s)) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
-  return h;
-}
+namespace {
 
-std::string write_scene(const Scene& s) {
+// The scene as TOML with every number in toml++'s 17 digits (what scene_hash hashes).
+std::string full_text(const Scene& s) {
   toml::table t = s.document ? s.document->table : toml::table{};
   for (const ParamRef& p : all_params()) {
     const ParamInfo& info = p.info();
@@ -517,6 +516,74 @@ std::string write_scene(const Scene& s) {
   std::ostringstream os;
   os << t << "\n";
   return os.str();
+}
+
+// `text` with each float outside strings and comments in the shortest form that reads back
+// exactly (std::to_chars): 0.03, not 0.029999999999999999; a float stays a float (30.0).
+std::string shortest_floats(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  const auto number_char = [](char c) {
+    return std::isdigit(static_cast<unsigned char>(c)) || c == '.' || c == 'e' || c == 'E' ||
+           c == '+' || c == '-' || c == '_';
+  };
+  for (std::size_t i = 0; i < text.size();) {
+    const char c = text[i];
+    if (c == '"' || c == '\'') {  // a string, to its closing quote
+      std::size_t j = i + 1;
+      while (j < text.size() && text[j] != c) j += text[j] == '\\' && c == '"' ? 2 : 1;
+      j = std::min(j + 1, text.size());
+      out.append(text, i, j - i);
+      i = j;
+      continue;
+    }
+    if (c == '#') {  // a comment, to the end of its line
+      const std::size_t j = std::min(text.find('\n', i), text.size());
+      out.append(text, i, j - i);
+      i = j;
+      continue;
+    }
+    const bool starts = std::isdigit(static_cast<unsigned char>(c)) ||
+                        ((c == '-' || c == '+') && i + 1 < text.size() &&
+                         std::isdigit(static_cast<unsigned char>(text[i + 1])));
+    const bool in_word = i > 0 && (std::isalnum(static_cast<unsigned char>(text[i - 1])) ||
+                                   text[i - 1] == '_' || text[i - 1] == '.');
+    if (!starts || in_word) {
+      out += c;
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < text.size() && number_char(text[j])) ++j;
+    const std::string token = text.substr(i, j - i);
+    double v = 0;
+    const bool is_float =
+        token.find_first_of(".eE") != std::string::npos && token.find('_') == std::string::npos;
+    const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+    if (is_float && ec == std::errc() && end == token.data() + token.size()) {
+      char buf[32];
+      const auto r = std::to_chars(buf, buf + sizeof buf, v);
+      std::string shortest(buf, r.ptr);
+      if (shortest.find_first_of(".en") == std::string::npos) shortest += ".0";
+      out += shortest;
+    } else {
+      out += token;
+    }
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::uint64_t scene_hash(const Scene& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const char ch : full_text(s)) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
+  return h;
+}
+
+std::string write_scene(const Scene& s) {
+  return shortest_floats(full_text(s));
 }
 
 std::optional<double> get_param(const Scene& s, std::string_view key) {
