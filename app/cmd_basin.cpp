@@ -1,6 +1,7 @@
 // panservo basin: for fixed gains, starts at rest over a grid of the task plane (one heading
 // and pan angle) run to the end, each coloured by outcome and settling time (docs/sweeps.md,
 // "Basin maps").
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -29,6 +30,7 @@ struct BasinOptions {
   std::optional<double> theta, alpha;  // none: the scene's
   double max_phi = 1.0, tolerance = 0.05;
   int jobs = 0;
+  bool full_runs = false;
 };
 
 // "LO:HI" into lo, hi (lo < hi, finite); false when it is not that.
@@ -55,6 +57,7 @@ int run_basin(const BasinOptions& o) {
   spec.alpha = o.alpha;
   spec.max_phi = o.max_phi;
   spec.tolerance = o.tolerance;
+  spec.stop_when_decided = !o.full_runs;
   spec.jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (o.out.empty()) throw SceneError("basin: --out DIR is required");
@@ -63,6 +66,7 @@ int run_basin(const BasinOptions& o) {
   fs::create_directories(o.out, ec);
   if (ec) throw std::runtime_error(o.out + ": cannot make the folder: " + ec.message());
   std::unique_ptr<Progress> progress;
+  const auto t0 = std::chrono::steady_clock::now();
   const BasinMap map = compute_basin(base, spec, [&](std::uint64_t done, std::uint64_t total) {
     if (!progress) progress = std::make_unique<Progress>(total, "runs");
     progress->update(done);
@@ -71,9 +75,13 @@ int run_basin(const BasinOptions& o) {
 
   const std::string csv_path = (fs::path(o.out) / "basin.csv").string();
   write_text_file(csv_path, map.csv());
-  std::printf("basin: %d starts of %zu: %d converged, %d lost the landmark, %d not settled; %s\n",
-              map.starts, map.outcome.size(), map.counts[0], map.counts[1], map.counts[2],
-              csv_path.c_str());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf(
+      "basin: %d starts of %zu: %d converged, %d lost the landmark, %d not settled (%.2f s); "
+      "%s\n",
+      map.starts, map.outcome.size(), map.counts[0], map.counts[1], map.counts[2], seconds,
+      csv_path.c_str());
 #ifdef PANSERVO_WITH_RENDER
   const std::string png = (fs::path(o.out) / "basin.png").string();
   try {
@@ -118,6 +126,9 @@ const Subcommand basin_command(
           ->capture_default_str();
       sub.add_option("--jobs", o->jobs, "Threads (default: every core)")
           ->check(CLI::Range(0, 1024));
+      sub.add_flag("--full-runs", o->full_runs,
+                   "Run every start to the end or until settled (default: a run stops once its "
+                   "outcome is decided, at its first landmark loss)");
       sub.add_option("--out", o->out, "Folder for basin.csv and basin.png")->required();
       return [o] { return run_basin(*o); };
     });

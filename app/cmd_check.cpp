@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <stdio.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -160,15 +161,34 @@ std::vector<std::string> alternates(const std::string& dir, const std::string& f
   return out;
 }
 
+// The frames that differ, the largest share of differing pixels first (then the largest
+// difference, then in time).
+std::vector<const FrameResult*> worst_first(const std::vector<FrameResult>& bad) {
+  std::vector<const FrameResult*> out;
+  for (const FrameResult& r : bad) out.push_back(&r);
+  std::stable_sort(out.begin(), out.end(), [](const FrameResult* a, const FrameResult* b) {
+    if (a->cmp.share != b->cmp.share) return a->cmp.share > b->cmp.share;
+    return a->cmp.max_diff > b->cmp.max_diff;
+  });
+  return out;
+}
+
 void write_html(const std::string& path, const BaselineManifest& m,
                 const std::vector<FrameResult>& bad, std::size_t total,
                 const render::ImageTolerance& tol, const std::string& renderer) {
   std::string h =
       "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>panservo check</title>\n"
-      "<style>body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}"
-      "td,th{padding:6px;vertical-align:top;border-bottom:1px solid #ccc}img{max-width:420px;"
-      "display:block}.swap .actual{display:none}.swap:hover .actual{display:block}"
-      ".swap:hover .base{display:none}.fig{font-family:monospace;white-space:pre}</style>\n"
+      // The table fits the window's width: a fixed layout, the figures' column as wide as its
+      // text, the four images sharing the rest (never wider than they are); below 700 px each
+      // frame's cells stack.
+      "<style>body{font-family:sans-serif;margin:1.5em}"
+      "table{border-collapse:collapse;width:100%;table-layout:fixed}"
+      "col.fig{width:13em}td,th{padding:6px;vertical-align:top;border-bottom:1px solid #ccc;"
+      "text-align:left}img{max-width:100%;height:auto;display:block}"
+      ".swap .actual{display:none}.swap:hover .actual{display:block}"
+      ".swap:hover .base{display:none}.fig{font-family:monospace;white-space:pre}"
+      "@media (max-width:700px){table,tbody,tr,td,th{display:block;width:auto}"
+      "tr:first-child{display:none}}</style>\n"
       "</head><body>\n<h1>panservo check: " +
       std::to_string(bad.size()) + " of " + std::to_string(total) + " frames differ</h1>\n<p>" +
       html_escape(m.scene) + ", " + std::to_string(m.width) + "x" + std::to_string(m.height) +
@@ -180,9 +200,12 @@ void write_html(const std::string& path, const BaselineManifest& m,
       (tol.border > 0 ? "; border of " + std::to_string(tol.border) + " px ignored" : "") +
       (tol.edge_mask ? "; edges ignored" : "") +
       ". Hover over the last column to swap baseline and actual. In the diff, red: over the "
-      "threshold, dark red: under it, blue: ignored.</p>\n<table>\n<tr><th>frame</th><th>"
+      "threshold, dark red: under it, blue: ignored. The frames that differ most come "
+      "first.</p>\n<table>\n<colgroup><col class=\"fig\"><col><col><col><col></colgroup>\n"
+      "<tr><th>frame</th><th>"
       "baseline</th><th>actual</th><th>diff</th><th>swap</th></tr>\n";
-  for (const FrameResult& r : bad) {
+  for (const FrameResult* rp : worst_first(bad)) {
+    const FrameResult& r = *rp;
     const auto& c = r.cmp;
     h += "<tr><td class=\"fig\">" + html_escape(r.frame->file) + "\nt = " + fixed(r.frame->t, 3) +
          " s\n" + std::to_string(c.over) + " px over\n= " + fixed(c.share * 100, 4) +

@@ -32,7 +32,8 @@ struct Options {
   long frames = 0;  // 0: until the window closes
   std::string screenshot;
   bool headless = false;
-  std::string size = "1600x900";
+  std::string size = "1600x900";  // offscreen; a window without --size fits the screen
+  bool size_given = false;
   std::string script;
   std::string dump_ghost;
   bool lockstep = false;
@@ -166,9 +167,9 @@ int run_gui(const Options& o) {
     if (o.headless) {
       win = open_headless_window(w, h);
     } else {
-      const bool size_given = o.size != "1600x900";
+      // --size as asked; else the last size, never larger than the screen's work area.
       win = open_glfw_window(
-          size_given ? w : settings.window_w, size_given ? h : settings.window_h,
+          o.size_given ? w : settings.window_w, o.size_given ? h : settings.window_h, !o.size_given,
           "panservo: " + (o.scene.path.empty() ? std::string("default scene") : o.scene.path),
           !o.lockstep);
     }
@@ -242,7 +243,11 @@ const Subcommand gui_command(
           ->type_name("OUT.png");
       sub.add_flag("--headless", o->headless,
                    "Draw the whole GUI offscreen through EGL (no display); implies --lockstep");
-      sub.add_option("--size", o->size, "Window or offscreen size")->type_name("WxH");
+      sub.add_option("--size", o->size,
+                     "Window or offscreen size (a window: default the last one, within the "
+                     "screen's work area; offscreen 1600x900)")
+          ->type_name("WxH")
+          ->each([o](const std::string&) { o->size_given = true; });
       sub.add_option("--script", o->script, "Feed timed input events (app/gui/script.hpp)")
           ->check(CLI::ExistingFile);
       sub.add_option("--dump-ghost", o->dump_ghost,

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <variant>
 
 #include <toml++/toml.h>
 
@@ -32,25 +33,40 @@ std::string config_dir() {
   return dir.string();
 }
 
+namespace {
+
+// Every key of gui.toml but `recent`, once: its name and the member it is read into and written
+// from (load_settings and save_settings both walk this table).
+using Member =
+    std::variant<double Settings::*, bool Settings::*, int Settings::*, float Settings::*>;
+struct Key {
+  const char* name;
+  Member member;
+};
+const Key kKeys[] = {{"rtf", &Settings::rtf},
+                     {"field_arrows", &Settings::field_arrows},
+                     {"slice_camera", &Settings::slice_camera},
+                     {"ghost", &Settings::ghost},
+                     {"ghost_from_now", &Settings::ghost_from_now},
+                     {"ghost_horizon", &Settings::ghost_horizon},
+                     {"compare", &Settings::compare},
+                     {"compare_lanes", &Settings::compare_lanes},
+                     {"left_width", &Settings::left_width},
+                     {"right_width", &Settings::right_width},
+                     {"image_height", &Settings::image_height},
+                     {"window_w", &Settings::window_w},
+                     {"window_h", &Settings::window_h}};
+
+}  // namespace
+
 Settings load_settings(const std::string& dir) {
   Settings s;
   const std::string path = dir + "/gui.toml";
   if (!std::filesystem::exists(path)) return s;
   try {
     const toml::table t = toml::parse_file(path);
-    s.rtf = t["rtf"].value_or(s.rtf);
-    s.field_arrows = t["field_arrows"].value_or(s.field_arrows);
-    s.slice_camera = t["slice_camera"].value_or(s.slice_camera);
-    s.ghost = t["ghost"].value_or(s.ghost);
-    s.ghost_from_now = t["ghost_from_now"].value_or(s.ghost_from_now);
-    s.ghost_horizon = t["ghost_horizon"].value_or(s.ghost_horizon);
-    s.compare = t["compare"].value_or(s.compare);
-    s.compare_lanes = t["compare_lanes"].value_or(s.compare_lanes);
-    s.left_width = t["left_width"].value_or(s.left_width);
-    s.right_width = t["right_width"].value_or(s.right_width);
-    s.image_height = t["image_height"].value_or(s.image_height);
-    s.window_w = t["window_w"].value_or(s.window_w);
-    s.window_h = t["window_h"].value_or(s.window_h);
+    for (const Key& k : kKeys)
+      std::visit([&](auto m) { s.*m = t[k.name].value_or(s.*m); }, k.member);
     if (const toml::array* r = t["recent"].as_array())
       for (const auto& e : *r)
         if (auto v = e.value<std::string>()) s.recent.push_back(*v);
@@ -63,26 +79,19 @@ Settings load_settings(const std::string& dir) {
   s.compare_lanes = std::clamp(s.compare_lanes, 2, 3);
   s.ghost_horizon = std::clamp(s.ghost_horizon, 1.0, 60.0);
   s.rtf = std::clamp(s.rtf, 0.01, 100.0);
+  // A size that is not one (a hand-edited file) is no size: the window fits the screen.
+  if (s.window_w < 1 || s.window_h < 1 || s.window_w > 100000 || s.window_h > 100000)
+    s.window_w = s.window_h = 0;
   return s;
 }
 
 void save_settings(const std::string& dir, const Settings& s) {
+  toml::table t;
+  for (const Key& k : kKeys)
+    std::visit([&](auto m) { t.insert_or_assign(k.name, s.*m); }, k.member);
   toml::array recent;
   for (const std::string& r : s.recent) recent.push_back(r);
-  const toml::table t{{"rtf", s.rtf},
-                      {"field_arrows", s.field_arrows},
-                      {"slice_camera", s.slice_camera},
-                      {"ghost", s.ghost},
-                      {"ghost_from_now", s.ghost_from_now},
-                      {"ghost_horizon", s.ghost_horizon},
-                      {"compare", s.compare},
-                      {"compare_lanes", s.compare_lanes},
-                      {"left_width", s.left_width},
-                      {"right_width", s.right_width},
-                      {"image_height", s.image_height},
-                      {"window_w", s.window_w},
-                      {"window_h", s.window_h},
-                      {"recent", recent}};
+  t.insert_or_assign("recent", recent);
   std::ofstream out(dir + "/gui.toml");
   out << t << "\n";
 }

@@ -17,7 +17,7 @@ struct Settings {
   bool compare = false;
   int compare_lanes = 3;
   float left_width = 330, right_width = 520, image_height = 230;  // panel sizes [px]
-  int window_w = 1600, window_h = 900;
+  int window_w = 0, window_h = 0;   // the window's last size; 0: none (fit the screen)
   std::vector<std::string> recent;  // most recent first
 
   void add_recent(const std::string& path);

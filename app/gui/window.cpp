@@ -5,9 +5,11 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <deque>
 #include <stdexcept>
+#include <tuple>
 
 #include "panservo/render/headless.hpp"
 
@@ -74,7 +76,7 @@ void on_drop(GLFWwindow*, int n, const char** paths) {
 
 class GlfwWindow final : public Window {
  public:
-  GlfwWindow(int w, int h, const std::string& title, bool vsync) {
+  GlfwWindow(int w, int h, bool fit_screen, const std::string& title, bool vsync) {
     if (!glfwInit()) {
       const char* d = std::getenv("DISPLAY");
       throw std::runtime_error(std::string("cannot open a window (no display? DISPLAY is ") +
@@ -84,6 +86,12 @@ class GlfwWindow final : public Window {
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    if (fit_screen) {
+      int ax = 0, ay = 0, aw = 0, ah = 0;
+      if (GLFWmonitor* m = glfwGetPrimaryMonitor()) glfwGetMonitorWorkarea(m, &ax, &ay, &aw, &ah);
+      std::tie(w, h) = fit_window_size(w, h, aw, ah);
+      std::printf("gui: window %dx%d, work area %dx%d\n", w, h, aw, ah);
+    }
     win_ = glfwCreateWindow(w, h, title.c_str(), nullptr, nullptr);
     if (!win_) {
       glfwTerminate();
@@ -157,8 +165,15 @@ class HeadlessWindow final : public Window {
 
 }  // namespace
 
-std::unique_ptr<Window> open_glfw_window(int w, int h, const std::string& title, bool vsync) {
-  return std::make_unique<GlfwWindow>(w, h, title, vsync);
+std::pair<int, int> fit_window_size(int w, int h, int aw, int ah) {
+  if (aw <= 0 || ah <= 0) return w > 0 && h > 0 ? std::pair{w, h} : std::pair{1280, 720};
+  if (w <= 0 || h <= 0) return {aw, ah};
+  return {std::min(w, aw), std::min(h, ah)};
+}
+
+std::unique_ptr<Window> open_glfw_window(int w, int h, bool fit_screen, const std::string& title,
+                                         bool vsync) {
+  return std::make_unique<GlfwWindow>(w, h, fit_screen, title, vsync);
 }
 
 std::unique_ptr<Window> open_headless_window(int w, int h) {

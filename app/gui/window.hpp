@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace panservo::gui {
@@ -35,8 +36,16 @@ class Window {
 };
 
 // Opens a window of w x h (OpenGL 3.3 core) with Dear ImGui's GLFW back-end; throws
-// std::runtime_error with a message when there is no display or no such context.
-std::unique_ptr<Window> open_glfw_window(int w, int h, const std::string& title, bool vsync);
+// std::runtime_error with a message when there is no display or no such context. With
+// `fit_screen`, a size of 0 (none saved) is the primary monitor's work area, and a larger one
+// is cut to it (it prints `gui: window WxH, work area WxH`).
+std::unique_ptr<Window> open_glfw_window(int w, int h, bool fit_screen, const std::string& title,
+                                         bool vsync);
+
+// The window size to open with: w x h cut to the work area `aw` x `ah` (what a window
+// manager's panels leave), the work area itself when w or h is 0; as asked when the work area
+// is unknown (aw or ah 0), 1280x720 when that is 0 too.
+std::pair<int, int> fit_window_size(int w, int h, int aw, int ah);
 // An offscreen w x h framebuffer in a headless EGL context.
 std::unique_ptr<Window> open_headless_window(int w, int h);
 

@@ -30,6 +30,12 @@ const char* to_string(BasinOutcome o) {
   return "not_a_start";
 }
 
+BasinOutcome basin_outcome(const RunMetrics& m) {
+  return m.converged           ? BasinOutcome::converged
+         : m.landmark_lost > 0 ? BasinOutcome::landmark_lost
+                               : BasinOutcome::not_settled;
+}
+
 std::string BasinMap::csv() const {
   std::string out = "p1,p2,theta,alpha,outcome,settling_time,final_error,landmark_lost\n";
   const std::size_t nx = p1s.size();
@@ -74,6 +80,8 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
   SweepSpec sweep_spec;
   sweep_spec.tolerance = spec.tolerance;
   sweep_spec.jobs = spec.jobs;
+  sweep_spec.stop_when_decided = spec.stop_when_decided;
+  sweep_spec.cache = spec.cache;
   const auto points = static_cast<std::size_t>(nx * ny);
   std::vector<int> start_of(points, -1);
   for (std::size_t k = 0; k < points; ++k) {
@@ -110,9 +118,7 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
   for (std::size_t k = 0; k < points; ++k) {
     if (start_of[k] < 0) continue;
     const RunMetrics& m = runs[static_cast<std::size_t>(start_of[k])];
-    const BasinOutcome oc = m.converged           ? BasinOutcome::converged
-                            : m.landmark_lost > 0 ? BasinOutcome::landmark_lost
-                                                  : BasinOutcome::not_settled;
+    const BasinOutcome oc = basin_outcome(m);
     map.outcome[k] = oc;
     ++map.counts[static_cast<int>(oc)];
     if (m.converged) map.settling_time[k] = m.settling_time;

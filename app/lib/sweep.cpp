@@ -256,9 +256,58 @@ Scene Sweep::scene_of(std::uint64_t r, RunMetrics* m) const {
   return s;
 }
 
+bool RunCache::find(const std::string& key, RunMetrics* m) const {
+  std::lock_guard lock(mu_);
+  const auto it = runs_.find(key);
+  if (it == runs_.end()) return false;
+  *m = it->second;
+  ++hits_;
+  return true;
+}
+
+void RunCache::add(const std::string& key, const RunMetrics& m) {
+  std::lock_guard lock(mu_);
+  if (!runs_.emplace(key, m).second) return;
+  order_.push_back(key);
+  if (order_.size() > capacity_) {
+    const std::size_t drop = order_.size() - capacity_;
+    for (std::size_t i = 0; i < drop; ++i) runs_.erase(order_[i]);
+    order_.erase(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(drop));
+  }
+}
+
+std::size_t RunCache::size() const {
+  std::lock_guard lock(mu_);
+  return runs_.size();
+}
+
 RunMetrics Sweep::run(std::uint64_t r) const {
   RunMetrics m;
   const Scene s = scene_of(r, &m);
+  std::string key;
+  if (spec_.cache) {
+    char settings[96];
+    std::snprintf(settings, sizeof settings, "\ntolerance %.17g hold %.17g decided %d",
+                  spec_.tolerance, spec_.hold, spec_.stop_when_decided ? 1 : 0);
+    key = write_scene(s) + settings;
+    RunMetrics kept;
+    if (spec_.cache->find(key, &kept)) {
+      // The same run, numbered as this sweep numbers it.
+      kept.run = m.run;
+      kept.cell = m.cell;
+      kept.start = m.start;
+      kept.seed_index = m.seed_index;
+      kept.seed = m.seed;
+      kept.x0 = m.x0;
+      return kept;
+    }
+  }
+  m = run_scene(s, m);
+  if (spec_.cache) spec_.cache->add(key, m);
+  return m;
+}
+
+RunMetrics Sweep::run_scene(const Scene& s, RunMetrics m) const {
   Session session(s, {}, upsilon2(s));
   Runner& run = session.runner();
   const double dt = session.control_dt();
@@ -289,6 +338,8 @@ RunMetrics Sweep::run(std::uint64_t r) const {
     if (inside_since >= 0 && smp.t - inside_since >= spec_.hold && std::abs(smp.x.u1) < 0.01 &&
         std::abs(smp.x.alphadot) < 0.01)
       break;
+    // A landmark lost once, the run cannot converge: its basin outcome is decided.
+    if (spec_.stop_when_decided && run.stats().landmark_lost > 0) break;
   }
   const RunStats& st = run.stats();
   const GoalError e = goal_error(s, session.backend().state());

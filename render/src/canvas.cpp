@@ -180,6 +180,7 @@ Canvas::~Canvas() {
 void Canvas::begin(int fb_w, int fb_h) {
   fb_w_ = fb_w > 0 ? fb_w : 1;
   fb_h_ = fb_h > 0 ? fb_h : 1;
+  clip_ = {0, 0, static_cast<double>(fb_w_), static_cast<double>(fb_h_)};
   verts_.clear();
 }
 
@@ -211,11 +212,14 @@ void Canvas::clip(const Rect& r) {
   const int x1 = static_cast<int>(std::ceil(r.x + r.w)),
             y1 = static_cast<int>(std::ceil(r.y + r.h));
   glScissor(x0, fb_h_ - y1, x1 - x0, y1 - y0);
+  clip_ = {static_cast<double>(x0), static_cast<double>(y0), static_cast<double>(x1 - x0),
+           static_cast<double>(y1 - y0)};
 }
 
 void Canvas::clip_none() {
   flush();
   glDisable(GL_SCISSOR_TEST);
+  clip_ = {0, 0, static_cast<double>(fb_w_), static_cast<double>(fb_h_)};
 }
 
 void Canvas::vertex(float x, float y, float u, float v, float mode, float param, const Color& c) {
@@ -337,8 +341,9 @@ float Canvas::ascent(FontSize size) const {
   return font_->ascent[static_cast<int>(size)];
 }
 
-float Canvas::text(const Vec2& pos, std::string_view s, FontSize size, const Color& c, Align align,
-                   VAlign valign) {
+template <class F>
+void Canvas::glyphs(const Vec2& pos, std::string_view s, FontSize size, Align align, VAlign valign,
+                    F&& quad) const {
   const int k = static_cast<int>(size);
   const float w = text_width(s, size);
   float x = static_cast<float>(pos.x()), y = static_cast<float>(pos.y());
@@ -353,11 +358,40 @@ float Canvas::text(const Vec2& pos, std::string_view s, FontSize size, const Col
     const int g = font_->glyph_of(next_codepoint(s, i));
     stbtt_aligned_quad q;
     stbtt_GetPackedQuad(font_->glyphs[k].data(), kAtlasW, kAtlasH, g, &x, &y, &q, 0);
+    quad(q);
+  }
+}
+
+Rect Canvas::text_box(const Vec2& pos, std::string_view s, FontSize size, Align align,
+                      VAlign valign) const {
+  float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+  glyphs(pos, s, size, align, valign, [&](const stbtt_aligned_quad& q) {
+    if (!(q.x1 > q.x0) || !(q.y1 > q.y0)) return;  // a space
+    x0 = std::min(x0, q.x0);
+    y0 = std::min(y0, q.y0);
+    x1 = std::max(x1, q.x1);
+    y1 = std::max(y1, q.y1);
+  });
+  if (x1 < x0) return {pos.x(), pos.y(), 0, 0};
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
+float Canvas::text(const Vec2& pos, std::string_view s, FontSize size, const Color& c, Align align,
+                   VAlign valign) {
+  glyphs(pos, s, size, align, valign, [&](const stbtt_aligned_quad& q) {
     const float px[4] = {q.x0, q.x1, q.x0, q.x1}, py[4] = {q.y0, q.y0, q.y1, q.y1};
     const float u[4] = {q.s0, q.s1, q.s0, q.s1}, v[4] = {q.t0, q.t0, q.t1, q.t1};
     for (int j : {0, 1, 2, 2, 1, 3}) vertex(px[j], py[j], u[j], v[j], kText, 0, c);
+  });
+  if (layout_) {
+    const Rect b = text_box(pos, s, size, align, valign);
+    if (b.w > 0) layout_->texts.push_back({b, clip_, std::string(s)});
   }
-  return w;
+  return text_width(s, size);
+}
+
+void Canvas::keep_off(const Rect& r, const char* what, bool frame) {
+  if (layout_) (frame ? layout_->frames : layout_->keepout).push_back({r, clip_, what});
 }
 
 }  // namespace panservo::render

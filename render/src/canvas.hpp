@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "gl.hpp"
+#include "panservo/render/renderer.hpp"
 #include "panservo/render/view.hpp"
 
 namespace panservo::render {
@@ -48,6 +49,17 @@ class Canvas {
   // UTF-8 text; returns its advance width in pixels.
   float text(const Vec2& pos, std::string_view s, FontSize size, const Color& c,
              Align align = Align::left, VAlign valign = VAlign::baseline);
+  // The pixels text(pos, s, ...) would cover: the union of its glyphs' boxes (empty: w = 0).
+  Rect text_box(const Vec2& pos, std::string_view s, FontSize size, Align align = Align::left,
+                VAlign valign = VAlign::baseline) const;
+
+  // While `out` is set, every text drawn adds its box and the clip it was drawn in, and views
+  // add the rectangles text must stay off (FrameLayout, renderer.hpp).
+  void record(FrameLayout* out) { layout_ = out; }
+  FrameLayout* recording() const { return layout_; }
+  // A rectangle no text may overlap (a colour bar, a limit line); `frame`: a plot's frame,
+  // which a text may lie inside or outside but not across.
+  void keep_off(const Rect& r, const char* what, bool frame = false);
   float text_width(std::string_view s, FontSize size) const;
   float line_height(FontSize size) const;
   float ascent(FontSize size) const;
@@ -59,12 +71,18 @@ class Canvas {
   };
   void vertex(float x, float y, float u, float v, float mode, float param, const Color& c);
   struct Font;
+  // Calls quad(x0, y0, x1, y1, s0, t0, s1, t1) for each glyph of text() at pos.
+  template <class F>
+  void glyphs(const Vec2& pos, std::string_view s, FontSize size, Align align, VAlign valign,
+              F&& quad) const;
 
   Font* font_ = nullptr;
   GLuint prog_ = 0, vao_ = 0, vbo_ = 0, atlas_ = 0;
   GLint u_fb_ = -1, u_atlas_ = -1;
   std::vector<Vertex> verts_;
   int fb_w_ = 1, fb_h_ = 1;
+  Rect clip_{0, 0, 1, 1};  // the scissor rectangle now (the framebuffer when none)
+  FrameLayout* layout_ = nullptr;
 };
 
 }  // namespace panservo::render

@@ -73,6 +73,55 @@ void Renderer::begin_frame(int fb_w, int fb_h, bool clear) {
     glClear(GL_COLOR_BUFFER_BIT);
   }
   impl_->canvas.begin(impl_->fb_w, impl_->fb_h);
+  impl_->layout = FrameLayout{};
+}
+
+void Renderer::record_layout(bool on) {
+  impl_->recording = on;
+  impl_->canvas.record(on ? &impl_->layout : nullptr);
+}
+
+const FrameLayout& Renderer::layout() const {
+  return impl_->layout;
+}
+
+namespace {
+
+// The overlap of a and b shrunk by `slack` on each side.
+bool overlap(const Rect& a, const Rect& b, double slack) {
+  return a.x + slack < b.x + b.w - slack && b.x + slack < a.x + a.w - slack &&
+         a.y + slack < b.y + b.h - slack && b.y + slack < a.y + a.h - slack;
+}
+
+bool inside(const Rect& a, const Rect& outer, double slack) {
+  return a.x >= outer.x - slack && a.y >= outer.y - slack &&
+         a.x + a.w <= outer.x + outer.w + slack && a.y + a.h <= outer.y + outer.h + slack;
+}
+
+std::string describe(const LayoutBox& b) {
+  return format("\"%s\" at (%.0f, %.0f) %.0fx%.0f", b.what.c_str(), b.box.x, b.box.y, b.box.w,
+                b.box.h);
+}
+
+}  // namespace
+
+std::vector<std::string> layout_problems(const FrameLayout& l, double slack) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < l.texts.size(); ++i) {
+    const LayoutBox& a = l.texts[i];
+    if (!inside(a.box, a.clip, slack))
+      out.push_back(describe(a) + " is cut by its view " +
+                    format("(%.0f, %.0f) %.0fx%.0f", a.clip.x, a.clip.y, a.clip.w, a.clip.h));
+    for (std::size_t j = i + 1; j < l.texts.size(); ++j)
+      if (overlap(a.box, l.texts[j].box, slack))
+        out.push_back(describe(a) + " overlaps " + describe(l.texts[j]));
+    for (const LayoutBox& k : l.keepout)
+      if (overlap(a.box, k.box, slack)) out.push_back(describe(a) + " is over the " + k.what);
+    for (const LayoutBox& f : l.frames)
+      if (overlap(a.box, f.box, slack) && !inside(a.box, f.box, slack))
+        out.push_back(describe(a) + " runs across the " + f.what);
+  }
+  return out;
 }
 
 void Renderer::end_frame() {
@@ -87,9 +136,9 @@ void Renderer::Impl::panel(const Rect& r, const char* title) {
     canvas.text({r.x + 10, r.y + 8}, title, FontSize::large, kText, Align::left, VAlign::top);
 }
 
-void Renderer::Impl::legend(const Rect& r, const std::vector<std::pair<std::string, Color>>& items,
+Rect Renderer::Impl::legend(const Rect& r, const std::vector<std::pair<std::string, Color>>& items,
                             bool right) {
-  if (items.empty()) return;
+  if (items.empty()) return {r.x, r.y, 0, 0};
   float w = 0;
   for (const auto& it : items) w = std::max(w, canvas.text_width(it.first, FontSize::small));
   const double lh = canvas.line_height(FontSize::small) + 2;
@@ -104,6 +153,7 @@ void Renderer::Impl::legend(const Rect& r, const std::vector<std::pair<std::stri
     canvas.text({box.x + 30, y}, name, FontSize::small, kText, Align::left, VAlign::middle);
     y += lh;
   }
+  return box;
 }
 
 void Renderer::Impl::border(const Rect& r) {

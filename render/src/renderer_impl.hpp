@@ -21,11 +21,13 @@ struct Renderer::Impl {
   LevelSetLayer levels;
   std::shared_ptr<struct CameraTexture> camera;  // camera_view.cpp, made on first use
   int fb_w = 1, fb_h = 1;
+  bool recording = false;
+  FrameLayout layout;  // the frame's, while recording (Renderer::record_layout)
 
   // Clips to r and fills it white, with a title at the top left when not null.
   void panel(const Rect& r, const char* title);
-  // Line swatches with names in a box at the top left (or right) of r.
-  void legend(const Rect& r, const std::vector<std::pair<std::string, Color>>& items, bool right);
+  // Line swatches with names in a box at the top left (or right) of r; returns the box.
+  Rect legend(const Rect& r, const std::vector<std::pair<std::string, Color>>& items, bool right);
   // The one-pixel border every view ends with.
   void border(const Rect& r);
 };

@@ -665,3 +665,55 @@ TEST(PairedTests, McNemarAndWilcoxonExact) {
 
 }  // namespace
 }  // namespace panservo
+
+#include "panservo/app/basin.hpp"
+
+namespace panservo {
+namespace {
+
+// Issue 21: a basin map's runs stop once their outcome is decided (the first landmark loss),
+// and a map for the same parameters reuses the runs of the one before; neither changes an
+// outcome of the full runs.
+TEST(Basin, EarlyStoppedOutcomesAreTheFullRuns) {
+  // Two rows of the closed-loop example's default 25x19 map: the goal's (where a start at
+  // p1 = -1/6 loses the landmark) and the one half a metre behind it.
+  const Scene scene =
+      load_scene_file(std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml");
+  BasinSpec spec;
+  spec.nx = 25;
+  spec.ny = 2;
+  spec.y0 = -2.5;
+  spec.y1 = -2;
+  spec.jobs = 2;
+  spec.stop_when_decided = false;
+  const BasinMap full = compute_basin(scene, spec);
+  spec.stop_when_decided = true;
+  RunCache cache;
+  spec.cache = &cache;
+  const BasinMap early = compute_basin(scene, spec);
+  ASSERT_EQ(early.outcome.size(), full.outcome.size());
+  EXPECT_EQ(early.outcome, full.outcome);
+  EXPECT_GT(full.counts[0], 0) << "some start converges";
+  EXPECT_GT(full.counts[1], 0) << "some start loses the landmark";
+  for (std::size_t k = 0; k < full.outcome.size(); ++k)
+    if (full.outcome[k] == BasinOutcome::landmark_lost) {
+      EXPECT_EQ(early.landmark_lost[k], 1) << k;  // stopped at its first loss
+      EXPECT_GE(full.landmark_lost[k], 1) << k;
+    } else if (full.outcome[k] != BasinOutcome::not_a_start) {
+      EXPECT_EQ(early.final_error[k], full.final_error[k]) << k;  // the same run
+    }
+  EXPECT_EQ(cache.size(), static_cast<std::size_t>(early.starts));
+  // The same map again: every run from the cache, the same outcomes.
+  const BasinMap again = compute_basin(scene, spec);
+  EXPECT_EQ(cache.hits(), static_cast<std::uint64_t>(early.starts));
+  EXPECT_EQ(again.outcome, early.outcome);
+  EXPECT_EQ(again.settling_time.size(), early.settling_time.size());
+  // Other gains: no run is reused.
+  const Scene other = load_scene_file(
+      std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml", {"controller.k1=2.5"});
+  (void)compute_basin(other, spec);
+  EXPECT_EQ(cache.hits(), static_cast<std::uint64_t>(early.starts));
+}
+
+}  // namespace
+}  // namespace panservo

@@ -91,6 +91,39 @@ TEST(GuiWindow, RunsUnderXvfbShowsTheViewsAndTheRobotMoves) {
   EXPECT_GT(field(r.out, R"(robot moved ([0-9.]+) m)"), 0.01) << r.out;
 }
 
+// Issue 21, item 4: with no settings the first window is the screen's work area (not the
+// 1600x900 that ran off a 1280x800 screen); a saved size larger than the screen is cut to it,
+// a smaller one is restored.
+TEST(GuiWindow, FirstWindowFitsTheScreenAndNoLargerSizeIsRestored) {
+  ASSERT_EQ(std::system("command -v xvfb-run >/dev/null"), 0) << "xvfb-run is missing";
+  const std::string cfg = tmp("panservo-gui-config-fit");
+  fs::remove_all(cfg);
+  fs::create_directories(cfg);
+  const std::string shot = tmp("gui_fit.png");
+  const auto run = [&](const std::string& saved) {
+    if (!saved.empty()) write(cfg + "/gui.toml", saved);
+    fs::remove(shot);
+    const CmdRun r = panservo::test::run_command(
+        "PANSERVO_CONFIG_DIR=" + cfg + " xvfb-run -a -s '-screen 0 1280x800x24' " + kBin +
+        " gui --scene " + kScene + " --frames 3 --screenshot " + shot);
+    EXPECT_EQ(r.status, 0) << r.out;
+    const cv::Mat img = cv::imread(shot, cv::IMREAD_COLOR);
+    EXPECT_FALSE(img.empty()) << r.out;
+    return std::pair{r.out, img.empty() ? cv::Size() : img.size()};
+  };
+  const auto [fresh, fresh_size] = run("");
+  EXPECT_NE(fresh.find("gui: window 1280x800, work area 1280x800"), std::string::npos) << fresh;
+  EXPECT_EQ(fresh_size, cv::Size(1280, 800));
+  // What it saved reads back as the same size.
+  EXPECT_NE(slurp(cfg + "/gui.toml").find("window_w = 1280"), std::string::npos);
+  const auto [big, big_size] = run("window_w = 3000\nwindow_h = 2000\n");
+  EXPECT_NE(big.find("gui: window 1280x800"), std::string::npos) << big;
+  EXPECT_EQ(big_size, cv::Size(1280, 800));
+  const auto [small, small_size] = run("window_w = 1000\nwindow_h = 700\n");
+  EXPECT_NE(small.find("gui: window 1000x700"), std::string::npos) << small;
+  EXPECT_EQ(small_size, cv::Size(1000, 700));
+}
+
 TEST(GuiHeadless, FullFrameWithPanelsMatchesTheGoldenImage) {
   const std::string shot = tmp("gui_headless.png");
   const CmdRun r =

@@ -2,9 +2,9 @@
 # the render command; and the rendering benchmark (not a test: run it by hand, docs/rendering.md).
 panservo_opencv(REQUIRED core imgcodecs imgproc)
 panservo_test(test_render
-  test_view.cpp test_pixels.cpp test_golden.cpp test_cli_render.cpp test_cli_check.cpp
+  test_view.cpp test_pixels.cpp test_golden.cpp test_layout.cpp test_cli_render.cpp test_cli_check.cpp
   test_views.cpp
-  LIBS panservo_render panservo_app opencv_imgcodecs opencv_imgproc)
+  LIBS panservo_render panservo_app panservo_plugins opencv_imgcodecs opencv_imgproc)
 if(TARGET panservo)
   add_dependencies(test_render panservo)
 endif()

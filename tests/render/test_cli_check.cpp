@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "common/process.hpp"
 #include "common/small_fs.hpp"
@@ -85,6 +87,22 @@ TEST(CheckCommand, AGainChangeFailsNamingTheFirstFrameAndWritesTheReport) {
   const std::string html = panservo::test::slurp(report + "/index.html");
   EXPECT_NE(html.find("frame_00001_diff.png"), std::string::npos);
   EXPECT_NE(html.find("swap"), std::string::npos);
+  // The worst frames first: the rows' shares of differing pixels do not grow down the table
+  // (by time they would: the runs drift apart), and every differing frame has its row.
+  std::vector<double> shares;
+  static const std::regex row(
+      R"(<tr><td class="fig">frame_\d+\.png\nt = [0-9.]+ s\n\d+ px over\n= ([0-9.]+) %)");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), row); it != std::sregex_iterator();
+       ++it)
+    shares.push_back(std::stod((*it)[1]));
+  ASSERT_EQ(shares.size(), 3u) << html;
+  EXPECT_TRUE(std::is_sorted(shares.rbegin(), shares.rend())) << html;
+  EXPECT_GT(shares.front(), shares.back()) << html;
+  // The four image columns fit the page's width (a fixed table layout of 100 %, images scaled
+  // down to their column) instead of running off behind a horizontal scroll.
+  for (const char* rule : {"width:100%;table-layout:fixed", "img{max-width:100%;height:auto"})
+    EXPECT_NE(html.find(rule), std::string::npos) << rule;
+  EXPECT_EQ(html.find("max-width:420px"), std::string::npos);
   // Back to the baseline's scene: passes, and the stale report goes.
   r = panservo("check --baseline " + base + " --report " + report);
   EXPECT_EQ(r.status, 0) << r.out;

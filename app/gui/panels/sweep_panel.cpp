@@ -11,6 +11,7 @@
 #include "../gui_app.hpp"
 #include "../scene_editor.hpp"
 #include "../sweep_ui.hpp"
+#include "panservo/app/basin.hpp"
 #include "panservo/core/nav.hpp"
 #include "panservo/core/sensor.hpp"
 #include "panservo/render/charts.hpp"
@@ -207,6 +208,8 @@ bool GuiApp::run_sweep(const std::vector<std::string>& axes, int starts, int see
   // As panservo sweep's defaults: the same runs as `panservo sweep --grid ...` of this scene.
   spec.max_phi = 0.9;
   spec.tolerance = 0.05;
+  spec.stop_when_decided = true;  // outcomes only: a run stops once its outcome is decided
+  spec.cache = &u.basin_runs;
   spec.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::uint64_t runs = grid_cell_count(spec.axes) *
                              static_cast<std::uint64_t>(std::max(spec.starts, 1) * spec.seeds);
@@ -636,6 +639,8 @@ void GuiApp::start_basin() {
   // As panservo basin: starts at rest, in V with phi <= 1.
   SweepSpec spec;
   spec.tolerance = 0.05;
+  spec.stop_when_decided = true;  // outcomes only: a run stops once its outcome is decided
+  spec.cache = &u.basin_runs;
   spec.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   p.start_of.assign(static_cast<std::size_t>(g.nx * g.ny), -1);
   for (int j = 0; j < g.ny; ++j)
@@ -650,7 +655,7 @@ void GuiApp::start_basin() {
       spec.start_list.push_back(b);
     }
   p.label = "basin " + std::string(g.name) + " for " + gains_text(s) + "\nat theta " +
-            num(x.theta, "%.2f") + ", alpha " + num(x.alpha, "%.2f") + " rad";
+            num(wrap_angle(x.theta), "%.2f") + ", alpha " + num(x.alpha, "%.2f") + " rad";
   u.recompute = false;
   if (spec.start_list.empty()) {
     u.basin_status = "No point of the basin's grid is a start (in V with phi <= 1).";
@@ -683,7 +688,7 @@ void GuiApp::finish_basin(SweepJob::Result r) {
   for (std::size_t k = 0; k < p.start_of.size(); ++k) {
     if (p.start_of[k] < 0) continue;
     const RunMetrics& m = r.runs[static_cast<std::size_t>(p.start_of[k])];
-    const int oc = m.converged ? 0 : m.landmark_lost > 0 ? 1 : 2;
+    const int oc = static_cast<int>(basin_outcome(m));
     b.outcome[k] = static_cast<signed char>(oc);
     ++n[oc];
   }

@@ -62,7 +62,7 @@ void GuiApp::task_views(const ImGuiIO& io) {
                             ImGuiCond_Always);
     ImGui::SetNextWindowSize({w, lh}, ImGuiCond_Always);
     const std::string title =
-        (lanes() > 1 ? std::to_string(i + 1) + ": " + l.label + "   " + lane_status(l.state)
+        (lanes() > 1 ? std::to_string(i + 1) + ": " + l.label  // its status: the view's note
                      : std::string("Task view: ") + l.label) +
         "###task" + std::to_string(i);
     const render::Color c = lane_colour(i);  // a lane's title bar in its plots' colour
@@ -329,11 +329,18 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
   // The basin overlay (lane 1's parameters): the last map, or while the first is computed, a
   // note saying so.
   const SweepUi& su = *sweep_ui_;
-  render::BasinOverlay computing;
+  render::BasinOverlay shown;
   const render::BasinOverlay* basin = nullptr;
   if (su.basin_on) {
-    computing.label = su.basin_status.empty() ? "basin: computing" : "basin: " + su.basin_status;
-    basin = su.have_overlay ? &su.overlay : &computing;
+    if (su.have_overlay)
+      shown = su.overlay;
+    else
+      shown.label = su.basin_status.empty() ? "basin: computing" : "basin: " + su.basin_status;
+    if (su.basin_job.busy()) {  // the next map's progress, in the label
+      shown.done = su.basin_job.done();
+      shown.total = su.basin_job.total();
+    }
+    basin = &shown;
   }
   for (int i = 0; i < lanes(); ++i) {
     LaneView& l = lanes_[i];
@@ -344,6 +351,10 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
     o.interactive = interactive_;
     if (i == 0) o.basin = basin;
     o.colorbar = i == 0;  // one colour bar, in lane 1: the levels are the same in every lane
+    if (lanes() > 1)      // the lane's readouts and why it stalls, wrapped under the view's title
+      o.note = lane_status(l.state) + (l.ghost.why.empty() || l.state.current.out.phi < 1e-3
+                                           ? std::string()
+                                           : "; prediction " + l.ghost.why);
     // Where this run saturated a limit, lost the landmark, or saw eta rise.
     static const render::Color kColour[3] = {
         {1.0f, 0.55f, 0.0f, 1}, {0.85f, 0.05f, 0.05f, 1}, {0.55f, 0.10f, 0.75f, 1}};

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "panservo/app/sweep.hpp"
 #include "panservo/scene/scene.hpp"
 
 namespace panservo {
@@ -23,10 +24,17 @@ struct BasinSpec {
   double max_phi = 1.0;     // points with phi above this are not starts
   double tolerance = 0.05;  // converged: the camera within this of the goal [m]
   int jobs = 1;
+  // Each run stops once its outcome is decided (SweepSpec::stop_when_decided): the outcomes
+  // are the full runs' (Basin.EarlyStoppedOutcomesAreTheFullRuns'); a lost run's final_error
+  // and landmark_lost are then those at its first loss. false: every run to the end.
+  bool stop_when_decided = true;
+  RunCache* cache = nullptr;  // runs to reuse (SweepSpec::cache); null: none
 };
 
 enum class BasinOutcome : std::int8_t { not_a_start = -1, converged, landmark_lost, not_settled };
 const char* to_string(BasinOutcome o);
+// A run's outcome: converged, else landmark lost (at least once), else not settled.
+BasinOutcome basin_outcome(const RunMetrics& m);
 
 struct BasinMap {
   std::vector<double> p1s, p2s;  // the grid's axes

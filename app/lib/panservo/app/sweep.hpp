@@ -37,6 +37,13 @@ struct SweepSpec {
   int jobs = 1;
   int shard = 0, shards = 1;          // this process runs the runs r with r % shards == shard
   std::vector<BodyState> start_list;  // given starts instead of random ones (a basin map)
+  // A basin map's runs: each stops as soon as its outcome is decided (basin_outcome): at its
+  // first landmark loss (it can no longer converge) as well as once settled. Its metrics are
+  // then those of the run up to there (final_error, landmark_lost = 1, t_end, ...).
+  bool stop_when_decided = false;
+  // Runs of earlier sweeps to reuse (not owned; null: none): a run whose scene (start and seed
+  // included) and settings were run before is not run again (the GUI's basin overlay).
+  class RunCache* cache = nullptr;
 };
 
 // Everything one run gives (docs/sweeps.md, "Metrics").
@@ -58,6 +65,25 @@ struct RunMetrics {
   double t_end = 0;        // simulated time when the run stopped
   bool seeded = false;     // the seed changes this run (RobotBackend::seeded)
   double sheet_moved = 0;  // largest distance a loose sheet's centroid moved [m]; NaN: none
+};
+
+// Runs already run, by what decides their metrics: the run's scene as written (start and seed
+// included), the tolerance, hold and stop_when_decided. Any thread; at most `capacity` runs
+// (the oldest go first).
+class RunCache {
+ public:
+  explicit RunCache(std::size_t capacity = 20000) : capacity_(capacity) {}
+  bool find(const std::string& key, RunMetrics* m) const;
+  void add(const std::string& key, const RunMetrics& m);
+  std::size_t size() const;
+  std::uint64_t hits() const { return hits_.load(); }
+
+ private:
+  mutable std::mutex mu_;
+  std::map<std::string, RunMetrics> runs_;
+  std::vector<std::string> order_;  // insertion order, for the capacity
+  std::size_t capacity_;
+  mutable std::atomic<std::uint64_t> hits_{0};
 };
 
 // Runs a cell holds that are different runs: distinct starts, times distinct seeds when the
@@ -108,6 +134,8 @@ class Sweep {
   // scene's own start) lies in V.
   void check_cells() const;
   std::string identity_row(const RunMetrics& m) const;
+  // Runs scene s (run r's) to the end or until settled (or decided); `m` has its identity.
+  RunMetrics run_scene(const Scene& s, RunMetrics m) const;
   double upsilon2(const Scene& s) const;
 
   Scene base_;

@@ -3,6 +3,7 @@
 // views by name: views.hpp.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -53,6 +54,8 @@ struct BasinOverlay {
   std::vector<signed char> outcome;
   std::string label;   // what it was computed for, shown in the view's corner ('\n': lines)
   bool stale = false;  // computed for other parameters than the view's: drawn faded
+  // A map being computed meanwhile: its runs done of total (total 0: none), a line of the label.
+  std::uint64_t done = 0, total = 0;
 };
 
 enum class Slice {
@@ -76,6 +79,9 @@ struct TaskViewOptions {
   bool axes = true;      // metre ticks along the left and bottom edges
   bool labels = true;    // title, legend and marker labels
   bool colorbar = true;  // phi's colour bar (with labels; side-by-side views may share one)
+  // Lines under the title, wrapped to the view's width (a comparison lane's readouts and why
+  // its robot does not move); empty: none.
+  std::string note;
   std::vector<Polyline> extra;
   std::vector<Mark> marks;              // over the trajectory; one legend entry per distinct label
   const BasinOverlay* basin = nullptr;  // not owned; null: none (the default)
@@ -154,6 +160,22 @@ Rect camera_image_rect(const Rect& r, int width, int height);
 // The default task view for a snapshot: beacon, goal, start and trajectory in view.
 ViewTransform default_view(const Rect& r, const Snapshot& s);
 
+// What a frame laid out, recorded while Renderer::record_layout is on (issue 21: labels that
+// never collide or clip): every text's box as drawn [px] with the clip rectangle it was drawn
+// in (the framebuffer when none), the rectangles no text may overlap (a colour bar, a limit
+// line) and the frames a text may lie inside or outside but not across (a plot's).
+struct LayoutBox {
+  Rect box, clip;
+  std::string what;  // the text, or what the rectangle is
+};
+struct FrameLayout {
+  std::vector<LayoutBox> texts, keepout, frames;
+};
+// Every collision of a layout, one line each (none: empty): two texts that overlap by more
+// than `slack` pixels each way, a text cut by its clip rectangle, over a keep-out rectangle or
+// across a frame.
+std::vector<std::string> layout_problems(const FrameLayout& l, double slack = 0.5);
+
 class Renderer {
  public:
   // Compiles the shaders and loads the font (the data folder's fonts/, panservo/scene/locate.hpp,
@@ -176,6 +198,9 @@ class Renderer {
   // A sweep's figures (charts.hpp) filling r.
   void draw_heatmap(const Rect& r, const HeatmapChart& c);
   void draw_curves(const Rect& r, const CurveChart& c);
+  // While on, each frame's layout is recorded (from begin_frame on; layout() reads it).
+  void record_layout(bool on);
+  const FrameLayout& layout() const;
   // Flushes queued geometry; the GL state afterwards: blending on, scissor and depth test off,
   // program, vertex array and textures unbound, viewport the whole framebuffer.
   void end_frame();
