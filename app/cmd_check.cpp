@@ -300,7 +300,11 @@ int update_frames(const CheckOptions& o, const Scene& scene) {
   return kExitOk;
 }
 
-int check_frames(const CheckOptions& o, const Scene& scene) {
+// The baseline's manifest, checked against the options and the scene before any work: no
+// option of --update, the same scene (or --allow-scene-change), a valid tolerance (set in
+// `tol`), every frame there and of the manifest's size. Throws Usage naming what is wrong.
+BaselineManifest checked_manifest(const CheckOptions& o, const Scene& scene,
+                                  render::ImageTolerance* tol_out) {
   if (o.fps || o.duration || o.size || o.view)
     throw Usage(
         "--fps, --duration, --size and --view make a baseline (with --update); a check "
@@ -323,6 +327,7 @@ int check_frames(const CheckOptions& o, const Scene& scene) {
                  what.c_str());
   }
   const render::ImageTolerance tol = tolerance_of(o, m.tolerance);
+  *tol_out = tol;
   if (const std::string why = ToleranceSpec{tol.threshold, tol.border, tol.max_share, {}}.check();
       !why.empty())
     throw Usage("--" + why);
@@ -338,6 +343,12 @@ int check_frames(const CheckOptions& o, const Scene& scene) {
                   std::to_string(m.height));
   }
 
+  return m;
+}
+
+int check_frames(const CheckOptions& o, const Scene& scene) {
+  render::ImageTolerance tol;
+  const BaselineManifest m = checked_manifest(o, scene, &tol);
   const std::string report = o.report.empty() ? beside(o.baseline, "-report") : o.report;
   RunFrames frames(scene, {m.width, m.height, m.view, std::max(m.frames.back().t, 1.0)});
   const std::string renderer = frames.context().renderer();
