@@ -50,8 +50,10 @@ struct SweepUi {
   // The basin overlay.
   bool basin_on = false;
   int basin_grid = 1;  // kBasinGrids in sweep_panel.cpp
+  // The maps' runs, reused while their parameters do not change; before the job, whose thread
+  // (joined when the job goes) uses them.
+  RunCache basin_runs;
   SweepJob basin_job;
-  RunCache basin_runs;     // the maps' runs, reused while their parameters do not change
   std::string wanted_sig;  // the current parameters (what a fresh overlay is computed for)
   double wanted_since = 0;
   bool recompute = false;  // the user asked for it (the robot's heading now)

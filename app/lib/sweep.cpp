@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <exception>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <random>
@@ -256,9 +257,16 @@ Scene Sweep::scene_of(std::uint64_t r, RunMetrics* m) const {
   return s;
 }
 
+RunCache::Key RunCache::key_of(const std::string& text) {
+  std::uint64_t fnv = 0xcbf29ce484222325ull;  // FNV-1a, beside the library's own hash
+  for (const char c : text) fnv = (fnv ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return {std::hash<std::string>{}(text), mix(fnv)};
+}
+
 bool RunCache::find(const std::string& key, RunMetrics* m) const {
+  const Key k = key_of(key);
   std::lock_guard lock(mu_);
-  const auto it = runs_.find(key);
+  const auto it = runs_.find(k);
   if (it == runs_.end()) return false;
   *m = it->second;
   ++hits_;
@@ -266,9 +274,10 @@ bool RunCache::find(const std::string& key, RunMetrics* m) const {
 }
 
 void RunCache::add(const std::string& key, const RunMetrics& m) {
+  const Key k = key_of(key);
   std::lock_guard lock(mu_);
-  if (!runs_.emplace(key, m).second) return;
-  order_.push_back(key);
+  if (!runs_.emplace(k, m).second) return;
+  order_.push_back(k);
   if (order_.size() > capacity_) {
     const std::size_t drop = order_.size() - capacity_;
     for (std::size_t i = 0; i < drop; ++i) runs_.erase(order_[i]);

@@ -10,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "panservo/scene/grid.hpp"
@@ -68,8 +69,8 @@ struct RunMetrics {
 };
 
 // Runs already run, by what decides their metrics: the run's scene as written (start and seed
-// included), the tolerance, hold and stop_when_decided. Any thread; at most `capacity` runs
-// (the oldest go first).
+// included), the tolerance, hold and stop_when_decided, kept as two 64-bit hashes of that text
+// (a few hundred bytes a run). Any thread; at most `capacity` runs (the oldest go first).
 class RunCache {
  public:
   explicit RunCache(std::size_t capacity = 20000) : capacity_(capacity) {}
@@ -79,9 +80,11 @@ class RunCache {
   std::uint64_t hits() const { return hits_.load(); }
 
  private:
+  using Key = std::pair<std::uint64_t, std::uint64_t>;
+  static Key key_of(const std::string& text);
   mutable std::mutex mu_;
-  std::map<std::string, RunMetrics> runs_;
-  std::vector<std::string> order_;  // insertion order, for the capacity
+  std::map<Key, RunMetrics> runs_;
+  std::vector<Key> order_;  // insertion order, for the capacity
   std::size_t capacity_;
   mutable std::atomic<std::uint64_t> hits_{0};
 };
