@@ -208,8 +208,6 @@ bool GuiApp::run_sweep(const std::vector<std::string>& axes, int starts, int see
   // As panservo sweep's defaults: the same runs as `panservo sweep --grid ...` of this scene.
   spec.max_phi = 0.9;
   spec.tolerance = 0.05;
-  spec.stop_when_decided = true;  // outcomes only: a run stops once its outcome is decided
-  spec.cache = &u.basin_runs;
   spec.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::uint64_t runs = grid_cell_count(spec.axes) *
                              static_cast<std::uint64_t>(std::max(spec.starts, 1) * spec.seeds);
