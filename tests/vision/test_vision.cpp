@@ -13,6 +13,7 @@
 #endif
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
 #include <string>
@@ -120,6 +121,11 @@ TEST(VisionAccuracy, TwoHundredRandomPosesInV) {
 TEST(VisionAccuracy, TwoHundredRandomPosesInVWithLensDistortion) {
   accuracy_over_random_poses({"vision.k1=-0.25", "vision.k2=0.08", "vision.p1=0.001"},
                              "apriltag, distorted");
+}
+
+// In front of the procedural room: its edges and corners are no markers, and take none away.
+TEST(VisionAccuracy, TwoHundredRandomPosesInVTextured) {
+  accuracy_over_random_poses({"vision.background=texture", "vision.noise=2"}, "apriltag, textured");
 }
 
 // OpenCV's aruco on the same poses, for the comparison: it misses far markers and is less
@@ -277,6 +283,193 @@ TEST(VisionLoop, RidesThroughOcclusionsAndMotionBlurAndRecovers) {
   EXPECT_TRUE(run.runner().last().valid);
 }
 
+TEST(VisionLoop, ConvergesOnTheTexturedScene) {
+  Session run(load_scene_file(kScenes + "vision-textured.toml"));
+  BrakeWatch watch(run.backend());
+  ASSERT_GE(watch.err_column, 0);
+  run.runner().add_sink(&watch);
+  run.run_to_end();
+  EXPECT_LT(watch.worst_y_err, kTolerance);
+  EXPECT_EQ(run.runner().stats().landmark_lost, 0);
+  EXPECT_EQ(run.runner().stats().invalid_ticks, 0);
+  const GoalError e = goal_error(run.scene(), run.backend().state());
+  EXPECT_LT(e.position, 0.05);
+  EXPECT_LT(e.alpha, 0.03);
+  auto& cam = dynamic_cast<VisionBackend&>(run.backend());
+  EXPECT_EQ(cam.frames_lost(), 0);
+  std::printf("textured run: largest |y - c(z)| %.2e over %d valid rows\n", watch.worst_y_err,
+              watch.valid);
+}
+
+// An engine of a vision scene, to render poses and detect in them as a run does.
+struct EngineAt {
+  Scene scene;
+  const vision::VisionConfig& cfg;
+  std::unique_ptr<vision::Engine> engine;
+  vision::RenderSettings r;
+  EngineAt(const std::string& file, const std::vector<std::string>& ov)
+      : scene(load_scene_file(kScenes + file, ov)),
+        cfg(vision::vision_config(scene)),
+        engine(vision::load_engine().make(vision::engine_setup(cfg, scene.sim.seed))) {
+    r.optics_sigma = cfg.optics_blur;
+    r.noise = cfg.noise;
+  }
+  void render(const Vec3& z, std::uint64_t seed, double motion_px = 0) {
+    r.tiles = vision::tile_views(scene.sensor, cfg.intrinsics, cfg.marker_size, z);
+    r.pan_px = z[2] * cfg.intrinsics.fx;
+    r.seed = seed;
+    r.motion_px = motion_px;
+    engine->render(r);
+  }
+};
+
+// A sweep of the camera: turned from feature 3 at the image's right edge to feature 1 at its
+// left edge and back, at three distances, moving sideways, with the motion blur of the sweep.
+std::vector<std::pair<Vec3, double>> sweep(const SensorModel& m) {
+  std::vector<std::pair<Vec3, double>> out;
+  for (double p2 : {-2.2, -3.5, -5.5}) {
+    const double p1 = 0.3 * p2 + 1.0;
+    const auto turn = [&](int i, double edge) {
+      return std::atan(edge * m.tan_half_fov) - std::atan2((i - 1) * m.h - p1, -p2);
+    };
+    const double a0 = turn(2, 0.985), a1 = turn(0, -0.985);
+    constexpr int kSteps = 60;
+    for (int k = 0; k <= 2 * kSteps; ++k) {
+      const double s = k <= kSteps ? k / double(kSteps) : 2 - k / double(kSteps);
+      const double da = (a1 - a0) / kSteps;  // per frame
+      out.push_back({Vec3(p1 + 0.3 * s, p2, a0 + s * (a1 - a0)), 0.5 * 320 * da});
+    }
+  }
+  return out;
+}
+
+// Tracking gives what the whole frame gives (docs/vision.md, "Tracking"): the same markers,
+// corners within 0.1 px, in every frame of a sweep to the edges of the field of view, with motion
+// blur, in the textured room, with and without lens distortion; and every pose whose tiles are
+// all in view is detected.
+void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) {
+  EngineAt e("vision-textured.toml", ov);
+  const auto frames = sweep(e.scene.sensor);
+  int tracked = 0, in_view = 0, lost_in_view = 0, since_whole = 0, longest = 0, after_all = 0;
+  bool all_before = false;
+  double worst = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    e.render(frames[i].first, i + 1, frames[i].second);
+    const vision::Detection t = e.engine->detect();
+    const vision::Detection w = e.engine->detect_whole();
+    tracked += t.tracked;
+    after_all += all_before;
+    all_before = t.found[0] && t.found[1] && t.found[2];
+    since_whole = t.tracked ? since_whole + 1 : 0;
+    longest = std::max(longest, since_whole);
+    const bool view = all_in_view(e.r.tiles, e.cfg.intrinsics, 3.0);
+    in_view += view;
+    lost_in_view += view && !(t.found[0] && t.found[1] && t.found[2]);
+    for (int m = 0; m < 3; ++m) {
+      ASSERT_EQ(t.found[m], w.found[m]) << what << ": frame " << i << " marker " << m;
+      if (!t.found[m]) continue;
+      for (int k = 0; k < 4; ++k)
+        for (int j = 0; j < 2; ++j) {
+          worst = std::max(worst, std::abs(t.corners[m][k][j] - w.corners[m][k][j]));
+          EXPECT_NEAR(t.corners[m][k][j], w.corners[m][k][j], 0.1)
+              << what << ": frame " << i << " marker " << m << " corner " << k;
+        }
+    }
+  }
+  EXPECT_EQ(lost_in_view, 0) << what;
+  EXPECT_GT(in_view, static_cast<int>(frames.size()) / 2) << what;
+  // Tracked whenever the frame before had all three, but for the whole frames due every N.
+  EXPECT_GE(tracked, after_all * 9 / 10) << what;
+  EXPECT_LE(longest, e.cfg.full_frame_every - 1) << what << ": a whole frame every N";
+  std::printf("[%s] %zu frames, %d with every tile in view, %d tracked; largest corner difference "
+              "to the whole frame %.2g px\n",
+              what, frames.size(), in_view, tracked, worst);
+}
+
+TEST(VisionTracking, TrackedEqualsWholeFrameToTheEdgesUnderBlur) {
+  tracked_equals_whole({}, "textured");
+}
+
+TEST(VisionTracking, TrackedEqualsWholeFrameWithLensDistortion) {
+  tracked_equals_whole({"vision.k1=-0.25", "vision.k2=0.08", "vision.p1=0.001"},
+                       "textured, distorted");
+}
+
+// The whole frame after a lost frame, when a marker is not in its window, and every N frames.
+TEST(VisionTracking, FallsBackToTheWholeFrame) {
+  EngineAt e("vision-textured.toml", {"vision.full_frame_every=5"});
+  const Vec3 z = e.scene.initial.z();
+  const auto step = [&](const Vec3& at, std::uint64_t seed) {
+    e.render(at, seed);
+    return e.engine->detect();
+  };
+  // Every 5th frame whole, the others in windows.
+  for (int i = 0; i < 12; ++i) {
+    const vision::Detection d = step(z, i + 1);
+    EXPECT_TRUE(d.found[0] && d.found[1] && d.found[2]) << i;
+    EXPECT_EQ(d.tracked, i % 5 != 0) << i;
+    EXPECT_EQ(d.windows == 1, i % 5 == 0) << i;
+  }
+  // A jump of the camera: the windows miss, the whole frame finds them.
+  const Vec3 turned(z[0], z[1], z[2] + 0.2);
+  vision::Detection d = step(turned, 20);
+  EXPECT_FALSE(d.tracked);
+  EXPECT_GT(d.windows, 1) << "the windows were tried first";
+  EXPECT_TRUE(d.found[0] && d.found[1] && d.found[2]);
+  EXPECT_TRUE(step(turned, 21).tracked);
+  // A lost frame (an occluder over the image), then the whole frame.
+  e.r.occluder_x0 = 0;
+  e.r.occluder_x1 = 640;
+  d = step(turned, 22);
+  EXPECT_FALSE(d.found[0] || d.found[1] || d.found[2]);
+  e.r.occluder_x1 = 0;
+  d = step(turned, 23);
+  EXPECT_FALSE(d.tracked);
+  EXPECT_EQ(d.windows, 1) << "after a lost frame, only the whole frame";
+  EXPECT_TRUE(d.found[0] && d.found[1] && d.found[2]);
+  EXPECT_TRUE(step(turned, 24).tracked);
+  // restart_tracking (a reset of the back-end): the whole frame.
+  e.engine->restart_tracking();
+  EXPECT_EQ(step(turned, 25).windows, 1);
+}
+
+// The backdrop: the same room for the same seed, another for another; it turns with the
+// camera; an image file is drawn behind the beacon.
+TEST(VisionCamera, BackgroundIsDeterministicAndTurnsWithTheCamera) {
+  const auto frame = [](const std::vector<std::string>& ov, double alpha) {
+    EngineAt e("vision.toml", ov);
+    Vec3 z = e.scene.initial.z();
+    z[2] = alpha;
+    e.render(z, 1);
+    return cv::Mat(480, 640, CV_8U, const_cast<std::uint8_t*>(e.engine->frame())).clone();
+  };
+  const cv::Mat a = frame({"vision.background=texture"}, 0.25);
+  EXPECT_EQ(cv::norm(a, frame({"vision.background=texture"}, 0.25), cv::NORM_INF), 0);
+  EXPECT_GT(cv::norm(a, frame({"vision.background=texture", "sim.seed=7"}, 0.25), cv::NORM_L1),
+            1e6);
+  const cv::Mat flat = frame({}, 0.25);
+  // Edges and corners: many more strong gradients than the flat room.
+  const auto edges = [](const cv::Mat& m) {
+    cv::Mat e;
+    cv::Canny(m, e, 40, 120);
+    return cv::countNonZero(e);
+  };
+  EXPECT_GT(edges(a), 5 * edges(flat));
+  // Turned by 0.05 rad: the top rows (no beacon there) move by 0.05 fx = 16 px to the right.
+  const cv::Mat b = frame({"vision.background=texture"}, 0.30);
+  const cv::Rect top(100, 0, 400, 60);
+  EXPECT_LT(cv::norm(a(top), b(top + cv::Point(16, 0)), cv::NORM_L1) / top.area(), 3.0);
+  EXPECT_GT(cv::norm(a(top), b(top), cv::NORM_L1) / top.area(), 10.0);
+  // An image file: a vertical ramp, seen in the top rows.
+  cv::Mat ramp(600, 800, CV_8U);
+  for (int r = 0; r < ramp.rows; ++r) ramp.row(r).setTo(cv::Scalar(40 + r / 4));
+  const std::string png = ::testing::TempDir() + "vision_backdrop.png";
+  ASSERT_TRUE(cv::imwrite(png, ramp));
+  const cv::Mat f = frame({"vision.background=" + png, "vision.blur=0"}, 0.25);
+  EXPECT_NEAR(f.at<std::uint8_t>(0, 320), 40 + 60 / 4, 2);
+  EXPECT_NEAR(f.at<std::uint8_t>(479, 320), 40 + 539 / 4, 2);
+}
+
 std::string write_file(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + name;
   std::ofstream(path) << text;
@@ -311,6 +504,20 @@ TEST(VisionCli, BadInputIsRefusedNamingIt) {
   expect_refused("--set sensor.kind=camera --set sensor.source=99999999999999999999",
                  "sensor.source = '99999999999999999999': a device number is 0 to 9999");
   expect_refused("--set vision.family=36h12", "vision.family");
+  expect_refused("--set vision.full_frame_every=0", "vision.full_frame_every = 0");
+  expect_refused("--set vision.full_frame_every=-3", "vision.full_frame_every = -3");
+  expect_refused("--set vision.background=no-such.png",
+                 "vision.background = 'no-such.png': no-such.png: cannot read the file");
+  const std::string text_png = write_file("not_an_image.png", "this is not an image\n");
+  expect_refused("--set vision.background=" + text_png, "vision.background");
+  expect_refused("--set vision.background=" + text_png, "not an image");
+  const std::string small = ::testing::TempDir() + "small_backdrop.png";
+  ASSERT_TRUE(cv::imwrite(small, cv::Mat(300, 400, CV_8U, cv::Scalar(90))));
+  expect_refused("--set vision.background=" + small,
+                 "the image is 400x300, smaller than the frame (640x480)");
+  expect_refused("--set sensor.kind=camera --set sensor.source=" + not_video +
+                     " --set vision.background=texture",
+                 "only the synthetic camera draws a background");
   expect_refused("--set vision.id3=1", "vision.id3 = 1: the same id as vision.id2");
   expect_refused("--set vision.family=16h5 --set vision.id3=40", "has ids 0..29");
   expect_refused("--set vision.marker_size=1.5", "vision.marker_size");

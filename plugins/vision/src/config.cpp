@@ -152,6 +152,21 @@ const P kVision[] = {
       .range = {0.0, 1.0, false, true},
       .help = "a of the ydot filter: ydot = a ydot_prev + (1 - a) (y - y_prev) / dt"},
      PANSERVO_V(ydot_smoothing)},
+    {{.key = "vision.full_frame_every",
+      .type = ParamType::integer,
+      .def = 30,
+      .range = {1.0, 1e6},
+      .unit = "frames",
+      .help = "tracking: markers are searched in windows round their predicted positions, and "
+              "the whole frame at least every this many frames (1: always the whole frame; "
+              "docs/vision.md, \"Tracking\")"},
+     PANSERVO_V(full_frame_every)},
+    {{.key = "vision.background",
+      .type = ParamType::text,
+      .help = "`synthetic`: what is behind the beacon: `flat` (grey 110, the default), "
+              "`texture` (a procedural room with edges and corners, from `sim.seed`) or an "
+              "image file at least the frame's size (relative: to the scene's folder when "
+              "there)"}},
     {{.key = "vision.occluder",
       .type = ParamType::table_array,
       .label = "occluders",
@@ -193,6 +208,11 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
   c.calibration = resolve(s, r.text("camera.calibration", ""));
   c.source = resolve(s, r.text("sensor.source", ""));
   c.record = r.text("vision.record", "");
+  const std::string background = r.text("vision.background", "flat");
+  c.background = background == "flat"      ? 0
+                 : background == "texture" ? 1
+                                           : 2;
+  if (c.background == 2) c.background_file = resolve(s, background);
   for (std::size_t i = 0; i < r.count("vision.occluder"); ++i) {
     const std::string k = "vision.occluder[" + std::to_string(i) + "].";
     if (!r.has(k + "t")) r.fail(k + "t", "missing required key (when it enters [s])");
@@ -254,11 +274,21 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
     r.fail("sensor.source", "a device number is 0 to 9999 (/dev/videoN)");
   if (!c.record.empty() && kind != Kind::synthetic)
     r.fail("vision.record", "only the synthetic camera records");
+  if (c.background != 0 && kind != Kind::synthetic)
+    r.fail("vision.background", "only the synthetic camera draws a background");
   if (!c.calibration.empty()) {
     try {
       k = load_engine().read_calibration(c.calibration);
     } catch (const std::exception& e) {
       r.fail("camera.calibration", e.what());
+    }
+  }
+  if (c.background == 2) {
+    try {
+      load_engine().check_background(c.background_file, k.width, k.height);
+    } catch (const std::exception& e) {
+      r.fail("vision.background", c.background_file + ": " + e.what() +
+                                      " (\"flat\", \"texture\" or an image file)");
     }
   }
 }
@@ -273,12 +303,16 @@ const VisionConfig& vision_config(const Scene& s) {
   return s.section<VisionConfig>("vision");
 }
 
-EngineSetup engine_setup(const VisionConfig& c) {
+EngineSetup engine_setup(const VisionConfig& c, std::uint64_t seed) {
   EngineSetup e;
   e.camera = c.intrinsics;
   e.family = static_cast<Family>(c.family);
   e.detector = static_cast<Detector>(c.detector);
   e.ids = {static_cast<int>(c.id1), static_cast<int>(c.id2), static_cast<int>(c.id3)};
+  e.background = static_cast<Background>(c.background);
+  e.background_file = c.background_file;
+  e.seed = seed;
+  e.full_frame_every = static_cast<int>(c.full_frame_every);
   return e;
 }
 

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <optional>
 #if PANSERVO_WITH_ARUCO
@@ -106,6 +107,76 @@ cv::Mat tag_cells_image(Family f, int id) {
 }
 
 using Corners = std::array<std::array<double, 2>, 4>;
+using Found = std::vector<std::pair<int, Corners>>;
+
+// The procedural room behind the beacon (vision.background = "texture"), the same for the same
+// seed: a wall with a gradient, furniture and posters (filled and outlined rectangles), cables
+// and shelf edges (lines), tiled patches (checkerboards): edges and corners everywhere, which
+// the detectors see as candidate quads, as in a real room.
+cv::Mat procedural_texture(int rows, int cols, std::uint64_t seed) {
+  cv::RNG rng(seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull);
+  cv::Mat t(rows, cols, CV_8U);
+  for (int r = 0; r < rows; ++r) t.row(r).setTo(cv::Scalar(80 + 60 * r / std::max(1, rows - 1)));
+  const int n = std::max(8, rows * cols / 2000);
+  const auto grey = [&] { return cv::Scalar(rng.uniform(25, 231)); };
+  for (int i = 0; i < n; ++i) {
+    const int w = rng.uniform(6, 90), h = rng.uniform(6, 90);
+    const cv::Point at(rng.uniform(-w / 2, cols), rng.uniform(-h / 2, rows));
+    const cv::Rect box(at, cv::Size(w, h));
+    cv::rectangle(t, box, grey(), cv::FILLED);
+    if (rng.uniform(0, 3) == 0) cv::rectangle(t, box, grey(), rng.uniform(1, 4));
+  }
+  for (int i = 0; i < n / 4; ++i)
+    cv::line(t, {rng.uniform(0, cols), rng.uniform(0, rows)},
+             {rng.uniform(0, cols), rng.uniform(0, rows)}, grey(), rng.uniform(1, 3), cv::LINE_AA);
+  for (int i = 0; i < n / 12; ++i) {
+    const int cell = rng.uniform(4, 16), k = rng.uniform(2, 7);
+    const cv::Point at(rng.uniform(0, cols), rng.uniform(0, rows));
+    const cv::Scalar a = grey(), b = grey();
+    for (int u = 0; u < k; ++u)
+      for (int v = 0; v < k; ++v)
+        cv::rectangle(t, cv::Rect(at + cv::Point(u * cell, v * cell), cv::Size(cell, cell)),
+                      (u + v) % 2 ? a : b, cv::FILLED);
+  }
+  return t;
+}
+
+// vision.background's image as grey, or why not.
+cv::Mat read_background(const std::string& path, int width, int height) {
+  if (!std::ifstream(path)) throw std::runtime_error("cannot read the file");
+  cv::Mat img;
+  try {
+    img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception&) {
+    img.release();
+  }
+  if (img.empty()) throw std::runtime_error("not an image OpenCV reads (PNG, JPEG, ...)");
+  if (img.cols < width || img.rows < height) {
+    std::ostringstream os;
+    os << "the image is " << img.cols << "x" << img.rows << ", smaller than the frame (" << width
+       << "x" << height << ")";
+    throw std::runtime_error(os.str());
+  }
+  return img;
+}
+
+// The backdrop as a panorama `rows` high that wraps round horizontally: the texture at fx
+// pixels a radian all round, or the image (repeated side by side when narrower than `cols`,
+// mirrored above and below when lower than `rows`).
+cv::Mat make_backdrop(const EngineSetup& s, int rows, int cols) {
+  if (s.background == Background::texture) {
+    const int round = static_cast<int>(std::lround(2 * M_PI * s.camera.fx));
+    return procedural_texture(rows, std::max(cols, round), s.seed);
+  }
+  cv::Mat img = read_background(s.background_file, s.camera.width, s.camera.height);
+  if (img.rows > rows) img = img.rowRange((img.rows - rows) / 2, (img.rows - rows) / 2 + rows);
+  if (img.rows < rows) {
+    const int top = (rows - img.rows) / 2;
+    cv::copyMakeBorder(img, img, top, rows - img.rows - top, 0, 0, cv::BORDER_REFLECT);
+  }
+  if (img.cols < cols) img = cv::repeat(img, 1, (cols + img.cols - 1) / img.cols);
+  return img.clone();
+}
 
 #if PANSERVO_WITH_ARUCO
 int aruco_dict(Family f) {
@@ -130,7 +201,7 @@ class ArucoDetector {
         params_(cv::aruco::DetectorParameters::create()) {
     params_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
   }
-  void detect(const cv::Mat& frame, std::vector<std::pair<int, Corners>>& found) {
+  void detect(const cv::Mat& frame, Found& found) {
     std::vector<std::vector<cv::Point2f>> corners;
     std::vector<int> ids;
     cv::aruco::detectMarkers(frame, dict_, corners, ids, params_);
@@ -154,7 +225,7 @@ class ArucoDetector {
         "vision.detector = \"aruco\": this build has no OpenCV aruco (Debian package "
         "libopencv-contrib-dev, then rebuild); use \"apriltag\"");
   }
-  void detect(const cv::Mat&, std::vector<std::pair<int, Corners>>&) {}
+  void detect(const cv::Mat&, Found&) {}
 };
 #endif
 
@@ -207,6 +278,8 @@ class CvEngine final : public Engine {
     }
     ideal_.create(k.height + 2 * pad_, k.width + 2 * pad_, CV_8U);
     frame_.create(k.height, k.width, CV_8U);
+    if (s_.background != Background::flat)
+      backdrop_ = make_backdrop(s_, ideal_.rows, ideal_.cols);
     if (s_.detector == Detector::apriltag) {
       family_ = make_family(s_.family);
       td_ = apriltag_detector_create();
@@ -226,7 +299,19 @@ class CvEngine final : public Engine {
   CvEngine& operator=(const CvEngine&) = delete;
 
   void render(const RenderSettings& r) override {
-    ideal_.setTo(cv::Scalar(kBackground));
+    if (backdrop_.empty()) {
+      ideal_.setTo(cv::Scalar(kBackground));
+    } else {
+      // A backdrop far behind the beacon: it turns with the camera (column c shows the
+      // panorama's c - alpha fx) and does not shift with its position.
+      const int period = backdrop_.cols, w = ideal_.cols;
+      double o = std::fmod(-r.pan_px, static_cast<double>(period));
+      if (!std::isfinite(o)) o = 0;
+      const int at = (static_cast<int>(std::floor(o)) % period + period) % period;
+      const int first = std::min(w, period - at);
+      backdrop_.colRange(at, at + first).copyTo(ideal_.colRange(0, first));
+      if (first < w) backdrop_.colRange(0, w - first).copyTo(ideal_.colRange(first, w));
+    }
     const int n = tag_cells(s_.family);
     const float q = kQuietCells * kTexCell - 0.5f, e = q + static_cast<float>(n * kTexCell);
     const cv::Point2f tex[4] = {{q, q}, {e, q}, {e, e}, {q, e}};
@@ -293,51 +378,57 @@ class CvEngine final : public Engine {
   }
 
   Detection detect() override {
-    Detection d;
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::pair<int, Corners>> found;
-    if (td_) {
-      image_u8_t im{frame_.cols, frame_.rows, static_cast<int32_t>(frame_.step[0]), frame_.data};
-      zarray_t* z = apriltag_detector_detect(td_, &im);
-      for (int i = 0; i < zarray_size(z); ++i) {
-        apriltag_detection_t* det = nullptr;
-        zarray_get(z, i, &det);
-        std::array<std::array<double, 2>, 4> c{};
-        // The AprilTag library puts pixel centres at +0.5, OpenCV at integers.
-        for (int k = 0; k < 4; ++k) c[k] = {det->p[k][0] - 0.5, det->p[k][1] - 0.5};
-        found.emplace_back(det->id, c);
-      }
-      apriltag_detections_destroy(z);
-    } else if (aruco_) {
-      aruco_->detect(frame_, found);
+    Detection d;
+    const bool whole = !tracking_ || since_whole_ + 1 >= s_.full_frame_every;
+    if (!whole) {
+      // The windows copied onto a flat canvas of the frame's size, at their places, and that
+      // searched: the detector sees the windows' pixels at the coordinates and in the image
+      // size of the whole frame, so that it fits the same quads (the AprilTag library's fits
+      // depend on both, by a few tenths of a pixel), and the flat rest costs it little.
+      Found found;
+      const std::vector<cv::Rect> w = windows();
+      canvas_.create(frame_.size(), CV_8U);
+      canvas_.setTo(cv::Scalar(kBackground));
+      for (const cv::Rect& r : w) frame_(r).copyTo(canvas_(r));
+      find(canvas_, found);
+      d = assemble(found);
+      d.tracked = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
+      d.windows = static_cast<int>(w.size());
     }
-    d.candidates = static_cast<int>(found.size());
-    for (int i = 0; i < 3; ++i) {
-      int hits = 0;
-      for (const auto& [id, c] : found)
-        if (id == s_.ids[i]) {
-          ++hits;
-          d.corners[i] = c;
-        }
-      // The same id twice in one frame is no measurement: which one is the beacon's?
-      d.found[i] = hits == 1;
-      if (!d.found[i]) continue;
-      d.centre_px[i] = cross_point(d.corners[i]);
-      std::array<std::array<double, 2>, 4> nc{};
-      if (s_.camera.distorted()) {
-        std::vector<cv::Point2d> in(4), out;
-        for (int k = 0; k < 4; ++k) in[k] = {d.corners[i][k][0], d.corners[i][k][1]};
-        cv::undistortPoints(in, out, K_, D_);
-        for (int k = 0; k < 4; ++k) nc[k] = {out[k].x, out[k].y};
-      } else {
-        const Intrinsics& k = s_.camera;
-        for (int c = 0; c < 4; ++c)
-          nc[c] = {(d.corners[i][c][0] - k.cx) / k.fx, (d.corners[i][c][1] - k.cy) / k.fy};
-      }
-      d.centre_norm[i] = cross_point(nc);
+    if (d.tracked) {
+      ++since_whole_;
+    } else {
+      // Not tracking, due, or a marker not in its window: the whole frame.
+      const int tried = d.windows;
+      Found found;
+      find(frame_, found);
+      d = assemble(found);
+      d.windows = tried + 1;
+      since_whole_ = 0;
     }
+    const bool all = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
+    have_prev_ = all && tracking_;
+    prev_ = last_;
+    last_ = d.corners;
+    tracking_ = all;
     d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return d;
+  }
+
+  Detection detect_whole() override {
+    const auto t0 = std::chrono::steady_clock::now();
+    Found found;
+    find(frame_, found);
+    Detection d = assemble(found);
+    d.windows = 1;
+    d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return d;
+  }
+
+  void restart_tracking() override {
+    tracking_ = have_prev_ = false;
+    since_whole_ = 0;
   }
 
   const std::uint8_t* frame() const override { return frame_.data; }
@@ -397,13 +488,115 @@ class CvEngine final : public Engine {
   }
 
  private:
+  // The markers of the family in `img` (the frame or the canvas), corners in pixels.
+  void find(const cv::Mat& img, Found& found) {
+    if (td_) {
+      image_u8_t im{img.cols, img.rows, static_cast<int32_t>(img.step[0]), img.data};
+      zarray_t* z = apriltag_detector_detect(td_, &im);
+      for (int i = 0; i < zarray_size(z); ++i) {
+        apriltag_detection_t* det = nullptr;
+        zarray_get(z, i, &det);
+        Corners c{};
+        // The AprilTag library puts pixel centres at +0.5, OpenCV at integers.
+        for (int k = 0; k < 4; ++k) c[k] = {det->p[k][0] - 0.5, det->p[k][1] - 0.5};
+        found.emplace_back(det->id, c);
+      }
+      apriltag_detections_destroy(z);
+    } else if (aruco_) {
+      aruco_->detect(img, found);
+    }
+  }
+
+  // The windows of the tracked markers (docs/vision.md, "Tracking"). Each marker's corners are
+  // predicted from the last two frames at constant image velocity (the last detection plus
+  // ydot over one frame, per corner); the window is their bounding box with a margin of half
+  // the marker's last side (its quiet zone, and growth when it nears), twice its last motion
+  // (the prediction's uncertainty: its speed may double or reverse in a frame) and 4 px.
+  // Corners are aligned to the detector's grid (decimation times its 4-pixel threshold tiles)
+  // and the margin is at least two of its tiles, so that round the marker it sees the pixels,
+  // tiles and thresholds of the whole frame. Overlapping windows are merged.
+  std::vector<cv::Rect> windows() const {
+    const int align = td_ ? 4 * static_cast<int>(std::ceil(td_->quad_decimate)) : 1;
+    const cv::Rect all(0, 0, frame_.cols, frame_.rows);
+    std::vector<cv::Rect> w;
+    for (int i = 0; i < 3; ++i) {
+      double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, side = 0, speed = 0;
+      for (int k = 0; k < 4; ++k) {
+        const auto& a = last_[i][k];
+        const auto& b = last_[i][(k + 1) % 4];
+        side = std::max(side, std::hypot(b[0] - a[0], b[1] - a[1]));
+        double dx = 0, dy = 0;
+        if (have_prev_) dx = a[0] - prev_[i][k][0], dy = a[1] - prev_[i][k][1];
+        speed = std::max(speed, std::hypot(dx, dy));
+        x0 = std::min(x0, a[0] + dx), x1 = std::max(x1, a[0] + dx);
+        y0 = std::min(y0, a[1] + dy), y1 = std::max(y1, a[1] + dy);
+      }
+      const double m = std::max(0.5 * side, 2.0 * align) + 2 * speed + 4;
+      const auto lo = [&](double v) {
+        return static_cast<int>(std::floor(std::clamp(v - m, -1.0, 1e5) / align)) * align;
+      };
+      const auto hi = [&](double v) {
+        return static_cast<int>(std::ceil(std::clamp(v + m, -1.0, 1e5)));
+      };
+      const int a0 = lo(x0), b0 = lo(y0);
+      w.push_back(cv::Rect(a0, b0, hi(x1) - a0, hi(y1) - b0) & all);
+    }
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (std::size_t a = 0; a < w.size() && !merged; ++a)
+        for (std::size_t b = a + 1; b < w.size() && !merged; ++b)
+          if ((w[a] & w[b]).area() > 0 || w[b].empty()) {
+            w[a] |= w[b];
+            w.erase(w.begin() + static_cast<std::ptrdiff_t>(b));
+            merged = true;
+          }
+    }
+    std::erase_if(w, [](const cv::Rect& r) { return r.width < 8 || r.height < 8; });
+    return w;
+  }
+
+  Detection assemble(const Found& found) const {
+    Detection d;
+    d.candidates = static_cast<int>(found.size());
+    for (int i = 0; i < 3; ++i) {
+      int hits = 0;
+      for (const auto& [id, c] : found)
+        if (id == s_.ids[i]) {
+          ++hits;
+          d.corners[i] = c;
+        }
+      // The same id twice in one frame is no measurement: which one is the beacon's?
+      d.found[i] = hits == 1;
+      if (!d.found[i]) continue;
+      d.centre_px[i] = cross_point(d.corners[i]);
+      std::array<std::array<double, 2>, 4> nc{};
+      if (s_.camera.distorted()) {
+        std::vector<cv::Point2d> in(4), out;
+        for (int k = 0; k < 4; ++k) in[k] = {d.corners[i][k][0], d.corners[i][k][1]};
+        cv::undistortPoints(in, out, K_, D_);
+        for (int k = 0; k < 4; ++k) nc[k] = {out[k].x, out[k].y};
+      } else {
+        const Intrinsics& k = s_.camera;
+        for (int c = 0; c < 4; ++c)
+          nc[c] = {(d.corners[i][c][0] - k.cx) / k.fx, (d.corners[i][c][1] - k.cy) / k.fy};
+      }
+      d.centre_norm[i] = cross_point(nc);
+    }
+    return d;
+  }
+
   EngineSetup s_;
   std::optional<ArucoDetector> aruco_;
   apriltag_family_t* family_ = nullptr;
   apriltag_detector_t* td_ = nullptr;
   cv::Mat K_, D_;
   std::array<cv::Mat, 3> tile_;
-  cv::Mat blank_, ideal_, frame_, noise_, map_x_, map_y_, raw_, bgr_;
+  cv::Mat blank_, ideal_, frame_, noise_, map_x_, map_y_, raw_, bgr_, backdrop_, canvas_;
+  // Tracking: the markers' corners in the last two frames, whether all three were found in
+  // each, frames since the last whole one.
+  std::array<Corners, 3> last_{}, prev_{};
+  bool tracking_ = false, have_prev_ = false;
+  int since_whole_ = 0;
   int pad_ = 0;
   cv::VideoCapture cap_;
   cv::VideoWriter writer_;
@@ -591,6 +784,9 @@ EngineApi make_api() {
   a.write_board = &write_board;
   a.write_frame = &write_frame;
   a.tag_cells = &tag_cells_of;
+  a.check_background = [](const std::string& path, int width, int height) {
+    read_background(path, width, height);
+  };
   return a;
 }
 

@@ -69,7 +69,7 @@ std::array<TileView, 3> tile_views(const SensorModel& m, const Intrinsics& k, do
 VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner)
     : inner_(std::move(inner)), sensor_(s.sensor), cfg_(vision_config(s)), seed_(s.sim.seed) {
   const EngineApi& api = load_engine();
-  engine_ = api.make(engine_setup(cfg_));
+  engine_ = api.make(engine_setup(cfg_, seed_));
   const Kind kind = static_cast<Kind>(cfg_.kind);
   try {
     if (kind == Kind::camera) api.open_source(*engine_, cfg_.source);
@@ -88,6 +88,7 @@ bool VisionBackend::seeded() const {
 
 void VisionBackend::reset(const BodyState& start) {
   inner_->reset(start);
+  engine_->restart_tracking();
   queue_.clear();
   {
     const std::lock_guard<std::mutex> lock(frame_mutex_);
@@ -148,6 +149,7 @@ VisionBackend::Frame VisionBackend::capture() {
     r.brightness = cfg_.brightness;
     r.noise = cfg_.noise;
     r.seed = seed_ * 1000003u + static_cast<std::uint64_t>(frames_) + 1;
+    r.pan_px = z[2] * k.fx;
     if (cfg_.exposure > 0) {
       // The image moves at du/dt = fx tan(half FOV) ydot (u = cx + fx tan(half FOV) y).
       const Vec3 ydot = Dc(sensor_, z) * x.zdot();

@@ -17,6 +17,8 @@ namespace panservo::vision {
 enum class Family : int { tag36h11 = 0, tag25h9 = 1, tag16h5 = 2, tag36h10 = 3 };
 // Detectors (vision.detector, in this order).
 enum class Detector : int { aruco = 0, apriltag = 1 };
+// What the synthetic camera sees behind the beacon (vision.background).
+enum class Background : int { flat = 0, texture = 1, file = 2 };
 
 // Pinhole intrinsics and OpenCV's distortion (k1, k2, p1, p2, k3), pixels.
 struct Intrinsics {
@@ -31,6 +33,12 @@ struct EngineSetup {
   Family family = Family::tag36h11;
   Detector detector = Detector::apriltag;
   std::array<int, 3> ids = {0, 1, 2};  // the markers at features 1, 2, 3
+  Background background = Background::flat;
+  std::string background_file;  // Background::file: an image at least the frame's size
+  std::uint64_t seed = 0;       // of the procedural texture
+  // Tracking (docs/vision.md, "Tracking"): every this many frames the whole frame is searched
+  // even when the markers were found in their windows; 1: every frame whole.
+  int full_frame_every = 30;
 };
 
 // A marker tile as the ideal (undistorted) pinhole sees it: corners of the tag's outer black
@@ -48,6 +56,7 @@ struct RenderSettings {
   double brightness = 1.0;                  // gain on the scene's radiance
   double noise = 0;                         // sensor noise standard deviation [grey levels]
   double occluder_x0 = 0, occluder_x1 = 0;  // a dark band over these columns [px]
+  double pan_px = 0;  // the camera's heading alpha times fx: where the backdrop is [px]
   std::uint64_t seed = 0;
 };
 
@@ -57,8 +66,10 @@ struct Detection {
   // normalised camera coordinates (x = X/D, y = V/D).
   std::array<std::array<double, 2>, 3> centre_px{}, centre_norm{};
   std::array<std::array<std::array<double, 2>, 4>, 3> corners{};
-  int candidates = 0;  // markers of the family found, whatever their id
-  double ms = 0;       // the detector's wall time for this frame [ms]
+  int candidates = 0;    // markers of the family found, whatever their id
+  double ms = 0;         // the detector's wall time for this frame [ms]
+  bool tracked = false;  // found in the windows around the predicted markers alone
+  int windows = 0;       // image regions searched (1 for the whole frame)
 };
 
 class Engine {
@@ -68,8 +79,14 @@ class Engine {
   virtual void render(const RenderSettings& r) = 0;
   // The next frame of the source opened with open_source; false at its end.
   virtual bool read_frame() = 0;
-  // Detects the beacon's markers in the current frame.
+  // Detects the beacon's markers in the current frame: in windows around where the last frames
+  // put them when they were all found, else (and every full_frame_every frames) in the whole
+  // frame (docs/vision.md, "Tracking").
   virtual Detection detect() = 0;
+  // The whole frame searched, whatever the tracking; leaves the tracking as it is.
+  virtual Detection detect_whole() = 0;
+  // Forgets the markers' last positions: the next detect searches the whole frame.
+  virtual void restart_tracking() = 0;
   virtual const std::uint8_t* frame() const = 0;
   virtual const Intrinsics& camera() const = 0;
   // Appends the current frame to the recording opened with record (a lossless-enough MJPG
@@ -103,6 +120,9 @@ struct EngineApi {
   // The tag `id` of the family as printed: tag_cells(f) x tag_cells(f) cells, row major,
   // 0 black, 255 white (the black border and the data, no quiet zone).
   std::vector<std::uint8_t> (*tag_cells)(Family f, int id) = nullptr;
+  // Checks an image file for vision.background: it reads as an image at least width x height
+  // pixels; throws std::runtime_error saying why not.
+  void (*check_background)(const std::string& path, int width, int height) = nullptr;
 };
 
 // The module's API (loaded once; PANSERVO_VISION_MODULE overrides where it is looked for).

@@ -45,14 +45,18 @@ struct VisionConfig {
   double noise = 0;          // [grey levels]
   double brightness = 1;
   double ydot_smoothing = 0;  // a of the ydot filter (docs/vision.md)
+  double full_frame_every = 30;  // tracking: the whole frame at least every this many frames
+  double background = 0;         // Background
   std::string calibration, source, record;
+  std::string background_file;  // background = file: the image, resolved
   std::vector<Occluder> occluders;
   Intrinsics intrinsics;  // from the calibration file, or the pinhole of camera.half_fov_deg
 };
 
 // The scene's vision section, with the intrinsics filled in.
 const VisionConfig& vision_config(const Scene& s);
-EngineSetup engine_setup(const VisionConfig& c);
+// `seed`: the scene's sim.seed (the procedural backdrop's).
+EngineSetup engine_setup(const VisionConfig& c, std::uint64_t seed = 0);
 
 // Where the ideal pinhole of the camera at z sees the beacon's tiles (corners of each tag's
 // black square; front when facing it) and the horizontal image speed of the beacon [px/s].
