@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -106,25 +107,35 @@ std::vector<Vec3> run_poses() {
   return z;
 }
 
+// The calling thread's CPU time [ms] (the detectors run on it: one thread each).
+double thread_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
 
-// Whole-frame AprilTag, tracked AprilTag and OpenCV aruco on the same textured 640x480 frames
-// (vision-textured.toml's run, 300 frames): per-frame medians [ms], their ratios, and tracking
-// against the whole frame (markers lost, largest corner difference [px]). Per-frame times are
-// the detectors' own (Detection::ms); one iteration is the 300 frames.
+// Whole-frame AprilTag (all of it; and as detection searches a whole frame, the band of rows
+// where the beacon can be first), tracked AprilTag and OpenCV aruco on the same textured
+// 640x480 frames (vision-textured.toml's run, 10 s at the 100 Hz control ticks, a frame every
+// third: 334 frames): per-frame medians [ms], their ratios, and tracking against the whole
+// frame (markers lost, largest corner difference [px]). Per-frame times are the calling
+// thread's CPU time (the wall_* counters: the detectors' own wall times, Detection::ms, which
+// a loaded machine inflates); one iteration is the 334 frames.
 void BM_TexturedSideBySide(benchmark::State& state) {
   const std::vector<Vec3> poses = run_poses();
-  Fixture tag({}, kTextured);
+  Fixture tag({}, kTextured), band({"vision.full_frame_every=1"}, kTextured);
   std::unique_ptr<Fixture> aruco;
   try {
     aruco = std::make_unique<Fixture>(std::vector<std::string>{"vision.detector=aruco"}, kTextured);
   } catch (const std::exception&) {  // a build without aruco: its column is NaN
   }
-  std::vector<double> whole, tracked, ar;
+  std::vector<double> whole, banded, tracked, ar, whole_wall, tracked_wall, ar_wall;
   int lost = 0, whole_found = 0, tracked_frames = 0, aruco_found = 0;
   double worst = 0;
   for (auto _ : state) {
@@ -133,11 +144,21 @@ void BM_TexturedSideBySide(benchmark::State& state) {
       tag.pose(poses[i]);
       tag.r.seed = i + 1;
       tag.engine->render(tag.r);
+      double c0 = thread_ms();
       const vision::Detection t = tag.engine->detect();
+      double c1 = thread_ms();
       const vision::Detection w = tag.engine->detect_whole();
-      tracked.push_back(t.ms);
-      whole.push_back(w.ms);
+      tracked.push_back(c1 - c0);
+      whole.push_back(thread_ms() - c1);
+      tracked_wall.push_back(t.ms);
+      whole_wall.push_back(w.ms);
       tracked_frames += t.tracked;
+      band.pose(poses[i]);
+      band.r.seed = i + 1;
+      band.engine->render(band.r);
+      c0 = thread_ms();
+      band.engine->detect();
+      banded.push_back(thread_ms() - c0);
       for (int m = 0; m < 3; ++m) {
         whole_found += w.found[m];
         if (w.found[m] && !t.found[m]) ++lost;
@@ -150,14 +171,20 @@ void BM_TexturedSideBySide(benchmark::State& state) {
         aruco->pose(poses[i]);
         aruco->r.seed = i + 1;
         aruco->engine->render(aruco->r);
+        c0 = thread_ms();
         const vision::Detection a = aruco->engine->detect_whole();
-        ar.push_back(a.ms);
+        ar.push_back(thread_ms() - c0);
+        ar_wall.push_back(a.ms);
         aruco_found += a.found[0] + a.found[1] + a.found[2];
       }
     }
   }
-  const double mw = median(whole), mt = median(tracked), ma = median(ar);
+  const double mw = median(whole), mt = median(tracked), ma = median(ar), mb = median(banded);
   state.counters["whole_ms"] = mw;
+  state.counters["whole_band_ms"] = mb;
+  state.counters["wall_whole_ms"] = median(whole_wall);
+  state.counters["wall_tracked_ms"] = median(tracked_wall);
+  state.counters["wall_aruco_ms"] = median(ar_wall);
   state.counters["tracked_ms"] = mt;
   state.counters["aruco_ms"] = ma;
   state.counters["aruco_over_tracked"] = ma / mt;
@@ -167,10 +194,11 @@ void BM_TexturedSideBySide(benchmark::State& state) {
   state.counters["lost_markers"] = lost;
   state.counters["corner_diff_px"] = worst;
   std::printf(
-      "textured 640x480, %zu frames: median whole %.3f ms, tracked %.3f ms, aruco %.3f ms; "
+      "textured 640x480, %zu frames, CPU: median whole %.3f ms (band first %.3f), tracked "
+      "%.3f ms, aruco %.3f ms; "
       "aruco/tracked %.1f, aruco/whole %.1f, whole/tracked %.1f; %.0f%% tracked; markers "
       "whole %d, aruco %d, lost by tracking %d; largest corner difference %.2g px\n",
-      poses.size(), mw, mt, ma, ma / mt, ma / mw, mw / mt, 100.0 * tracked_frames / tracked.size(),
+      poses.size(), mw, mb, mt, ma, ma / mt, ma / mw, mw / mt, 100.0 * tracked_frames / tracked.size(),
       whole_found, aruco_found, lost, worst);
 }
 BENCHMARK(BM_TexturedSideBySide)->Unit(benchmark::kMillisecond)->Iterations(1);
@@ -212,14 +240,21 @@ void BM_WholeFrameSettings(benchmark::State& state) {
   td->refine_edges = true;
   const int band = static_cast<int>(state.range(2));
   const int y0 = band ? std::max(0, h / 2 - band) : 0, y1 = band ? std::min(h, h / 2 + band) : h;
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
+  const auto cpu_ms = [] {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);  // the worker threads' too
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+  };
   int found = 0, found_edge = 0, found_blur = 0;
   for (auto _ : state) {
     found = found_edge = found_blur = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {
       image_u8_t im{w, y1 - y0, w, frames[i].data() + static_cast<std::size_t>(y0) * w};
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = cpu_ms();
       zarray_t* z = apriltag_detector_detect(td, &im);
+      cpu.push_back(cpu_ms() - c0);
       ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       int n = 0;
@@ -236,7 +271,8 @@ void BM_WholeFrameSettings(benchmark::State& state) {
   }
   apriltag_detector_destroy(td);
   tag36h11_destroy(fam);
-  state.counters["median_ms"] = median(ms);
+  state.counters["wall_ms"] = median(ms);
+  state.counters["cpu_ms"] = median(cpu);
   state.counters["markers"] = found;
   state.counters["markers_edge"] = found_edge;
   state.counters["markers_blur"] = found_blur;

@@ -237,6 +237,14 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
            "libopencv-contrib-dev, then rebuild); use \"apriltag\"");
 #endif
   if (static_cast<Kind>(c.kind) == Kind::ideal) return;
+  // The band of rows a whole frame is searched in first: the tiles' half-height over the
+  // nearest depth at which the beacon seen square on is whole in the image,
+  // D = (h + tile/2) / tan(half FOV). A nearer marker (seen obliquely) is taller than the band
+  // and found in the rest of the frame.
+  const double cells = tag_cells(static_cast<Family>(c.family));
+  const double half_tile = c.marker_size * (cells + 2 * kQuietCells) / cells / 2;
+  if (static_cast<Kind>(c.kind) == Kind::synthetic)
+    c.band = half_tile * s.sensor.tan_half_fov / (s.half_spacing + half_tile);
 
   // A camera is used: what it needs must hold.
   const Family fam = static_cast<Family>(c.family);
@@ -313,6 +321,7 @@ EngineSetup engine_setup(const VisionConfig& c, std::uint64_t seed) {
   e.background_file = c.background_file;
   e.seed = seed;
   e.full_frame_every = static_cast<int>(c.full_frame_every);
+  e.band = c.band;
   return e;
 }
 

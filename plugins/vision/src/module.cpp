@@ -280,6 +280,19 @@ class CvEngine final : public Engine {
     frame_.create(k.height, k.width, CV_8U);
     if (s_.background != Background::flat)
       backdrop_ = make_backdrop(s_, ideal_.rows, ideal_.cols);
+    if (s_.band > 0 && s_.detector == Detector::apriltag) {
+      // The band's edges |y/D| = band in the imaged frame: through the lens, at every column.
+      double half = 0;
+      for (int u = 0; u <= 32; ++u) {
+        const double x = (u / 32.0 * (k.width - 1) - k.cx) / k.fx;
+        for (double sign : {-1.0, 1.0})
+          half = std::max(half, std::abs(distort(x, sign * s_.band)[1] - k.cy));
+      }
+      const double margin = 2 * 8 + 8;  // two threshold tiles, and blur
+      const int y0 = std::max(0, static_cast<int>(std::floor((k.cy - half - margin) / 8)) * 8);
+      const int y1 = std::min(k.height, static_cast<int>(std::ceil(k.cy + half + margin)));
+      if (y1 - y0 < k.height * 9 / 10) band_ = cv::Rect(0, y0, k.width, y1 - y0);
+    }
     if (s_.detector == Detector::apriltag) {
       family_ = make_family(s_.family);
       td_ = apriltag_detector_create();
@@ -382,16 +395,20 @@ class CvEngine final : public Engine {
     Detection d;
     const bool whole = !tracking_ || since_whole_ + 1 >= s_.full_frame_every;
     if (!whole) {
-      // The windows copied onto a flat canvas of the frame's size, at their places, and that
-      // searched: the detector sees the windows' pixels at the coordinates and in the image
-      // size of the whole frame, so that it fits the same quads (the AprilTag library's fits
-      // depend on both, by a few tenths of a pixel), and the flat rest costs it little.
+      // The windows copied onto a flat canvas at their places, and that searched from the
+      // frame's origin to the windows' far corner: the detector sees the windows' pixels at the
+      // coordinates of the whole frame, so that it fits the same quads (the AprilTag library's
+      // corners move by up to 0.15 px when the image is shifted, not when it is cut short),
+      // and the flat rest costs it little.
       Found found;
       const std::vector<cv::Rect> w = windows();
+      cv::Rect extent(0, 0, 16, 16);
+      for (const cv::Rect& r : w) extent |= cv::Rect(0, 0, r.br().x, r.br().y);
       canvas_.create(frame_.size(), CV_8U);
-      canvas_.setTo(cv::Scalar(kBackground));
+      cv::Mat region = canvas_(extent);
+      region.setTo(cv::Scalar(kBackground));
       for (const cv::Rect& r : w) frame_(r).copyTo(canvas_(r));
-      find(canvas_, found);
+      find(region, found);
       d = assemble(found);
       d.tracked = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
       d.windows = static_cast<int>(w.size());
@@ -401,10 +418,8 @@ class CvEngine final : public Engine {
     } else {
       // Not tracking, due, or a marker not in its window: the whole frame.
       const int tried = d.windows;
-      Found found;
-      find(frame_, found);
-      d = assemble(found);
-      d.windows = tried + 1;
+      d = search_whole();
+      d.windows += tried;
       since_whole_ = 0;
     }
     const bool all = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
@@ -488,6 +503,37 @@ class CvEngine final : public Engine {
   }
 
  private:
+  // A pixel of the frame from normalised camera coordinates, through the lens.
+  std::array<double, 2> distort(double x, double y) const {
+    const Intrinsics& k = s_.camera;
+    const auto& d = k.dist;
+    const double r2 = x * x + y * y, radial = 1 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+    const double xd = x * radial + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);
+    const double yd = y * radial + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y;
+    return {k.cx + k.fx * xd, k.cy + k.fy * yd};
+  }
+
+  // The whole frame as detection searches it: the band of rows where the beacon can be first
+  // (on the flat canvas, as the windows), the rest too when a marker is not found there.
+  Detection search_whole() {
+    if (!band_.empty()) {
+      Found found;
+      canvas_.create(frame_.size(), CV_8U);
+      const cv::Mat region = canvas_(cv::Rect(0, 0, frame_.cols, band_.br().y));
+      region.rowRange(0, band_.y).setTo(cv::Scalar(kBackground));
+      frame_(band_).copyTo(canvas_(band_));
+      find(region, found);
+      Detection d = assemble(found);
+      d.windows = 1;
+      if (std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; })) return d;
+    }
+    Found found;
+    find(frame_, found);
+    Detection d = assemble(found);
+    d.windows = band_.empty() ? 1 : 2;
+    return d;
+  }
+
   // The markers of the family in `img` (the frame or the canvas), corners in pixels.
   void find(const cv::Mat& img, Found& found) {
     if (td_) {
@@ -514,7 +560,7 @@ class CvEngine final : public Engine {
   // (the prediction's uncertainty: its speed may double or reverse in a frame) and 4 px.
   // Corners are aligned to the detector's grid (decimation times its 4-pixel threshold tiles)
   // and the margin is at least two of its tiles, so that round the marker it sees the pixels,
-  // tiles and thresholds of the whole frame. Overlapping windows are merged.
+  // tiles and thresholds of the whole frame. Windows may overlap: the canvas gets their union.
   std::vector<cv::Rect> windows() const {
     const int align = td_ ? 4 * static_cast<int>(std::ceil(td_->quad_decimate)) : 1;
     const cv::Rect all(0, 0, frame_.cols, frame_.rows);
@@ -540,16 +586,6 @@ class CvEngine final : public Engine {
       };
       const int a0 = lo(x0), b0 = lo(y0);
       w.push_back(cv::Rect(a0, b0, hi(x1) - a0, hi(y1) - b0) & all);
-    }
-    for (bool merged = true; merged;) {
-      merged = false;
-      for (std::size_t a = 0; a < w.size() && !merged; ++a)
-        for (std::size_t b = a + 1; b < w.size() && !merged; ++b)
-          if ((w[a] & w[b]).area() > 0 || w[b].empty()) {
-            w[a] |= w[b];
-            w.erase(w.begin() + static_cast<std::ptrdiff_t>(b));
-            merged = true;
-          }
     }
     std::erase_if(w, [](const cv::Rect& r) { return r.width < 8 || r.height < 8; });
     return w;
@@ -597,6 +633,7 @@ class CvEngine final : public Engine {
   std::array<Corners, 3> last_{}, prev_{};
   bool tracking_ = false, have_prev_ = false;
   int since_whole_ = 0;
+  cv::Rect band_;  // the rows where the beacon can be (EngineSetup::band); empty: none
   int pad_ = 0;
   cv::VideoCapture cap_;
   cv::VideoWriter writer_;

@@ -39,6 +39,10 @@ struct EngineSetup {
   // Tracking (docs/vision.md, "Tracking"): every this many frames the whole frame is searched
   // even when the markers were found in their windows; 1: every frame whole.
   int full_frame_every = 30;
+  // The rows where the beacon can be (docs/vision.md, "Whole frames"): the synthetic camera is
+  // at the height of the board's centre, so its tiles lie within |v - cy| <= fy band of the
+  // horizon row; a whole frame is searched there first. 0: no band (the real camera).
+  double band = 0;
 };
 
 // A marker tile as the ideal (undistorted) pinhole sees it: corners of the tag's outer black
@@ -83,7 +87,8 @@ class Engine {
   // put them when they were all found, else (and every full_frame_every frames) in the whole
   // frame (docs/vision.md, "Tracking").
   virtual Detection detect() = 0;
-  // The whole frame searched, whatever the tracking; leaves the tracking as it is.
+  // The whole frame searched, all of it (no band, no windows): the reference the others are
+  // tested against. Leaves the tracking as it is.
   virtual Detection detect_whole() = 0;
   // Forgets the markers' last positions: the next detect searches the whole frame.
   virtual void restart_tracking() = 0;

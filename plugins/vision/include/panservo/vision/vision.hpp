@@ -47,6 +47,7 @@ struct VisionConfig {
   double ydot_smoothing = 0;  // a of the ydot filter (docs/vision.md)
   double full_frame_every = 30;  // tracking: the whole frame at least every this many frames
   double background = 0;         // Background
+  double band = 0;               // EngineSetup::band
   std::string calibration, source, record;
   std::string background_file;  // background = file: the image, resolved
   std::vector<Occluder> occluders;
