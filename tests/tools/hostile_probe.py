@@ -258,8 +258,17 @@ class Probe:
              "0 to 9999"),
             (["--set", "vision.record=/nonexistent/x.avi"], "vision.record"),
             (["--set", "vision.family=36h12"], "vision.family"),
+            (["--set", "vision.full_frame_every=0"], "vision.full_frame_every = 0"),
+            (["--set", "vision.full_frame_every=-1"], "vision.full_frame_every = -1"),
+            (["--set", "vision.full_frame_every=nan"], "vision.full_frame_every"),
+            (["--set", "vision.background=/nonexistent/room.png"], "cannot read the file"),
+            (["--set", f"vision.background={VISION}"], "not an image"),
         ]:
             self.add("vision", ["sim", *v, *args], 2, says)
+        small = self.tmp / "small.pgm"
+        small.write_bytes(b"P5 32 24 255\n" + bytes(32 * 24))
+        self.add("vision", ["sim", *v, "--set", f"vision.background={small}"], 2,
+                 "smaller than the frame")
         board = self.tmp / "board.png"
         self.add("vision", ["vision", "board", "--scene", VISION, "--out", board], 0)
         for dpi in ("300", "2400", "10"):

@@ -8,9 +8,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -47,14 +47,21 @@ struct Fixture {
   }
 };
 
+// Arg 0: vision.toml's flat room; 1: vision-textured.toml's (the backdrop and 2 grey levels of
+// noise); 2: that without the noise.
 void BM_RenderFrame(benchmark::State& state) {
-  Fixture f({});
+  const int which = static_cast<int>(state.range(0));
+  std::vector<std::string> ov;
+  if (which == 2) ov.push_back("vision.noise=0");
+  Fixture f(ov, which == 0 ? kScene : kTextured);
+  std::uint64_t seed = 1;
   for (auto _ : state) {
+    f.r.seed = ++seed;
     f.engine->render(f.r);
     benchmark::DoNotOptimize(f.engine->frame());
   }
 }
-BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderFrame)->ArgName("scene")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void detect(benchmark::State& state, const char* detector, double blur) {
   std::unique_ptr<Fixture> fx;
@@ -198,8 +205,8 @@ void BM_TexturedSideBySide(benchmark::State& state) {
       "%.3f ms, aruco %.3f ms; "
       "aruco/tracked %.1f, aruco/whole %.1f, whole/tracked %.1f; %.0f%% tracked; markers "
       "whole %d, aruco %d, lost by tracking %d; largest corner difference %.2g px\n",
-      poses.size(), mw, mb, mt, ma, ma / mt, ma / mw, mw / mt, 100.0 * tracked_frames / tracked.size(),
-      whole_found, aruco_found, lost, worst);
+      poses.size(), mw, mb, mt, ma, ma / mt, ma / mw, mw / mt,
+      100.0 * tracked_frames / tracked.size(), whole_found, aruco_found, lost, worst);
 }
 BENCHMARK(BM_TexturedSideBySide)->Unit(benchmark::kMillisecond)->Iterations(1);
 
@@ -265,8 +272,10 @@ void BM_WholeFrameSettings(benchmark::State& state) {
       }
       apriltag_detections_destroy(z);
       found += n;
-      if (i >= sharp) found_blur += n;
-      else if (i >= sharp - 54) found_edge += n;
+      if (i >= sharp)
+        found_blur += n;
+      else if (i >= sharp - 54)
+        found_edge += n;
     }
   }
   apriltag_detector_destroy(td);

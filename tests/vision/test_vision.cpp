@@ -381,9 +381,10 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
   // Tracked whenever the frame before had all three, but for the whole frames due every N.
   EXPECT_GE(tracked, after_all * 9 / 10) << what;
   EXPECT_LE(longest, e.cfg.full_frame_every - 1) << what << ": a whole frame every N";
-  std::printf("[%s] %zu frames, %d with every tile in view, %d tracked; largest corner difference "
-              "to the whole frame %.2g px\n",
-              what, frames.size(), in_view, tracked, worst);
+  std::printf(
+      "[%s] %zu frames, %d with every tile in view, %d tracked; largest corner difference "
+      "to the whole frame %.2g px\n",
+      what, frames.size(), in_view, tracked, worst);
 }
 
 TEST(VisionTracking, TrackedEqualsWholeFrameToTheEdgesUnderBlur) {

@@ -209,9 +209,7 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
   c.source = resolve(s, r.text("sensor.source", ""));
   c.record = r.text("vision.record", "");
   const std::string background = r.text("vision.background", "flat");
-  c.background = background == "flat"      ? 0
-                 : background == "texture" ? 1
-                                           : 2;
+  c.background = background == "flat" ? 0 : background == "texture" ? 1 : 2;
   if (c.background == 2) c.background_file = resolve(s, background);
   for (std::size_t i = 0; i < r.count("vision.occluder"); ++i) {
     const std::string k = "vision.occluder[" + std::to_string(i) + "].";
@@ -295,8 +293,8 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
     try {
       load_engine().check_background(c.background_file, k.width, k.height);
     } catch (const std::exception& e) {
-      r.fail("vision.background", c.background_file + ": " + e.what() +
-                                      " (\"flat\", \"texture\" or an image file)");
+      r.fail("vision.background",
+             c.background_file + ": " + e.what() + " (\"flat\", \"texture\" or an image file)");
     }
   }
 }

@@ -278,8 +278,7 @@ class CvEngine final : public Engine {
     }
     ideal_.create(k.height + 2 * pad_, k.width + 2 * pad_, CV_8U);
     frame_.create(k.height, k.width, CV_8U);
-    if (s_.background != Background::flat)
-      backdrop_ = make_backdrop(s_, ideal_.rows, ideal_.cols);
+    if (s_.background != Background::flat) backdrop_ = make_backdrop(s_, ideal_.rows, ideal_.cols);
     if (s_.band > 0 && s_.detector == Detector::apriltag) {
       // The band's edges |y/D| = band in the imaged frame: through the lens, at every column.
       double half = 0;
@@ -367,10 +366,20 @@ class CvEngine final : public Engine {
     if (x1 > x0) frame_(cv::Rect(x0, 0, x1 - x0, frame_.rows)).setTo(cv::Scalar(kOccluder));
     if (r.brightness != 1.0) frame_.convertTo(frame_, CV_8U, r.brightness);
     if (r.noise > 0) {
-      noise_.create(frame_.size(), CV_16S);
+      // Drawing 300000 Gaussian numbers a frame took 3.2 ms, ten render times: the frame's
+      // noise is instead a window of a field of Gaussian noise drawn once for the scene (from
+      // EngineSetup::seed), at an offset drawn from the frame's seed.
+      constexpr int kSlack = 64;
+      if (noise_.empty() || noise_sigma_ != r.noise) {
+        noise_.create(frame_.rows + kSlack, frame_.cols + kSlack, CV_16S);
+        cv::RNG field(s_.seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull);
+        field.fill(noise_, cv::RNG::NORMAL, 0.0, r.noise);
+        noise_sigma_ = r.noise;
+      }
       cv::RNG rng(r.seed ? r.seed : 1);
-      rng.fill(noise_, cv::RNG::NORMAL, 0.0, r.noise);
-      cv::add(frame_, noise_, frame_, cv::noArray(), CV_8U);
+      const int ox = rng.uniform(0, kSlack + 1), oy = rng.uniform(0, kSlack + 1);
+      cv::add(frame_, noise_(cv::Rect(ox, oy, frame_.cols, frame_.rows)), frame_, cv::noArray(),
+              CV_8U);
     }
   }
 
@@ -633,7 +642,8 @@ class CvEngine final : public Engine {
   std::array<Corners, 3> last_{}, prev_{};
   bool tracking_ = false, have_prev_ = false;
   int since_whole_ = 0;
-  cv::Rect band_;  // the rows where the beacon can be (EngineSetup::band); empty: none
+  double noise_sigma_ = 0;  // of the noise field noise_
+  cv::Rect band_;           // the rows where the beacon can be (EngineSetup::band); empty: none
   int pad_ = 0;
   cv::VideoCapture cap_;
   cv::VideoWriter writer_;

@@ -44,7 +44,7 @@ struct VisionConfig {
   double exposure = 0;       // [s]: motion blur from the image's motion during it
   double noise = 0;          // [grey levels]
   double brightness = 1;
-  double ydot_smoothing = 0;  // a of the ydot filter (docs/vision.md)
+  double ydot_smoothing = 0;     // a of the ydot filter (docs/vision.md)
   double full_frame_every = 30;  // tracking: the whole frame at least every this many frames
   double background = 0;         // Background
   double band = 0;               // EngineSetup::band
