@@ -118,9 +118,12 @@ TEST(VisionAccuracy, TwoHundredRandomPosesInV) {
   accuracy_over_random_poses({}, "apriltag");
 }
 
+// A barrel lens with a little decentring.
+const std::vector<std::string> kDistorted = {"vision.k1=-0.25", "vision.k2=0.08",
+                                             "vision.p1=0.001"};
+
 TEST(VisionAccuracy, TwoHundredRandomPosesInVWithLensDistortion) {
-  accuracy_over_random_poses({"vision.k1=-0.25", "vision.k2=0.08", "vision.p1=0.001"},
-                             "apriltag, distorted");
+  accuracy_over_random_poses(kDistorted, "apriltag, distorted");
 }
 
 // In front of the procedural room: its edges and corners are no markers, and take none away.
@@ -390,10 +393,8 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
 TEST(VisionTracking, TrackedEqualsWholeFrameToTheEdgesUnderBlur) {
   tracked_equals_whole({}, "textured");
 }
-
 TEST(VisionTracking, TrackedEqualsWholeFrameWithLensDistortion) {
-  tracked_equals_whole({"vision.k1=-0.25", "vision.k2=0.08", "vision.p1=0.001"},
-                       "textured, distorted");
+  tracked_equals_whole(kDistorted, "textured, distorted");
 }
 
 // The whole frame after a lost frame, when a marker is not in its window, and every N frames.

@@ -83,7 +83,10 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
 }
 
 bool VisionBackend::seeded() const {
-  return inner_->seeded() || (static_cast<Kind>(cfg_.kind) == Kind::synthetic && cfg_.noise > 0);
+  // The noise and the procedural room are drawn from sim.seed.
+  return inner_->seeded() ||
+         (static_cast<Kind>(cfg_.kind) == Kind::synthetic &&
+          (cfg_.noise > 0 || static_cast<Background>(cfg_.background) == Background::texture));
 }
 
 void VisionBackend::reset(const BodyState& start) {
