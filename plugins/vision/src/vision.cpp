@@ -73,7 +73,7 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
       seed_(s.sim.seed),
       frames_(cfg_.frames) {
   const EngineApi& api = load_engine();
-  engine_ = api.make(engine_setup(cfg_));
+  engine_ = api.make(engine_setup(cfg_, seed_));
   const Kind kind = static_cast<Kind>(cfg_.kind);
   try {
     if (kind == Kind::camera) api.open_source(*engine_, cfg_.source);
@@ -86,11 +86,15 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
 }
 
 bool VisionBackend::seeded() const {
-  return inner().seeded() || (static_cast<Kind>(cfg_.kind) == Kind::synthetic && cfg_.noise > 0);
+  // The noise and the procedural room are drawn from sim.seed.
+  return inner().seeded() ||
+         (static_cast<Kind>(cfg_.kind) == Kind::synthetic &&
+          (cfg_.noise > 0 || static_cast<Background>(cfg_.background) == Background::texture));
 }
 
 void VisionBackend::reset(const BodyState& start) {
   inner().reset(start);
+  engine_->restart_tracking();
   {
     const std::lock_guard<std::mutex> lock(frame_mutex_);
     frames_.reset();
@@ -148,6 +152,7 @@ VisionBackend::Frame VisionBackend::capture() {
     r.brightness = cfg_.brightness;
     r.noise = cfg_.noise;
     r.seed = seed_ * 1000003u + static_cast<std::uint64_t>(f.index) + 1;
+    r.pan_px = z[2] * k.fx;
     if (cfg_.exposure > 0) {
       // The image moves at du/dt = fx tan(half FOV) ydot (u = cx + fx tan(half FOV) y).
       const Vec3 ydot = Dc(sensor_, z) * x.zdot();
