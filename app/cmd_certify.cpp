@@ -16,6 +16,7 @@
 #include "panservo/app/observe.hpp"
 #include "panservo/app/prove.hpp"
 #include "panservo/app/sweep.hpp"
+#include "panservo/scene/keys.hpp"
 #include "progress.hpp"
 #include "scene_options.hpp"
 
@@ -94,7 +95,7 @@ void warn_unseen(const Scene& scene, const Certify& cert) {
   const Controller& c = cert.controller();
   const Gains& k = c.config().gains;
   // The control period: the Box2D back-end's controller.rate_hz, else the ideal plant's sim.dt.
-  const std::optional<double> hz = get_param(scene, "controller.rate_hz");
+  const std::optional<double> hz = get_param(scene, keys::kControlRate);
   const bool ideal = scene.sim.plant == "ideal";
   const double period = !ideal && hz && *hz > 0 ? 1 / *hz : scene.sim.dt;
   // The closed loop's fastest rate near the goal: k0 (eq. 7), k1 (eq. 9), and the largest

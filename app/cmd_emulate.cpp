@@ -81,7 +81,7 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   cfg.period = 1.0 / rate;
   cfg.onboard = o.onboard;
   cfg.telemetry_every = lc.telemetry_every >= 1
-                            ? static_cast<int>(lc.telemetry_every)
+                            ? lc.telemetry_every
                             : std::max(1, static_cast<int>(std::lround(rate / 50.0)));
   serial::RobotLink link(cfg, sink, &controller);
 

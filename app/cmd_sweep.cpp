@@ -26,6 +26,7 @@
 #include "command.hpp"
 #include "files.hpp"
 #include "panservo/app/sweep.hpp"
+#include "panservo/scene/keys.hpp"
 #include "progress.hpp"
 #include "scene_options.hpp"
 #ifdef PANSERVO_WITH_RENDER
@@ -228,7 +229,7 @@ void check_merged_rows(const std::vector<GridAxis>& axes, std::uint64_t starts, 
   const std::uint64_t n_starts = std::max<std::uint64_t>(starts, 1);
   std::size_t seed_axis = axes.size();
   for (std::size_t k = 0; k < axes.size(); ++k)
-    if (axes[k].key == "sim.seed") seed_axis = k;
+    if (axes[k].key == keys::kSimSeed) seed_axis = k;
   std::map<std::string, std::string> pose;  // start -> p1_0,p2_0,theta_0,alpha_0
   std::string own_seed;                     // the scene's one seed, when every run keeps it
   for (const auto& [r, row] : rows) {

@@ -12,6 +12,7 @@
 #include "command.hpp"
 #include "panservo/app/session.hpp"
 #include "panservo/core/capabilities.hpp"
+#include "panservo/scene/keys.hpp"
 #include "panservo/scene/section.hpp"
 #include "panservo/vision/vision.hpp"
 #include "scene_options.hpp"
@@ -93,17 +94,17 @@ const Subcommand kVision(
         // The ids and the family are checked as for a camera, whatever sensor.kind says.
         SceneOptions so = o->scene;
         if (std::find_if(so.overrides.begin(), so.overrides.end(), [](const std::string& s) {
-              return s.rfind("sensor.kind=", 0) == 0;
+              return s.rfind(assignment(keys::kSensorKind, ""), 0) == 0;
             }) == so.overrides.end())
-          so.overrides.push_back("sensor.kind=synthetic");
+          so.overrides.push_back(assignment(keys::kSensorKind, "synthetic"));
         const Scene s = so.load();
         const vision::VisionConfig& c = vision::vision_config(s);
         vision::load_engine().write_board(p, vision::engine_setup(c), c.marker_size, s.half_spacing,
                                           o->dpi);
         std::printf(
             "%s: ids %d, %d, %d of tag%s, tag squares %.3f m, centres %.3f m apart\n", p.c_str(),
-            static_cast<int>(c.id1), static_cast<int>(c.id2), static_cast<int>(c.id3),
-            std::string(find_param("vision.family")->info().choices[static_cast<int>(c.family)])
+            c.id1, c.id2, c.id3,
+            std::string(param_info(keys::kVisionFamily).choices[static_cast<std::size_t>(c.family)])
                 .c_str(),
             c.marker_size, s.half_spacing);
         return kExitOk;

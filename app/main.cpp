@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "panservo/scene/keys.hpp"
 #include "panservo/scene/scene.hpp"
 #include "panservo/scene/trace.hpp"
 
@@ -34,6 +35,12 @@ Subcommand::Subcommand(const char* name, const char* help, Setup setup) {
 
 int main(int argc, char** argv) {
   using namespace panservo;
+  // Every key the code names is in its section's table (a renamed entry is caught here).
+  if (const std::vector<std::string> bad = check_named_keys(); !bad.empty()) {
+    for (const std::string& b : bad)
+      std::fprintf(stderr, "panservo: internal error: %s\n", b.c_str());
+    return kExitRuntime;
+  }
   CLI::App app{
       "panservo: tune, render and run the visual servo controller of a legged robot with a "
       "panning camera.\nWith no subcommand it opens the GUI on the default scene, or renders it "

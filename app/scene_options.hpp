@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "command.hpp"
+#include "panservo/scene/keys.hpp"
 #include "panservo/scene/scene.hpp"
 
 namespace panservo {
@@ -35,7 +36,7 @@ struct SceneOptions {
   }
   Scene load() const {
     std::vector<std::string> all = overrides;
-    if (seed >= 0) all.push_back("sim.seed=" + std::to_string(seed));
+    if (seed >= 0) all.push_back(assignment(keys::kSimSeed, std::to_string(seed)));
     return path.empty() ? parse_scene(default_scene_text(), "<default scene>", all)
                         : load_scene_file(path, all);
   }

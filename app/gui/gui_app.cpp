@@ -1,4 +1,5 @@
 #include "gui_app.hpp"
+#include "panservo/scene/keys.hpp"
 
 #include <GLFW/glfw3.h>  // key codes (Dear ImGui 1.86 indexes KeysDown by them)
 #include <imgui.h>
@@ -20,10 +21,10 @@ namespace {
 constexpr std::size_t kMaxTrace = 20000;  // samples kept per lane for the views
 
 std::string_view name_of(NfKind k) {
-  return find_core_param("nf.kind")->info.choices[static_cast<std::size_t>(k)];
+  return param_info(keys::kNfKind).choices[static_cast<std::size_t>(k)];
 }
 std::string_view name_of(Orientation o) {
-  return find_core_param("controller.orientation")->info.choices[static_cast<std::size_t>(o)];
+  return param_info(keys::kOrientation).choices[static_cast<std::size_t>(o)];
 }
 
 // Lane i of the comparison (the paper's Fig. 2): the scene, KR instead of the new NF, and
@@ -255,9 +256,9 @@ bool GuiApp::set_param(const std::string& key, double v) {
     refuse(key + " = " + std::to_string(v) + ": must be finite");
     return false;
   }
-  if (key == "goal.p1" || key == "goal.p2" || key == "goal.alpha") {
+  if (key == keys::kGoalAlpha) {  // with the rest of the goal, checked to lie in V
     Vec3 z = lanes_[0].scene.nf.z_goal;
-    z[key == "goal.p1" ? 0 : key == "goal.p2" ? 1 : 2] = v;
+    z[2] = v;
     const std::string why = editor_->set_goal(z, true);
     refuse_if(why);
     return why.empty();

@@ -8,6 +8,7 @@
 #include "gui_app.hpp"
 #include "panservo/app/session.hpp"
 #include "panservo/core/plant.hpp"
+#include "panservo/scene/keys.hpp"
 #include "panservo/scene/trace.hpp"
 #include "scene_editor.hpp"
 
@@ -82,7 +83,7 @@ void GuiApp::predict_lane(LaneView& l, bool coarse) {
     // A camera in front of the plant (docs/vision.md) is not part of what is predicted: its
     // first frame comes only after its latency (the prediction would stop at t = 0 with the
     // landmark "lost"), and a real one reads a device or a recording. The plant measures.
-    if (get_param(ps, "sensor.kind")) set_param_text(ps, "sensor.kind", "ideal");
+    if (get_param(ps, keys::kSensorKind)) set_param_text(ps, keys::kSensorKind, "ideal");
     try {
       Session sess(ps, "", editor_->upsilon2());
       Runner& run = sess.runner();

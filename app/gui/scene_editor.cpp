@@ -24,7 +24,7 @@ std::string SceneEditor::set(std::string_view key, double v, bool settled) {
   const bool own = p.type == ParamType::choice;
   for (std::size_t i = 0; i < lanes_.size(); ++i)
     if (i == 0 || !own) (void)panservo::set_param(lanes_[i].scene, key, v);
-  if (p.group() == "nf")
+  if (p.affects & kAffectsNf)
     nf_changed(settled);
   else
     controller_changed();
@@ -36,7 +36,7 @@ std::string SceneEditor::set_lane(int lane, std::string_view key, double v) {
   if (!p || p->info.type != ParamType::choice) return "Unknown parameter " + std::string(key);
   if (const std::string why = p->info.check(v); !why.empty()) return std::string(key) + ": " + why;
   (void)panservo::set_param(lanes_[static_cast<std::size_t>(lane)].scene, key, v);
-  if (p->info.group() == "nf")
+  if (p->info.affects & kAffectsNf)
     nf_changed(true);
   else
     controller_changed();

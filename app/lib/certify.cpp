@@ -1,4 +1,5 @@
 #include "panservo/app/certify.hpp"
+#include "panservo/scene/keys.hpp"
 
 #include <algorithm>
 #include <array>
@@ -132,7 +133,7 @@ Certify::Certify(const Scene& scene, const CertifySpec& spec)
     : scene_(scene), spec_(checked(spec)), controller_(make_controller(scene)) {
   const Vec3 g = scene_.nf.z_goal;
   if (!(g[1] < 0))
-    throw SceneError("goal.p: p2 = " + format_number(g[1]) +
+    throw SceneError(keys::kGoalP.str() + ": p2 = " + format_number(g[1]) +
                      " is not in front of the beacon (V needs p2 < 0)");
   box_ = {g[0] - 3, g[0] + 3, g[1] - 3, 0.0, -kPi / 2, kPi / 2};
   // Refuse a box (or a max_phi) that holds no state of V before any work: one try.

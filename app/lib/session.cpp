@@ -1,4 +1,5 @@
 #include "panservo/app/session.hpp"
+#include "panservo/scene/keys.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,11 +13,11 @@ namespace {
 
 int stride_of(const Scene& s, double control_dt) {
   const double n = s.sim.sample_every / control_dt;
-  if (n > 1e9) s.fail("sim.sample_every", "must be at most 1e9 controller periods");
+  if (n > 1e9) s.fail(keys::kSimSampleEvery, "must be at most 1e9 controller periods");
   if (n < 1 - 1e-9 || std::abs(n - std::round(n)) > 1e-6) {
     std::ostringstream os;
     os << "must be a whole multiple of the controller period " << control_dt << " s";
-    s.fail("sim.sample_every", os.str());
+    s.fail(keys::kSimSampleEvery, os.str());
   }
   return static_cast<int>(std::round(n));
 }
@@ -47,14 +48,14 @@ void Session::check_bounds(bool with_trace) const {
   if (ticks > kMaxTicks) {
     std::ostringstream os;
     os << "is " << ticks << " control ticks of " << control_dt() << " s: at most " << kMaxTicks;
-    scene_.fail("sim.duration", os.str());
+    scene_.fail(keys::kSimDuration, os.str());
   }
   if (const double rows = std::ceil(scene_.sim.duration / scene_.sim.sample_every);
       with_trace && rows > kMaxRows) {
     std::ostringstream os;
     os << "the trace would have " << rows << " rows: at most " << kMaxRows
        << " (raise sim.sample_every or shorten sim.duration)";
-    scene_.fail("sim.sample_every", os.str());
+    scene_.fail(keys::kSimSampleEvery, os.str());
   }
 }
 

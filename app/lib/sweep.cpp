@@ -1,4 +1,5 @@
 #include "panservo/app/sweep.hpp"
+#include "panservo/scene/keys.hpp"
 
 #include <algorithm>
 #include <array>
@@ -103,7 +104,7 @@ Sweep::Sweep(const Scene& base, const SweepSpec& spec) : base_(base), spec_(spec
       throw SceneError("--grid " + truncated(a.spec) +
                        ": the starts replace the scene's initial.*; a grid over " + a.key +
                        " needs --starts 0");
-    if (a.key == "sim.seed") {
+    if (a.key == keys::kSimSeed) {
       if (spec_.seeds > 1)
         throw SceneError("--grid " + truncated(a.spec) + ": --seeds " +
                          std::to_string(spec_.seeds) +
@@ -164,16 +165,16 @@ std::string unused_key(const Scene& base, const std::vector<GridAxis>& axes,
   const std::string_view section = ref->section->name();
   const std::string& plant = base.sim.plant;
   bool camera = false;  // sensor.kind is not "ideal" in the scene or in a cell
-  if (const auto kind = find_param("sensor.kind"))
-    if (const auto v = get_param(base, "sensor.kind"))
+  if (const auto kind = find_param(keys::kSensorKind))
+    if (const auto v = get_param(base, keys::kSensorKind))
       camera = kind->info().choices[static_cast<std::size_t>(*v)] != "ideal";
-  for (const GridAxis& a : axes) camera |= a.key == "sensor.kind";
+  for (const GridAxis& a : axes) camera |= a.key == keys::kSensorKind;
   if (section == "link") return "the serial link's, which a sweep's runs do not use";
   if ((section == "box2d" || section == "terrain") && plant != "box2d")
     return "the Box2D back-end's, and the scene's sim.plant is " + plant;
-  if (section == "vision" && key != "sensor.kind" && !camera)
+  if (section == "vision" && key != keys::kSensorKind && !camera)
     return "the camera's, and the scene's sensor.kind is ideal";
-  if (key == "sim.dt" && plant != "ideal")
+  if (key == keys::kSimDt && plant != "ideal")
     return "the ideal plant's step, and the scene's sim.plant is " + plant;
   return {};
 }
@@ -211,17 +212,11 @@ void Sweep::check_cells() const {
   }
 }
 
-// Upsilon2 depends on the NF and the sensor only: estimated once per distinct pair.
+// Upsilon2 depends on the NF and the sensor only: estimated once per distinct value of the
+// entries that affect them.
 double Sweep::upsilon2(const Scene& s) const {
-  const std::array<double, 9> key = {s.sensor.h,
-                                     s.sensor.tan_half_fov,
-                                     static_cast<double>(s.nf.kind),
-                                     s.nf.eps,
-                                     s.nf.k,
-                                     s.nf.alpha_weight,
-                                     s.nf.z_goal[0],
-                                     s.nf.z_goal[1],
-                                     s.nf.z_goal[2]};
+  const std::vector<double> key =
+      cache_key(core_params(), static_cast<const SceneConfig&>(s), kAffectsNf | kAffectsSensor);
   {
     std::lock_guard lock(ups_mu_);
     if (const auto it = ups_.find(key); it != ups_.end()) return it->second;

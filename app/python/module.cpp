@@ -86,9 +86,12 @@ std::string range_text(const ParamInfo& info) {
 
 py::object get_value(const Scene& s, const std::string& key) {
   const ParamInfo& info = info_of(key);
-  if (key == "goal.p") return py::make_tuple(s.nf.z_goal[0], s.nf.z_goal[1]);
-  if (key == "initial.p") return py::make_tuple(s.initial.p1, s.initial.p2);
-  if (key == "sim.plant") return py::str(s.sim.plant);
+  if (const auto v = get_param_vector(s, key)) {
+    py::tuple t(v->size());
+    for (std::size_t i = 0; i < v->size(); ++i) t[i] = (*v)[i];
+    return t;
+  }
+  if (const auto v = get_param_string(s, key)) return py::str(*v);
   const std::optional<double> v = get_param(s, key);
   if (!v)
     throw py::key_error(key + ": not a scalar parameter; give it in the scene's TOML (" +
@@ -137,11 +140,12 @@ py::list param_table() {
   for (const ParamRef& p : all_params()) {
     const ParamInfo& i = p.info();
     py::dict d;
-    static const char* kTypes[] = {"real", "integer", "choice",     "text",
-                                   "vec2", "polygon", "table_array"};
+    static const char* kTypes[] = {"real",   "integer", "choice",     "text",
+                                   "vector", "polygon", "table_array"};
     d["key"] = std::string(i.key);
     d["type"] = kTypes[static_cast<int>(i.type)];
     d["default"] = i.def;
+    d["size"] = static_cast<int>(i.size);
     d["lo"] = i.range.lo;
     d["hi"] = i.range.hi;
     d["lo_open"] = i.range.lo_open;

@@ -14,6 +14,7 @@ add_library(panservo_scene STATIC
   src/trace.cpp
   src/grid.cpp
   src/locate.cpp
+  src/keys.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp)
 target_include_directories(panservo_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(panservo_scene PUBLIC panservo_core

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "panservo/core/params.hpp"
+
 namespace panservo::render {
 
 namespace {
@@ -203,9 +205,9 @@ Color band_color(int i, int n) {
 }
 
 bool LevelSetParams::same_field(const LevelSetParams& o) const {
-  return sensor.h == o.sensor.h && sensor.tan_half_fov == o.sensor.tan_half_fov &&
-         nf.kind == o.nf.kind && nf.eps == o.nf.eps && nf.k == o.nf.k &&
-         nf.alpha_weight == o.nf.alpha_weight && nf.z_goal == o.nf.z_goal && alpha == o.alpha &&
+  // The NF by the values of the table's entries that affect it (a new one is compared by being
+  // added), the sensor model whole.
+  return sensor == o.sensor && nf_cache_key(nf) == nf_cache_key(o.nf) && alpha == o.alpha &&
          levels == o.levels && bands == o.bands && contours == o.contours &&
          boundary == o.boundary && contour_width_px == o.contour_width_px;
 }

@@ -86,7 +86,7 @@ TEST(Grid, EveryKeyAGridAcceptsTakesEffect) {
   int accepted = 0, refused = 0;
   for (const ParamRef& ref : all_params()) {
     const ParamInfo& info = ref.info();
-    if (!info.scalar() || info.key.find("[]") != std::string_view::npos) continue;
+    if (!info.scalar()) continue;
     const std::string key(info.key);
     // Two values the table accepts, other than each other.
     std::vector<double> values;

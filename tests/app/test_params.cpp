@@ -10,6 +10,7 @@
 
 #include "minimal_scene.hpp"
 #include "panservo/scene/docs.hpp"
+#include "panservo/scene/keys.hpp"
 #include "panservo/scene/section.hpp"
 
 namespace panservo {
@@ -47,7 +48,7 @@ std::string text_of(const ParamInfo& p, double v) {
 std::vector<ParamRef> scalars() {
   std::vector<ParamRef> out;
   for (const ParamRef& p : all_params())
-    if (p.info().scalar() && p.info().key.find("[]") == std::string_view::npos) out.push_back(p);
+    if (p.info().scalar()) out.push_back(p);
   return out;
 }
 
@@ -152,5 +153,84 @@ TEST(ParamTable, DocsCheckCatchesAStaleRow) {
   EXPECT_TRUE(check_params_doc(update_params_doc(page)).empty());
 }
 
+// Every key the code names is in its section's table (what main checks at start-up), and one
+// that is not is reported and refused with an exception, not dereferenced as null.
+TEST(ParamKeys, EveryNamedKeyIsInItsSectionsTable) {
+  EXPECT_TRUE(check_named_keys().empty()) << check_named_keys().front();
+  EXPECT_GE(named_keys().size(), 10u);
+  for (const ParamKey& k : named_keys()) {
+    ASSERT_NE(find_section(k.section), nullptr) << k.key << ": section " << k.section;
+    EXPECT_EQ(param_info(k).key, k.key);
+  }
+  EXPECT_THROW((void)param_info(ParamKey{"core", "nf.no_such_key"}), std::logic_error);
+  EXPECT_THROW((void)param_info(ParamKey{"vision", "nf.kind"}), std::logic_error);  // not its
+  EXPECT_THROW((void)core_param("nf.no_such_key"), std::logic_error);
+}
+
+// Vectors and texts are entries like the scalars: read by the table, written back by the
+// scene writer, read by get_param_vector / get_param_string.
+TEST(ParamTable, EveryVectorAndTextIsReadAndWrittenBack) {
+  int vectors = 0, texts = 0;
+  for (const ParamRef& p : all_params()) {
+    const ParamInfo& i = p.info();
+    if (i.indexed() || !p.section->bound(p.index)) continue;
+    if (i.type == ParamType::vector) {
+      ++vectors;
+      const Scene s = parse_scene(kMinimal, "s.toml");
+      std::vector<double> v = *get_param_vector(s, i.key);
+      ASSERT_EQ(v.size(), i.size) << i.key;
+      for (double& x : v) x += 0.125;  // a small move keeps the goal and the start in V
+      std::string set = std::string(i.key) + "=[";
+      for (std::size_t k = 0; k < v.size(); ++k) set += (k ? ", " : "") + std::to_string(v[k]);
+      const Scene moved = parse_scene(kMinimal, "s.toml", {set + "]"});
+      EXPECT_EQ(*get_param_vector(moved, i.key), v) << set;
+      const Scene again = parse_scene(write_scene(moved), "written.toml");
+      EXPECT_EQ(*get_param_vector(again, i.key), v) << set << " after write_scene";
+      EXPECT_FALSE(get_param(s, i.key)) << i.key << " is not a scalar";
+    }
+    if (i.type == ParamType::text) {
+      ++texts;
+      const Scene s = parse_scene(kMinimal, "s.toml");
+      EXPECT_EQ(*get_param_string(s, i.key), i.def_text) << i.key;
+    }
+  }
+  EXPECT_GE(vectors, 2);  // goal.p, initial.p
+  EXPECT_GE(texts, 1);    // sim.plant
+  const Scene s = parse_scene(kMinimal, "s.toml");
+  EXPECT_EQ(*get_param_vector(s, keys::kGoalP),
+            (std::vector<double>{s.nf.z_goal[0], s.nf.z_goal[1]}));
+  EXPECT_EQ(*get_param_string(s, keys::kSimPlant), s.sim.plant);
+}
+
+// The caches of phi and Upsilon2 key on every entry that affects the NF or the sensor: each
+// changes the key when it changes, an entry without the flags does not; and every NF entry
+// lives in SceneConfig::nf, so nf_cache_key (the level sets' key, from an NfParams) sees it.
+TEST(ParamTable, CacheKeysFollowTheEntriesThatAffectThem) {
+  const Scene base = parse_scene(kMinimal, "s.toml");
+  const SceneConfig& bc = base;
+  const unsigned nf = kAffectsNf | kAffectsSensor;
+  int affecting = 0;
+  for (const Param<SceneConfig>& p : core_params()) {
+    if (!p.access.set) continue;
+    SceneConfig c = bc;
+    p.set(c, other_value(p.info));
+    const bool changed = cache_key(core_params(), c, nf) != cache_key(core_params(), bc, nf);
+    EXPECT_EQ(changed, (p.info.affects & nf) != 0) << p.info.key;
+    affecting += changed;
+    if (p.info.affects & kAffectsNf) {
+      EXPECT_NE(nf_cache_key(c.nf), nf_cache_key(bc.nf)) << p.info.key << " outside nf";
+      SceneConfig only_nf;
+      only_nf.nf = c.nf;
+      EXPECT_EQ(p.get(only_nf), p.get(c)) << p.info.key << " is not stored in SceneConfig::nf";
+    }
+  }
+  EXPECT_GE(affecting, 6);  // h, half FOV, goal alpha, kind, eps, k, alpha weight
+  // The vector entries too (the goal's position).
+  SceneConfig c = bc;
+  c.nf.z_goal[0] += 0.1;
+  EXPECT_NE(nf_cache_key(c.nf), nf_cache_key(bc.nf));
+  // Every core entry says what it affects.
+  for (const Param<SceneConfig>& p : core_params()) EXPECT_NE(p.info.affects, 0u) << p.info.key;
+}
 }  // namespace
 }  // namespace panservo

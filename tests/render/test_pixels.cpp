@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "panservo/core/nav.hpp"
+#include "panservo/core/params.hpp"
 #include "panservo/render/style.hpp"
 #include "render_test_util.hpp"
 
@@ -210,6 +211,33 @@ TEST(Contours, KrAndCameraSliceAndDeepZoom) {
   z.centre = {0.01, -2.005};
   z.m_per_px = 0.0002;
   check_contour(reference_scene(), Slice::goal, 1e-4, z);
+}
+
+// The shader's phi is the C++ NF's for every entry of the table that affects the NF: each
+// is moved off its default in turn and the drawn contour is checked against phi_z (core nav)
+// at every pixel of the rectangle, on the camera slice (where the goal's alpha and its weight
+// matter). An NF entry the shader does not take fails here.
+TEST(Contours, EveryNfEntryOfTheTableReachesTheShader) {
+  ViewTransform v;
+  v.centre = {0, -2.2};
+  v.m_per_px = 0.009;
+  int checked = 0;
+  for (const Param<SceneConfig>& p : core_params()) {
+    const ParamInfo& i = p.info;
+    if (!(i.affects & kAffectsNf) || !i.scalar()) continue;
+    std::string value;
+    if (i.type == ParamType::choice) {
+      value = "\"" + std::string(i.choices[i.def == 0 ? 1 : 0]) + "\"";
+    } else {
+      const double x = i.def == 0 ? 0.1 : i.def * 1.5;
+      ASSERT_TRUE(i.check(x).empty()) << i.key;
+      value = std::to_string(x);
+    }
+    SCOPED_TRACE(std::string(i.key) + "=" + value);
+    check_contour(reference_scene({std::string(i.key) + "=" + value}), Slice::camera, 0.4, v);
+    ++checked;
+  }
+  EXPECT_GE(checked, 5);  // goal.alpha, nf.kind, nf.eps, nf.k, nf.alpha_weight
 }
 
 // The interactive mode (phi every 3 px, interpolated) keeps the contours on their levels

@@ -8,6 +8,7 @@
 
 #include "../gui_app.hpp"
 #include "../scene_editor.hpp"
+#include "panservo/scene/keys.hpp"
 #include "widgets.hpp"
 
 namespace panservo::gui {
@@ -63,15 +64,13 @@ void GuiApp::controls_panel() {
     for (int i = 1; i < lanes(); ++i) {
       ImGui::PushID(i);
       ImGui::Text("%d: %s", i + 1, lanes_[i].label.c_str());
-      static constexpr std::string_view kOrientations[] = {"smooth", "non-smooth"};
-      static constexpr std::string_view kKinds[] = {"new", "KR"};
       Scene& li = lanes_[i].scene;
-      const ParamInfo& po = find_core_param("controller.orientation")->info;
-      const ParamInfo& pk = find_core_param("nf.kind")->info;
+      const ParamInfo& po = param_info(keys::kOrientation);
+      const ParamInfo& pk = param_info(keys::kNfKind);
       double o = *get_param(li, po.key), k = *get_param(li, pk.key);
-      if (combo("orientation", po, &o, kOrientations)) refuse_if(editor_->set_lane(i, po.key, o));
+      if (combo("orientation", po, &o, po.labels())) refuse_if(editor_->set_lane(i, po.key, o));
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip(po).c_str());
-      if (combo("NF", pk, &k, kKinds)) refuse_if(editor_->set_lane(i, pk.key, k));
+      if (combo("NF", pk, &k, pk.labels())) refuse_if(editor_->set_lane(i, pk.key, k));
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip(pk).c_str());
       ImGui::PopID();
     }
@@ -91,9 +90,8 @@ void GuiApp::controls_panel() {
     const std::uint64_t step = 1;
     if (!link_ && !timeline_)
       ImGui::InputScalar("seed (restarts)", ImGuiDataType_U64, &seed, &step, nullptr, "%llu");
-    const Param<SceneConfig>* info = find_core_param("sim.seed");
-    if (!link_ && !timeline_ && ImGui::IsItemDeactivatedAfterEdit() && info &&
-        info->info.range.contains(static_cast<double>(seed))) {
+    if (!link_ && !timeline_ && ImGui::IsItemDeactivatedAfterEdit() &&
+        param_info(keys::kSimSeed).range.contains(static_cast<double>(seed))) {
       sync_base();
       base_.sim.seed = seed;
       rebuild_sim();

@@ -14,6 +14,7 @@
 #include "panservo/core/nav.hpp"
 #include "panservo/core/sensor.hpp"
 #include "panservo/render/charts.hpp"
+#include "panservo/scene/keys.hpp"
 #include "panservo/scene/section.hpp"
 
 namespace panservo::gui {
@@ -50,7 +51,7 @@ std::vector<std::string> sweep_keys(const Scene& s) {
   std::vector<std::string> keys;
   for (const ParamRef& p : all_params()) {
     const ParamInfo& i = p.info();
-    if (!i.scalar() || i.key.find("[]") != std::string_view::npos) continue;
+    if (!i.scalar()) continue;
     const std::string section(p.section->name());
     if (section != "core" && section != "terrain" && !s.sections.count(section)) continue;
     keys.emplace_back(i.key);
@@ -337,7 +338,7 @@ void GuiApp::sweep_panel() {
   if (u.keys.empty()) {
     u.keys = sweep_keys(s);
     for (int k = 0; k < 2; ++k) {
-      const char* want = k == 0 ? "controller.k0" : "controller.k1";
+      const std::string_view want = (k == 0 ? keys::kK0 : keys::kK1).key;
       const auto it = std::find(u.keys.begin(), u.keys.end(), want);
       if (it == u.keys.end()) continue;
       u.axis[k].key = static_cast<int>(it - u.keys.begin());

@@ -29,8 +29,7 @@ bool combo(const char* label, const ParamInfo& p, double* v,
   return changed;
 }
 bool combo(const ParamInfo& p, double* v) {
-  return combo(std::string(p.label).c_str(), p, v,
-               p.choice_labels.empty() ? p.choices : p.choice_labels);
+  return combo(std::string(p.label).c_str(), p, v, p.labels());
 }
 
 std::string tooltip(const ParamInfo& p) {

@@ -125,9 +125,10 @@ class Scene:
         return self._s.get(key)
 
     def __setitem__(self, key, value):
-        if isinstance(value, (list, tuple, _np.ndarray)) or key == "sim.plant":
+        kind = _table()[key]["type"] if key in _table() else None
+        if isinstance(value, (list, tuple, _np.ndarray)) or kind == "text":
             value = _value_text(value)
-            if key == "sim.plant":
+            if kind == "text":
                 value = '"' + value.strip('"') + '"'
         self._s.set(key, value)
 

@@ -43,8 +43,8 @@ std::string type_of(const ParamInfo& p) {
     }
     case ParamType::text:
       return "string";
-    case ParamType::vec2:
-      return "array of 2 numbers";
+    case ParamType::vector:
+      return "array of " + std::to_string(p.size) + " numbers";
     case ParamType::polygon:
       return "polygon";
     case ParamType::table_array:
@@ -59,9 +59,12 @@ std::string default_of(const ParamInfo& p) {
     case ParamType::choice:
       return "`\"" + std::string(p.choices[static_cast<std::size_t>(p.def)]) + "\"`";
     case ParamType::text:
-      return p.key == "sim.plant" ? "`\"ideal\"`" : "";
-    case ParamType::vec2:
-      return "[0, 0]";
+      return p.def_text.empty() ? "" : "`\"" + std::string(p.def_text) + "\"`";
+    case ParamType::vector: {
+      std::string zeros;
+      for (std::size_t i = 0; i < p.size; ++i) zeros += i ? ", 0" : "0";
+      return "[" + zeros + "]";
+    }
     case ParamType::polygon:
     case ParamType::table_array:
       return "none";

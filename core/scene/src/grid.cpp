@@ -44,7 +44,7 @@ GridAxis parse_grid_axis(std::string_view spec) {
   const auto ref = find_param(a.key);
   if (!ref) refuse(spec, "unknown key " + truncated(a.key) + " (panservo params lists them)");
   a.info = &ref->info();
-  if (!a.info->scalar() || a.key.find("[]") != std::string::npos)
+  if (!a.info->scalar())
     refuse(spec, a.key + " is not a number or a choice; it cannot be a grid axis");
   const bool choice = a.info->type == ParamType::choice;
   const std::vector<std::string> range = split_fields(rhs, ':');

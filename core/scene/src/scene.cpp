@@ -27,7 +27,7 @@ const char* type_name(ParamType t) {
     case ParamType::choice:
     case ParamType::text:
       return "a string";
-    case ParamType::vec2:
+    case ParamType::vector:
     case ParamType::polygon:
       return "an array";
     case ParamType::table_array:
@@ -45,7 +45,7 @@ bool has_type(const toml::node& n, ParamType t) {
     case ParamType::choice:
     case ParamType::text:
       return n.is_string();
-    case ParamType::vec2:
+    case ParamType::vector:
     case ParamType::polygon:
       return n.is_array();
     case ParamType::table_array:
@@ -242,13 +242,6 @@ std::string why_not_visible(const SensorModel& m, const Vec3& z) {
 
 void read_core(const SceneReader& r, SceneConfig& c) {
   c.update_sensor();
-  const Vec2 goal = r.vec2("goal.p");
-  c.nf.z_goal[0] = goal[0];
-  c.nf.z_goal[1] = goal[1];
-  const Vec2 p0 = r.vec2("initial.p");
-  c.initial.p1 = p0[0];
-  c.initial.p2 = p0[1];
-  c.sim.plant = r.text("sim.plant", "ideal");
   // A plant may carry an argument: "serial:/dev/ttyUSB0@115200", "replay:run.csv".
   if (!find_backend(c.sim.plant.substr(0, c.sim.plant.find(':'))))
     r.fail("sim.plant", "unknown plant; known: " + backend_names());
@@ -404,6 +397,26 @@ double SceneReader::number(std::string_view key, const ParamInfo& info) const {
   return v;
 }
 
+std::vector<double> SceneReader::vector(std::string_view key, const ParamInfo& info) const {
+  const toml::node* n = find_node(scene_, key);
+  std::vector<double> v(info.size, 0.0);
+  if (!n) {
+    if (info.flags & kRequired) fail(key, "missing required key");
+    return v;
+  }
+  const toml::array* a = n->as_array();
+  bool numbers = a && a->size() == v.size();
+  for (std::size_t i = 0; numbers && i < v.size(); ++i) numbers = (*a)[i].is_number();
+  if (!numbers)
+    fail(key, "expected an array of " + std::to_string(v.size()) + " numbers" +
+                  (v.size() == 2 ? " [x, y]" : ""));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    v[i] = (*a)[i].value_or(0.0);
+    if (!std::isfinite(v[i])) fail(key, "must be finite");
+  }
+  return v;
+}
+
 Vec2 SceneReader::vec2(std::string_view key, const Vec2* def) const {
   const toml::node* n = find_node(scene_, key);
   if (!n) {
@@ -487,19 +500,38 @@ std::string write_scene(const Scene& s) {
   toml::table t = s.document ? s.document->table : toml::table{};
   for (const ParamRef& p : all_params()) {
     const ParamInfo& info = p.info();
-    if (!info.scalar() || info.key.find("[]") != std::string_view::npos) continue;
-    const double v = p.section->get(s, p.index);
-    if (v == info.def && !find_node(s, info.key) && !(info.flags & kRequired)) continue;
-    if (info.type == ParamType::choice)
-      set_path(t, info.key,
-               toml::value<std::string>(std::string(info.choices[static_cast<std::size_t>(v)])));
-    else if (info.type == ParamType::integer)
-      set_path(t, info.key, toml::value<std::int64_t>(static_cast<std::int64_t>(v)));
-    else
-      set_path(t, info.key, toml::value<double>(v));
+    if (info.indexed() || !p.section->bound(p.index)) continue;
+    const bool given = find_node(s, info.key) || (info.flags & kRequired);
+    switch (info.type) {
+      case ParamType::text: {
+        // As the document gave it (a section may resolve a path it names), else when set.
+        const std::string v = p.section->get_text(s, p.index);
+        if (!find_node(s, info.key) && v != info.def_text)
+          set_path(t, info.key, toml::value<std::string>(v));
+        break;
+      }
+      case ParamType::vector: {
+        const std::vector<double> v = p.section->get_vector(s, p.index);
+        if (!given && std::all_of(v.begin(), v.end(), [](double x) { return x == 0; })) break;
+        toml::array a;
+        for (const double x : v) a.push_back(x);
+        set_path(t, info.key, std::move(a));
+        break;
+      }
+      default: {
+        const double v = p.section->get(s, p.index);
+        if (v == info.def && !given) break;
+        if (info.type == ParamType::choice)
+          set_path(
+              t, info.key,
+              toml::value<std::string>(std::string(info.choices[static_cast<std::size_t>(v)])));
+        else if (info.type == ParamType::integer)
+          set_path(t, info.key, toml::value<std::int64_t>(static_cast<std::int64_t>(v)));
+        else
+          set_path(t, info.key, toml::value<double>(v));
+      }
+    }
   }
-  set_path(t, "goal.p", toml::array{s.nf.z_goal[0], s.nf.z_goal[1]});
-  set_path(t, "initial.p", toml::array{s.initial.p1, s.initial.p2});
   std::ostringstream os;
   os << t << "\n";
   return os.str();
@@ -507,13 +539,13 @@ std::string write_scene(const Scene& s) {
 
 std::optional<double> get_param(const Scene& s, std::string_view key) {
   const auto p = find_param(key);
-  if (!p || !p->info().scalar() || key.find("[]") != std::string_view::npos) return std::nullopt;
+  if (!p || !p->info().scalar()) return std::nullopt;
   return p->section->get(s, p->index);
 }
 
 std::string set_param(Scene& s, std::string_view key, double value) {
   const auto p = find_param(key);
-  if (!p || !p->info().scalar() || key.find("[]") != std::string_view::npos)
+  if (!p || !p->info().scalar())
     return std::string(key) + ": not a scalar parameter (see panservo params)";
   if (std::string why = p->info().check(value); !why.empty()) return why;
   if (!s.sections.count(std::string(p->section->name())) && p->section->name() != "core" &&
@@ -522,6 +554,19 @@ std::string set_param(Scene& s, std::string_view key, double value) {
   p->section->set(s, p->index, value);
   s.update_sensor();
   return {};
+}
+
+std::optional<std::vector<double>> get_param_vector(const Scene& s, std::string_view key) {
+  const auto p = find_param(key);
+  if (!p || p->info().type != ParamType::vector || !p->section->bound(p->index))
+    return std::nullopt;
+  return p->section->get_vector(s, p->index);
+}
+
+std::optional<std::string> get_param_string(const Scene& s, std::string_view key) {
+  const auto p = find_param(key);
+  if (!p || p->info().type != ParamType::text || !p->section->bound(p->index)) return std::nullopt;
+  return p->section->get_text(s, p->index);
 }
 
 std::string set_param_text(Scene& s, std::string_view key, std::string_view value) {

@@ -23,16 +23,14 @@ const P kTerrain[] = {
       .help = "mu where no patch or slab lies (0.8: good traction)",
       .flags = kLive,
       .slider = {0.02, 1.5, true}},
-     [](const Terrain& t) { return t.default_friction; },
-     [](Terrain& t, double v) { t.default_friction = v; }},
+     PANSERVO_FIELD(default_friction)},
     {{.key = "terrain.slab_friction_scale",
       .def = 1.0,
       .range = {0.0, 1e3},
       .label = "slab friction scale",
       .help = "multiplies every slab's `ground_friction`: how loose the sheets are (a sweep's "
               "axis; Fig. 4's looseness)"},
-     [](const Terrain& t) { return t.slab_friction_scale; },
-     [](Terrain& t, double v) { t.slab_friction_scale = v; }},
+     PANSERVO_FIELD(slab_friction_scale)},
     {{.key = "terrain.slab_jitter",
       .def = 0.0,
       .range = {0.0, 10.0},
@@ -40,8 +38,7 @@ const P kTerrain[] = {
       .label = "slab placement jitter",
       .help = "each slab starts moved by up to this along each axis, drawn from `sim.seed` "
               "(a stack moves with its bottom sheet)"},
-     [](const Terrain& t) { return t.slab_jitter; },
-     [](Terrain& t, double v) { t.slab_jitter = v; }},
+     PANSERVO_FIELD(slab_jitter)},
     {{.key = "terrain.patch",
       .type = ParamType::table_array,
       .label = "ground patches",
@@ -95,7 +92,7 @@ const P kTerrain[] = {
 };
 
 const ParamInfo& info(std::string_view key) {
-  return find_entry(terrain_params(), key)->info;
+  return entry(terrain_params(), key).info;
 }
 
 // Shortest edge and smallest area a polygon may have; below these it is degenerate.

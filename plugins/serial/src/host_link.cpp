@@ -255,18 +255,23 @@ void HostLink::on_robot_state(bool braking, double now) {
   event(HostEventType::fault, now).on = false;
 }
 
+template <class Msg>
+std::optional<bool> HostLink::decode_checked(const wire::Frame& f, Msg& m, double now) {
+  if (!decode(f, m)) {
+    ++stats_.unknown;
+    return std::nullopt;
+  }
+  if (plausible(m)) return true;
+  refuse_implausible(now);
+  return false;
+}
+
 void HostLink::on_measurement(const wire::Frame& f, double now) {
   if (f.type == wire::MsgType::measurement) {
     wire::MeasurementMsg m;
-    if (!decode(f, m)) {
-      ++stats_.unknown;
-      return;
-    }
-    if (!plausible(m)) {
-      refuse_implausible(now);
-    } else {
-      accept(m, now);
-    }
+    const std::optional<bool> ok = decode_checked(f, m, now);
+    if (!ok) return;
+    if (*ok) accept(m, now);
     if (meas_.valid) {
       const Vec3 z = c_inv(sensor_, meas_.y), zd = J(sensor_, meas_.y) * meas_.ydot;
       if (z.allFinite() && zd.allFinite()) {
@@ -280,13 +285,9 @@ void HostLink::on_measurement(const wire::Frame& f, double now) {
     }
   } else {
     wire::Telemetry m;
-    if (!decode(f, m)) {
-      ++stats_.unknown;
-      return;
-    }
-    if (!plausible(m)) {
-      refuse_implausible(now);
-    } else {
+    const std::optional<bool> ok = decode_checked(f, m, now);
+    if (!ok) return;
+    if (*ok) {
       wire::MeasurementMsg mm;
       mm.t_us = m.t_us;
       mm.flags = m.flags & (wire::kMeasLandmark | wire::kMeasHeading);

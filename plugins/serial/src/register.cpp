@@ -12,10 +12,6 @@ namespace {
 
 using P = Param<LinkSceneConfig>;
 
-#define PANSERVO_LINK(field)                                  \
-  [](const LinkSceneConfig& c) -> double { return c.field; }, \
-      [](LinkSceneConfig& c, double v) { c.field = v; }
-
 const P kLink[] = {
     {{.key = "link.timeout",
       .def = 0.1,
@@ -23,52 +19,50 @@ const P kLink[] = {
       .unit = "s",
       .label = "timeout",
       .help = "host: no measurement this long and the link is lost"},
-     PANSERVO_LINK(timeout)},
+     PANSERVO_FIELD(timeout)},
     {{.key = "link.heartbeat",
       .def = 0.1,
       .range = {0.0, 60.0, true},
       .unit = "s",
       .label = "heartbeat period",
       .help = "host: HEARTBEAT period"},
-     PANSERVO_LINK(heartbeat)},
+     PANSERVO_FIELD(heartbeat)},
     {{.key = "link.command_expiry",
       .def = 0.2,
       .range = {0.0, 65.0},
       .unit = "s",
       .label = "command expiry",
       .help = "host: each COMMAND's expiry, the robot's watchdog for it"},
-     PANSERVO_LINK(command_expiry)},
+     PANSERVO_FIELD(command_expiry)},
     {{.key = "link.period",
       .def = 0.005,
       .range = {0.0, 10.0, true},
       .unit = "s",
       .label = "controller period",
       .help = "host: nominal measurement period"},
-     PANSERVO_LINK(period)},
+     PANSERVO_FIELD(period)},
     {{.key = "link.watchdog",
       .def = 0.2,
       .range = {0.0, 60.0, true},
       .unit = "s",
       .label = "watchdog",
       .help = "robot (`emulate`): brake when no fresh command came for this long"},
-     PANSERVO_LINK(watchdog)},
+     PANSERVO_FIELD(watchdog)},
     {{.key = "link.rate",
       .def = 200.0,
       .range = {0.0, 1e5, true},
       .unit = "Hz",
       .label = "measurement rate",
       .help = "robot (`emulate`): MEASUREMENT rate"},
-     PANSERVO_LINK(rate)},
+     PANSERVO_FIELD(rate)},
     {{.key = "link.telemetry_every",
       .type = ParamType::integer,
       .def = 0,
       .range = {0.0, 1e6},
       .label = "telemetry every",
       .help = "robot (`emulate --onboard`): one TELEMETRY every this many ticks; 0: rate / 50"},
-     PANSERVO_LINK(telemetry_every)},
+     PANSERVO_FIELD(telemetry_every)},
 };
-
-#undef PANSERVO_LINK
 
 const bool kSection =
     register_section(SectionSpec<LinkSceneConfig>{"link", "Serial link (docs/link.md)", kLink});

@@ -17,10 +17,6 @@ namespace {
 
 using P = Param<VisionConfig>;
 
-#define PANSERVO_V(path)                                  \
-  [](const VisionConfig& c) -> double { return c.path; }, \
-      [](VisionConfig& c, double v) { c.path = v; }
-
 constexpr std::string_view kKinds[] = {"ideal", "synthetic", "camera"};
 constexpr std::string_view kFamilies[] = {"36h11", "25h9", "16h5", "36h10"};
 constexpr std::string_view kDetectors[] = {"aruco", "apriltag"};
@@ -35,50 +31,53 @@ const P kVision[] = {
       .label = "sensor",
       .help = "`ideal`: the back-end's own sensor map; `synthetic`: the beacon rendered and its "
               "fiducials detected; `camera`: frames from `sensor.source` (docs/vision.md)"},
-     PANSERVO_V(kind)},
+     PANSERVO_FIELD(kind)},
     {{.key = "sensor.source",
       .type = ParamType::text,
       .help = "`camera`: a device number, `/dev/videoN` or a video file (relative: to the "
-              "scene's folder when there)"}},
+              "scene's folder when there)"},
+     PANSERVO_FIELD(source)},
     {{.key = "camera.calibration",
       .type = ParamType::text,
       .help = "an OpenCV calibration file (camera_matrix, distortion_coefficients, image_width, "
-              "image_height); replaces the pinhole of `camera.half_fov_deg` and `vision.width`"}},
+              "image_height); replaces the pinhole of `camera.half_fov_deg` and `vision.width`"},
+     PANSERVO_FIELD(calibration)},
     {{.key = "vision.record",
       .type = ParamType::text,
-      .help = "`synthetic`: also write every frame to this MJPG .avi file"}},
+      .help = "`synthetic`: also write every frame to this MJPG .avi file"},
+     PANSERVO_FIELD(record)},
     {{.key = "vision.family",
       .type = ParamType::choice,
       .def = 0,
       .choices = kFamilies,
       .label = "tag family",
       .help = "AprilTag family of the three markers"},
-     PANSERVO_V(family)},
+     PANSERVO_FIELD(family)},
     {{.key = "vision.detector",
       .type = ParamType::choice,
       .def = 1,
       .choices = kDetectors,
       .label = "detector",
       .help = "OpenCV's `aruco` or the AprilTag library (docs/vision.md, \"Detectors\")"},
-     PANSERVO_V(detector)},
+     PANSERVO_FIELD(detector)},
     {{.key = "vision.id1",
       .type = ParamType::integer,
       .def = 0,
       .range = kIds,
       .help = "marker id at feature 1 (world (-h, 0)); the three must differ"},
-     PANSERVO_V(id1)},
+     PANSERVO_FIELD(id1)},
     {{.key = "vision.id2",
       .type = ParamType::integer,
       .def = 1,
       .range = kIds,
       .help = "marker id at feature 2 (0, 0)"},
-     PANSERVO_V(id2)},
+     PANSERVO_FIELD(id2)},
     {{.key = "vision.id3",
       .type = ParamType::integer,
       .def = 2,
       .range = kIds,
       .help = "marker id at feature 3 (h, 0)"},
-     PANSERVO_V(id3)},
+     PANSERVO_FIELD(id3)},
     {{.key = "vision.marker_size",
       .def = 0.4,
       .range = {0.0, 100.0, true},
@@ -86,72 +85,74 @@ const P kVision[] = {
       .label = "marker size",
       .help = "side of each tag's black square; the printed tile adds a quiet zone of 2 cells "
               "a side"},
-     PANSERVO_V(marker_size)},
+     PANSERVO_FIELD(marker_size)},
     {{.key = "vision.width",
       .type = ParamType::integer,
       .def = 640,
       .range = {16.0, 8192.0},
       .unit = "px",
       .help = "image width; the focal length follows from `camera.half_fov_deg`"},
-     PANSERVO_V(width)},
+     PANSERVO_FIELD(width)},
     {{.key = "vision.height",
       .type = ParamType::integer,
       .def = 480,
       .range = {16.0, 8192.0},
       .unit = "px",
       .help = "image height (square pixels)"},
-     PANSERVO_V(height)},
+     PANSERVO_FIELD(height)},
     {{.key = "vision.k1",
       .def = 0,
       .range = kDistortion,
       .help = "synthetic lens: OpenCV's radial distortion k1"},
-     PANSERVO_V(k1)},
-    {{.key = "vision.k2", .def = 0, .range = kDistortion, .help = "radial k2"}, PANSERVO_V(k2)},
-    {{.key = "vision.p1", .def = 0, .range = kDistortion, .help = "tangential p1"}, PANSERVO_V(p1)},
-    {{.key = "vision.p2", .def = 0, .range = kDistortion, .help = "tangential p2"}, PANSERVO_V(p2)},
-    {{.key = "vision.k3", .def = 0, .range = kDistortion, .help = "radial k3"}, PANSERVO_V(k3)},
+     PANSERVO_FIELD(k1)},
+    {{.key = "vision.k2", .def = 0, .range = kDistortion, .help = "radial k2"}, PANSERVO_FIELD(k2)},
+    {{.key = "vision.p1", .def = 0, .range = kDistortion, .help = "tangential p1"},
+     PANSERVO_FIELD(p1)},
+    {{.key = "vision.p2", .def = 0, .range = kDistortion, .help = "tangential p2"},
+     PANSERVO_FIELD(p2)},
+    {{.key = "vision.k3", .def = 0, .range = kDistortion, .help = "radial k3"}, PANSERVO_FIELD(k3)},
     {{.key = "vision.camera_hz",
       .def = 30,
       .range = {0.0, 1e4, true},
       .unit = "Hz",
       .label = "frame rate",
       .help = "frames per second, captured at the control ticks; held until the next"},
-     PANSERVO_V(camera_hz)},
+     PANSERVO_FIELD(camera_hz)},
     {{.key = "vision.latency",
       .def = 0,
       .range = {0.0, 10.0},
       .unit = "s",
       .label = "vision latency",
       .help = "from capture to the controller (exposure and processing)"},
-     PANSERVO_V(latency)},
+     PANSERVO_FIELD(latency)},
     {{.key = "vision.blur",
       .def = 0.8,
       .range = {0.0, 20.0},
       .unit = "px",
       .help = "standard deviation of the optics' Gaussian blur"},
-     PANSERVO_V(optics_blur)},
+     PANSERVO_FIELD(optics_blur)},
     {{.key = "vision.exposure",
       .def = 0,
       .range = {0.0, 1.0},
       .unit = "s",
       .help = "exposure time: motion blur along the image's motion during it"},
-     PANSERVO_V(exposure)},
+     PANSERVO_FIELD(exposure)},
     {{.key = "vision.noise",
       .def = 0,
       .range = {0.0, 100.0},
       .unit = "grey levels",
       .help = "standard deviation of the sensor's noise (0..255 scale)"},
-     PANSERVO_V(noise)},
+     PANSERVO_FIELD(noise)},
     {{.key = "vision.brightness",
       .def = 1,
       .range = {0.05, 5.0},
       .help = "gain on the scene's grey levels (1: paper 235, ink 20, background 110)"},
-     PANSERVO_V(brightness)},
+     PANSERVO_FIELD(brightness)},
     {{.key = "vision.ydot_smoothing",
       .def = 0,
       .range = {0.0, 1.0, false, true},
       .help = "a of the ydot filter: ydot = a ydot_prev + (1 - a) (y - y_prev) / dt"},
-     PANSERVO_V(ydot_smoothing)},
+     PANSERVO_FIELD(ydot_smoothing)},
     {{.key = "vision.occluder",
       .type = ParamType::table_array,
       .label = "occluders",
@@ -172,10 +173,8 @@ const P kVision[] = {
       .help = "its width, a share of the image width"}},
 };
 
-#undef PANSERVO_V
-
 const ParamInfo& info(std::string_view key) {
-  return find_entry(std::span<const P>(kVision), key)->info;
+  return entry(std::span<const P>(kVision), key).info;
 }
 
 // A relative path: against the scene's folder when the file is there, else as given.
@@ -190,9 +189,8 @@ std::string resolve(const Scene& s, const std::string& path) {
 
 void read_vision(const SceneReader& r, VisionConfig& c) {
   const Scene& s = r.scene();
-  c.calibration = resolve(s, r.text("camera.calibration", ""));
-  c.source = resolve(s, r.text("sensor.source", ""));
-  c.record = r.text("vision.record", "");
+  c.calibration = resolve(s, c.calibration);
+  c.source = resolve(s, c.source);
   for (std::size_t i = 0; i < r.count("vision.occluder"); ++i) {
     const std::string k = "vision.occluder[" + std::to_string(i) + "].";
     if (!r.has(k + "t")) r.fail(k + "t", "missing required key (when it enters [s])");
@@ -204,27 +202,27 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
   }
   // The pinhole of camera.half_fov_deg: y = +-1 at the image's left and right edges.
   Intrinsics& k = c.intrinsics;
-  k.width = static_cast<int>(c.width);
-  k.height = static_cast<int>(c.height);
+  k.width = c.width;
+  k.height = c.height;
   k.fx = k.fy = 0.5 * k.width / s.sensor.tan_half_fov;
   k.cx = 0.5 * (k.width - 1);
   k.cy = 0.5 * (k.height - 1);
   k.dist = {c.k1, c.k2, c.p1, c.p2, c.k3};
 #if !PANSERVO_WITH_ARUCO
-  if (static_cast<Detector>(c.detector) == Detector::aruco)
+  if (c.detector == Detector::aruco)
     r.fail("vision.detector",
            "this panservo was built without OpenCV's aruco (Debian package "
            "libopencv-contrib-dev, then rebuild); use \"apriltag\"");
 #endif
-  if (static_cast<Kind>(c.kind) == Kind::ideal) return;
+  if (c.kind == Kind::ideal) return;
 
   // A camera is used: what it needs must hold.
-  const Family fam = static_cast<Family>(c.family);
+  const Family fam = c.family;
   const int codes = fam == Family::tag36h11   ? 587
                     : fam == Family::tag36h10 ? 2320
                     : fam == Family::tag25h9  ? 35
                                               : 30;
-  const double ids[3] = {c.id1, c.id2, c.id3};
+  const int ids[3] = {c.id1, c.id2, c.id3};
   for (int i = 0; i < 3; ++i) {
     const std::string key = "vision.id" + std::to_string(i + 1);
     if (ids[i] >= codes)
@@ -244,7 +242,7 @@ void read_vision(const SceneReader& r, VisionConfig& c) {
   }
   if (c.latency * c.camera_hz > 1e5)
     r.fail("vision.latency", "vision.latency * vision.camera_hz must be at most 1e5 frames");
-  const Kind kind = static_cast<Kind>(c.kind);
+  const Kind kind = c.kind;
   if (kind == Kind::camera && c.source.empty())
     r.fail("sensor.kind", "a camera needs sensor.source (a device or a video file)");
   const bool number = std::all_of(c.source.begin(), c.source.end(), ::isdigit);
@@ -276,14 +274,14 @@ const VisionConfig& vision_config(const Scene& s) {
 EngineSetup engine_setup(const VisionConfig& c) {
   EngineSetup e;
   e.camera = c.intrinsics;
-  e.family = static_cast<Family>(c.family);
-  e.detector = static_cast<Detector>(c.detector);
-  e.ids = {static_cast<int>(c.id1), static_cast<int>(c.id2), static_cast<int>(c.id3)};
+  e.family = c.family;
+  e.detector = c.detector;
+  e.ids = {c.id1, c.id2, c.id3};
   return e;
 }
 
 BackendInstance wrap_backend(const Scene& s, BackendInstance inner) {
-  if (static_cast<Kind>(vision_config(s).kind) == Kind::ideal) return inner;
+  if (vision_config(s).kind == Kind::ideal) return inner;
   inner.backend = std::make_unique<VisionBackend>(s, std::move(inner.backend));
   return inner;
 }

@@ -70,7 +70,7 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
     : inner_(std::move(inner)), sensor_(s.sensor), cfg_(vision_config(s)), seed_(s.sim.seed) {
   const EngineApi& api = load_engine();
   engine_ = api.make(engine_setup(cfg_));
-  const Kind kind = static_cast<Kind>(cfg_.kind);
+  const Kind kind = cfg_.kind;
   try {
     if (kind == Kind::camera) api.open_source(*engine_, cfg_.source);
     if (kind == Kind::synthetic && !cfg_.record.empty())
@@ -83,7 +83,7 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
 }
 
 bool VisionBackend::seeded() const {
-  return inner_->seeded() || (static_cast<Kind>(cfg_.kind) == Kind::synthetic && cfg_.noise > 0);
+  return inner_->seeded() || (cfg_.kind == Kind::synthetic && cfg_.noise > 0);
 }
 
 void VisionBackend::reset(const BodyState& start) {
@@ -141,7 +141,7 @@ VisionBackend::Frame VisionBackend::capture() {
   const Intrinsics& k = cfg_.intrinsics;
   Frame f;
   f.t = t;
-  if (static_cast<Kind>(cfg_.kind) == Kind::synthetic) {
+  if (cfg_.kind == Kind::synthetic) {
     RenderSettings r;
     r.tiles = tile_views(sensor_, k, cfg_.marker_size, z);
     r.optics_sigma = cfg_.optics_blur;
@@ -203,11 +203,11 @@ bool VisionBackend::latest_frame(CameraFrame& out) const {
     out.pixels.assign(engine_->frame(), engine_->frame() + n);
   }
   const Detection& d = last_.detection;
-  const std::array<double, 3> ids = {cfg_.id1, cfg_.id2, cfg_.id3};
+  const std::array<int, 3> ids = {cfg_.id1, cfg_.id2, cfg_.id3};
   for (int i = 0; i < 3; ++i) {
     CameraMarker& m = out.markers[i];
     m.found = d.found[i];
-    m.id = static_cast<int>(ids[i]);
+    m.id = ids[i];
     m.corners = d.corners[i];
     m.centre = d.centre_px[i];
     // Each found marker's y, also in a frame that is not valid as a whole.

@@ -113,7 +113,7 @@ class Sweep {
   Scene base_;
   SweepSpec spec_;
   mutable std::mutex ups_mu_;
-  mutable std::map<std::array<double, 9>, double> ups_;
+  mutable std::map<std::vector<double>, double> ups_;  // by cache_key(kAffectsNf | kAffectsSensor)
   std::uint64_t cells_ = 0, runs_ = 0;
   bool seed_axis_ = false;        // a grid axis over sim.seed
   std::uint64_t scene_hash_ = 0;  // of the base scene as written (write_scene)

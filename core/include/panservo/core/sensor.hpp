@@ -14,6 +14,7 @@ struct SensorModel {
   double tan_half_fov = 1.0;  // tan(half field of view); 45 deg gives y = X / D
 
   static SensorModel from_degrees(double half_spacing, double half_fov_deg);
+  bool operator==(const SensorModel&) const = default;  // every field (the level sets' cache)
 };
 
 // Camera-frame coordinates of the three features, s = -1, 0, +1 (eq. 15 then Section III):

@@ -77,7 +77,11 @@ std::uint64_t scene_hash(const Scene& s);
 // set_param checks the value against the table and returns why it refused, or empty.
 std::optional<double> get_param(const Scene& s, std::string_view key);
 std::string set_param(Scene& s, std::string_view key, double value);
-// The same with the value as text ("0.5", "kr"), as --set and --grid give it.
+// A vector parameter's reals ("goal.p") and a text parameter's text ("sim.plant"), as the
+// typed configurations hold them; nullopt for a key of another kind.
+std::optional<std::vector<double>> get_param_vector(const Scene& s, std::string_view key);
+std::optional<std::string> get_param_string(const Scene& s, std::string_view key);
+// A scalar with the value as text ("0.5", "kr"), as --set and --grid give it.
 std::string set_param_text(Scene& s, std::string_view key, std::string_view value);
 
 // Builds the core objects a scene describes.

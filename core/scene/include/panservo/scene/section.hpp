@@ -29,6 +29,8 @@ class SceneReader {
   // A number with a table entry's default, range and required flag; `key` may be an indexed
   // form of info.key ("disturbance.push[2].t" for "disturbance.push[].t").
   double number(std::string_view key, const ParamInfo& info) const;
+  // info.size reals; zeros when absent (or refused when info is required).
+  std::vector<double> vector(std::string_view key, const ParamInfo& info) const;
   // [x, y]; `def` when absent (or refused as required when def is null).
   Vec2 vec2(std::string_view key, const Vec2* def = nullptr) const;
   // A convex polygon [[x, y], ...], either winding, returned counter-clockwise.
@@ -51,9 +53,14 @@ class Section {
   // Title for docs/scenes.md and panservo params.
   virtual std::string_view title() const = 0;
   virtual std::span<const ParamInfo* const> params() const = 0;
-  // Scalar parameter i of the scene's typed configuration of this section.
+  // Parameter i of the scene's typed configuration of this section: a scalar (its number), a
+  // text, a vector (info.size reals).
   virtual double get(const Scene& s, std::size_t i) const = 0;
   virtual void set(Scene& s, std::size_t i, double v) const = 0;
+  virtual std::string get_text(const Scene& s, std::size_t i) const = 0;
+  virtual std::vector<double> get_vector(const Scene& s, std::size_t i) const = 0;
+  // Whether parameter i has accessors (not read by the section's reader alone).
+  virtual bool bound(std::size_t i) const = 0;
   // Scalar parameter i of a default-constructed configuration (tests: the table's defaults
   // agree with the struct's).
   virtual double default_value(std::size_t i) const = 0;
@@ -101,6 +108,18 @@ class TypedSection final : public Section {
     return spec_.params[i].get(slot(const_cast<Scene&>(s)));
   }
   void set(Scene& s, std::size_t i, double v) const override { spec_.params[i].set(slot(s), v); }
+  std::string get_text(const Scene& s, std::size_t i) const override {
+    return std::string(spec_.params[i].access.get_text(slot(const_cast<Scene&>(s))));
+  }
+  std::vector<double> get_vector(const Scene& s, std::size_t i) const override {
+    std::vector<double> v(spec_.params[i].info.size);
+    spec_.params[i].access.get_vector(slot(const_cast<Scene&>(s)), v.data());
+    return v;
+  }
+  bool bound(std::size_t i) const override {
+    const ParamAccess<C>& a = spec_.params[i].access;
+    return a.get || a.get_text || a.get_vector;
+  }
   double default_value(std::size_t i) const override {
     const C c{};
     return spec_.params[i].get(c);
@@ -109,13 +128,17 @@ class TypedSection final : public Section {
     if (!spec_.slot) s.sections[std::string(spec_.name)] = C{};
     C& c = slot(s);
     const SceneReader r(s);
-    // In table order, so that the first bad key of the table is the one refused.
-    const Vec2 zero = Vec2::Zero();
-    for (const Param<C>& p : spec_.params)
-      if (p.set)
-        p.set(c, r.number(p.info.key, p.info));
-      else if (p.info.type == ParamType::vec2 && p.info.key.find("[]") == std::string_view::npos)
-        (void)r.vec2(p.info.key, p.info.flags & kRequired ? nullptr : &zero);
+    // In table order, so that the first bad key of the table is the one refused; every kind
+    // by its accessors, the rest (polygons, table arrays) by the section's reader.
+    for (const Param<C>& p : spec_.params) {
+      const ParamAccess<C>& a = p.access;
+      if (a.set)
+        a.set(c, r.number(p.info.key, p.info));
+      else if (a.set_text)
+        a.set_text(c, r.text(p.info.key, p.info.def_text));
+      else if (a.set_vector)
+        a.set_vector(c, r.vector(p.info.key, p.info).data());
+    }
     if (spec_.read) spec_.read(r, c);
   }
 

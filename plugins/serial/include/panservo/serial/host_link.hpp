@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -170,6 +171,10 @@ class HostLink {
   void accept(const wire::MeasurementMsg& m, double now);
   // The frame's values are not used: the measurement is invalid, at the last heading.
   void refuse_implausible(double now);
+  // Decodes a MEASUREMENT or TELEMETRY into m: nullopt when it does not decode (counted
+  // unknown), false when a value is implausible (refused), true when m is to be used.
+  template <class Msg>
+  std::optional<bool> decode_checked(const wire::Frame& f, Msg& m, double now);
 
   HostLinkConfig config_;
   SensorModel sensor_;

@@ -10,9 +10,9 @@ struct LinkSceneConfig {
   double command_expiry = 0.2;  // COMMAND expiry: the robot's watchdog for each command [s]
   double period = 0.005;        // nominal measurement period: the controller period [s]
   // The robot (panservo emulate).
-  double watchdog = 0.2;       // brake when no fresh command this long [s]
-  double rate = 200.0;         // MEASUREMENT rate [Hz]
-  double telemetry_every = 0;  // onboard: one TELEMETRY per this many ticks; 0: rate / 50
+  double watchdog = 0.2;    // brake when no fresh command this long [s]
+  double rate = 200.0;      // MEASUREMENT rate [Hz]
+  int telemetry_every = 0;  // onboard: one TELEMETRY per this many ticks; 0: rate / 50
 };
 
 }  // namespace panservo::serial

@@ -33,11 +33,12 @@ struct Occluder {
 };
 
 struct VisionConfig {
-  double kind = 0;                                // Kind
-  double family = 0, detector = 1;                // Family, Detector (the AprilTag library)
-  double id1 = 0, id2 = 1, id3 = 2;               // markers at features 1, 2, 3 (s = -1, 0, +1)
+  Kind kind = Kind::ideal;
+  Family family = Family::tag36h11;
+  Detector detector = Detector::apriltag;
+  int id1 = 0, id2 = 1, id3 = 2;                  // markers at features 1, 2, 3 (s = -1, 0, +1)
   double marker_size = 0.4;                       // side of the tag's black square [m]
-  double width = 640, height = 480;               // [px]
+  int width = 640, height = 480;                  // [px]
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  // OpenCV's distortion of the synthetic lens
   double camera_hz = 30, latency = 0;
   double optics_blur = 0.8;  // [px]
