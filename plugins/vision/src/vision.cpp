@@ -74,7 +74,7 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
       frames_(cfg_.frames) {
   const EngineApi& api = load_engine();
   engine_ = api.make(engine_setup(cfg_, seed_));
-  const Kind kind = static_cast<Kind>(cfg_.kind);
+  const Kind kind = cfg_.kind;
   try {
     if (kind == Kind::camera) api.open_source(*engine_, cfg_.source);
     if (kind == Kind::synthetic && !cfg_.record.empty())
@@ -88,8 +88,8 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
 bool VisionBackend::seeded() const {
   // The noise and the procedural room are drawn from sim.seed.
   return inner().seeded() ||
-         (static_cast<Kind>(cfg_.kind) == Kind::synthetic &&
-          (cfg_.noise > 0 || static_cast<Background>(cfg_.background) == Background::texture));
+         (cfg_.kind == Kind::synthetic &&
+          (cfg_.noise > 0 || cfg_.background_kind == Background::texture));
 }
 
 void VisionBackend::reset(const BodyState& start) {
@@ -145,7 +145,7 @@ VisionBackend::Frame VisionBackend::capture() {
   Frame f;
   f.t = t;
   f.index = frames_.captured();
-  if (static_cast<Kind>(cfg_.kind) == Kind::synthetic) {
+  if (cfg_.kind == Kind::synthetic) {
     RenderSettings r;
     r.tiles = tile_views(sensor_, k, cfg_.marker_size, z);
     r.optics_sigma = cfg_.optics_blur;
@@ -208,11 +208,11 @@ bool VisionBackend::latest_frame(CameraFrame& out) const {
     out.pixels.assign(engine_->frame(), engine_->frame() + n);
   }
   const Detection& d = last_.detection;
-  const std::array<double, 3> ids = {cfg_.id1, cfg_.id2, cfg_.id3};
+  const std::array<int, 3> ids = {cfg_.id1, cfg_.id2, cfg_.id3};
   for (int i = 0; i < 3; ++i) {
     CameraMarker& m = out.markers[i];
     m.found = d.found[i];
-    m.id = static_cast<int>(ids[i]);
+    m.id = ids[i];
     m.corners = d.corners[i];
     m.centre = d.centre_px[i];
     // Each found marker's y, also in a frame that is not valid as a whole.

@@ -34,11 +34,12 @@ struct Occluder {
 };
 
 struct VisionConfig {
-  double kind = 0;                                // Kind
-  double family = 0, detector = 1;                // Family, Detector (the AprilTag library)
-  double id1 = 0, id2 = 1, id3 = 2;               // markers at features 1, 2, 3 (s = -1, 0, +1)
+  Kind kind = Kind::ideal;
+  Family family = Family::tag36h11;
+  Detector detector = Detector::apriltag;
+  int id1 = 0, id2 = 1, id3 = 2;                  // markers at features 1, 2, 3 (s = -1, 0, +1)
   double marker_size = 0.4;                       // side of the tag's black square [m]
-  double width = 640, height = 480;               // [px]
+  int width = 640, height = 480;                  // [px]
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  // OpenCV's distortion of the synthetic lens
   FrameTiming frames;                             // the scene's sensor.camera_hz and sensor.latency
   double optics_blur = 0.8;                       // [px]
@@ -46,9 +47,10 @@ struct VisionConfig {
   double noise = 0;     // [grey levels]
   double brightness = 1;
   double ydot_smoothing = 0;     // a of the ydot filter (docs/vision.md)
-  double full_frame_every = 30;  // tracking: the whole frame at least every this many frames
-  double background = 0;         // Background
-  double band = 0;               // EngineSetup::band
+  int full_frame_every = 30;  // tracking: the whole frame at least every this many frames
+  std::string background = "flat";  // vision.background: flat, texture or an image file
+  Background background_kind = Background::flat;
+  double band = 0;  // EngineSetup::band
   std::string calibration, source, record;
   std::string background_file;  // background = file: the image, resolved
   std::vector<Occluder> occluders;
