@@ -6,12 +6,18 @@
 #include "panservo/app/prove.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <boost/numeric/interval.hpp>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <condition_variable>
+#include <mutex>
 #include <queue>
 #include <string>
+#include <thread>
+#include <type_traits>
 
 #include "panservo/app/sweep.hpp"
 #include "panservo/core/nav.hpp"
@@ -36,66 +42,43 @@ double up(double v) {
   return v;
 }
 
-// Boost.Interval's arithmetic with hardware rounding: each operation in the directed mode, and
-// the mode back to nearest after it, so that the double arithmetic between interval operations
-// (the model's constants the core's templates compute, 1 / h and 1 / eps) rounds as the
-// controller's own does. Transcendental functions are evaluated in round-to-nearest, then
-// widened.
+// Boost.Interval's arithmetic, its rounding policy's primitives rounded outward without changing
+// the hardware's mode: IEEE 754's + - * / and sqrt are correctly rounded, so in round-to-nearest
+// a result is within half a unit in the last place of the exact one, and the next double below
+// (above) it is a lower (upper) bound of the exact result (std::nextafter; an overflow to inf
+// gives DBL_MAX below it, still a lower bound). The mode stays nearest throughout, so the
+// double arithmetic between interval operations (the model's constants the core's templates
+// compute, 1 / h and 1 / eps) rounds as the controller's own does, and no mode change is paid
+// per operation. Transcendental functions are evaluated in round-to-nearest, then widened.
 struct Rounding : bi::rounded_arith_std<double> {
-  // f evaluated in the directed mode (dir < 0: down, else up), then the mode back to nearest.
-  template <class F>
-  double directed(int dir, const F& f) {
-    if (dir < 0)
-      this->downward();
-    else
-      this->upward();
-    const double r = this->force_rounding(f());
-    this->to_nearest();
-    return r;
+  // std::nextafter(r, +inf) without the library call: the next representation up (IEEE 754
+  // doubles of one sign are ordered as their bit patterns).
+  static double above(double r) {
+    if (!(r < std::numeric_limits<double>::infinity())) return r;  // +inf, NaN
+    if (r == 0) return std::numeric_limits<double>::denorm_min();
+    const auto b = std::bit_cast<std::uint64_t>(r);
+    return std::bit_cast<double>(r > 0 ? b + 1 : b - 1);
   }
-  double add_down(double x, double y) {
-    return directed(-1, [&] { return x + y; });
-  }
-  double add_up(double x, double y) {
-    return directed(1, [&] { return x + y; });
-  }
-  double sub_down(double x, double y) {
-    return directed(-1, [&] { return x - y; });
-  }
-  double sub_up(double x, double y) {
-    return directed(1, [&] { return x - y; });
-  }
-  double mul_down(double x, double y) {
-    return directed(-1, [&] { return x * y; });
-  }
-  double mul_up(double x, double y) {
-    return directed(1, [&] { return x * y; });
-  }
-  double div_down(double x, double y) {
-    return directed(-1, [&] { return x / y; });
-  }
-  double div_up(double x, double y) {
-    return directed(1, [&] { return x / y; });
-  }
-  double sqrt_down(double x) {
-    return directed(-1, [&] { return std::sqrt(x); });
-  }
-  double sqrt_up(double x) {
-    return directed(1, [&] { return std::sqrt(x); });
-  }
-  double int_down(double x) {
-    return directed(-1, [&] { return this->to_int(x); });
-  }
-  double int_up(double x) {
-    return directed(1, [&] { return this->to_int(x); });
-  }
+  static double below(double r) { return -above(-r); }
+  double add_down(double x, double y) { return below(x + y); }
+  double add_up(double x, double y) { return above(x + y); }
+  double sub_down(double x, double y) { return below(x - y); }
+  double sub_up(double x, double y) { return above(x - y); }
+  double mul_down(double x, double y) { return below(x * y); }
+  double mul_up(double x, double y) { return above(x * y); }
+  double div_down(double x, double y) { return below(x / y); }
+  double div_up(double x, double y) { return above(x / y); }
+  double sqrt_down(double x) { return std::max(0.0, below(std::sqrt(x))); }
+  double sqrt_up(double x) { return above(std::sqrt(x)); }
+  double int_down(double x) { return std::floor(x); }  // exact
+  double int_up(double x) { return std::ceil(x); }
   template <class U>
   double conv_down(const U& v) {
-    return directed(-1, [&] { return static_cast<double>(v); });
+    return below(static_cast<double>(v));
   }
   template <class U>
   double conv_up(const U& v) {
-    return directed(1, [&] { return static_cast<double>(v); });
+    return above(static_cast<double>(v));
   }
   double cos_down(double x) { return std::max(-1.0, down(std::cos(x))); }
   double cos_up(double x) { return std::min(1.0, up(std::cos(x))); }
@@ -121,17 +104,161 @@ using I = boost::numeric::interval<
 I sq(const I& x) {
   return boost::numeric::square(x);
 }
-double lower_of(const I& x) {
-  return x.lower();
+
+bool usable(const I& x) {
+  return !boost::numeric::empty(x) && std::isfinite(x.lower()) && std::isfinite(x.upper());
 }
 
-// The angles of the points of the box X x Y on the branch (-pi, pi]: the hull of the corners'
-// angles when the box misses the origin and the negative x-axis (the angle is then monotone
-// along each edge, and a convex set's angles are an arc between two corners), else [-pi, pi].
-I angle(const I& y, const I& x) {
-  const double pi_up = bi::constants::pi_upper<double>();
-  // The origin, or a point of the negative x-axis (the branch cut), in the box.
-  if (x.lower() <= 0 && y.lower() <= 0 && y.upper() >= 0) return I(-pi_up, pi_up);
+// ---- a centred form: an interval over the box tightened by the mean-value theorem ----
+
+// The box's coordinates that the centred form differentiates in: p1, p2, alpha, theta_r.
+constexpr std::size_t kN = 4;
+
+// [-r_i, r_i] with r_i >= |x_i - m_i| for every x in the box, m its centre (the evaluating
+// thread's box).
+thread_local std::array<I, kN> tl_radius{};
+
+// A quantity q over the box: x encloses q at every point of the box, c encloses q at the
+// centre m, and d_i encloses dq/dx_i at every point of the box (smooth: q is continuously
+// differentiable on the box, so d is its gradient's enclosure). By the mean-value theorem, for x
+// in the box q(x) = q(m) + grad q(xi) . (x - m) for some xi on the segment [m, x], which is in the
+// box (convex): q(x) is in c + sum_i d_i [-r_i, r_i], and x is intersected with that after each
+// operation. Interval parameters (the velocity coordinates, constants) have x = c and d = 0.
+struct Cen {
+  I x{0.0}, c{0.0};
+  std::array<I, kN> d{};
+  bool smooth = true;
+
+  Cen() = default;
+  Cen(double v) : x(v), c(v) {}  // NOLINT: constants promote implicitly
+  explicit Cen(const I& v) : x(v), c(v) {}
+  static Cen variable(const I& box, double centre, std::size_t i) {
+    Cen r;
+    r.x = box;
+    r.c = I(centre);
+    r.d[i] = I(1.0);
+    return r;
+  }
+};
+
+bool usable(const I& x);
+
+Cen& tighten(Cen& a) {
+  if (!a.smooth) return a;
+  I t = a.c;
+  for (std::size_t i = 0; i < kN; ++i) t += a.d[i] * tl_radius[i];
+  if (usable(t) && boost::numeric::overlap(a.x, t)) a.x = boost::numeric::intersect(a.x, t);
+  return a;
+}
+// f(a) with the enclosures of f at a's box and centre, and of f' over a's box (chain rule).
+Cen chain1(const Cen& a, const I& fx, const I& fc, const I& dfx, bool smooth = true) {
+  Cen r;
+  r.x = fx;
+  r.c = fc;
+  for (std::size_t i = 0; i < kN; ++i) r.d[i] = dfx * a.d[i];
+  r.smooth = a.smooth && smooth && usable(dfx);
+  return tighten(r);
+}
+Cen operator+(const Cen& a, const Cen& b) {
+  Cen r;
+  r.x = a.x + b.x;
+  r.c = a.c + b.c;
+  for (std::size_t i = 0; i < kN; ++i) r.d[i] = a.d[i] + b.d[i];
+  r.smooth = a.smooth && b.smooth;
+  return tighten(r);
+}
+Cen operator-(const Cen& a) {
+  Cen r;
+  r.x = -a.x;
+  r.c = -a.c;
+  for (std::size_t i = 0; i < kN; ++i) r.d[i] = -a.d[i];
+  r.smooth = a.smooth;
+  return r;
+}
+Cen operator-(const Cen& a, const Cen& b) {
+  Cen r;
+  r.x = a.x - b.x;
+  r.c = a.c - b.c;
+  for (std::size_t i = 0; i < kN; ++i) r.d[i] = a.d[i] - b.d[i];
+  r.smooth = a.smooth && b.smooth;
+  return tighten(r);
+}
+Cen operator*(const Cen& a, const Cen& b) {
+  Cen r;
+  r.x = a.x * b.x;
+  r.c = a.c * b.c;
+  for (std::size_t i = 0; i < kN; ++i) r.d[i] = a.x * b.d[i] + b.x * a.d[i];
+  r.smooth = a.smooth && b.smooth;
+  return tighten(r);
+}
+// (a / b)' = (a' - (a / b) b') / b, with a / b enclosed by the quotient's box.
+Cen operator/(const Cen& a, const Cen& b) {
+  Cen r;
+  r.x = a.x / b.x;
+  r.c = a.c / b.c;
+  r.smooth = a.smooth && b.smooth && !boost::numeric::zero_in(b.x);
+  for (std::size_t i = 0; i < kN; ++i) r.d[i] = (a.d[i] - r.x * b.d[i]) / b.x;
+  return r.smooth ? tighten(r) : r;
+}
+Cen operator+(const Cen& a, double b) {
+  Cen r = a;
+  r.x = a.x + b;
+  r.c = a.c + b;
+  return r;
+}
+Cen operator+(double a, const Cen& b) {
+  return b + a;
+}
+Cen operator-(const Cen& a, double b) {
+  return a + (-b);
+}
+Cen operator-(double a, const Cen& b) {
+  return -b + a;
+}
+Cen operator*(const Cen& a, double b) {
+  Cen r;
+  r.x = a.x * b;
+  r.c = a.c * b;
+  for (std::size_t i = 0; i < kN; ++i) r.d[i] = a.d[i] * b;
+  r.smooth = a.smooth;
+  return r;
+}
+Cen operator*(double a, const Cen& b) {
+  return b * a;
+}
+Cen sq(const Cen& a) {
+  return chain1(a, sq(a.x), sq(a.c), 2.0 * a.x);
+}
+Cen sin(const Cen& a) {
+  return chain1(a, boost::numeric::sin(a.x), boost::numeric::sin(a.c), boost::numeric::cos(a.x));
+}
+Cen cos(const Cen& a) {
+  return chain1(a, boost::numeric::cos(a.x), boost::numeric::cos(a.c), -boost::numeric::sin(a.x));
+}
+Cen sqrt(const Cen& a) {
+  const I r = boost::numeric::sqrt(a.x);
+  return chain1(a, r, boost::numeric::sqrt(a.c), 0.5 / r, a.x.lower() > 0);
+}
+double lower_of(const Cen& x) {
+  return x.x.lower();
+}
+const I& box_of(const Cen& x) {
+  return x.x;
+}
+
+// The angles of the points of the box X x Y on the branch (-pi, pi]. The angle is continuous off
+// the origin and the closed negative x-axis (the branch cut): there it is monotone along each
+// edge and a convex set's angles are an arc between two corners, so the hull of the corners'
+// angles holds them. A box that meets the cut but not the origin lies in x < 0, where the branch
+// is atan2(-y, -x) + pi for y >= 0 and atan2(-y, -x) - pi for y < 0: each of the two is continuous
+// on the whole box (`lift` = +1, -1 chooses one), and every point's angle is one of them. A box
+// holding the origin gets [-pi, pi].
+enum class Branch { smooth, cut, origin };
+Branch branch_of(const I& y, const I& x) {
+  if (!(x.lower() <= 0 && y.lower() <= 0 && y.upper() >= 0)) return Branch::smooth;
+  return x.upper() < 0 ? Branch::cut : Branch::origin;
+}
+I corner_angles(const I& y, const I& x) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (double a : {x.lower(), x.upper()})
     for (double b : {y.lower(), y.upper()}) {
@@ -139,11 +266,39 @@ I angle(const I& y, const I& x) {
       lo = std::min(lo, t);
       hi = std::max(hi, t);
     }
-  return I(std::max(-pi_up, down(lo)), std::min(pi_up, up(hi)));
+  return I(down(lo), up(hi));
 }
-
-bool usable(const I& x) {
-  return !boost::numeric::empty(x) && std::isfinite(x.lower()) && std::isfinite(x.upper());
+I angle(const I& y, const I& x, int lift = 0) {
+  const double pi_up = bi::constants::pi_upper<double>();
+  const I pi(bi::constants::pi_lower<double>(), pi_up);
+  switch (branch_of(y, x)) {
+    case Branch::smooth:
+      if (lift == 0) return boost::numeric::intersect(corner_angles(y, x), I(-pi_up, pi_up));
+      break;
+    case Branch::cut:
+      if (lift != 0) return corner_angles(-y, -x) + (lift > 0 ? pi : -pi);
+      break;
+    case Branch::origin:
+      break;
+  }
+  return I(-pi_up, pi_up);
+}
+// The same over a centred form: d angle = (x dy - y dx) / (x^2 + y^2), where the branch is
+// continuous on the box.
+Cen angle(const Cen& y, const Cen& x, int lift = 0) {
+  const Branch b = branch_of(y.x, x.x);
+  Cen r;
+  r.x = angle(y.x, x.x, lift);
+  // The centre's value on the same continuous branch (a point of the box).
+  r.c = b == Branch::cut ? corner_angles(-y.c, -x.c) +
+                               (lift > 0 ? 1.0 : -1.0) * I(bi::constants::pi_lower<double>(),
+                                                           bi::constants::pi_upper<double>())
+                         : angle(y.c, x.c, 0);
+  const I n = sq(x.x) + sq(y.x);
+  r.smooth = x.smooth && y.smooth && b != Branch::origin && (b == Branch::cut) == (lift != 0) &&
+             n.lower() > 0;
+  for (std::size_t i = 0; i < kN; ++i) r.d[i] = (x.x * y.d[i] - y.x * x.d[i]) / n;
+  return r.smooth ? tighten(r) : r;
 }
 
 // ---- a second-order jet in (p1, p2, alpha) over a scalar S ----
@@ -274,6 +429,9 @@ I power(const I& x, double e) {
   if (!(x.lower() > 0)) return I::whole();  // undecided: the box is split
   return boost::numeric::exp(e * boost::numeric::log(x));
 }
+Cen power(const Cen& a, double e) {
+  return chain1(a, power(a.x, e), power(a.c, e), e * power(a.x, e - 1), a.x.lower() > 0);
+}
 template <class S>
 J<S> pow(const J<S>& a, double e) {
   return chain(a, power(a.v, e), S(e * power(a.v, e - 1)), S(e * (e - 1) * power(a.v, e - 2)));
@@ -285,16 +443,101 @@ J<S> pow_nonneg(const J<S>& a, double e) {
 
 // ---- etadot at a point or over a box ----
 
-template <class S>
 struct Eval {
   int visible = 0;  // 1: every state in V, -1: none, 0: not known
-  S phi{0.0};
   // eta = base + (e_par^2 + e3^2) / 2; etadot = C0 + C1 e_par + C2 e3 + e^T H e with
-  // -H >= lambda I (docs/certify.md, "Proof").
-  S base{0.0}, C0{0.0}, C1{0.0}, C2{0.0}, lambda{0.0};
+  // -H >= lambda I (docs/certify.md, "Proof"). Enclosures over the box.
+  I base{0.0}, C0{0.0}, C1{0.0}, C2{0.0}, lambda{0.0};
   // visible == 0: a lower bound of eta over the box's states in V (-inf when none is known).
   double eta_floor = -std::numeric_limits<double>::infinity();
+  // The centred form's share of each coordinate in the width of the bound's coefficients (C0,
+  // C1 and C2, C11 and C12, weighted by the velocity disc's radius), or -1 where the form does
+  // not hold (the split then takes the widest coordinate).
+  std::array<double, kN> weight{-1.0, -1.0, -1.0, -1.0};
 };
+
+// d_i [-r_i, r_i]'s width: how much coordinate i spreads q over the box.
+double spread(const Cen& q, std::size_t i) {
+  return q.smooth ? (boost::numeric::norm(q.d[i]) * tl_radius[i]).upper() : -1.0;
+}
+
+// The coefficients of eta and etadot from phi_z's jet at q, with angle(Pf) on the branch that
+// `lift` names (angle above).
+template <class S>
+void coefficients(const Controller& c, const std::array<S, 6>& q, const J<S>& phi, int lift,
+                  Eval& out) {
+  using std::cos;
+  using std::sin;
+  const Gains& k = c.config().gains;
+  // f = -grad phi_z, Df = -Hess phi_z.
+  const S f1 = -phi.g[0], f2 = -phi.g[1], f3 = -phi.g[2];
+  const auto Df = [&](int i, int j) {
+    const int a = std::min(i, j), b = std::max(i, j);
+    return -phi.H[a == 0 ? b : (a == 1 ? 2 + b : 5)];
+  };
+  // Eq. 5 on Pf: phi_dir = r2 / (r2 + e2) angle(Pf).
+  const S r2 = sq(f1) + sq(f2);
+  const S e2 = sq(S(k.eps_angle));
+  const S qd = r2 + e2;
+  const S ang = angle(f2, f1, lift);
+  const S phi_dir = (1.0 - e2 / qd) * ang;
+  const S th = phi_dir + q[3];
+  // Everything in the heading's frame (B1, b), written so that quantities that are small where
+  // the heading follows Pf are computed as such, not as differences of large terms (the
+  // dependency problem of interval arithmetic): with Pf = |Pf| (cos a, sin a), a = angle(Pf) on
+  // any branch, and theta - a = theta_r - (e2 / qd) a,
+  //   B1^T f = |Pf| cos(theta - a),  b^T f = -|Pf| sin(theta - a),
+  // and Df's planar block in the frame by the double angle:
+  //   B1^T Df B1 = (Df00 + Df11) / 2 + (Df00 - Df11) / 2 cos 2 theta + Df01 sin 2 theta,
+  //   b^T Df B1 = (Df11 - Df00) / 2 sin 2 theta + Df01 cos 2 theta.
+  const S rP = sqrt(r2);
+  const S delta = q[3] - e2 / qd * ang;  // theta - a
+  const S fB = rP * cos(delta), fb = -(rP * sin(delta));
+  const S c2 = cos(2.0 * th), s2 = sin(2.0 * th);
+  const S BB = 0.5 * (Df(0, 0) + Df(1, 1)) + 0.5 * (Df(0, 0) - Df(1, 1)) * c2 + Df(0, 1) * s2;
+  const S bB = 0.5 * (Df(1, 1) - Df(0, 0)) * s2 + Df(0, 1) * c2;
+  const S ct = cos(th), st = sin(th);
+  const S BE = Df(0, 2) * ct + Df(1, 2) * st, bE = Df(1, 2) * ct - Df(0, 2) * st;
+  // zdot = (e_par + fB) B1 + (e3 + f3) E3 is affine in (e_par, e3), so are fdot = Df zdot, eq.
+  // 7's u2 and b^T fdot, and etadot is a quadratic in (e_par, e3) whose coefficients depend on
+  // (z, theta_r) alone: evaluated as such, e_par and e3 each enter once per monomial.
+  // phidot = d(phi_dir)/dPf . (fdot1, fdot2) (controller.cpp), with
+  // g = d(phi_dir)/dPf = w Pf + (-f2, f1) / qd in the frame: g.B1 = w fB - fb / qd,
+  // g.b = w fb + fB / qd; gB = g . (Df B1), gE = g . (Df E3).
+  const S w = S(2.0) * e2 * ang / sq(qd);
+  const S gB1 = w * fB - fb / qd, gb = w * fb + fB / qd;
+  const S gB = gB1 * BB + gb * bB, gE = gB1 * BE + gb * bE;
+  const S s = sin(q[3]);
+  // u2 = P0 + gB e_par + gE e3 (eq. 7), b^T fdot = Q0 + bB e_par + bE e3.
+  const S P0 = fB * gB + f3 * gE - S(k.k0) * s;
+  const S Q0 = fB * bB + f3 * bE;
+  // etadot = C0 + C1 e_par + C2 e3 + C11 e_par^2 + C12 e_par e3 + C22 e3^2, from
+  // -(b^T f) (u1 u2 - b^T fdot) with u1 = e_par + fB; C11 = -k1 - fb gB, C22 = -k1.
+  const S U(c.upsilon2());
+  const S C0 = -(U * S(k.k0)) * sq(s) - sq(fB) - sq(f3) - fb * (fB * P0 - Q0);
+  const S C1 = -fb * (P0 + fB * gB - bB);
+  const S C2 = -fb * (fB * gE - bE);
+  const S fbgB = fb * gB;
+  const S C12 = -fb * gE;
+  const S base = U * (1.0 - cos(q[3])) + phi.v + 0.5 * sq(fb);
+  out.base = box_of(base);
+  out.C0 = box_of(C0);
+  out.C1 = box_of(C1);
+  out.C2 = box_of(C2);
+  // H = [[C11, C12 / 2], [C12 / 2, -k1]]: by Gershgorin, -H >= lambda I with
+  // lambda = k1 + min(0, fb gB) - |C12| / 2.
+  out.lambda = I(k.k1) + I(std::min(0.0, box_of(fbgB).lower())) - 0.5 * abs(box_of(C12));
+  if constexpr (std::is_same_v<S, Cen>) {
+    // The spreads of the coefficients and of eta's base (which sets the velocity disc).
+    for (std::size_t i = 0; i < kN; ++i) {
+      const double parts[] = {spread(C0, i),   spread(C1, i),  spread(C2, i),
+                              spread(fbgB, i), spread(C12, i), spread(base, i)};
+      double wgt = 0;
+      for (double p : parts) wgt = p < 0 || wgt < 0 ? -1.0 : wgt + p;
+      out.weight[i] = wgt;
+    }
+  }
+}
 
 // Proposition 1's eta and etadot (smooth orientation, feedforward graph error) at q, in the
 // prover's coordinates. With theta_r, e_par and e3 as coordinates (docs/certify.md):
@@ -303,13 +546,11 @@ struct Eval {
 //            - (b^T f) (u1 u2 - b^T fdot),
 // Appendix II's first line with eq. 9's command and the ideal plant substituted.
 template <class S>
-Eval<S> evaluate(const Controller& c, const std::array<S, 6>& q) {
+Eval evaluate(const Controller& c, const std::array<S, 6>& q) {
   using std::cos;
-  using std::sin;
-  Eval<S> out;
+  Eval out;
   const SensorModel& m = c.sensor();
   const NfParams& nf = c.nf();
-  const Gains& k = c.config().gains;
   const J<S> p1 = J<S>::variable(q[0], 0), p2 = J<S>::variable(q[1], 1),
              al = J<S>::variable(q[2], 2);
   // V: every depth positive and y in the open simplex I.
@@ -336,75 +577,55 @@ Eval<S> evaluate(const Controller& c, const std::array<S, 6>& q) {
     // beta <= the product of the sups, and phi (increasing in gamma, decreasing in beta, eqs. 17
     // and 18) is at least phi(inf gamma, sup beta): a floor of eta that can put the box above
     // the band.
-    S b_hi(1.0);
-    for (const S& f : faces) b_hi = b_hi * (S(0.0) - lower_of(-f));      // sup f
-    const S g_lo(std::max(0.0, lower_of(gamma(nf, q[0], q[1], q[2]))));  // gamma >= 0
-    const S phi_lo = phi_of(nf, J<S>(g_lo), J<S>(b_hi)).v;
-    out.eta_floor =
-        lower_of(S(c.upsilon2()) * (1.0 - cos(q[3])) + phi_lo + 0.5 * (sq(q[4]) + sq(q[5])));
+    I b_hi(1.0);
+    for (const S& f : faces) b_hi = b_hi * I(-lower_of(-f));  // sup f
+    const I g_lo(std::max(0.0, lower_of(gamma(nf, q[0], q[1], q[2]))));  // gamma >= 0
+    const I phi_lo = phi_of(nf, J<I>(g_lo), J<I>(b_hi)).v;
+    out.eta_floor = (I(c.upsilon2()) * (1.0 - cos(box_of(q[3]))) + phi_lo +
+                     0.5 * (sq(box_of(q[4])) + sq(box_of(q[5]))))
+                        .lower();
     return out;
   }
   out.visible = 1;
-
   const J<S> phi = phi_of(nf, gamma(nf, p1, p2, al), beta(y));
-  // f = -grad phi_z, Df = -Hess phi_z.
-  const S f1 = -phi.g[0], f2 = -phi.g[1], f3 = -phi.g[2];
-  const auto Df = [&](int i, int j) {
-    const int a = std::min(i, j), b = std::max(i, j);
-    return -phi.H[a == 0 ? b : (a == 1 ? 2 + b : 5)];
-  };
-  // Eq. 5 on Pf: phi_dir = r2 / (r2 + e2) angle(Pf).
-  const S r2 = sq(f1) + sq(f2);
-  const S e2 = sq(S(k.eps_angle));
-  const S qd = r2 + e2;
-  const S ang = angle(f2, f1);
-  const S phi_dir = (1.0 - e2 / qd) * ang;
-  const S th = phi_dir + q[3];
-  const S ct = cos(th), st = sin(th);
-  const S fB = f1 * ct + f2 * st, fb = f2 * ct - f1 * st;
-  // zdot = (e_par + fB) B1 + (e3 + f3) E3 is affine in (e_par, e3), so are fdot = Df zdot, eq.
-  // 7's u2 and b^T fdot, and etadot is a quadratic in (e_par, e3) whose coefficients depend on
-  // (z, theta_r) alone: evaluated as such, e_par and e3 each enter once per monomial.
-  S DB[3], DE[3];  // Df B1 and Df E3
-  for (int i = 0; i < 3; ++i) {
-    DB[i] = Df(i, 0) * ct + Df(i, 1) * st;
-    DE[i] = Df(i, 2);
+  const I f1 = -box_of(phi.g[0]), f2 = -box_of(phi.g[1]);
+  if (branch_of(f2, f1) != Branch::cut) {
+    coefficients(c, q, phi, 0, out);
+    return out;
   }
-  // phidot = d(phi_dir)/dPf . (fdot1, fdot2) (controller.cpp).
-  const S w = S(2.0) * e2 * ang / sq(qd);
-  const S g1 = w * f1 - f2 / qd, g2 = w * f2 + f1 / qd;
-  const S gB = g1 * DB[0] + g2 * DB[1], gE = g1 * DE[0] + g2 * DE[1];
-  const S bB = DB[1] * ct - DB[0] * st, bE = DE[1] * ct - DE[0] * st;
-  const S s = sin(q[3]);
-  // u2 = P0 + gB e_par + gE e3 (eq. 7), b^T fdot = Q0 + bB e_par + bE e3.
-  const S P0 = fB * gB + f3 * gE - S(k.k0) * s;
-  const S Q0 = fB * bB + f3 * bE;
-  // etadot = C0 + C1 e_par + C2 e3 + C11 e_par^2 + C12 e_par e3 + C22 e3^2, from
-  // -(b^T f) (u1 u2 - b^T fdot) with u1 = e_par + fB.
-  const S U(c.upsilon2());
-  const S C0 = -(U * S(k.k0)) * sq(s) - sq(fB) - sq(f3) - fb * (fB * P0 - Q0);
-  const S C1 = -fb * (P0 + fB * gB - bB);
-  const S C2 = -fb * (fB * gE - bE);
-  const S C11 = -S(k.k1) - fb * gB;
-  const S C12 = -fb * gE;
-  out.phi = phi.v;
-  out.base = U * (1.0 - cos(q[3])) + phi.v + 0.5 * sq(fb);
-  out.C0 = C0;
-  out.C1 = C1;
-  out.C2 = C2;
-  // H = [[C11, C12 / 2], [C12 / 2, -k1]]: by Gershgorin, -H >= lambda I with
-  // lambda = k1 + min(0, -fb gB... ) - |C12| / 2, C11 = -k1 - fb gB.
-  const S fbgB = fb * gB;
-  out.lambda = S(k.k1) + S(std::min(0.0, lower_of(fbgB))) - 0.5 * abs(C12);
-  (void)C11;
+  // Pf's box meets the branch cut: each state's angle is on one of the two continuous branches,
+  // so its coefficients are in one of the two evaluations' enclosures, and in their hull.
+  Eval hi = out, lo = out;
+  coefficients(c, q, phi, 1, hi);
+  coefficients(c, q, phi, -1, lo);
+  out.base = boost::numeric::hull(hi.base, lo.base);
+  out.C0 = boost::numeric::hull(hi.C0, lo.C0);
+  out.C1 = boost::numeric::hull(hi.C1, lo.C1);
+  out.C2 = boost::numeric::hull(hi.C2, lo.C2);
+  out.lambda = boost::numeric::hull(hi.lambda, lo.lambda);
+  for (std::size_t i = 0; i < kN; ++i)
+    out.weight[i] = hi.weight[i] < 0 || lo.weight[i] < 0 ? -1.0
+                                                         : std::max(hi.weight[i], lo.weight[i]);
   return out;
 }
 
-std::array<I, 6> intervals(const ProveBox& b) {
-  std::array<I, 6> q;
-  for (std::size_t i = 0; i < 6; ++i) q[i] = I(b.lo[i], b.hi[i]);
+// The box's coordinates as centred forms, and the thread's radii set to the box's.
+std::array<Cen, 6> centred(const ProveBox& b) {
+  std::array<Cen, 6> q;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const I x(b.lo[i], b.hi[i]);
+    if (i >= kN) {
+      q[i] = Cen(x);  // a parameter: the velocity coordinates
+      continue;
+    }
+    const double m = 0.5 * (b.lo[i] + b.hi[i]);  // in the box (rounded to nearest)
+    const double r = std::max((I(b.hi[i]) - m).upper(), (I(m) - b.lo[i]).upper());
+    tl_radius[i] = I(-r, r);
+    q[i] = Cen::variable(x, m, i);
+  }
   return q;
 }
+
 
 }  // namespace
 
@@ -471,7 +692,7 @@ double largest_margin(const F& bound) {
 BoxEnclosure enclose(const Certify& cert, const ProveSpec& spec, const ProveBox& box) {
   BoxEnclosure r;
   const NearestState mode;
-  const Eval<I> e = evaluate(cert.controller(), intervals(box));
+  const Eval e = evaluate(cert.controller(), centred(box));
   if (e.visible < 0) {
     r.kind = BoxEnclosure::Kind::outside;
     return r;
@@ -513,6 +734,7 @@ BoxEnclosure enclose(const Certify& cert, const ProveSpec& spec, const ProveBox&
   r.etadot_hi = fore(0);
   r.fore_hi = std::min(r1, std::max(std::abs(box.lo[4]), std::abs(box.hi[4])));
   r.both_hi = r1;
+  r.weight = e.weight;
   if (r.etadot_hi < 0) {
     r.kind = BoxEnclosure::Kind::negative;
     r.ratio_fore = largest_margin(fore);
@@ -594,17 +816,21 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
     ++res.undecided;
     if (res.undecided_boxes.size() < spec.keep_undecided) res.undecided_boxes.push_back(b);
   };
-  // Where to split: the widest of (p1, p2, alpha, theta_r) relative to the first box. The
-  // velocity coordinates are never split: each box's bound holds over its whole disc of
-  // (e_par, e3) (docs/certify.md, "Proof").
-  const auto split_axis = [&](const ProveBox& b) {
+  // Where to split: the coordinate that spreads the bound the most over the box (the centred
+  // form's |d_i| r_i, BoxEnclosure::weight), or where the form does not hold, the widest of
+  // (p1, p2, alpha, theta_r) relative to the first box. The velocity coordinates are never split:
+  // each box's bound holds over its whole disc of (e_par, e3) (docs/certify.md, "Proof").
+  const auto split_axis = [&](const ProveBox& b, const std::array<double, 4>& weight) {
     std::size_t best = 0;
     double w = -1;
-    for (std::size_t i = 0; i < 4; ++i)
-      if ((b.hi[i] - b.lo[i]) / width0[i] > w) {
-        w = (b.hi[i] - b.lo[i]) / width0[i];
+    const bool centred = *std::min_element(weight.begin(), weight.end()) >= 0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double wi = centred ? weight[i] : (b.hi[i] - b.lo[i]) / width0[i];
+      if (wi > w) {
+        w = wi;
         best = i;
       }
+    }
     return best;
   };
   const auto split = [&](const ProveBox& b, std::size_t i, ProveBox& l, ProveBox& r) {
@@ -614,49 +840,75 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
     r.lo[i] = mid;
   };
   // The negative boxes of least ratio, to tighten D after the proof.
-  using Leaf = std::pair<double, ProveBox>;
+  struct Leaf {
+    double first;  // the box's tolerance
+    ProveBox second;
+    std::array<double, 4> weight;
+  };
   const auto by_ratio = [](const Leaf& a, const Leaf& b) { return a.first > b.first; };
   std::priority_queue<Leaf, std::vector<Leaf>, decltype(by_ratio)> worst(by_ratio);
   double both_min = inf, unqueued = inf;
   constexpr std::size_t kMaxLeaves = 2000000;
-  while (!stack.empty()) {
-    if ((res.boxes & 63) == 0 && elapsed() > spec.budget) {
-      res.timed_out = true;
-      break;
+  // Workers take boxes from the shared stack (depth first) and push the halves of those they
+  // cannot decide. A box's fate and split depend on the box alone, so the tree is the same for
+  // any number of workers; only the order differs.
+  std::mutex mu;
+  std::condition_variable ready;
+  int busy = 0;
+  bool stop = false;
+  const auto work = [&] {
+    std::unique_lock lock(mu);
+    for (;;) {
+      ready.wait(lock, [&] { return stop || !stack.empty() || busy == 0; });
+      if (stop || stack.empty()) break;  // stopped, or nothing left and nobody splitting
+      if (elapsed() > spec.budget) {
+        res.timed_out = stop = true;
+        break;
+      }
+      const ProveBox b = stack.back();
+      stack.pop_back();
+      ++res.boxes;
+      ++busy;
+      lock.unlock();
+      const BoxEnclosure e = enclose(cert, spec, b);
+      const double share = share_of(b);
+      ProveBox l, r;
+      const bool halve = e.kind == BoxEnclosure::Kind::undecided && share >= spec.min_share;
+      if (halve) split(b, split_axis(b, e.weight), l, r);
+      lock.lock();
+      --busy;
+      if (share < res.smallest_share) {
+        res.smallest_share = share;
+        res.smallest = b;
+      }
+      if (e.kind == BoxEnclosure::Kind::outside) {
+        ++res.outside;
+      } else if (e.kind == BoxEnclosure::Kind::negative) {
+        ++res.negative;
+        res.fore = std::min(res.fore, e.ratio_fore);
+        both_min = std::min(both_min, e.ratio_both);
+        // Memory stays bounded: beyond kMaxLeaves the boxes only lower `unqueued`, and D can
+        // never be raised above it.
+        if (worst.size() < kMaxLeaves)
+          worst.push({e.ratio_fore, b, e.weight});
+        else
+          unqueued = std::min(unqueued, e.ratio_fore);
+      } else if (!halve) {
+        keep(b);
+      } else {
+        stack.push_back(r);
+        stack.push_back(l);
+      }
+      ready.notify_all();
     }
-    const ProveBox b = stack.back();
-    stack.pop_back();
-    ++res.boxes;
-    const double share = share_of(b);
-    if (share < res.smallest_share) {
-      res.smallest_share = share;
-      res.smallest = b;
-    }
-    const BoxEnclosure e = enclose(cert, spec, b);
-    if (e.kind == BoxEnclosure::Kind::outside) {
-      ++res.outside;
-      continue;
-    }
-    if (e.kind == BoxEnclosure::Kind::negative) {
-      ++res.negative;
-      res.fore = std::min(res.fore, e.ratio_fore);
-      both_min = std::min(both_min, e.ratio_both);
-      // Memory stays bounded: beyond kMaxLeaves the boxes only lower `unqueued`, and D can
-      // never be raised above it.
-      if (worst.size() < kMaxLeaves)
-        worst.push({e.ratio_fore, b});
-      else
-        unqueued = std::min(unqueued, e.ratio_fore);
-      continue;
-    }
-    if (share < spec.min_share) {
-      keep(b);
-      continue;
-    }
-    ProveBox l, r;
-    split(b, split_axis(b), l, r);
-    stack.push_back(r);
-    stack.push_back(l);
+    ready.notify_all();
+  };
+  const unsigned n_workers =
+      spec.threads > 0 ? spec.threads : std::max(1u, std::thread::hardware_concurrency());
+  {
+    std::vector<std::jthread> workers;
+    for (unsigned i = 1; i < n_workers; ++i) workers.emplace_back(work);
+    work();
   }
   for (const ProveBox& b : stack) keep(b);
   res.proved = !res.timed_out && res.undecided == 0;
@@ -669,7 +921,7 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
       if (top.first >= unqueued) break;
       if (share_of(top.second) < spec.min_share) break;
       ProveBox l, r;
-      split(top.second, split_axis(top.second), l, r);
+      split(top.second, split_axis(top.second, top.weight), l, r);
       const BoxEnclosure el = enclose(cert, spec, l), er = enclose(cert, spec, r);
       // A half that is undecided alone keeps the parent's bound, which holds for it.
       std::vector<Leaf> next;
@@ -677,7 +929,7 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
       for (const auto& [h, eh] : {std::pair{l, el}, std::pair{r, er}}) {
         if (eh.kind == BoxEnclosure::Kind::outside) continue;
         if (eh.kind == BoxEnclosure::Kind::negative)
-          next.push_back({eh.ratio_fore, h});
+          next.push_back({eh.ratio_fore, h, eh.weight});
         else
           fine = false;
       }

@@ -28,6 +28,7 @@ struct ProveSpec {
   // stay undecided.
   double min_share = 1e-9;
   std::size_t keep_undecided = 100000;  // undecided boxes kept in the result
+  unsigned threads = 0;                 // workers (0: one per hardware thread)
 };
 
 // What interval arithmetic says of one box.
@@ -41,6 +42,9 @@ struct BoxEnclosure {
   double fore_hi = 0, both_hi = 0;  // upper bounds of |e_par| and |(e_par, e3)|
   // For a negative box: a lower bound of -etadot / |e_par| (and / |(e_par, e3)|) over it.
   double ratio_fore = 0, ratio_both = 0;
+  // How much each of (p1, p2, alpha, theta_r) spreads the bound over the box (the centred
+  // form's |d_i| r_i), or -1 where the form does not hold.
+  std::array<double, 4> weight{-1.0, -1.0, -1.0, -1.0};
 };
 
 struct ProveResult {
