@@ -7,12 +7,12 @@
 
 #include <algorithm>
 #include <bit>
-#include <cstdint>
 #include <boost/numeric/interval.hpp>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <condition_variable>
+#include <cstdint>
+#include <limits>
 #include <mutex>
 #include <queue>
 #include <string>
@@ -578,7 +578,7 @@ Eval evaluate(const Controller& c, const std::array<S, 6>& q) {
     // and 18) is at least phi(inf gamma, sup beta): a floor of eta that can put the box above
     // the band.
     I b_hi(1.0);
-    for (const S& f : faces) b_hi = b_hi * I(-lower_of(-f));  // sup f
+    for (const S& f : faces) b_hi = b_hi * I(-lower_of(-f));             // sup f
     const I g_lo(std::max(0.0, lower_of(gamma(nf, q[0], q[1], q[2]))));  // gamma >= 0
     const I phi_lo = phi_of(nf, J<I>(g_lo), J<I>(b_hi)).v;
     out.eta_floor = (I(c.upsilon2()) * (1.0 - cos(box_of(q[3]))) + phi_lo +
@@ -604,8 +604,8 @@ Eval evaluate(const Controller& c, const std::array<S, 6>& q) {
   out.C2 = boost::numeric::hull(hi.C2, lo.C2);
   out.lambda = boost::numeric::hull(hi.lambda, lo.lambda);
   for (std::size_t i = 0; i < kN; ++i)
-    out.weight[i] = hi.weight[i] < 0 || lo.weight[i] < 0 ? -1.0
-                                                         : std::max(hi.weight[i], lo.weight[i]);
+    out.weight[i] =
+        hi.weight[i] < 0 || lo.weight[i] < 0 ? -1.0 : std::max(hi.weight[i], lo.weight[i]);
   return out;
 }
 
@@ -625,7 +625,6 @@ std::array<Cen, 6> centred(const ProveBox& b) {
   }
   return q;
 }
-
 
 }  // namespace
 
@@ -841,13 +840,14 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
   };
   // The negative boxes of least ratio, to tighten D after the proof.
   struct Leaf {
-    double first;  // the box's tolerance
+    double first;  // the box's tolerance with pan, |(d, w)|
+    double fore;   // and fore-aft, |d|
     ProveBox second;
     std::array<double, 4> weight;
   };
   const auto by_ratio = [](const Leaf& a, const Leaf& b) { return a.first > b.first; };
   std::priority_queue<Leaf, std::vector<Leaf>, decltype(by_ratio)> worst(by_ratio);
-  double both_min = inf, unqueued = inf;
+  double both_min = inf, unqueued = inf, unqueued_fore = inf;
   constexpr std::size_t kMaxLeaves = 2000000;
   // Workers take boxes from the shared stack (depth first) and push the halves of those they
   // cannot decide. A box's fate and split depend on the box alone, so the tree is the same for
@@ -890,9 +890,11 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
         // Memory stays bounded: beyond kMaxLeaves the boxes only lower `unqueued`, and D can
         // never be raised above it.
         if (worst.size() < kMaxLeaves)
-          worst.push({e.ratio_fore, b, e.weight});
-        else
-          unqueued = std::min(unqueued, e.ratio_fore);
+          worst.push({e.ratio_both, e.ratio_fore, b, e.weight});
+        else {
+          unqueued = std::min(unqueued, e.ratio_both);
+          unqueued_fore = std::min(unqueued_fore, e.ratio_fore);
+        }
       } else if (!halve) {
         keep(b);
       } else {
@@ -913,10 +915,11 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
   for (const ProveBox& b : stack) keep(b);
   res.proved = !res.timed_out && res.undecided == 0;
   res.both = both_min;
-  // Tightening D: the box of least ratio split again while the budget lasts (at most 20,000
-  // splits), its halves' ratios replacing its own; D stays the least over every negative box.
+  // Tightening D: the box of least tolerance (with pan, the smaller of the two) split again
+  // while the budget lasts (at most 4,000 splits), its halves' tolerances replacing its own; both
+  // figures stay the least over every negative box of the cover.
   if (res.proved) {
-    for (int n = 0; n < 20000 && !worst.empty() && elapsed() < spec.budget; ++n) {
+    for (int n = 0; n < 4000 && !worst.empty() && elapsed() < spec.budget; ++n) {
       const Leaf top = worst.top();
       if (top.first >= unqueued) break;
       if (share_of(top.second) < spec.min_share) break;
@@ -929,7 +932,7 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
       for (const auto& [h, eh] : {std::pair{l, el}, std::pair{r, er}}) {
         if (eh.kind == BoxEnclosure::Kind::outside) continue;
         if (eh.kind == BoxEnclosure::Kind::negative)
-          next.push_back({eh.ratio_fore, h, eh.weight});
+          next.push_back({eh.ratio_both, eh.ratio_fore, h, eh.weight});
         else
           fine = false;
       }
@@ -939,7 +942,9 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
       res.boxes += 2;
     }
     // Every negative box of the current cover is in the queue or below `unqueued`.
-    res.fore = std::min(unqueued, worst.empty() ? inf : worst.top().first);
+    res.both = std::min(unqueued, worst.empty() ? inf : worst.top().first);
+    res.fore = unqueued_fore;
+    for (; !worst.empty(); worst.pop()) res.fore = std::min(res.fore, worst.top().fore);
   }
   res.seconds = elapsed();
   return res;

@@ -5,8 +5,10 @@
 // runs that do not.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -101,13 +103,18 @@ TEST(CertifyProve, EnclosureHoldsEveryPointOfItsBox) {
     spec.band_hi = 1;
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
-    int checked = 0, boxes = 0;
-    for (int n = 0; n < 4000 && boxes < 300; ++n) {
-      // A box of random size round a random centre; the near-goal half within 0.5 m.
-      const double reach = n % 2 ? 0.5 : 2.5;
-      const ProveQ mid{reach * (2 * u(rng) - 1), -2 + reach * (2 * u(rng) - 1),
-                       0.6 * (2 * u(rng) - 1),   0.02 * (2 * u(rng) - 1),
-                       0.5 * (2 * u(rng) - 1),   0.5 * (2 * u(rng) - 1)};
+    int checked = 0, boxes = 0, near_cut = 0;
+    for (int n = 0; n < 6000 && boxes < 450; ++n) {
+      // A box of random size round a random centre; a third within 0.5 m of the goal, a third
+      // on the goal's +p1 side, where Pf points along -p1: angle(Pf)'s branch cut.
+      const double reach = n % 3 == 1 ? 0.5 : 2.5;
+      ProveQ mid{reach * (2 * u(rng) - 1), -2 + reach * (2 * u(rng) - 1), 0.6 * (2 * u(rng) - 1),
+                 0.02 * (2 * u(rng) - 1),  0.5 * (2 * u(rng) - 1),        0.5 * (2 * u(rng) - 1)};
+      if (n % 3 == 2) {
+        mid[0] = 0.3 * u(rng);
+        mid[1] = -2 + 0.01 * (2 * u(rng) - 1);
+        mid[2] = 0.01 * (2 * u(rng) - 1);
+      }
       const double size = std::pow(10.0, -4 * u(rng));
       const ProveQ half{0.2 * size, 0.2 * size, 0.1 * size, 0.01 * size, 0.3, 0.3};
       ProveBox b;
@@ -126,6 +133,8 @@ TEST(CertifyProve, EnclosureHoldsEveryPointOfItsBox) {
         const EtaRate r = eta_rate(c, x);
         if (!r.ok || !(r.eta > spec.band_lo && r.eta < spec.band_hi)) continue;
         ++checked;
+        const ControllerOutput o = c.evaluate_task(x.z(), Vec3::Zero(), 0);
+        if (std::abs(std::atan2(o.f[1], o.f[0])) > 3) ++near_cut;
         EXPECT_NE(e.kind, BoxEnclosure::Kind::outside) << scene << " box " << n;
         // Rounding of the double path (theta from phi_dir, u1 from f): a relative 1e-9.
         const double tol_eta = 1e-9 * (1 + std::abs(r.eta));
@@ -141,6 +150,7 @@ TEST(CertifyProve, EnclosureHoldsEveryPointOfItsBox) {
     }
     EXPECT_GT(boxes, 100) << scene;
     EXPECT_GT(checked, 500) << scene;
+    EXPECT_GT(near_cut, 20) << scene << ": states with angle(Pf) within 0.14 rad of the cut";
   }
 }
 
@@ -181,6 +191,53 @@ TEST(CertifyProve, SmallBoxesNearTheGoalAreDecidedNegative) {
   });
   EXPECT_EQ(tried, 40);
   EXPECT_GT(negative, 20);
+}
+
+// A true proof: on the model example's band 0.005 < eta < 0.01 near the goal, every box is
+// decided (etadot < 0 with a margin), and the proved tolerance is positive and never above the
+// falsifier's upper estimate on the same band (a proved bound holds at every sampled state, so
+// it is at most the least sampled ratio). The budget is generous so that a loaded machine
+// holds; the idle time is reported in docs/certify.md, not asserted here.
+TEST(CertifyProve, ProvesABandNearTheGoal) {
+  constexpr double lo = 0.005, hi = 0.01;
+  const Scene s = load_scene_file(kModel);
+  CertifySpec cs;
+  cs.samples = 20000;
+  cs.eta_level = lo;
+  cs.max_phi = 0.03;
+  const Certify cert(s, cs);
+  // The falsifier's figures on the band: the least -etadot / |fore| and -etadot / |(fore, pan)|
+  // over its samples and refined states there.
+  double fore = std::numeric_limits<double>::infinity(), both = fore;
+  long long in_band = 0, nonnegative = 0;
+  cert.run([&](const CertifySample& x) {
+    if (!(x.r.eta > lo && x.r.eta < hi)) return;
+    ++in_band;
+    if (x.r.etadot >= 0) ++nonnegative;
+    if (x.r.fore != 0) fore = std::min(fore, -x.r.etadot / std::abs(x.r.fore));
+    const double n = std::hypot(x.r.fore, x.r.pan);
+    if (n != 0) both = std::min(both, -x.r.etadot / n);
+  });
+  ASSERT_GT(in_band, 50);
+  ASSERT_EQ(nonnegative, 0) << "the falsifier has a counter-example on the band";
+
+  ProveSpec spec;
+  spec.band_lo = lo;
+  spec.band_hi = hi;
+  spec.budget = 900;
+  const ProveResult p = prove(cert, spec);
+  RecordProperty("seconds", std::to_string(p.seconds));
+  RecordProperty("boxes", std::to_string(p.boxes));
+  ASSERT_TRUE(p.proved) << p.undecided << " undecided of " << p.boxes << " boxes, timed out "
+                        << p.timed_out;
+  EXPECT_TRUE(p.band_in_box);
+  EXPECT_EQ(p.undecided, 0);
+  EXPECT_GT(p.negative, 0);
+  EXPECT_GT(p.fore, 0);
+  EXPECT_GT(p.both, 0);
+  EXPECT_LE(p.both, p.fore);  // |(d, w)| >= |d|: the pan channel can only lower it
+  EXPECT_LE(p.fore, fore) << "a proved bound above the sampled upper estimate";
+  EXPECT_LE(p.both, both) << "a proved bound above the sampled upper estimate";
 }
 
 // On the default scene's band 0.05 < eta < 1, where the falsifier has a counter-example, the
