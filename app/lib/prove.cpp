@@ -926,25 +926,28 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
       ProveBox l, r;
       split(top.second, split_axis(top.second, top.weight), l, r);
       const BoxEnclosure el = enclose(cert, spec, l), er = enclose(cert, spec, r);
-      // A half that is undecided alone keeps the parent's bound, which holds for it.
+      // A half that is undecided alone keeps the parent's tolerances, which hold on it (the
+      // centred form is not monotone in the box: a half can be enclosed more loosely).
       std::vector<Leaf> next;
-      bool fine = true;
       for (const auto& [h, eh] : {std::pair{l, el}, std::pair{r, er}}) {
         if (eh.kind == BoxEnclosure::Kind::outside) continue;
         if (eh.kind == BoxEnclosure::Kind::negative)
           next.push_back({eh.ratio_both, eh.ratio_fore, h, eh.weight});
         else
-          fine = false;
+          next.push_back({top.first, top.fore, h, top.weight});
       }
-      if (!fine) break;
       worst.pop();
       for (const Leaf& x : next) worst.push(x);
       res.boxes += 2;
     }
-    // Every negative box of the current cover is in the queue or below `unqueued`.
-    res.both = std::min(unqueued, worst.empty() ? inf : worst.top().first);
+    // Every negative box of the current cover is in the queue or below the unqueued figures;
+    // both are the least over the cover, by a scan of the queue.
+    res.both = unqueued;
     res.fore = unqueued_fore;
-    for (; !worst.empty(); worst.pop()) res.fore = std::min(res.fore, worst.top().fore);
+    for (; !worst.empty(); worst.pop()) {
+      res.both = std::min(res.both, worst.top().first);
+      res.fore = std::min(res.fore, worst.top().fore);
+    }
   }
   res.seconds = elapsed();
   return res;
