@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <span>
@@ -204,7 +205,11 @@ const Param<C>* find_entry(std::span<const Param<C>> table, std::string_view key
 template <class C>
 const Param<C>& entry(std::span<const Param<C>> table, std::string_view key) {
   if (const Param<C>* p = find_entry(table, key)) return *p;
+#if defined(__cpp_exceptions)
   throw std::logic_error("no parameter " + std::string(key) + " in the table");
+#else
+  std::abort();  // a build without exceptions (the robot's microcontroller)
+#endif
 }
 
 // A live entry's value in `c`, or nullopt when `table` has no live entry of this key.
