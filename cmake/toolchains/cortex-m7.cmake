@@ -7,11 +7,12 @@ set(CMAKE_C_COMPILER arm-none-eabi-gcc)
 set(CMAKE_CXX_COMPILER arm-none-eabi-g++)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 set(cpu "-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb")
-# What firmware cannot afford: exceptions, RTTI, thread-safe statics' locks; unused functions
-# and data dropped at link time.
+# What firmware cannot afford: exceptions, RTTI, thread-safe statics' locks, a heap
+# (PANSERVO_NO_HEAP: the parameter table's text entries get no setter); unused functions and
+# data dropped at link time.
 set(CMAKE_C_FLAGS_INIT "${cpu} -ffunction-sections -fdata-sections")
 set(CMAKE_CXX_FLAGS_INIT
-    "${cpu} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics")
+    "${cpu} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -DPANSERVO_NO_HEAP")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${cpu}")
 # -O2: -Os makes the controller nearly three times as many instructions (docs/robot.md).
 set(CMAKE_CXX_FLAGS_RELEASE_INIT "-O2 -DNDEBUG")

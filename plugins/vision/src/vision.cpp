@@ -87,9 +87,8 @@ VisionBackend::VisionBackend(const Scene& s, std::unique_ptr<RobotBackend> inner
 
 bool VisionBackend::seeded() const {
   // The noise and the procedural room are drawn from sim.seed.
-  return inner().seeded() ||
-         (cfg_.kind == Kind::synthetic &&
-          (cfg_.noise > 0 || cfg_.background_kind == Background::texture));
+  return inner().seeded() || (cfg_.kind == Kind::synthetic &&
+                              (cfg_.noise > 0 || cfg_.background_kind == Background::texture));
 }
 
 void VisionBackend::reset(const BodyState& start) {

@@ -163,7 +163,9 @@ struct FieldRef {
       };
     } else if constexpr (std::is_same_v<R, std::string>) {
       a.get_text = [](const C& c) -> std::string_view { return F{}(c); };
+#ifndef PANSERVO_NO_HEAP  // the microcontroller sets no text (cmake/toolchains/cortex-m7.cmake)
       a.set_text = [](C& c, std::string_view v) { F{}(c) = std::string(v); };
+#endif
     } else {
       static_assert(std::is_arithmetic_v<R> || std::is_enum_v<R>,
                     "a table entry is a number, an enum, a std::string or a std::tie of doubles");
