@@ -190,10 +190,10 @@ int run_gui(const Options& o) {
     // Offscreen, a run without --frames is 60 frames (one simulated second at rtf 1).
     const long n = frames > 0 ? frames : (win->offscreen() ? 60 : 0);
     std::vector<std::string> dropped;
-    std::string title = window_title(o.scene.path);
+    std::string titled = o.scene.path;  // the scene the title names
     for (long f = 1; !win->should_close() && !app.quit_requested(); ++f) {
-      if (const std::string& now = window_title(app.scene_path()); now != title)
-        win->set_title(title = now);  // after File > Open or a drop
+      if (app.scene_path() != titled)  // after File > Open or a drop
+        win->set_title(window_title(titled = app.scene_path()));
       win->poll(dropped);
       app.drop_files(std::exchange(dropped, {}));
       if (go.lockstep) app.sim().advance_blocking(settings.rtf / 60.0);

@@ -4,6 +4,7 @@
 #include <GLFW/glfw3.h>  // key codes (Dear ImGui 1.86 indexes KeysDown by them)
 #include <imgui.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -126,18 +127,20 @@ void GuiApp::notifications() {
   const ImGuiIO& io = ImGui::GetIO();
   const float right = io.DisplaySize.x - cols_.right - 12;
   float y = io.DisplaySize.y - status_height() - 40;
+  // Within the task views' column, whatever the window's width.
+  const float wide = std::clamp(io.DisplaySize.x - cols_.left - cols_.right - 24, 120.0f, 420.0f);
   for (auto it = log_.rbegin(); it != log_.rend() && shown < kToastsShown; ++it) {
     if (now - it->wall > kToastSeconds) break;
     if (it->level == Level::info) continue;
     const std::string id = "##toast" + std::to_string(shown);
     ImGui::SetNextWindowPos({right, y}, ImGuiCond_Always, {1, 1});
     ImGui::SetNextWindowBgAlpha(0.88f);
-    ImGui::SetNextWindowSizeConstraints({120, 0}, {420, 200});
+    ImGui::SetNextWindowSizeConstraints({120, 0}, {wide, 200});
     ImGui::Begin(id.c_str(), nullptr,
                  ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
                      ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
                      ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_NoNav);
-    ImGui::PushTextWrapPos(400);
+    ImGui::PushTextWrapPos(wide - 20);
     ImGui::TextColored(level_colour(it->level), "%s", it->text.c_str());
     if (it->count > 1) {
       ImGui::SameLine();
