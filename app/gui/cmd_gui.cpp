@@ -89,8 +89,8 @@ class Loop {
       const std::string path =
           "panservo-plots-" + stamp() + "-" + std::to_string(shots_++) + ".png";
       render::write_png_rgb(path, px.data(), w, h);
-      app_.notify(Level::done, "plots PNG " + path + ": " + std::to_string(w) + "x" +
-                                   std::to_string(h) + " pixels");
+      app_.log().notify(Level::done, "plots PNG " + path + ": " + std::to_string(w) + "x" +
+                                         std::to_string(h) + " pixels");
     }
   }
   // After the frame is drawn into the bound framebuffer: captures.
@@ -99,7 +99,7 @@ class Loop {
       const std::string path =
           "panservo-screenshot-" + stamp() + "-" + std::to_string(shots_++) + ".png";
       render::write_png_rgb(path, read_window(fb_w, fb_h).data(), fb_w, fb_h);
-      app_.notify(Level::done, "screenshot " + path);
+      app_.log().notify(Level::done, "screenshot " + path);
     }
     if (app_.recording() && !writer_) {
       render::FrameWriter::Options fo;
@@ -109,7 +109,7 @@ class Loop {
       render::ensure_writable_dir(fo.dir);
       writer_ = std::make_unique<render::FrameWriter>(fo);
       rec_frame_ = 0;
-      app_.notify(Level::done, "recording into " + fo.dir + "/");
+      app_.log().notify(Level::done, "recording into " + fo.dir + "/");
     }
     if (writer_ && (!app_.recording() || last)) {
       writer_->finish();

@@ -1,18 +1,19 @@
 #include "gui_app.hpp"
-#include "panservo/scene/keys.hpp"
 
-#include <GLFW/glfw3.h>  // key codes (Dear ImGui 1.86 indexes KeysDown by them)
 #include <imgui.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <fstream>
 #include <limits>
 
-#include "panels/panels.hpp"
+#include "panels/sweep_panel.hpp"
+#include "panels/views_panel.hpp"
 #include "panels/widgets.hpp"
+#include "panservo/scene/keys.hpp"
 #include "scene_editor.hpp"
-#include "sweep_ui.hpp"
 
 namespace panservo::gui {
 
@@ -68,7 +69,18 @@ Columns columns(float w, float h, const Settings& s) {
 GuiApp::GuiApp(const Scene& scene, const GuiOptions& opts, Settings& settings)
     : base_(scene), opts_(opts), settings_(settings) {
   renderer_ = std::make_unique<render::Renderer>();
-  sweep_ui_ = std::make_unique<SweepUi>();
+  session_ = std::make_unique<SessionState>(lanes_, base_);
+  panels_.reserve(panel_registry().size());
+  for (const PanelInfo& info : panel_registry()) {
+    panels_.push_back({&info, info.make()});
+    if (info.slot == Slot::window) windows_.push_back(&panels_.back());
+  }
+  for (PanelEntry& e : panels_) {  // the two the layout and the scripts reach
+    if (std::string_view(e.info->name) == ViewsPanel::kName)
+      views_ = static_cast<ViewsPanel*>(e.panel.get());
+    if (std::string_view(e.info->name) == SweepPanel::kName)
+      sweep_ = static_cast<SweepPanel*>(e.panel.get());
+  }
   rebuild_sim();
   if (opts_.paused) sim_->paused = true;
 }
@@ -81,11 +93,6 @@ void GuiApp::rebuild_sim() {
   std::vector<Scene> scenes;
   for (int i = 0; i < n; ++i) {
     lanes[i].scene = lane_scene(base_, i, &lanes[i].label);
-    // Keep the user's view when the lanes are rebuilt.
-    if (i < static_cast<int>(lanes_.size()) && lanes_[i].view_set) {
-      lanes[i].view = lanes_[i].view;
-      lanes[i].view_set = true;
-    }
     scenes.push_back(lanes[i].scene);
   }
   sim_.reset();
@@ -101,12 +108,12 @@ void GuiApp::rebuild_sim() {
   });
   lanes_ = std::move(lanes);
   editor_ = std::make_unique<SceneEditor>(
-      lanes_, *sim_, upsilon2,
+      base_, lanes_, *sim_, upsilon2,
       SceneEditor::Hooks{[this] { push_gains_to_robot(); }, [this] { ghost_dirty_ = true; }});
   trace_recording_ = false;
   lost_seen_.clear();
   sat_bursts_.clear();
-  find_robot();
+  find_panels();
   if (!opts_.lockstep) sim_->start();
   ghost_dirty_ = true;
 }
@@ -118,26 +125,32 @@ bool GuiApp::open_scene(const std::string& path) {
     opts_.scene_path = path;
     settings_.add_recent(path);
     rebuild_sim();
-    message_.clear();
-    notify(Level::info, "opened " + path);
+    log_.dismiss();
+    log_.notify(Level::info, "opened " + path);
     return true;
   } catch (const std::exception& e) {
-    refuse(std::string("Could not open the scene; keeping the current one.\n") + e.what());
+    log_.refuse(std::string("Could not open the scene; keeping the current one.\n") + e.what());
     return false;
   }
 }
 
-void GuiApp::refuse(const std::string& why) {
-  message_ = why;
-  message_time_ = ImGui::GetTime();
-  // A gesture (a drag of the goal or the start) is refused once, not on every motion.
-  if (dragging_ != 0 && std::exchange(drag_refused_, true)) return;
-  notify(Level::error, why);
+bool GuiApp::save_scene(const std::string& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << "# Saved by panservo gui (docs/scenes.md)\n" << write_scene(lanes_[0].scene);
+  out.close();
+  if (!out) {
+    log_.refuse("Could not write " + path);
+    return false;
+  }
+  opts_.scene_path = path;
+  settings_.add_recent(path);
+  log_.notify(Level::done, "saved " + path);
+  return true;
 }
 
 // Pulls the newest samples of every lane into its snapshot.
 void GuiApp::pull() {
-  if (link_) link_stats_ = link_->stats();
+  if (caps_.live_link) link_stats_ = caps_.live_link->stats();
   for (int i = 0; i < lanes(); ++i) {
     LaneView& l = lanes_[i];
     const int gen = l.state.generation;
@@ -149,7 +162,7 @@ void GuiApp::pull() {
     l.state.fresh_events.clear();
     // A live robot with no link: no robot is drawn (its pose would be a guess), and samples of
     // that time are not drawn as a trajectory.
-    const bool no_robot = i == 0 && link_ && !link_stats_.link_up;
+    const bool no_robot = i == 0 && caps_.live_link && !link_stats_.link_up;
     if (no_robot) l.state.fresh.clear();
     l.snap.trace.insert(l.snap.trace.end(), l.state.fresh.begin(), l.state.fresh.end());
     l.state.fresh.clear();
@@ -166,13 +179,8 @@ void GuiApp::pull() {
     l.snap.nf = l.scene.nf;
     l.snap.controller = l.scene.controller;
   }
+  log_.set_sim_time(lanes_[0].state.current.t);
   watch_events();
-}
-
-bool GuiApp::waiting_for_first_frame(int lane) const {
-  const LaneView& l = lanes_[lane];
-  return l.state.current.out.status != Status::ok &&
-         l.state.current.t < l.scene.frames.latency - 1e-9;
 }
 
 // Landmark losses, saturation onsets and link events become messages of the session.
@@ -185,14 +193,14 @@ void GuiApp::watch_events() {
     const std::string who = lanes() > 1 ? "lane " + std::to_string(i + 1) + ": " : "";
     if (st.stats.landmark_lost < lost_seen_[i]) lost_seen_[i] = 0;  // a reset
     // With no link there is no landmark to lose: the status bar says NO ROBOT instead.
-    if (i == 0 && link_ && !link_stats_.link_up) lost_seen_[i] = st.stats.landmark_lost;
+    if (i == 0 && caps_.live_link && !link_stats_.link_up) lost_seen_[i] = st.stats.landmark_lost;
     // Nor before the camera's first frame can have arrived (its latency).
-    if (waiting_for_first_frame(i)) lost_seen_[i] = st.stats.landmark_lost;
+    if (session_->waiting_for_first_frame(i)) lost_seen_[i] = st.stats.landmark_lost;
     if (st.stats.landmark_lost > lost_seen_[i]) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "%sLANDMARK LOST at t = %.2f s (%s): safe command",
                     who.c_str(), st.current.t, to_string(st.current.out.status));
-      notify(Level::warning, buf);
+      log_.notify(Level::warning, buf);
       lost_seen_[i] = st.stats.landmark_lost;
     }
     // A burst of saturation is told once, when it starts (it may chatter every tick and
@@ -205,7 +213,7 @@ void GuiApp::watch_events() {
       char buf[200];
       std::snprintf(buf, sizeof buf, "%ssaturated from t = %.2f to %.2f s: %s", who.c_str(), b.t0,
                     b.last, kinds.c_str());
-      notify(Level::info, buf);
+      log_.notify(Level::info, buf);
       b = SatBurst{};
     }
     if (!st.saturated.empty()) {
@@ -213,7 +221,7 @@ void GuiApp::watch_events() {
         char buf[160];
         std::snprintf(buf, sizeof buf, "%scommand saturates: %s at t = %.2f s", who.c_str(),
                       st.saturated.c_str(), t);
-        notify(Level::warning, buf);
+        log_.notify(Level::warning, buf);
         b.open = true;
         b.t0 = t;
       }
@@ -222,8 +230,9 @@ void GuiApp::watch_events() {
       b.last = t;
     }
   }
-  if (link_)
-    for (const std::string& line : link_->take_log()) notify(Level::info, "link: " + line);
+  if (caps_.live_link)
+    for (const std::string& line : caps_.live_link->take_log())
+      log_.notify(Level::info, "link: " + line);
 }
 
 void GuiApp::drop_files(const std::vector<std::string>& paths) {
@@ -233,72 +242,61 @@ void GuiApp::drop_files(const std::vector<std::string>& paths) {
 void GuiApp::set_compare(bool on) {
   if (settings_.compare == on) return;
   settings_.compare = on;
-  sync_base();
+  base_ = editor_->edited_base();  // the first lane's edits: the lanes are made from them
   rebuild_sim();
-  for (LaneView& l : lanes_) l.view_set = false;  // another layout: each view fits its own
-}
-
-// The first lane's edited parameters become the scene the lanes are rebuilt from.
-void GuiApp::sync_base() {
-  const Scene& s = lanes_[0].scene;
-  base_.nf = s.nf;
-  base_.controller = s.controller;
-  base_.initial = s.initial;
-}
-
-void GuiApp::toggle_pause() {
-  sim_->paused = !sim_->paused;
-}
-void GuiApp::request_step() {
-  sim_->paused = true;
-  ++sim_->step_requests;
-}
-
-void GuiApp::reset() {
-  editor_->reset();
+  views_->reset_views();  // another layout: each view fits its own
 }
 
 // Before the simulation thread starts: the lanes are still this thread's.
-void GuiApp::find_robot() {
-  panels_.clear();
-  sim_->run_sync([&](std::vector<Lane>& l) {
-    RobotBackend& b = l[0].session->backend();
-    link_ = b.live_link();
-    timeline_ = b.timeline();
-    camera_ = b.camera();
-    for (const CapabilityPanel& p : capability_panels())
-      if (p.applies(b)) panels_.push_back(&p);
-  });
-}
-
-void GuiApp::capability_panels_ui() {
-  for (const CapabilityPanel* p : panels_) (this->*(p->draw))();
-}
-
-void GuiApp::refuse_if(const std::string& why) {
-  if (!why.empty()) refuse(why);
+void GuiApp::find_panels() {
+  sim_->run_sync([&](std::vector<Lane>& l) { caps_ = l[0].session->backend().capabilities(); });
+  sections_.clear();
+  for (const PanelEntry& e : panels_)
+    if (e.info->slot == Slot::section && (!e.info->applies || e.info->applies(caps_)))
+      sections_.push_back(&e);
 }
 
 bool GuiApp::set_param(const std::string& key, double v) {
-  if (!std::isfinite(v)) {
-    refuse(key + " = " + std::to_string(v) + ": must be finite");
-    return false;
-  }
-  if (key == keys::kGoalAlpha) {  // with the rest of the goal, checked to lie in V
-    Vec3 z = lanes_[0].scene.nf.z_goal;
-    z[2] = v;
-    const std::string why = editor_->set_goal(z, true);
-    refuse_if(why);
-    return why.empty();
-  }
-  if (key == "rtf") {
+  if (key == "rtf" && std::isfinite(v)) {
     settings_.rtf = std::clamp(v, 0.01, 100.0);
     sim_->rtf = settings_.rtf;
     return true;
   }
   const std::string why = editor_->set(key, v);
-  refuse_if(why);
+  log_.refuse_if(why);
   return why.empty();
+}
+
+void GuiApp::record_trace(bool on) {
+  if (on == trace_recording_) return;
+  trace_recording_ = on;
+  if (on) {
+    char name[64];
+    const std::time_t t = std::time(nullptr);
+    std::strftime(name, sizeof name, "panservo-trace-%Y%m%d-%H%M%S.csv", std::localtime(&t));
+    trace_path_ = name;
+  }
+  sim_->send(req::RecordTrace{on ? trace_path_ : std::string(), trace_error_});
+}
+
+void GuiApp::scrub_to(double t) {
+  if (!caps_.timeline) return;
+  sim_->paused = true;  // scrubbing holds the replay where it was put
+  // The simulation thread runs the controller over the recording up to t and publishes that
+  // instant: the robot, readouts, plots and trajectory all come from it (SimThread, Seek).
+  sim_->send(req::Seek{t});
+}
+
+std::string GuiApp::robot_summary() const {
+  if (!caps_.live_link) return "";
+  const LinkStats st = caps_.live_link->stats();
+  return std::string(" | ") + to_string(st.side) + " in control | link " +
+         (st.link_up ? "up" : "lost") + (st.link_up ? "" : " | no robot drawn");
+}
+
+void GuiApp::push_gains_to_robot() {
+  if (caps_.live_link && !caps_.live_link->push_params(lanes_[0].scene.controller))
+    log_.refuse("Gains not sent to the robot: each must be finite and positive.");
 }
 
 void GuiApp::frame_time(double ms) {
@@ -352,13 +350,12 @@ std::string GuiApp::summary() {
   std::snprintf(buf, sizeof buf, " | drawn t %.3f robot (%.4f, %.4f) |e| %.4f theta_r %.4f", d.t,
                 d.x.p1, d.x.p2, d.out.e.norm(), d.out.theta_r);
   out += buf;
-  out += " | drags: goal " + std::to_string(goal_drags_) + " start " +
-         std::to_string(start_drags_) + " shove " + std::to_string(shoves_);
+  out += views_->summary();
   const LaneState& st = lanes_[0].state;
   for (std::size_t k = 0; k < st.sat_kinds.size() && k < st.sat_ticks.size(); ++k)
     if (st.sat_ticks[k] > 0)
       out += " | saturated " + st.sat_kinds[k] + " " + std::to_string(st.sat_ticks[k]) + " ticks";
-  out += " | log " + std::to_string(log_.size()) + " messages";
+  out += " | log " + std::to_string(log_.lines().size()) + " messages";
   if (!drag_ms_.empty()) {
     std::vector<double> v = drag_ms_;
     std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
@@ -366,18 +363,103 @@ std::string GuiApp::summary() {
                   v[v.size() / 2], v.size());
     out += buf;
   }
-  if (estopped_) out += " | e-stop engaged";
-  if (sweep_ui_->basin_on && sweep_ui_->have_overlay) {
-    std::string b = sweep_ui_->overlay.label;
-    std::replace(b.begin(), b.end(), '\n', ' ');
-    out += " | " + b + (sweep_ui_->overlay.stale ? " (stale)" : "");
-  }
-  if (!message_.empty()) {
-    std::string m = message_;
+  for (const PanelEntry& e : panels_)
+    if (e.panel.get() != views_) out += e.panel->summary();
+  if (!log_.message().empty()) {
+    std::string m = log_.message();
     std::replace(m.begin(), m.end(), '\n', ' ');
     out += " | message: " + m;
   }
   return out;
+}
+
+void GuiApp::layout_columns() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const Columns c = columns(io.DisplaySize.x, io.DisplaySize.y, settings_);
+  if (c.left == cols_.left && c.right == cols_.right && c.image_h == cols_.image_h &&
+      (!item_trace().on || layout_told_))
+    return;
+  cols_ = c;
+  layout_told_ = item_trace().on;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.0f %.0f controls 0 %.0f task %.0f %.0f right %.0f %.0f",
+                io.DisplaySize.x, io.DisplaySize.y, c.left, c.left, io.DisplaySize.x - c.right,
+                io.DisplaySize.x - c.right, io.DisplaySize.x);
+  item_trace().layout(buf);
+}
+
+void GuiApp::refresh_session() {
+  SessionState& n = *session_;
+  n.scene_path = opts_.scene_path;
+  n.caps = caps_;
+  n.link = link_stats_;
+  n.paused = sim_->paused;
+  n.deterministic = opts_.deterministic;
+  n.lockstep = opts_.lockstep;
+  n.interactive = interactive_;
+  n.measured_rtf = sim_->measured_rtf.load();
+  n.frame_ms = frame_time_median(false);
+  n.upsilon2 = editor_->upsilon2();
+  n.recording = recording_;
+  n.trace_recording = trace_recording_;
+  n.trace_path = trace_path_;
+  n.trace_error = trace_error_->get();
+  n.basin_on = sweep_->basin_on();
+  n.sweep_open = sweep_->open();
+  n.plots_follow = views_->plots_follow();
+}
+
+PanelContext GuiApp::context() {
+  refresh_session();
+  return PanelContext{*editor_,  *session_,  cols_, ImGui::GetFrameHeight() + 4,
+                      fb_scale_, *renderer_, log_,  settings_,
+                      sections_, asks_};
+}
+
+namespace {
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+}  // namespace
+
+void GuiApp::apply(const Ask& a) {
+  std::visit(Overloaded{
+                 [&](const ask::TogglePause&) { sim_->paused = !sim_->paused; },
+                 [&](const ask::Pause& p) { sim_->paused = p.on; },
+                 [&](const ask::Step&) {
+                   sim_->paused = true;
+                   ++sim_->step_requests;
+                 },
+                 [&](const ask::Open& o) { open_scene(o.path); },
+                 [&](const ask::Save& o) { save_scene(o.path); },
+                 [&](const ask::Compare& o) { set_compare(o.on); },
+                 [&](const ask::Screenshot&) { screenshot_ = true; },
+                 [&](const ask::Quit&) { quit_ = true; },
+                 [&](const ask::RecordVideo& o) { recording_ = o.on; },
+                 [&](const ask::RecordTrace& o) { record_trace(o.on); },
+                 [&](const ask::Seek& o) { scrub_to(o.t); },
+                 [&](const ask::ResetViews&) { views_->reset_views(); },
+                 [&](const ask::Basin& o) { set_basin(o.on); },
+                 [&](const ask::SweepPanel& o) { sweep_->show(o.on); },
+                 [&](const ask::FreezePlots& o) { views_->plots_freeze(o.on); },
+                 [&](const ask::PlotsCsv&) { views_->export_plots_csv(lanes_[0], log_); },
+                 [&](const ask::PlotsPng&) { views_->ask_plots_png(); },
+                 [&](const ask::Predict&) { ghost_dirty_ = true; },
+             },
+             a);
+}
+
+// What the last panel asked, then a restart it asked of the editor.
+void GuiApp::apply_asks() {
+  for (const Ask& a : std::exchange(asks_, {})) apply(a);
+  if (auto r = editor_->take_restart()) {
+    base_ = std::move(r->base);
+    rebuild_sim();
+    if (r->reframe) views_->reset_views();
+  }
 }
 
 void GuiApp::build(float fb_scale) {
@@ -386,51 +468,91 @@ void GuiApp::build(float fb_scale) {
   typing_new_frame();
   for (const std::string& path : std::exchange(dropped_, {})) open_scene(path);
   pull();
-  const ImGuiIO& io = ImGui::GetIO();
-  if (const Columns c = columns(io.DisplaySize.x, io.DisplaySize.y, settings_);
-      c.left != cols_.left || c.right != cols_.right || c.image_h != cols_.image_h ||
-      (item_trace().on && !layout_told_)) {
-    cols_ = c;
-    layout_told_ = item_trace().on;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%.0f %.0f controls 0 %.0f task %.0f %.0f right %.0f %.0f",
-                  io.DisplaySize.x, io.DisplaySize.y, c.left, c.left, io.DisplaySize.x - c.right,
-                  io.DisplaySize.x - c.right, io.DisplaySize.x);
-    item_trace().layout(buf);
+  layout_columns();
+  {
+    PanelContext c = context();
+    for (PanelEntry* w : windows_) w->panel->keys(c);
+    for (const PanelEntry* e : sections_) e->panel->keys(c);
   }
-
-  if (!typing_text()) {
-    if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) toggle_pause();
-    if (ImGui::IsKeyPressed(GLFW_KEY_S, true)) request_step();
-    if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) reset();
-    if (ImGui::IsKeyPressed(GLFW_KEY_F, false))
-      for (LaneView& l : lanes_) l.view_set = false;
-    if (ImGui::IsKeyPressed(GLFW_KEY_B, false)) set_basin(!sweep_ui_->basin_on);
-    if (ImGui::IsKeyPressed(GLFW_KEY_Z, false)) plots_freeze(plots_follow_);
-    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_D, false)) export_plots_csv();
-    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_P, false)) plots_png_ = true;
+  apply_asks();
+  for (PanelEntry* w : windows_) {
+    PanelContext c = context();
+    w->panel->draw(c);
+    apply_asks();
   }
-  if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) screenshot_ = true;
+  for (PanelEntry* w : windows_) {
+    PanelContext c = context();
+    w->panel->overlay(c);
+    apply_asks();
+  }
+  sim_->rtf = settings_.rtf;
 
-  menu_bar();
-  status_bar();
-  controls_panel();
-  task_views(io);
-  image_panel();
-  plots_panel();
-  file_popups();
-  sweep_panel();
-  log_window();
-  notifications();
-
-  interactive_ = dragging_ == 1 || ImGui::IsAnyItemActive();
+  interactive_ = views_->dragging_goal() || ImGui::IsAnyItemActive();
   if (settings_.ghost &&
       (ghost_dirty_ || settings_.ghost_from_now || (lanes_[0].ghost.coarse && !interactive_)))
     predict(interactive_);
   if (!settings_.ghost)
     for (LaneView& l : lanes_) l.ghost = Prediction{};
-  basin_update(false);
+  PanelContext c = context();
+  sweep_->basin_update(c, false);
   item_trace().end_frame();
+}
+
+void GuiApp::draw_views(int fb_w, int fb_h) {
+  renderer_->begin_frame(fb_w, fb_h, true);
+  PanelContext c = context();
+  session_->basin = sweep_->overlay_shown();
+  for (PanelEntry* w : windows_) w->panel->render(c);
+  session_->basin = nullptr;
+  renderer_->end_frame();
+}
+
+bool GuiApp::plots_png_requested(render::Rect* r) {
+  *r = views_->plots_rect();
+  return views_->take_plots_png();
+}
+
+void GuiApp::plots_window(double* t0, double* t1) const {
+  views_->plots_window(t0, t1);
+}
+
+const render::Rect& GuiApp::plots_rect() const {
+  return views_->plots_rect();
+}
+
+Vec2 GuiApp::lane_pixel(int i, const Vec2& w) const {
+  return views_->pixel_of(i, w);
+}
+
+void GuiApp::show_sweep_panel(bool on) {
+  sweep_->show(on);
+}
+
+bool GuiApp::run_sweep(const std::vector<std::string>& axes, int starts, int seeds, int seed) {
+  PanelContext c = context();
+  return sweep_->run(c, axes, starts, seeds, seed);
+}
+
+void GuiApp::cancel_sweep() {
+  sweep_->cancel();
+}
+
+bool GuiApp::set_sweep_metric(const std::string& name) {
+  return sweep_->set_metric(name, log_);
+}
+
+bool GuiApp::sweep_cell_centre(int ix, int iy, float* x, float* y) const {
+  return sweep_->cell_centre(ix, iy, x, y);
+}
+
+void GuiApp::set_basin(bool on) {
+  PanelContext c = context();
+  sweep_->set_basin(c, on);
+}
+
+bool GuiApp::wait_for(const std::string& what, double timeout_s) {
+  PanelContext c = context();
+  return sweep_->wait_for(c, what, timeout_s);
 }
 
 }  // namespace panservo::gui

@@ -2,15 +2,22 @@
 
 #include <cmath>
 
-#include "gui_app.hpp"
+#include "panservo/scene/keys.hpp"
 #include "panservo/scene/section.hpp"
 
 namespace panservo::gui {
 
-SceneEditor::SceneEditor(std::vector<LaneView>& lanes, SimThread& sim, double upsilon2, Hooks hooks)
-    : lanes_(lanes), sim_(sim), upsilon2_(upsilon2), hooks_(std::move(hooks)) {}
+SceneEditor::SceneEditor(Scene& base, std::vector<LaneView>& lanes, SimThread& sim, double upsilon2,
+                         Hooks hooks)
+    : base_(base), lanes_(lanes), sim_(sim), upsilon2_(upsilon2), hooks_(std::move(hooks)) {}
 
 std::string SceneEditor::set(std::string_view key, double v, bool settled) {
+  if (!std::isfinite(v)) return std::string(key) + " = " + std::to_string(v) + ": must be finite";
+  if (key == keys::kGoalAlpha.key) {  // with the rest of the goal, checked to lie in V
+    Vec3 z = lanes_[0].scene.nf.z_goal;
+    z[2] = v;
+    return set_goal(z, settled);
+  }
   const auto ref = find_param(key);
   if (!ref || !ref->info().live()) return "Unknown parameter " + std::string(key);
   const ParamInfo& p = ref->info();
@@ -55,8 +62,26 @@ std::string SceneEditor::set_start(const BodyState& x) {
   if (!in_visible_set(lanes_[0].scene.sensor, x.z()))
     return "That start is outside the visible set: not applied.";
   for (LaneView& l : lanes_) l.scene.initial = x;
+  base_.initial = x;
   reset();
   return {};
+}
+
+void SceneEditor::shove(const std::optional<Vec2>& target) {
+  sim_.send(req::Shove{target});
+}
+
+Scene SceneEditor::edited_base() const {
+  Scene s = base_;
+  const Scene& l = lanes_[0].scene;
+  s.nf = l.nf;
+  s.controller = l.controller;
+  s.initial = l.initial;
+  return s;
+}
+
+void SceneEditor::restart(Scene base, bool reframe) {
+  restart_ = Restart{std::move(base), reframe};
 }
 
 void SceneEditor::reset() {

@@ -145,7 +145,7 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       const LaneView& l = app.lane(0);
       const Vec2 w = e.target == "goal" ? Vec2(l.scene.nf.z_goal.head<2>())
                                         : Vec2(l.snap.current.x.p1, l.snap.current.x.p2);
-      const Vec2 px = l.view.world_to_pixel(l.rect, w) / fb_scale;
+      const Vec2 px = app.lane_pixel(0, w) / fb_scale;
       std::printf("gui: %s at window pixel %.0f %.0f\n", e.target.c_str(), px[0], px[1]);
       std::fflush(stdout);
     } else if (e.command == "wait" && frame == e.frame) {
@@ -185,8 +185,7 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       const long i = frame - e.frame;
       const double a = e.frames > 1 ? std::clamp((i - 1.0) / (e.frames - 1), 0.0, 1.0) : 1.0;
       const Vec2 w = e.from + a * (e.to - e.from);
-      const LaneView& l = app.lane(0);
-      const Vec2 px = l.view.world_to_pixel(l.rect, w) / fb_scale;
+      const Vec2 px = app.lane_pixel(0, w) / fb_scale;
       io.MousePos = {static_cast<float>(px[0]), static_cast<float>(px[1])};
       io.MouseDown[0] = i >= 1 && i <= e.frames;
       io.KeyShift = e.shift;

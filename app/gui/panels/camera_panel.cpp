@@ -1,6 +1,5 @@
-// The camera panel (a back-end with a Camera: the vision plugin, docs/vision.md): the camera's
-// latest frame as a texture with each detected marker's outline, id and the y it gives, and
-// LOST when the frame is not valid (the controller then gives the safe command).
+// The camera section (a back-end with a Camera: the vision plugin, docs/vision.md), and the
+// camera's image (camera_image.hpp; LOST: the controller gives the safe command).
 #include <GL/gl.h>
 #include <GL/glext.h>
 #include <imgui.h>
@@ -9,18 +8,19 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "../gui_app.hpp"
+#include "camera_image.hpp"
+#include "panel.hpp"
 #include "panservo/core/capabilities.hpp"
 
 namespace panservo::gui {
 
 // The latest frame and its grey texture (swizzled so that red gives grey).
-struct CameraPanelState {
+struct CameraImage::State {
   CameraFrame frame;
   bool have = false;
   GLuint tex = 0;
   std::uint64_t uploaded = ~std::uint64_t{0};  // the frame index in the texture
-  ~CameraPanelState() {
+  ~State() {
     if (tex) glDeleteTextures(1, &tex);
   }
   void upload() {
@@ -46,24 +46,43 @@ struct CameraPanelState {
   }
 };
 
-// The camera's image sits beside the image line (image_panel); this section of the controls
-// opens it larger in a window of its own (movable, resizable, at first over the task view).
-void GuiApp::camera_panel() {
-  if (!camera_) return;
-  if (ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen))
-    ImGui::Checkbox("large camera window", &camera_window_);
-  if (!camera_window_) return;
-  const ImVec2 size(500, 430);
-  ImGui::SetNextWindowPos({cols_.left + 20, ImGui::GetFrameHeight() + 20}, ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(size, ImGuiCond_FirstUseEver);
-  if (ImGui::Begin("Camera", &camera_window_, ImGuiWindowFlags_NoSavedSettings)) camera_contents();
-  ImGui::End();
-}
+CameraImage::CameraImage() : st_(std::make_unique<State>()) {}
+CameraImage::~CameraImage() = default;
 
-void GuiApp::camera_contents() {
-  if (!camera_state_) camera_state_ = std::make_shared<CameraPanelState>();
-  CameraPanelState& st = *camera_state_;
-  st.have = camera_->latest_frame(st.frame) || st.have;  // any thread (capabilities.hpp)
+namespace {
+
+// The camera's image sits beside the image line (views_panel.cpp); this section of the
+// controls opens it larger in a window of its own (movable, resizable, at first over the task
+// view).
+class CameraPanel : public Panel {
+ public:
+  void draw(PanelContext& c) override {
+    if (ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen))
+      ImGui::Checkbox("large camera window", &window_);
+    if (!window_) return;
+    const ImVec2 size(500, 430);
+    ImGui::SetNextWindowPos({c.cols.left + 20, ImGui::GetFrameHeight() + 20},
+                            ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(size, ImGuiCond_FirstUseEver);
+    if (ImGui::Begin("Camera", &window_, ImGuiWindowFlags_NoSavedSettings))
+      image_.draw(*c.now.caps.camera);
+    ImGui::End();
+  }
+
+ private:
+  bool window_ = false;
+  CameraImage image_;
+};
+
+PANSERVO_PANEL(
+    CameraPanel, "camera", Slot::section, 30,
+    [](const Capabilities& k) { return k.camera != nullptr; }, false);
+
+}  // namespace
+
+void CameraImage::draw(Camera& camera) {
+  State& st = *st_;
+  st.have = camera.latest_frame(st.frame) || st.have;  // any thread (capabilities.hpp)
   const CameraFrame& f = st.frame;
   if (!st.have) {
     ImGui::TextDisabled("no frame yet");

@@ -1,4 +1,5 @@
 // The Controls window: transport, gains, NF, compared lanes, robot, prediction, readouts.
+#include <GLFW/glfw3.h>  // key codes (Dear ImGui 1.86 indexes KeysDown by them)
 #include <imgui.h>
 
 #include <algorithm>
@@ -6,44 +7,77 @@
 #include <string>
 #include <string_view>
 
-#include "../gui_app.hpp"
 #include "../scene_editor.hpp"
+#include "panel.hpp"
 #include "panservo/scene/keys.hpp"
 #include "widgets.hpp"
 
 namespace panservo::gui {
 
-void GuiApp::controls_panel() {
+namespace {
+
+class ControlsPanel : public Panel {
+ public:
+  void keys(PanelContext& c) override;
+  void draw(PanelContext& c) override;
+
+ private:
+  static void sections(PanelContext& c);
+  static void readouts(PanelContext& c);
+};
+
+PANSERVO_PANEL(ControlsPanel, "controls", Slot::window, 30, nullptr, false);
+
+void ControlsPanel::keys(PanelContext& c) {
+  if (typing_text()) return;
+  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) c.send(ask::TogglePause{});
+  if (ImGui::IsKeyPressed(GLFW_KEY_S, true)) c.send(ask::Step{});
+  if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) c.editor.reset();
+}
+
+// The capabilities' sections (trace, timeline, camera, live link), under one header.
+void ControlsPanel::sections(PanelContext& c) {
+  const bool open = ImGui::CollapsingHeader(c.now.caps.live_link ? "Robot link" : "Trace",
+                                            ImGuiTreeNodeFlags_DefaultOpen);
+  for (const PanelEntry* e : c.sections)
+    if (open || !e->info->under_header) e->panel->draw(c);
+}
+
+void ControlsPanel::draw(PanelContext& c) {
+  const SessionState& now = c.now;
+  Columns& cols = c.cols;
+  Settings& settings = c.settings;
   const ImGuiIO& io = ImGui::GetIO();
   const float top = ImGui::GetFrameHeight();
+  const float status_h = c.status_h;
   ImGui::SetNextWindowPos({0, top}, ImGuiCond_Always);
-  ImGui::SetNextWindowSize({cols_.left, io.DisplaySize.y - top - status_height()},
-                           ImGuiCond_Always);
+  ImGui::SetNextWindowSize({cols.left, io.DisplaySize.y - top - status_h}, ImGuiCond_Always);
   ImGui::SetNextWindowSizeConstraints(
-      {std::min(240.0f, cols_.left), io.DisplaySize.y - top - status_height()},
-      {io.DisplaySize.x * 0.5f, io.DisplaySize.y - top - status_height()});
+      {std::min(240.0f, cols.left), io.DisplaySize.y - top - status_h},
+      {io.DisplaySize.x * 0.5f, io.DisplaySize.y - top - status_h});
   ImGui::Begin("Controls", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
   // A width the user dragged to is remembered; one the window squeezed is not.
-  if (const float w = ImGui::GetWindowWidth(); w != cols_.left && !cols_.squeezed)
-    settings_.left_width = cols_.left = w;
+  if (const float w = ImGui::GetWindowWidth(); w != cols.left && !cols.squeezed)
+    settings.left_width = cols.left = w;
   ImGui::PushItemWidth(-110);
 
   // Transport.
-  if (ImGui::Button(sim_->paused ? "Run (Space)" : "Pause (Space)")) toggle_pause();
+  if (ImGui::Button(now.paused ? "Run (Space)" : "Pause (Space)")) c.send(ask::TogglePause{});
   ImGui::SameLine();
-  if (ImGui::Button("Step (S)")) request_step();
+  if (ImGui::Button("Step (S)")) c.send(ask::Step{});
   ImGui::SameLine();
-  if (ImGui::Button("Reset (R)")) reset();
-  double rtf = settings_.rtf;
-  if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx")) set_param("rtf", rtf);
+  if (ImGui::Button("Reset (R)")) c.editor.reset();
+  double rtf = settings.rtf;
+  if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx"))
+    settings.rtf = std::clamp(rtf, 0.01, 100.0);
 
   // A control's new value through the editor: applied (and traced), or refused once.
   const auto apply = [&](std::string_view key, double v, bool settled = true) {
-    const std::string why = editor_->set(key, v, settled);
+    const std::string why = c.editor.set(key, v, settled);
     if (why.empty()) item_trace().value(key, v);
-    refuse_if(why);
+    c.log.refuse_if(why);
   };
-  Scene& s = lanes_[0].scene;
+  const Scene& s = now.lanes[0].scene;
   if (ImGui::CollapsingHeader("Gains", ImGuiTreeNodeFlags_DefaultOpen))
     for (const Param<SceneConfig>& p : core_params()) {
       if (!p.info.live() || p.info.group() != "controller") continue;
@@ -63,27 +97,29 @@ void GuiApp::controls_panel() {
     const Vec3 z = s.nf.z_goal;
     double goal[3] = {z[0], z[1], z[2]};
     if (ImGui::DragScalarN("goal p1 p2 alpha", ImGuiDataType_Double, goal, 3, 0.005f))
-      refuse_if(editor_->set_goal({goal[0], goal[1], goal[2]}, false));
+      c.log.refuse_if(c.editor.set_goal({goal[0], goal[1], goal[2]}, false));
     settled |= ImGui::IsItemDeactivatedAfterEdit();
-    if (settled) editor_->settle_nf();
+    if (settled) c.editor.settle_nf();
   }
-  if (lanes() > 1 &&
+  if (now.lane_count() > 1 &&
       ImGui::CollapsingHeader("Compared configurations", ImGuiTreeNodeFlags_DefaultOpen)) {
-    for (int i = 1; i < lanes(); ++i) {
+    for (int i = 1; i < now.lane_count(); ++i) {
       ImGui::PushID(i);
-      ImGui::Text("%d: %s", i + 1, lanes_[i].label.c_str());
-      Scene& li = lanes_[i].scene;
+      ImGui::Text("%d: %s", i + 1, now.lanes[i].label.c_str());
+      const Scene& li = now.lanes[i].scene;
       const ParamInfo& po = param_info(keys::kOrientation);
       const ParamInfo& pk = param_info(keys::kNfKind);
       double o = *get_param(li, po.key), k = *get_param(li, pk.key);
-      if (combo("orientation", po, &o, po.labels())) refuse_if(editor_->set_lane(i, po.key, o));
+      if (combo("orientation", po, &o, po.labels()))
+        c.log.refuse_if(c.editor.set_lane(i, po.key, o));
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip(po).c_str());
-      if (combo("NF", pk, &k, pk.labels())) refuse_if(editor_->set_lane(i, pk.key, k));
+      if (combo("NF", pk, &k, pk.labels())) c.log.refuse_if(c.editor.set_lane(i, pk.key, k));
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip(pk).c_str());
       ImGui::PopID();
     }
   }
-  const LaneState& st = lanes_[0].state;
+  const LaneState& st = now.lanes[0].state;
+  const bool simulated = !now.caps.live_link && !now.caps.timeline;
   if (ImGui::CollapsingHeader("Robot and terrain", ImGuiTreeNodeFlags_DefaultOpen)) {
     // The back-end's live parameters (their descriptions were read when the lanes were made).
     for (auto [p, value] : st.params) {
@@ -94,26 +130,27 @@ void GuiApp::controls_panel() {
     // only: a robot or a recording has no seed).
     // Shown and edited whole (64 bits: a sweep's run seeds are up to 2^52), within the table's
     // range.
-    std::uint64_t seed = base_.sim.seed;
+    std::uint64_t seed = now.base.sim.seed;
     const std::uint64_t step = 1;
-    if (!link_ && !timeline_)
+    if (simulated)
       ImGui::InputScalar("seed (restarts)", ImGuiDataType_U64, &seed, &step, nullptr, "%llu");
-    if (!link_ && !timeline_ && ImGui::IsItemDeactivatedAfterEdit() &&
+    if (simulated && ImGui::IsItemDeactivatedAfterEdit() &&
         param_info(keys::kSimSeed).range.contains(static_cast<double>(seed))) {
-      sync_base();
-      base_.sim.seed = seed;
-      rebuild_sim();
+      Scene b = c.editor.edited_base();
+      b.sim.seed = seed;
+      c.editor.restart(std::move(b), false);
     }
   }
   if (ImGui::CollapsingHeader("Prediction", ImGuiTreeNodeFlags_DefaultOpen)) {
-    if (ImGui::Checkbox("show", &settings_.ghost)) ghost_dirty_ = true;
+    if (ImGui::Checkbox("show", &settings.ghost)) c.send(ask::Predict{});
     ImGui::SameLine();
-    if (ImGui::Checkbox("from now", &settings_.ghost_from_now)) ghost_dirty_ = true;
-    if (slider("horizon [s]", &settings_.ghost_horizon, 1, 60, false, "%.0f")) ghost_dirty_ = true;
-    if (settings_.ghost)
-      for (int i = 0; i < lanes(); ++i) {
-        const Prediction& g = lanes_[i].ghost;
-        const std::string who = lanes() > 1 ? std::to_string(i + 1) + ": " : "";
+    if (ImGui::Checkbox("from now", &settings.ghost_from_now)) c.send(ask::Predict{});
+    if (slider("horizon [s]", &settings.ghost_horizon, 1, 60, false, "%.0f"))
+      c.send(ask::Predict{});
+    if (settings.ghost)
+      for (int i = 0; i < now.lane_count(); ++i) {
+        const Prediction& g = now.lanes[i].ghost;
+        const std::string who = now.lane_count() > 1 ? std::to_string(i + 1) + ": " : "";
         if (g.samples.empty())
           ImGui::TextDisabled("%spredicting ...", who.c_str());
         else
@@ -129,29 +166,30 @@ void GuiApp::controls_panel() {
           ImGui::PopStyleColor();
         }
       }
-    ImGui::Checkbox("field arrows", &settings_.field_arrows);
+    ImGui::Checkbox("field arrows", &settings.field_arrows);
     ImGui::SameLine();
-    ImGui::Checkbox("slice at camera alpha", &settings_.slice_camera);
+    ImGui::Checkbox("slice at camera alpha", &settings.slice_camera);
   }
   ImGui::PopItemWidth();
-  capability_panels_ui();
-  readouts();
+  sections(c);
+  readouts(c);
   ImGui::End();
 }
 
-void GuiApp::readouts() {
+void ControlsPanel::readouts(PanelContext& c) {
   if (!ImGui::CollapsingHeader("Readouts", ImGuiTreeNodeFlags_DefaultOpen)) return;
-  const LaneState& st = lanes_[0].state;
-  const Sample& c = st.current;
-  const ControllerOutput& o = c.out;
+  const SessionState& now = c.now;
+  const LaneState& st = now.lanes[0].state;
+  const Sample& cur = st.current;
+  const ControllerOutput& o = cur.out;
   const bool ok = o.status == Status::ok;
   if (ImGui::BeginTable("readouts", 2, ImGuiTableFlags_SizingStretchProp)) {
     const auto row = readout_row;
-    row("sim time", "%.2f s", c.t);
-    if (!opts_.deterministic && !opts_.lockstep) {
-      row("real-time factor", "%.2fx", sim_->measured_rtf.load());
+    row("sim time", "%.2f s", cur.t);
+    if (!now.deterministic && !now.lockstep) {
+      row("real-time factor", "%.2fx", now.measured_rtf);
       row("frame rate", "%.0f fps", ImGui::GetIO().Framerate);
-      row("frame time", "%.1f ms median", frame_time_median(false));
+      row("frame time", "%.1f ms median", now.frame_ms);
     }
     if (ok) {
       row("phi", "%.4f", o.phi);
@@ -162,12 +200,12 @@ void GuiApp::readouts() {
     row("v1", "%.3f m/s^2", o.cmd.v1);
     row("v3", "%.3f rad/s^2", o.cmd.v3);
     row("u2", "%.3f rad/s", o.cmd.u2);
-    row("Upsilon2", "%.1f", editor_->upsilon2());
+    row("Upsilon2", "%.1f", now.upsilon2);
     ImGui::EndTable();
   }
   if (ok)
     ImGui::TextColored({0.3f, 0.8f, 0.3f, 1}, "landmark visible");
-  else if (waiting_for_first_frame(0))
+  else if (now.waiting_for_first_frame(0))
     ImGui::TextColored({1, 0.7f, 0.2f, 1}, "waiting for the first frame");
   else
     ImGui::TextColored({1, 0.35f, 0.3f, 1}, "LANDMARK LOST (%s): safe command",
@@ -198,5 +236,7 @@ void GuiApp::readouts() {
   }
   // PAUSED, refusals and errors are in the status bar (status_panel.cpp), always in sight.
 }
+
+}  // namespace
 
 }  // namespace panservo::gui

@@ -3,37 +3,40 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
-#include "../gui_app.hpp"
-#include "panservo/core/capabilities.hpp"
+#include "panel.hpp"
 #include "widgets.hpp"
 
 namespace panservo::gui {
 
-std::string GuiApp::robot_summary() const {
-  if (!link_) return "";
-  const LinkStats st = link_->stats();
-  return std::string(" | ") + to_string(st.side) + " in control | link " +
-         (st.link_up ? "up" : "lost") + (st.link_up ? "" : " | no robot drawn");
-}
+namespace {
 
-void GuiApp::estop(bool engage) {
-  if (link_) link_->request_estop(engage);  // any thread (capabilities.hpp)
-  estopped_ = engage;
-  if (engage) sim_->paused = false;  // the link keeps running; the robot brakes
-}
+class LinkPanel : public Panel {
+ public:
+  void keys(PanelContext& c) override {
+    if (ImGui::IsKeyPressed(GLFW_KEY_E, false) && !typing_text()) estop(c, !estopped_);
+  }
+  void draw(PanelContext& c) override;
+  std::string summary() const override { return estopped_ ? " | e-stop engaged" : ""; }
 
-void GuiApp::push_gains_to_robot() {
-  if (link_ && !link_->push_params(lanes_[0].scene.controller))
-    refuse("Gains not sent to the robot: each must be finite and positive.");
-}
+ private:
+  void estop(PanelContext& c, bool engage) {
+    c.now.caps.live_link->request_estop(engage);  // any thread (capabilities.hpp)
+    estopped_ = engage;
+    if (engage) c.send(ask::Pause{false});  // the link keeps running; the robot brakes
+  }
+  bool estopped_ = false;
+};
 
-void GuiApp::link_panel() {
-  if (ImGui::IsKeyPressed(GLFW_KEY_E, false) && !typing_text()) estop(!estopped_);
-  if (!panels_open_) return;
-  const LinkStats st = link_->stats();
+PANSERVO_PANEL(
+    LinkPanel, "live link", Slot::section, 40,
+    [](const Capabilities& k) { return k.live_link != nullptr; }, true);
+
+void LinkPanel::draw(PanelContext& c) {
+  const LinkStats& st = c.now.link;
   ImGui::PushStyleColor(ImGuiCol_Button,
                         estopped_ ? ImVec4(0.2f, 0.5f, 0.2f, 1) : ImVec4(0.75f, 0.1f, 0.1f, 1));
-  if (ImGui::Button(estopped_ ? "Release e-stop (E)" : "E-STOP (E)", {-1, 36})) estop(!estopped_);
+  if (ImGui::Button(estopped_ ? "Release e-stop (E)" : "E-STOP (E)", {-1, 36}))
+    estop(c, !estopped_);
   ImGui::PopStyleColor();
   ImGui::Text("%s in control", st.side == ControlSide::robot ? "ROBOT (onboard)" : "host");
   if (st.link_up)
@@ -77,5 +80,7 @@ void GuiApp::link_panel() {
         "No robot is drawn while there is no link; the port is tried again in "
         "the background.");
 }
+
+}  // namespace
 
 }  // namespace panservo::gui

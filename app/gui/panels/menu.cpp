@@ -6,12 +6,10 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
-#include "../gui_app.hpp"
-#include "../sweep_ui.hpp"
+#include "panel.hpp"
 #include "panservo/scene/locate.hpp"
 #include "widgets.hpp"
 
@@ -37,23 +35,33 @@ std::string default_save_path(const std::string& scene_path) {
   return scene_path;
 }
 
-}  // namespace
+class MenuPanel : public Panel {
+ public:
+  void keys(PanelContext& c) override;
+  void draw(PanelContext& c) override;
+  void overlay(PanelContext& c) override;  // the Open and Save popups
 
-bool GuiApp::save_scene(const std::string& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << "# Saved by panservo gui (docs/scenes.md)\n" << write_scene(lanes_[0].scene);
-  out.close();
-  if (!out) {
-    refuse("Could not write " + path);
-    return false;
+ private:
+  std::string open_path_, save_path_;
+  bool open_popup_ = false, save_popup_ = false;
+};
+
+PANSERVO_PANEL(MenuPanel, "menu", Slot::window, 10, nullptr, false);
+
+void MenuPanel::keys(PanelContext& c) {
+  if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) c.send(ask::Screenshot{});
+  const bool ctrl = ImGui::GetIO().KeyCtrl;
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) open_popup_ = true;
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
+    save_path_ = default_save_path(c.now.scene_path);
+    save_popup_ = true;
   }
-  opts_.scene_path = path;
-  settings_.add_recent(path);
-  notify(Level::done, "saved " + path);
-  return true;
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) c.send(ask::Quit{});
 }
 
-void GuiApp::menu_bar() {
+void MenuPanel::draw(PanelContext& c) {
+  const SessionState& now = c.now;
+  Settings& settings = c.settings;
   if (!ImGui::BeginMainMenuBar()) return;
   const bool file = ImGui::BeginMenu("File");
   item_trace().item("menu", "File");
@@ -64,50 +72,50 @@ void GuiApp::menu_bar() {
     if (bundled) {
       for (const std::string& b : bundled_list()) {
         const std::string name = std::filesystem::path(b).stem().string();
-        if (ImGui::MenuItem(name.c_str())) open_scene(b);
+        if (ImGui::MenuItem(name.c_str())) c.send(ask::Open{b});
         item_trace().item("scene", name);
       }
       ImGui::EndMenu();
     }
-    if (ImGui::BeginMenu("Open recent", !settings_.recent.empty())) {
-      for (const std::string& r : std::vector<std::string>(settings_.recent))
-        if (ImGui::MenuItem(r.c_str())) open_scene(r);
+    if (ImGui::BeginMenu("Open recent", !settings.recent.empty())) {
+      for (const std::string& r : std::vector<std::string>(settings.recent))
+        if (ImGui::MenuItem(r.c_str())) c.send(ask::Open{r});
       ImGui::EndMenu();
     }
     if (ImGui::MenuItem("Save scene as...", "Ctrl+S")) {
-      save_path_ = default_save_path(opts_.scene_path);
+      save_path_ = default_save_path(now.scene_path);
       save_popup_ = true;
     }
     ImGui::Separator();
-    if (ImGui::MenuItem("Screenshot", "F12")) screenshot_ = true;
-    if (ImGui::MenuItem("Record video frames", nullptr, recording_)) set_recording(!recording_);
-    if (ImGui::MenuItem("Record the trace (CSV)", nullptr, trace_recording_))
-      record_trace(!trace_recording_);
+    if (ImGui::MenuItem("Screenshot", "F12")) c.send(ask::Screenshot{});
+    if (ImGui::MenuItem("Record video frames", nullptr, now.recording))
+      c.send(ask::RecordVideo{!now.recording});
+    if (ImGui::MenuItem("Record the trace (CSV)", nullptr, now.trace_recording))
+      c.send(ask::RecordTrace{!now.trace_recording});
     ImGui::Separator();
-    if (ImGui::MenuItem("Quit", "Ctrl+Q")) quit_ = true;
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) c.send(ask::Quit{});
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {
-    ImGui::MenuItem("Reference field arrows", nullptr, &settings_.field_arrows);
-    ImGui::MenuItem("Slice at the camera's alpha", nullptr, &settings_.slice_camera);
-    if (ImGui::MenuItem("Predicted trajectory", nullptr, &settings_.ghost)) ghost_dirty_ = true;
-    if (ImGui::MenuItem("Predict from now", nullptr, &settings_.ghost_from_now))
-      ghost_dirty_ = true;
-    if (ImGui::MenuItem("Basin overlay", "B", sweep_ui_->basin_on)) set_basin(!sweep_ui_->basin_on);
-    if (ImGui::MenuItem("Sweep panel", nullptr, sweep_ui_->open))
-      show_sweep_panel(!sweep_ui_->open);
+    ImGui::MenuItem("Reference field arrows", nullptr, &settings.field_arrows);
+    ImGui::MenuItem("Slice at the camera's alpha", nullptr, &settings.slice_camera);
+    if (ImGui::MenuItem("Predicted trajectory", nullptr, &settings.ghost)) c.send(ask::Predict{});
+    if (ImGui::MenuItem("Predict from now", nullptr, &settings.ghost_from_now))
+      c.send(ask::Predict{});
+    if (ImGui::MenuItem("Basin overlay", "B", now.basin_on)) c.send(ask::Basin{!now.basin_on});
+    if (ImGui::MenuItem("Sweep panel", nullptr, now.sweep_open))
+      c.send(ask::SweepPanel{!now.sweep_open});
     if (ImGui::BeginMenu("Plots")) {
-      if (ImGui::MenuItem("Freeze the time window", "Z", !plots_follow_))
-        plots_freeze(plots_follow_);
-      if (ImGui::MenuItem("Export the window's samples (CSV)", "Ctrl+D")) export_plots_csv();
-      if (ImGui::MenuItem("Export the plots (PNG)", "Ctrl+P")) plots_png_ = true;
+      if (ImGui::MenuItem("Freeze the time window", "Z", !now.plots_follow))
+        c.send(ask::FreezePlots{now.plots_follow});
+      if (ImGui::MenuItem("Export the window's samples (CSV)", "Ctrl+D")) c.send(ask::PlotsCsv{});
+      if (ImGui::MenuItem("Export the plots (PNG)", "Ctrl+P")) c.send(ask::PlotsPng{});
       ImGui::EndMenu();
     }
-    if (ImGui::MenuItem("Reset task view", "F"))
-      for (LaneView& l : lanes_) l.view_set = false;
+    if (ImGui::MenuItem("Reset task view", "F")) c.send(ask::ResetViews{});
     ImGui::Separator();
-    if (ImGui::MenuItem("Comparison mode (Fig. 2)", nullptr, settings_.compare))
-      set_compare(!settings_.compare);
+    if (ImGui::MenuItem("Comparison mode (Fig. 2)", nullptr, settings.compare))
+      c.send(ask::Compare{!settings.compare});
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
@@ -124,16 +132,10 @@ void GuiApp::menu_bar() {
     ImGui::EndMenu();
   }
   ImGui::EndMainMenuBar();
-  const bool ctrl = ImGui::GetIO().KeyCtrl;
-  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) open_popup_ = true;
-  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
-    save_path_ = default_save_path(opts_.scene_path);
-    save_popup_ = true;
-  }
-  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_ = true;
 }
 
-void GuiApp::file_popups() {
+void MenuPanel::overlay(PanelContext& c) {
+  const Settings& settings = c.settings;
   if (open_popup_) ImGui::OpenPopup("Open scene");
   if (save_popup_) ImGui::OpenPopup("Save scene");
   open_popup_ = save_popup_ = false;
@@ -144,14 +146,14 @@ void GuiApp::file_popups() {
     const bool enter =
         ImGui::InputText("file", &open_path_,
                          ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
-    if (!settings_.recent.empty()) ImGui::TextDisabled("recent");
-    for (const std::string& r : settings_.recent)
+    if (!settings.recent.empty()) ImGui::TextDisabled("recent");
+    for (const std::string& r : settings.recent)
       if (ImGui::Selectable(r.c_str())) open_path_ = r;
     if (!bundled_list().empty()) ImGui::TextDisabled("bundled");
     for (const std::string& b : bundled_list())
       if (ImGui::Selectable(std::filesystem::path(b).stem().string().c_str())) open_path_ = b;
     if (ImGui::Button("Open") || enter) {
-      open_scene(open_path_);
+      c.send(ask::Open{open_path_});
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
@@ -165,7 +167,7 @@ void GuiApp::file_popups() {
         ImGui::InputText("file", &save_path_,
                          ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
     if (ImGui::Button("Save") || enter) {
-      save_scene(save_path_);
+      c.send(ask::Save{save_path_});
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
@@ -173,5 +175,7 @@ void GuiApp::file_popups() {
     ImGui::EndPopup();
   }
 }
+
+}  // namespace
 
 }  // namespace panservo::gui

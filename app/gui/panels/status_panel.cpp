@@ -8,15 +8,13 @@
 #include <cstdio>
 #include <string>
 
-#include "../gui_app.hpp"
-#include "panservo/core/capabilities.hpp"
+#include "panel.hpp"
 #include "widgets.hpp"
 
 namespace panservo::gui {
 
 namespace {
 
-constexpr double kToastSeconds = 6.0;  // how long a notification stays up
 constexpr int kToastsShown = 4;
 
 ImVec4 level_colour(Level l) {
@@ -32,43 +30,27 @@ ImVec4 level_colour(Level l) {
   }
 }
 
-const char* level_name(Level l) {
-  return l == Level::error     ? "error"
-         : l == Level::warning ? "warning"
-         : l == Level::done    ? "done"
-                               : "info";
-}
-
-}  // namespace
-
-void GuiApp::notify(Level level, const std::string& text) {
-  const double wall = ImGui::GetCurrentContext() ? ImGui::GetTime() : 0.0;
-  // The same message again while the last one is still shown: one line with a count.
-  if (!log_.empty() && log_.back().level == level && log_.back().text == text &&
-      wall - log_.back().wall < kToastSeconds) {
-    ++log_.back().count;
-    log_.back().wall = wall;
-    return;
+class StatusPanel : public Panel {
+ public:
+  void keys(PanelContext&) override {
+    if (!typing_text() && ImGui::IsKeyPressed(GLFW_KEY_L, false)) log_open_ = !log_open_;
   }
-  LogLine line;
-  line.wall = wall;
-  line.sim_t = lanes_.empty() ? 0.0 : lanes_[0].state.current.t;
-  line.level = level;
-  line.text = text;
-  // Also on standard output, where scripted runs and tests read it.
-  std::printf("gui: %s: %s\n", level_name(level), text.c_str());
-  std::fflush(stdout);
-  log_.push_back(std::move(line));
-}
+  void draw(PanelContext& c) override;     // the status bar
+  void overlay(PanelContext& c) override;  // the Log window and the notifications
 
-float GuiApp::status_height() const {
-  return ImGui::GetFrameHeight() + 4;
-}
+ private:
+  void log_window(PanelContext& c);
+  static void notifications(PanelContext& c);
+  bool log_open_ = false;
+};
 
-void GuiApp::status_bar() {
+PANSERVO_PANEL(StatusPanel, "status", Slot::window, 20, nullptr, false);
+
+void StatusPanel::draw(PanelContext& c) {
   const ImGuiIO& io = ImGui::GetIO();
-  if (!typing_text() && ImGui::IsKeyPressed(GLFW_KEY_L, false)) log_open_ = !log_open_;
-  const float h = status_height();
+  const SessionState& now = c.now;
+  const LaneState& st = now.lanes[0].state;
+  const float h = c.status_h;
   ImGui::SetNextWindowPos({0, io.DisplaySize.y - h}, ImGuiCond_Always);
   ImGui::SetNextWindowSize({io.DisplaySize.x, h}, ImGuiCond_Always);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, {8, 2});
@@ -78,59 +60,64 @@ void GuiApp::status_bar() {
                    ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
                    ImGuiWindowFlags_NoBringToFrontOnFocus);
   ImGui::AlignTextToFramePadding();
-  const Sample& c = lanes_[0].state.current;
-  const bool no_robot = link_ && !link_stats_.link_up;
-  if (sim_->paused)
+  const Sample& cur = st.current;
+  if (now.paused)
     ImGui::TextColored({0.95f, 0.85f, 0.3f, 1}, "PAUSED");
-  else if (lanes_[0].state.ended)
+  else if (st.ended)
     ImGui::TextColored({0.95f, 0.85f, 0.3f, 1}, "ENDED");
   else
     ImGui::TextColored({0.4f, 0.85f, 0.4f, 1}, "RUNNING");
   ImGui::SameLine();
-  ImGui::Text("t = %.2f s", c.t);
+  ImGui::Text("t = %.2f s", cur.t);
   ImGui::SameLine();
-  if (no_robot)
+  if (now.no_robot())
     ImGui::TextColored(level_colour(Level::error), "NO ROBOT: link %s",
-                       link_stats_.port_open ? "silent" : "port not open, retrying");
-  else if (c.out.status == Status::ok)
+                       now.link.port_open ? "silent" : "port not open, retrying");
+  else if (cur.out.status == Status::ok)
     ImGui::TextColored({0.4f, 0.85f, 0.4f, 1}, "landmark visible");
-  else if (waiting_for_first_frame(0))
+  else if (now.waiting_for_first_frame(0))
     ImGui::TextColored(level_colour(Level::warning), "waiting for the first frame");
   else
-    ImGui::TextColored(level_colour(Level::error), "LANDMARK LOST (%s)", to_string(c.out.status));
-  if (!lanes_[0].state.saturated.empty()) {
+    ImGui::TextColored(level_colour(Level::error), "LANDMARK LOST (%s)", to_string(cur.out.status));
+  if (!st.saturated.empty()) {
     ImGui::SameLine();
-    ImGui::TextColored(level_colour(Level::warning), "saturates: %s",
-                       lanes_[0].state.saturated.c_str());
+    ImGui::TextColored(level_colour(Level::warning), "saturates: %s", st.saturated.c_str());
   }
   ImGui::SameLine();
   if (ImGui::SmallButton(log_open_ ? "hide log (L)" : "log (L)")) log_open_ = !log_open_;
   item_trace().item("button", "log");
-  if (!message_.empty()) {
+  if (const std::string message = c.log.message(); !message.empty()) {
     ImGui::SameLine();
-    if (ImGui::SmallButton("x")) message_.clear();
+    if (ImGui::SmallButton("x")) c.log.dismiss();
     ImGui::SameLine();
     // One line: the first of the message; the whole of it is in the log and its tooltip.
-    const std::string first = message_.substr(0, message_.find('\n'));
+    const std::string first = message.substr(0, message.find('\n'));
     ImGui::TextColored(level_colour(Level::error), "%s", first.c_str());
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", message_.c_str());
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", message.c_str());
   }
   ImGui::End();
   ImGui::PopStyleVar(2);
 }
 
-void GuiApp::notifications() {
+void StatusPanel::overlay(PanelContext& c) {
+  log_window(c);
+  notifications(c);
+}
+
+void StatusPanel::notifications(PanelContext& c) {
   // The newest warnings and errors of the last seconds, stacked up from the bottom right of the
   // task views (their titles and legends are at the top).
   const double now = ImGui::GetTime();
   int shown = 0;
   const ImGuiIO& io = ImGui::GetIO();
-  const float right = io.DisplaySize.x - cols_.right - 12;
-  float y = io.DisplaySize.y - status_height() - 40;
+  const Columns& cols = c.cols;
+  const float right = io.DisplaySize.x - cols.right - 12;
+  float y = io.DisplaySize.y - c.status_h - 40;
   // Within the task views' column, whatever the window's width.
-  const float wide = std::clamp(io.DisplaySize.x - cols_.left - cols_.right - 24, 120.0f, 420.0f);
-  for (auto it = log_.rbegin(); it != log_.rend() && shown < kToastsShown; ++it) {
-    if (now - it->wall > kToastSeconds) break;
+  const float wide = std::clamp(io.DisplaySize.x - cols.left - cols.right - 24, 120.0f, 420.0f);
+  const std::vector<LogLine>& log = c.log.lines();
+  for (auto it = log.rbegin(); it != log.rend() && shown < kToastsShown; ++it) {
+    if (now - it->wall > MessageLog::kShownSeconds) break;
     if (it->level == Level::info) continue;
     const std::string id = "##toast" + std::to_string(shown);
     ImGui::SetNextWindowPos({right, y}, ImGuiCond_Always, {1, 1});
@@ -153,10 +140,11 @@ void GuiApp::notifications() {
   }
 }
 
-void GuiApp::log_window() {
+void StatusPanel::log_window(PanelContext& c) {
   if (!log_open_) return;
   const ImGuiIO& io = ImGui::GetIO();
-  ImGui::SetNextWindowPos({cols_.left + 20, io.DisplaySize.y * 0.45f}, ImGuiCond_FirstUseEver);
+  const std::vector<LogLine>& log = c.log.lines();
+  ImGui::SetNextWindowPos({c.cols.left + 20, io.DisplaySize.y * 0.45f}, ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize({620, 260}, ImGuiCond_FirstUseEver);
   if (!ImGui::Begin("Log", &log_open_)) {
     ImGui::End();
@@ -165,25 +153,20 @@ void GuiApp::log_window() {
   item_trace().window("Log");
   if (ImGui::SmallButton("copy all")) {
     std::string all;
-    for (const LogLine& l : log_) all += format_log_line(l) + "\n";
+    for (const LogLine& l : log) all += MessageLog::format(l) + "\n";
     ImGui::SetClipboardText(all.c_str());
   }
   ImGui::SameLine();
-  ImGui::Text("%zu messages this session", log_.size());
+  ImGui::Text("%zu messages this session", log.size());
   ImGui::Separator();
   ImGui::BeginChild("lines");
-  for (const LogLine& l : log_)
-    ImGui::TextColored(level_colour(l.level), "%s", format_log_line(l).c_str());
+  for (const LogLine& l : log)
+    ImGui::TextColored(level_colour(l.level), "%s", MessageLog::format(l).c_str());
   if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY() - 4) ImGui::SetScrollHereY(1.0f);
   ImGui::EndChild();
   ImGui::End();
 }
 
-std::string GuiApp::format_log_line(const LogLine& l) {
-  char head[64];
-  std::snprintf(head, sizeof head, "[%7.2f s, sim %6.2f s] %-7s ", l.wall, l.sim_t,
-                level_name(l.level));
-  return head + l.text + (l.count > 1 ? " (x" + std::to_string(l.count) + ")" : "");
-}
+}  // namespace
 
 }  // namespace panservo::gui

@@ -1,6 +1,6 @@
-// The Sweep panel (a sweep of lane 1's scene over up to two keys on a thread of its own, its
-// heatmap, a click loading a cell into the sliders and its worst run into the views) and the
-// task view's basin overlay (docs/gui.md, "Sweeps and basin maps").
+#include "sweep_panel.hpp"
+
+#include <GLFW/glfw3.h>  // key codes (Dear ImGui 1.86 indexes KeysDown by them)
 #include <imgui.h>
 
 #include <algorithm>
@@ -8,9 +8,7 @@
 #include <cstdio>
 #include <thread>
 
-#include "../gui_app.hpp"
 #include "../scene_editor.hpp"
-#include "../sweep_ui.hpp"
 #include "panservo/app/basin.hpp"
 #include "panservo/core/nav.hpp"
 #include "panservo/core/sensor.hpp"
@@ -153,32 +151,31 @@ ImU32 colour_of(double t) {
 
 }  // namespace
 
-void GuiApp::show_sweep_panel(bool on) {
-  sweep_ui_->open = on;
+PANSERVO_PANEL(SweepPanel, SweepPanel::kName, Slot::window, 50, nullptr, false);
+
+void SweepPanel::keys(PanelContext& c) {
+  if (!typing_text() && ImGui::IsKeyPressed(GLFW_KEY_B, false)) set_basin(c, !u_.basin_on);
 }
 
-bool GuiApp::set_sweep_metric(const std::string& name) {
+bool SweepPanel::set_metric(const std::string& name, MessageLog& log) {
   for (int i = 0; i < kMetricCount; ++i)
     if (std::string(kMetrics[i].name).find(name) != std::string::npos) {
-      sweep_ui_->metric = i;
+      u_.metric = i;
       return true;
     }
-  refuse("No sweep metric " + name);
+  log.refuse("No sweep metric " + name);
   return false;
 }
 
-void GuiApp::cancel_sweep() {
-  sweep_ui_->job.cancel();
-}
-
-bool GuiApp::run_sweep(const std::vector<std::string>& axes, int starts, int seeds, int seed) {
-  SweepUi& u = *sweep_ui_;
+bool SweepPanel::run(PanelContext& c, const std::vector<std::string>& axes, int starts, int seeds,
+                     int seed) {
+  SweepUi& u = u_;
   u.error.clear();
-  const Scene& s = lanes_[0].scene;
+  const Scene& s = c.now.lanes[0].scene;
   if (u.keys.empty()) u.keys = sweep_keys(s);
   if (axes.empty() || axes.size() > 2) {
     u.error = "A sweep of the panel has one or two keys.";
-    refuse(u.error);
+    c.log.refuse(u.error);
     return false;
   }
   std::vector<GridAxis> grid;
@@ -187,7 +184,7 @@ bool GuiApp::run_sweep(const std::vector<std::string>& axes, int starts, int see
     (void)grid_cell_count(grid, 100000);
   } catch (const std::exception& e) {
     u.error = e.what();
-    refuse(u.error);
+    c.log.refuse(u.error);
     return false;
   }
   // The panel's fields show the sweep that runs.
@@ -217,7 +214,7 @@ bool GuiApp::run_sweep(const std::vector<std::string>& axes, int starts, int see
     u.error = std::to_string(runs) +
               " runs are more than the panel runs (200000): use panservo "
               "sweep (docs/sweeps.md).";
-    refuse(u.error);
+    c.log.refuse(u.error);
     return false;
   }
   u.starts = spec.starts;
@@ -230,13 +227,13 @@ bool GuiApp::run_sweep(const std::vector<std::string>& axes, int starts, int see
 }
 
 // A finished sweep: its runs reduced per cell.
-void GuiApp::poll_sweep() {
-  SweepUi& u = *sweep_ui_;
+void SweepPanel::poll_sweep(MessageLog& log) {
+  SweepUi& u = u_;
   std::optional<SweepJob::Result> r = u.job.take();
   if (!r) return;
   if (!r->error.empty()) {
     u.error = r->error;
-    refuse("The sweep did not run: " + r->error);
+    log.refuse("The sweep did not run: " + r->error);
     return;
   }
   u.result = std::move(r);
@@ -278,52 +275,52 @@ void GuiApp::poll_sweep() {
   std::fflush(stdout);
 }
 
-bool GuiApp::sweep_cell_centre(int ix, int iy, float* x, float* y) const {
-  const SweepUi& u = *sweep_ui_;
+bool SweepPanel::cell_centre(int ix, int iy, float* x, float* y) const {
+  const SweepUi& u = u_;
   if (!u.heat_drawn || ix < 0 || iy < 0 || ix >= u.nx || iy >= u.ny) return false;
   *x = u.heat_x + (static_cast<float>(ix) + 0.5f) * u.cell_w;
   *y = u.heat_y + (static_cast<float>(u.ny - 1 - iy) + 0.5f) * u.cell_h;
   return true;
 }
 
-void GuiApp::load_sweep_cell(long cell) {
-  SweepUi& u = *sweep_ui_;
+void SweepPanel::load_cell(PanelContext& c, long cell) {
+  SweepUi& u = u_;
+  const Scene& now = c.now.lanes[0].scene;
   if (!u.result || cell < 0 || cell >= static_cast<long>(u.cells.size())) return;
   const SweepJob::Result& res = *u.result;
-  const SweepCell& c = u.cells[static_cast<std::size_t>(cell)];
+  const SweepCell& sc = u.cells[static_cast<std::size_t>(cell)];
   // The sweep ran on the scene as it was then: its gains first (they may have moved since),
   // then the cell's values, each through the path its slider uses.
   std::vector<std::pair<std::string, double>> values;
   for (const Param<SceneConfig>& p : core_params()) {
     if (!p.info.live() || !p.info.scalar()) continue;
-    const auto was = get_param(res.base, p.info.key), now = get_param(lanes_[0].scene, p.info.key);
-    if (was && now && *was != *now) values.emplace_back(std::string(p.info.key), *was);
+    const auto was = get_param(res.base, p.info.key), is = get_param(now, p.info.key);
+    if (was && is && *was != *is) values.emplace_back(std::string(p.info.key), *was);
   }
-  if (res.base.nf.z_goal != lanes_[0].scene.nf.z_goal)
-    refuse_if(editor_->set_goal(res.base.nf.z_goal, true));
-  values.insert(values.end(), c.values.begin(), c.values.end());
+  if (res.base.nf.z_goal != now.nf.z_goal)
+    c.log.refuse_if(c.editor.set_goal(res.base.nf.z_goal, true));
+  values.insert(values.end(), sc.values.begin(), sc.values.end());
   std::vector<std::pair<std::string, double>> not_live;
   std::string text;
   for (const auto& [key, v] : values) {
     const auto ref = find_param(key);
     if (ref && ref->info().live())
-      set_param(key, v);
+      c.log.refuse_if(c.editor.set(key, v));
     else
       not_live.emplace_back(key, v);
   }
-  for (const auto& [key, v] : c.values)
+  for (const auto& [key, v] : sc.values)
     text += (text.empty() ? "" : ", ") + key + " = " + value_text(key, v);
   u.selected = cell;
   // Its worst run into the views: the simulation restarts from that run's start and seed (a
   // simulation only: a robot or a recording has neither).
-  if (c.worst >= 0 && !link_ && !timeline_) {
-    const RunMetrics& m = res.runs[static_cast<std::size_t>(c.worst)];
-    base_ = lanes_[0].scene;
-    for (const auto& [key, v] : not_live) refuse_if(panservo::set_param(base_, key, v));
-    base_.initial = res.sweep->start(m.start);
-    base_.sim.seed = m.seed;
-    rebuild_sim();
-    for (LaneView& l : lanes_) l.view_set = false;  // framed on the run loaded (its start)
+  if (sc.worst >= 0 && !c.now.caps.live_link && !c.now.caps.timeline) {
+    const RunMetrics& m = res.runs[static_cast<std::size_t>(sc.worst)];
+    Scene base = c.now.lanes[0].scene;
+    for (const auto& [key, v] : not_live) c.log.refuse_if(panservo::set_param(base, key, v));
+    base.initial = res.sweep->start(m.start);
+    base.sim.seed = m.seed;
+    c.editor.restart(std::move(base), true);  // framed on the run loaded (its start)
     text += "; the views: its worst run (start " + std::to_string(m.start) + ", seed " +
             std::to_string(m.seed) + ", final error " + num(m.final_error) + " m)";
   }
@@ -332,12 +329,12 @@ void GuiApp::load_sweep_cell(long cell) {
   std::fflush(stdout);
 }
 
-void GuiApp::sweep_panel() {
-  SweepUi& u = *sweep_ui_;
-  poll_sweep();
+void SweepPanel::draw(PanelContext& c) {
+  SweepUi& u = u_;
+  poll_sweep(c.log);
   u.heat_drawn = false;
   if (!u.open) return;
-  const Scene& s = lanes_[0].scene;
+  const Scene& s = c.now.lanes[0].scene;
   if (u.keys.empty()) {
     u.keys = sweep_keys(s);
     for (int k = 0; k < 2; ++k) {
@@ -350,9 +347,9 @@ void GuiApp::sweep_panel() {
   }
   const ImGuiIO& io = ImGui::GetIO();
   // At first over the plots (the task view stays in sight); it moves and resizes.
-  const float top = ImGui::GetFrameHeight() + cols_.image_h;
-  ImGui::SetNextWindowPos({io.DisplaySize.x - cols_.right, top}, ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize({cols_.right, std::max(300.0f, io.DisplaySize.y - top)},
+  const float top = ImGui::GetFrameHeight() + c.cols.image_h;
+  ImGui::SetNextWindowPos({io.DisplaySize.x - c.cols.right, top}, ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize({c.cols.right, std::max(300.0f, io.DisplaySize.y - top)},
                            ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowBgAlpha(1.0f);
   if (!ImGui::Begin("Sweep", &u.open)) {
@@ -428,10 +425,10 @@ void GuiApp::sweep_panel() {
       std::vector<std::string> axes;
       for (const SweepAxisUi& a : u.axis)
         if (a.key >= 0) axes.push_back(axis_spec(a, u.keys[static_cast<std::size_t>(a.key)]));
-      run_sweep(axes, u.starts, u.seeds, u.seed);
+      run(c, axes, u.starts, u.seeds, u.seed);
     }
   } else {
-    if (ImGui::Button(u.job.cancelling() ? "Cancelling..." : "Cancel")) cancel_sweep();
+    if (ImGui::Button(u.job.cancelling() ? "Cancelling..." : "Cancel")) cancel();
     ImGui::SameLine();
     const double total = static_cast<double>(std::max<std::uint64_t>(1, u.job.total()));
     const std::string over = std::to_string(u.job.done()) + " / " +
@@ -443,10 +440,15 @@ void GuiApp::sweep_panel() {
     ImGui::TextColored({1, 0.45f, 0.35f, 1}, "%s", u.error.c_str());
     ImGui::PopTextWrapPos();
   }
-  if (u.result) sweep_heatmap();
+  if (u.result) heatmap(c);
+  basin_controls(c);
+  ImGui::End();
+}
 
+void SweepPanel::basin_controls(PanelContext& c) {
+  SweepUi& u = u_;
   ImGui::Separator();
-  if (ImGui::Checkbox("basin overlay (B)", &u.basin_on)) set_basin(u.basin_on);
+  if (ImGui::Checkbox("basin overlay (B)", &u.basin_on)) set_basin(c, u.basin_on);
   ImGui::SameLine();
   ImGui::SetNextItemWidth(80);
   if (ImGui::BeginCombo("grid", kBasinGrids[u.basin_grid].name)) {
@@ -470,11 +472,10 @@ void GuiApp::sweep_panel() {
                          u.overlay.stale ? " (stale: the parameters changed)" : "");
     ImGui::PopTextWrapPos();
   }
-  ImGui::End();
 }
 
-void GuiApp::sweep_heatmap() {
-  SweepUi& u = *sweep_ui_;
+void SweepPanel::heatmap(PanelContext& c) {
+  SweepUi& u = u_;
   const SweepJob::Result& res = *u.result;
   const std::vector<GridAxis>& axes = res.spec.axes;
   ImGui::Separator();
@@ -495,8 +496,8 @@ void GuiApp::sweep_heatmap() {
   if (!mt.unit_range) {
     lo = INFINITY;
     hi = -INFINITY;
-    for (const SweepCell& c : u.cells)
-      if (const double v = metric_of(c, u.metric); std::isfinite(v)) {
+    for (const SweepCell& cell : u.cells)
+      if (const double v = metric_of(cell, u.metric); std::isfinite(v)) {
         lo = std::min(lo, v);
         hi = std::max(hi, v);
       }
@@ -589,24 +590,24 @@ void GuiApp::sweep_heatmap() {
   }
 
   if (hover >= 0) {
-    const SweepCell& c = u.cells[static_cast<std::size_t>(hover)];
+    const SweepCell& hc = u.cells[static_cast<std::size_t>(hover)];
     ImGui::BeginTooltip();
-    for (const auto& [key, v] : c.values)
+    for (const auto& [key, v] : hc.values)
       ImGui::Text("%s = %s", key.c_str(), value_text(key, v).c_str());
     ImGui::Separator();
-    ImGui::Text("runs %d (%d distinct), converged %d", c.runs, c.distinct, c.converged);
-    if (c.distinct < c.runs) ImGui::TextDisabled("the seed changes nothing here: runs repeat");
-    if (c.distinct < static_cast<int>(kFewRuns))
+    ImGui::Text("runs %d (%d distinct), converged %d", hc.runs, hc.distinct, hc.converged);
+    if (hc.distinct < hc.runs) ImGui::TextDisabled("the seed changes nothing here: runs repeat");
+    if (hc.distinct < static_cast<int>(kFewRuns))
       ImGui::TextDisabled("marked: fewer than %d distinct runs", static_cast<int>(kFewRuns));
-    ImGui::Text("success_rate %.3f", metric_of(c, 0));
-    ImGui::Text("lost_rate %.3f", metric_of(c, 1));
-    ImGui::Text("settling_median %.3g s", c.settling_median);
-    ImGui::Text("worst final_error %.3g m", c.worst_error);
-    ImGui::Text("mean effort %.3g", c.mean_effort);
+    ImGui::Text("success_rate %.3f", metric_of(hc, 0));
+    ImGui::Text("lost_rate %.3f", metric_of(hc, 1));
+    ImGui::Text("settling_median %.3g s", hc.settling_median);
+    ImGui::Text("worst final_error %.3g m", hc.worst_error);
+    ImGui::Text("mean effort %.3g", hc.mean_effort);
     ImGui::TextDisabled("click: load these values and the worst run");
     ImGui::EndTooltip();
   }
-  if (clicked && hover >= 0) load_sweep_cell(hover);
+  if (clicked && hover >= 0) load_cell(c, hover);
   if (!u.loaded.empty()) {
     ImGui::PushTextWrapPos(0);
     ImGui::TextDisabled("loaded: %s", u.loaded.c_str());
@@ -616,22 +617,21 @@ void GuiApp::sweep_heatmap() {
 
 // ---- The basin overlay ----
 
-void GuiApp::set_basin(bool on) {
-  SweepUi& u = *sweep_ui_;
+void SweepPanel::set_basin(PanelContext& c, bool on) {
+  SweepUi& u = u_;
   u.basin_on = on;
   item_trace().value("basin", on);
   if (on) {
-    u.wanted_sig = basin_signature(lanes_[0].scene);
+    u.wanted_sig = basin_signature(c.now.lanes[0].scene);
     u.wanted_since = -1e9;  // the first map starts at once
   } else {
     u.basin_job.cancel();
   }
 }
 
-void GuiApp::start_basin() {
-  SweepUi& u = *sweep_ui_;
-  const Scene& s = lanes_[0].scene;
-  const LaneView& l = lanes_[0];
+void SweepPanel::start_basin(const LaneView& l) {
+  SweepUi& u = u_;
+  const Scene& s = l.scene;
   // The robot's heading and pan angle now (before its first sample: the start's).
   const BodyState& x = l.snap.trace.empty() ? s.initial : l.state.current.x;
   const BasinGrid& g = kBasinGrids[u.basin_grid];
@@ -673,8 +673,8 @@ void GuiApp::start_basin() {
   u.basin_job.start(s, spec);
 }
 
-void GuiApp::finish_basin(SweepJob::Result r) {
-  SweepUi& u = *sweep_ui_;
+void SweepPanel::finish_basin(SweepJob::Result r) {
+  SweepUi& u = u_;
   if (!r.error.empty()) {
     u.basin_status = "The basin map failed: " + r.error;
     u.have_overlay = true;  // not tried again until the parameters change
@@ -711,11 +711,11 @@ void GuiApp::finish_basin(SweepJob::Result r) {
 
 // Once per frame: a fresh map when the parameters have not moved for half a second (or at
 // once when forced), the running one cancelled when they move again.
-void GuiApp::basin_update(bool force) {
-  SweepUi& u = *sweep_ui_;
+void SweepPanel::basin_update(PanelContext& c, bool force) {
+  SweepUi& u = u_;
   if (auto r = u.basin_job.take()) finish_basin(std::move(*r));
   if (!u.basin_on) return;
-  const std::string sig = basin_signature(lanes_[0].scene);
+  const std::string sig = basin_signature(c.now.lanes[0].scene);
   const double now = ImGui::GetTime();
   if (sig != u.wanted_sig) {
     u.wanted_sig = sig;
@@ -731,26 +731,49 @@ void GuiApp::basin_update(bool force) {
     return;
   }
   if (fresh && !u.recompute) return;
-  if (!force && !u.recompute && (interactive_ || now - u.wanted_since < 0.5)) return;
-  start_basin();
+  if (!force && !u.recompute && (c.now.interactive || now - u.wanted_since < 0.5)) return;
+  start_basin(c.now.lanes[0]);
 }
 
-bool GuiApp::wait_for(const std::string& what, double timeout_s) {
-  SweepUi& u = *sweep_ui_;
+bool SweepPanel::wait_for(PanelContext& c, const std::string& what, double timeout_s) {
+  SweepUi& u = u_;
   bool ok = true;
   if (what == "sweep") {
     ok = u.job.wait(timeout_s);
-    poll_sweep();
+    poll_sweep(c.log);
   } else if (what == "basin" && u.basin_on) {
     // A map for parameters that moved meanwhile is cancelled and started again.
     for (int k = 0; k < 4 && ok; ++k) {
-      basin_update(true);
+      basin_update(c, true);
       if (!u.basin_job.busy()) break;
       ok = u.basin_job.wait(timeout_s);
     }
   }
-  if (!ok) refuse("gave up waiting for the " + what + " after " + num(timeout_s) + " s");
+  if (!ok) c.log.refuse("gave up waiting for the " + what + " after " + num(timeout_s) + " s");
   return ok;
+}
+
+const render::BasinOverlay* SweepPanel::overlay_shown() {
+  const SweepUi& u = u_;
+  if (!u.basin_on) return nullptr;
+  if (u.have_overlay) {
+    shown_ = u.overlay;
+  } else {
+    shown_ = render::BasinOverlay{};
+    shown_.label = u.basin_status.empty() ? "basin: computing" : "basin: " + u.basin_status;
+  }
+  if (u.basin_job.busy()) {  // the next map's progress, in the label
+    shown_.done = u.basin_job.done();
+    shown_.total = u.basin_job.total();
+  }
+  return &shown_;
+}
+
+std::string SweepPanel::summary() const {
+  if (!u_.basin_on || !u_.have_overlay) return {};
+  std::string b = u_.overlay.label;
+  std::replace(b.begin(), b.end(), '\n', ' ');
+  return " | " + b + (u_.overlay.stale ? " (stale)" : "");
 }
 
 }  // namespace panservo::gui

@@ -1,27 +1,29 @@
-// The timeline panel (a back-end with a Timeline, e.g. a replay): scrub the recording.
+// The timeline section (a back-end with a Timeline, e.g. a replay): scrub the recording.
 #include <imgui.h>
 
-#include "../gui_app.hpp"
-#include "panservo/core/capabilities.hpp"
+#include "panel.hpp"
 
 namespace panservo::gui {
 
-void GuiApp::timeline_panel() {
-  if (!panels_open_) return;
-  const double t0 = timeline_->start_time(), t1 = timeline_->end_time();
-  double t = lanes_[0].state.current.t;
-  ImGui::SetNextItemWidth(-1);
-  if (ImGui::SliderScalar("##timeline", ImGuiDataType_Double, &t, &t0, &t1, "t = %.2f s"))
-    scrub_to(t);
-  ImGui::Text("replay of %s", timeline_->source().c_str());
-}
+namespace {
 
-void GuiApp::scrub_to(double t) {
-  if (!timeline_) return;
-  sim_->paused = true;  // scrubbing holds the replay where it was put
-  // The simulation thread runs the controller over the recording up to t and publishes that
-  // instant: the robot, readouts, plots and trajectory all come from it (SimThread, Seek).
-  sim_->send(req::Seek{t});
-}
+class TimelinePanel : public Panel {
+ public:
+  void draw(PanelContext& c) override {
+    const Timeline& tl = *c.now.caps.timeline;
+    const double t0 = tl.start_time(), t1 = tl.end_time();
+    double t = c.now.lanes[0].state.current.t;
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::SliderScalar("##timeline", ImGuiDataType_Double, &t, &t0, &t1, "t = %.2f s"))
+      c.send(ask::Seek{t});
+    ImGui::Text("replay of %s", tl.source().c_str());
+  }
+};
+
+PANSERVO_PANEL(
+    TimelinePanel, "timeline", Slot::section, 20,
+    [](const Capabilities& k) { return k.timeline != nullptr; }, true);
+
+}  // namespace
 
 }  // namespace panservo::gui

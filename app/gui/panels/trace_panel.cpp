@@ -1,35 +1,26 @@
-// The trace panel (every back-end): record lane 1's trace as CSV.
+// The trace section (every back-end): record lane 1's trace as CSV.
 #include <imgui.h>
 
-#include <ctime>
-
-#include "../gui_app.hpp"
+#include "panel.hpp"
 
 namespace panservo::gui {
 
-void GuiApp::record_trace(bool on) {
-  if (on == trace_recording_) return;
-  trace_recording_ = on;
-  if (on) {
-    char name[64];
-    const std::time_t t = std::time(nullptr);
-    std::strftime(name, sizeof name, "panservo-trace-%Y%m%d-%H%M%S.csv", std::localtime(&t));
-    trace_path_ = name;
-  }
-  sim_->send(req::RecordTrace{on ? trace_path_ : std::string(), trace_error_});
-}
+namespace {
 
-void GuiApp::trace_panel() {
-  if (!ImGui::CollapsingHeader(link_ ? "Robot link" : "Trace", ImGuiTreeNodeFlags_DefaultOpen)) {
-    panels_open_ = false;
-    return;
+class TracePanel : public Panel {
+ public:
+  void draw(PanelContext& c) override {
+    const SessionState& now = c.now;
+    if (ImGui::Button(now.trace_recording ? "Stop recording the trace" : "Record the trace"))
+      c.send(ask::RecordTrace{!now.trace_recording});
+    if (now.trace_recording) ImGui::TextWrapped("writing %s", now.trace_path.c_str());
+    if (!now.trace_error.empty())
+      ImGui::TextColored({1, 0.4f, 0.3f, 1}, "%s", now.trace_error.c_str());
   }
-  panels_open_ = true;
-  if (ImGui::Button(trace_recording_ ? "Stop recording the trace" : "Record the trace"))
-    record_trace(!trace_recording_);
-  if (trace_recording_) ImGui::TextWrapped("writing %s", trace_path_.c_str());
-  if (const std::string e = trace_error_->get(); !e.empty())
-    ImGui::TextColored({1, 0.4f, 0.3f, 1}, "%s", e.c_str());
-}
+};
+
+PANSERVO_PANEL(TracePanel, "trace", Slot::section, 10, nullptr, true);
+
+}  // namespace
 
 }  // namespace panservo::gui
