@@ -6,7 +6,7 @@ pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 
 target_sources(panservo PRIVATE cmd_gui.cpp gui_app.cpp prediction.cpp sim_thread.cpp settings.cpp
                                 script.cpp window.cpp scene_editor.cpp message_log.cpp
-                                panels/panel.cpp panels/widgets.cpp panels/controls_panel.cpp panels/menu.cpp
+                                panels/panel.cpp panels/widgets.cpp panels/controls_panel.cpp panels/menu_panel.cpp
                                 panels/views_panel.cpp panels/trace_panel.cpp
                                 panels/timeline_panel.cpp panels/link_panel.cpp
                                 panels/camera_panel.cpp

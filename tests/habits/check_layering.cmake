@@ -4,7 +4,9 @@
 #   - core/ includes anything but Eigen, the standard library (no files, streams to the console,
 #     threads or clocks) and its own headers;
 #   - render/ or a plugin includes an app/ header;
-#   - app/ includes a plugin's private header (one not under an include/ folder).
+#   - app/ includes a plugin's private header (one not under an include/ folder);
+#   - a GUI panel (app/gui/panels/) includes gui_app.hpp or sends the simulation a request
+#     itself (the scene editor does), or a panel file does not register its panel.
 set(errors "")
 
 function(check_files files rule)
@@ -77,10 +79,33 @@ check_files("${core_files}" core_rule)
 check_files("${below_files}" below_app_rule)
 check_files("${app_files}" app_rule)
 
+# Panels are parts (docs/gui.md, "Panels"): each sees its context, not the window.
+function(panel_rule inc out)
+  set(bad "")
+  if(inc MATCHES "gui_app.hpp")
+    set(bad "a panel sees its context (panels/panel.hpp), not GuiApp")
+  endif()
+  set(${out} "${bad}" PARENT_SCOPE)
+endfunction()
+file(GLOB panel_files ${ROOT}/app/gui/panels/*.hpp ${ROOT}/app/gui/panels/*.cpp)
+check_files("${panel_files}" panel_rule)
+foreach(f ${panel_files})
+  file(READ ${f} text)
+  file(RELATIVE_PATH rel ${ROOT} ${f})
+  if(text MATCHES "req::")
+    set(errors "${errors}\n  ${rel}: sends the simulation a request; ask the scene editor")
+  endif()
+  if(f MATCHES "_panel\\.cpp$" AND NOT text MATCHES "PANSERVO_PANEL\\(")
+    set(errors "${errors}\n  ${rel}: a panel file registers its panel (PANSERVO_PANEL)")
+  endif()
+endforeach()
+
 if(errors)
   message(FATAL_ERROR "layering broken:${errors}")
 endif()
 list(LENGTH core_files n1)
 list(LENGTH below_files n2)
 list(LENGTH app_files n3)
-message(STATUS "layering holds: ${n1} core files, ${n2} render/plugin/scene files, ${n3} app files")
+list(LENGTH panel_files n4)
+message(STATUS "layering holds: ${n1} core files, ${n2} render/plugin/scene files, ${n3} app files, "
+               "${n4} panel files")
