@@ -882,6 +882,10 @@ TEST(GuiLayout, EverySizeFromSmallToLargeKeepsEveryPanelInSight) {
     ++seen;
   }
   EXPECT_GE(seen, 3) << r.out;  // 1280x800 (the first size, and the last), 800x600, 1920x1080
+  // No named button (the transport's, the plots') is cut by its window's edge at any size.
+  EXPECT_EQ(r.out.find("gui: clipped"), std::string::npos) << r.out;
+  for (const char* item : {"button:reset", "button:PNG"})
+    EXPECT_NE(r.out.find(std::string("gui: item ") + item), std::string::npos) << item;
   for (const char* size : {"800 600", "1920 1080"})
     EXPECT_NE(r.out.find(std::string("gui: layout ") + size), std::string::npos) << r.out;
   // Each screenshot is the whole window at its size then.

@@ -23,6 +23,7 @@ class ControlsPanel : public Panel {
 
  private:
   static void sections(PanelContext& c);
+  static float label_width(const SessionState& now);
   static void readouts(PanelContext& c);
 };
 
@@ -43,6 +44,21 @@ void ControlsPanel::sections(PanelContext& c) {
     if (open || !e->info->under_header) e->panel->draw(c);
 }
 
+// The labels' column: as wide as the widest label of the controls, at most 55 % of the window
+// (then the longest are cut, and their tooltips name them).
+float ControlsPanel::label_width(const SessionState& now) {
+  float w = 0;
+  const auto fit = [&](std::string_view label) {
+    w = std::max(w, ImGui::CalcTextSize(label.data(), label.data() + label.size(), true).x);
+  };
+  for (const char* l : {"real-time factor", "goal p1 p2 alpha", "seed (restarts)", "horizon [s]"})
+    fit(l);
+  for (const Param<SceneConfig>& p : core_params())
+    if (p.info.live()) fit(p.info.label);
+  for (const auto& entry : now.lanes[0].state.params) fit(entry.first->label);
+  return std::min(w + ImGui::GetStyle().ItemInnerSpacing.x + 4, ImGui::GetWindowWidth() * 0.55f);
+}
+
 void ControlsPanel::draw(PanelContext& c) {
   const SessionState& now = c.now;
   Columns& cols = c.cols;
@@ -59,14 +75,18 @@ void ControlsPanel::draw(PanelContext& c) {
   // A width the user dragged to is remembered; one the window squeezed is not.
   if (const float w = ImGui::GetWindowWidth(); w != cols.left && !cols.squeezed)
     settings.left_width = cols.left = w;
-  ImGui::PushItemWidth(-110);
+  ImGui::PushItemWidth(-label_width(now));
 
   // Transport.
+  // On one line while they fit, else on the next (a narrow window).
   if (ImGui::Button(now.paused ? "Run (Space)" : "Pause (Space)")) c.send(ask::TogglePause{});
-  ImGui::SameLine();
+  item_trace().item("button", "run");
+  same_line_if_fits("Step (S)");
   if (ImGui::Button("Step (S)")) c.send(ask::Step{});
-  ImGui::SameLine();
+  item_trace().item("button", "step");
+  same_line_if_fits("Reset (R)");
   if (ImGui::Button("Reset (R)")) c.editor.reset();
+  item_trace().item("button", "reset");
   double rtf = settings.rtf;
   if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx"))
     settings.rtf = std::clamp(rtf, 0.01, 100.0);
@@ -162,7 +182,7 @@ void ControlsPanel::draw(PanelContext& c) {
                              who.c_str(), 100.0 * g.saturated / static_cast<double>(g.steps));
         if (!g.why.empty()) {
           ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.7f, 0.2f, 1));
-          ImGui::TextWrapped("%spredicted: %s", who.c_str(), g.why.c_str());
+          wrapped_text(who + "predicted: " + g.why);
           ImGui::PopStyleColor();
         }
       }
@@ -185,7 +205,7 @@ void ControlsPanel::readouts(PanelContext& c) {
   const bool ok = o.status == Status::ok;
   if (ImGui::BeginTable("readouts", 2, ImGuiTableFlags_SizingStretchProp)) {
     const auto row = readout_row;
-    row("sim time", "%.2f s", cur.t);
+    row("sim time", "%.2f s", now.drawn_time(0));
     if (!now.deterministic && !now.lockstep) {
       row("real-time factor", "%.2fx", now.measured_rtf);
       row("frame rate", "%.0f fps", ImGui::GetIO().Framerate);

@@ -69,10 +69,10 @@ void LinkPanel::draw(PanelContext& c) {
     }
     ImGui::EndTable();
   }
-  if (!st.event.empty()) ImGui::TextWrapped("last event: %s", st.event.c_str());
+  if (!st.event.empty()) wrapped_text("last event: " + st.event);
   if (!st.error.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.4f, 0.3f, 1));
-    ImGui::TextWrapped("%s", st.error.c_str());  // wrapped: a port error is long
+    wrapped_text(st.error);  // wrapped: a port error is long
     ImGui::PopStyleColor();
   }
   if (!st.link_up)

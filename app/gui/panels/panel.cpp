@@ -27,6 +27,12 @@ std::span<const PanelInfo> panel_registry() {
   return registry();
 }
 
+double SessionState::drawn_time(int lane) const {
+  const LaneView& l = lanes[static_cast<std::size_t>(lane)];
+  if (lane != 0 || !no_robot()) return l.state.current.t;
+  return l.snap.trace.empty() ? 0.0 : l.snap.trace.back().t;
+}
+
 bool SessionState::waiting_for_first_frame(int lane) const {
   const LaneView& l = lanes[static_cast<std::size_t>(lane)];
   return l.state.current.out.status != Status::ok &&

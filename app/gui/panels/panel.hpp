@@ -108,6 +108,9 @@ struct SessionState {
 
   int lane_count() const { return static_cast<int>(lanes.size()); }
   bool no_robot() const { return caps.live_link && !link.link_up; }
+  // Lane i's time as drawn. With no robot (lane 1's link down) the clock and the plots hold at
+  // the last sample the robot sent (0 before the first), not the host's clock running on.
+  double drawn_time(int lane) const;
   // No measurement yet because the camera's first frame is still in flight (sensor.latency).
   bool waiting_for_first_frame(int lane) const;
 };

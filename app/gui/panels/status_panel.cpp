@@ -68,7 +68,10 @@ void StatusPanel::draw(PanelContext& c) {
   else
     ImGui::TextColored({0.4f, 0.85f, 0.4f, 1}, "RUNNING");
   ImGui::SameLine();
-  ImGui::Text("t = %.2f s", cur.t);
+  if (now.no_robot())
+    ImGui::Text("t = %.2f s (the robot's last sample)", now.drawn_time(0));
+  else
+    ImGui::Text("t = %.2f s", cur.t);
   ImGui::SameLine();
   if (now.no_robot())
     ImGui::TextColored(level_colour(Level::error), "NO ROBOT: link %s",

@@ -436,9 +436,9 @@ void SweepPanel::draw(PanelContext& c) {
     ImGui::ProgressBar(static_cast<float>(u.job.done() / total), {-1, 0}, over.c_str());
   }
   if (!u.error.empty()) {
-    ImGui::PushTextWrapPos(0);
-    ImGui::TextColored({1, 0.45f, 0.35f, 1}, "%s", u.error.c_str());
-    ImGui::PopTextWrapPos();
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.35f, 1));
+    wrapped_text(u.error);
+    ImGui::PopStyleColor();
   }
   if (u.result) heatmap(c);
   basin_controls(c);
@@ -464,13 +464,17 @@ void SweepPanel::basin_controls(PanelContext& c) {
     if (ImGui::SmallButton("at the heading now")) u.recompute = true;
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Compute it again at the robot's current heading and pan angle");
-    ImGui::PushTextWrapPos(0);
-    if (!u.basin_status.empty()) ImGui::TextDisabled("%s", u.basin_status.c_str());
-    if (u.have_overlay)
-      ImGui::TextColored(u.overlay.stale ? ImVec4{1, 0.6f, 0.3f, 1} : ImVec4{0.6f, 0.9f, 0.6f, 1},
-                         "%s%s", u.overlay.label.c_str(),
-                         u.overlay.stale ? " (stale: the parameters changed)" : "");
-    ImGui::PopTextWrapPos();
+    if (!u.basin_status.empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+      wrapped_text(u.basin_status);
+      ImGui::PopStyleColor();
+    }
+    if (u.have_overlay) {
+      ImGui::PushStyleColor(
+          ImGuiCol_Text, u.overlay.stale ? ImVec4{1, 0.6f, 0.3f, 1} : ImVec4{0.6f, 0.9f, 0.6f, 1});
+      wrapped_text(u.overlay.label + (u.overlay.stale ? " (stale: the parameters changed)" : ""));
+      ImGui::PopStyleColor();
+    }
   }
 }
 
@@ -479,10 +483,11 @@ void SweepPanel::heatmap(PanelContext& c) {
   const SweepJob::Result& res = *u.result;
   const std::vector<GridAxis>& axes = res.spec.axes;
   ImGui::Separator();
-  ImGui::Text(
-      "%s%s: %zu runs, %zu cells, %.2f s", res.cancelled ? "cancelled, partial " : "",
-      axes.size() > 1 ? ("x " + axes[0].key + ", y " + axes[1].key).c_str() : axes[0].key.c_str(),
-      res.runs.size(), u.cells.size(), res.seconds);
+  // Wrapped: a cancelled sweep's summary is long and the panel may be narrow.
+  wrapped_text((res.cancelled ? "cancelled, partial " : "") +
+               (axes.size() > 1 ? "x " + axes[0].key + ", y " + axes[1].key : axes[0].key) + ": " +
+               std::to_string(res.runs.size()) + " runs, " + std::to_string(u.cells.size()) +
+               " cells, " + num(res.seconds, "%.2f") + " s");
   ImGui::SetNextItemWidth(160);
   ImGui::Combo(
       "metric", &u.metric,
@@ -609,9 +614,9 @@ void SweepPanel::heatmap(PanelContext& c) {
   }
   if (clicked && hover >= 0) load_cell(c, hover);
   if (!u.loaded.empty()) {
-    ImGui::PushTextWrapPos(0);
-    ImGui::TextDisabled("loaded: %s", u.loaded.c_str());
-    ImGui::PopTextWrapPos();
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    wrapped_text("loaded: " + u.loaded);
+    ImGui::PopStyleColor();
   }
 }
 

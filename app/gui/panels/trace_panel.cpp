@@ -2,6 +2,7 @@
 #include <imgui.h>
 
 #include "panel.hpp"
+#include "widgets.hpp"
 
 namespace panservo::gui {
 
@@ -13,7 +14,7 @@ class TracePanel : public Panel {
     const SessionState& now = c.now;
     if (ImGui::Button(now.trace_recording ? "Stop recording the trace" : "Record the trace"))
       c.send(ask::RecordTrace{!now.trace_recording});
-    if (now.trace_recording) ImGui::TextWrapped("writing %s", now.trace_path.c_str());
+    if (now.trace_recording) wrapped_text("writing " + now.trace_path);
     if (!now.trace_error.empty())
       ImGui::TextColored({1, 0.4f, 0.3f, 1}, "%s", now.trace_error.c_str());
   }

@@ -64,7 +64,7 @@ void ViewsPanel::keys(PanelContext& c) {
 }
 
 void ViewsPanel::draw(PanelContext& c) {
-  now_t_ = c.now.lanes[0].snap.current.t;
+  now_t_ = c.now.drawn_time(0);
   views_.resize(c.now.lanes.size());
   task_views(c);
   image_window(c);
@@ -261,11 +261,26 @@ void ViewsPanel::plots_window_ui(PanelContext& c) {
   ImGui::SetCursorScreenPos({p.x + 70, p.y + 4});
   ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.22f, 0.38f, 0.62f, 1));  // opaque: on a light
   ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 1, 1, 1));                // panel, readable
-  if (ImGui::SmallButton(plots_follow_ ? "freeze (Z)" : "follow (Z)")) plots_freeze(plots_follow_);
-  ImGui::SameLine();
-  if (ImGui::SmallButton("CSV (Ctrl+D)")) c.send(ask::PlotsCsv{});
-  ImGui::SameLine();
-  if (ImGui::SmallButton("PNG (Ctrl+P)")) plots_png_ = true;
+  // With their keys while the row has room, else short (the keys in their tooltips).
+  const char* full[3] = {plots_follow_ ? "freeze (Z)" : "follow (Z)", "CSV (Ctrl+D)",
+                         "PNG (Ctrl+P)"};
+  const char* brief[3] = {plots_follow_ ? "freeze" : "follow", "CSV", "PNG"};
+  const ImGuiStyle& st = ImGui::GetStyle();
+  float need = 70 + 2 * st.ItemSpacing.x;
+  for (const char* l : full) need += ImGui::CalcTextSize(l).x + 2 * st.FramePadding.x;
+  const bool roomy = need <= a.x;
+  const char* const* label = roomy ? full : brief;
+  const char* const keys[3] = {"Z", "Ctrl+D", "Ctrl+P"};
+  for (int k = 0; k < 3; ++k) {
+    if (k > 0) ImGui::SameLine();
+    const bool pressed = ImGui::SmallButton(label[k]);
+    item_trace().item("button", brief[k] == std::string("follow") ? "freeze" : brief[k]);
+    if (!roomy && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", keys[k]);
+    if (!pressed) continue;
+    if (k == 0) plots_freeze(plots_follow_);
+    if (k == 1) c.send(ask::PlotsCsv{});
+    if (k == 2) plots_png_ = true;
+  }
   ImGui::PopStyleColor(2);
   ImGui::SetCursorScreenPos({p.x, p.y + row});
   ImGui::InvisibleButton("plots", {std::max(1.0f, a.x), std::max(1.0f, a.y - row)});

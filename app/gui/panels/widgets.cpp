@@ -4,6 +4,7 @@
 #include <imgui.h>
 #include <imgui_internal.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -110,9 +111,47 @@ void print_at(const std::string& name, const ImVec2& c) {
 void ItemTrace::item(std::string_view kind, std::string_view id) {
   if (!on) return;
   const std::string name = std::string(kind) + ":" + std::string(id);
-  if (!drawn.insert(name).second || seen.count(name)) return;
   const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  const ImVec2 wp = ImGui::GetWindowPos(), ws = ImGui::GetWindowSize();
+  if (b.x > wp.x + ws.x + 0.5f || b.y > wp.y + ws.y + 0.5f) {
+    if (clipped.insert(name).second) {
+      std::printf("gui: clipped %s by %.0f px\n", name.c_str(),
+                  std::max(b.x - wp.x - ws.x, b.y - wp.y - ws.y));
+      std::fflush(stdout);
+    }
+  } else {
+    clipped.erase(name);
+  }
+  if (!drawn.insert(name).second || seen.count(name)) return;
   print_at(name, {(a.x + b.x) / 2, (a.y + b.y) / 2});
+}
+
+void wrapped_text(std::string_view text) {
+  const float width = std::max(40.0f, ImGui::GetContentRegionAvail().x);
+  std::size_t start = 0;
+  while (start < text.size()) {
+    // The longest run of whole words that fits (one word at least); a newline ends a line.
+    std::size_t end = start, next = start;
+    for (std::size_t i = start; i <= text.size(); ++i) {
+      if (i < text.size() && text[i] != ' ' && text[i] != '\n') continue;
+      const std::string_view line = text.substr(start, i - start);
+      if (end > start && ImGui::CalcTextSize(line.data(), line.data() + line.size()).x > width)
+        break;
+      end = i;
+      next = i + 1;
+      if (i < text.size() && text[i] == '\n') break;
+    }
+    const std::string_view line = text.substr(start, end - start);
+    ImGui::TextUnformatted(line.data(), line.data() + line.size());
+    start = next;
+  }
+}
+
+void same_line_if_fits(const char* next_label) {
+  const ImGuiStyle& st = ImGui::GetStyle();
+  const float w = ImGui::CalcTextSize(next_label, nullptr, true).x + st.FramePadding.x * 2;
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  if (ImGui::GetItemRectMax().x + st.ItemSpacing.x + w <= right) ImGui::SameLine();
 }
 
 void ItemTrace::window(std::string_view title) {

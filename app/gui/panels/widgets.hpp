@@ -27,7 +27,9 @@ struct ItemTrace {
   bool on = false;
   std::set<std::string> drawn, seen;  // this frame's, and the last frame's
   std::set<std::string> tips, tips_seen;
-  // After the item (ImGui's last item), named kind:name; nothing is built unless on.
+  std::set<std::string> clipped;  // named items now cut by their window's edge
+  // After the item (ImGui's last item), named kind:name; nothing is built unless on. An item
+  // that its window's edge cuts prints `gui: clipped NAME` once, when it becomes so.
   void item(std::string_view kind, std::string_view name);
   void window(std::string_view title);  // inside a window: its title bar's centre
   void tooltip(const std::string& key, const std::string& text);
@@ -45,6 +47,13 @@ ItemTrace& item_trace();
 bool typing_text();
 // Called at the start of each frame, before typing_text.
 void typing_new_frame();
+
+// Text wrapped to the region's width at spaces only, so a number ("0.981") is never cut in two
+// (ImGui's own wrap also breaks after a full stop).
+void wrapped_text(std::string_view text);
+// Keeps the next item on this line when an item of that label's width still fits in the
+// window; else it goes on the next line.
+void same_line_if_fits(const char* next_label);
 
 // One row of a two-column readout table: name, then v printed with fmt.
 void readout_row(const char* name, const char* fmt, double v);
