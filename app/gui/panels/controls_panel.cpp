@@ -22,6 +22,11 @@ class ControlsPanel : public Panel {
   void draw(PanelContext& c) override;
 
  private:
+  static void transport(PanelContext& c);
+  static void gains_and_nf(PanelContext& c);
+  static void compared(PanelContext& c);
+  static void robot(PanelContext& c);
+  static void prediction(PanelContext& c);
   static void sections(PanelContext& c);
   static float label_width(const SessionState& now);
   static void readouts(PanelContext& c);
@@ -76,9 +81,28 @@ void ControlsPanel::draw(PanelContext& c) {
   if (const float w = ImGui::GetWindowWidth(); w != cols.left && !cols.squeezed)
     settings.left_width = cols.left = w;
   ImGui::PushItemWidth(-label_width(now));
+  transport(c);
+  gains_and_nf(c);
+  compared(c);
+  robot(c);
+  prediction(c);
+  ImGui::PopItemWidth();
+  sections(c);
+  readouts(c);
+  ImGui::End();
+}
 
-  // Transport.
-  // On one line while they fit, else on the next (a narrow window).
+// A control's new value through the editor: applied (and traced), or refused once.
+void apply(PanelContext& c, std::string_view key, double v, bool settled = true) {
+  const std::string why = c.editor.set(key, v, settled);
+  if (why.empty()) item_trace().value(key, v);
+  c.log.refuse_if(why);
+}
+
+// Run or pause, step, reset (on one line while they fit, else on the next: a narrow window),
+// and the real-time factor.
+void ControlsPanel::transport(PanelContext& c) {
+  const SessionState& now = c.now;
   if (ImGui::Button(now.paused ? "Run (Space)" : "Pause (Space)")) c.send(ask::TogglePause{});
   item_trace().item("button", "run");
   same_line_if_fits("Step (S)");
@@ -87,22 +111,18 @@ void ControlsPanel::draw(PanelContext& c) {
   same_line_if_fits("Reset (R)");
   if (ImGui::Button("Reset (R)")) c.editor.reset();
   item_trace().item("button", "reset");
-  double rtf = settings.rtf;
+  double rtf = c.settings.rtf;
   if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx"))
-    settings.rtf = std::clamp(rtf, 0.01, 100.0);
+    c.settings.rtf = std::clamp(rtf, 0.01, 100.0);
+}
 
-  // A control's new value through the editor: applied (and traced), or refused once.
-  const auto apply = [&](std::string_view key, double v, bool settled = true) {
-    const std::string why = c.editor.set(key, v, settled);
-    if (why.empty()) item_trace().value(key, v);
-    c.log.refuse_if(why);
-  };
-  const Scene& s = now.lanes[0].scene;
+void ControlsPanel::gains_and_nf(PanelContext& c) {
+  const Scene& s = c.now.lanes[0].scene;
   if (ImGui::CollapsingHeader("Gains", ImGuiTreeNodeFlags_DefaultOpen))
     for (const Param<SceneConfig>& p : core_params()) {
       if (!p.info.live() || p.info.group() != "controller") continue;
       double v = p.get(s);
-      if (control(p.info, &v)) apply(p.info.key, v);
+      if (control(p.info, &v)) apply(c, p.info.key, v);
     }
   if (ImGui::CollapsingHeader("Navigation function", ImGuiTreeNodeFlags_DefaultOpen)) {
     // A drag of eps, k or the goal redraws coarse level sets until it settles.
@@ -111,7 +131,7 @@ void ControlsPanel::draw(PanelContext& c) {
       if (!p.info.live() || p.info.group() != "nf") continue;
       const bool choice = p.info.type == ParamType::choice;
       double v = p.get(s);
-      if (control(p.info, &v)) apply(p.info.key, v, choice);
+      if (control(p.info, &v)) apply(c, p.info.key, v, choice);
       settled |= !choice && ImGui::IsItemDeactivatedAfterEdit();
     }
     const Vec3 z = s.nf.z_goal;
@@ -121,6 +141,11 @@ void ControlsPanel::draw(PanelContext& c) {
     settled |= ImGui::IsItemDeactivatedAfterEdit();
     if (settled) c.editor.settle_nf();
   }
+}
+
+// Each compared lane's own orientation and NF (comparison mode).
+void ControlsPanel::compared(PanelContext& c) {
+  const SessionState& now = c.now;
   if (now.lane_count() > 1 &&
       ImGui::CollapsingHeader("Compared configurations", ImGuiTreeNodeFlags_DefaultOpen)) {
     for (int i = 1; i < now.lane_count(); ++i) {
@@ -138,13 +163,17 @@ void ControlsPanel::draw(PanelContext& c) {
       ImGui::PopID();
     }
   }
+}
+
+void ControlsPanel::robot(PanelContext& c) {
+  const SessionState& now = c.now;
   const LaneState& st = now.lanes[0].state;
   const bool simulated = !now.caps.live_link && !now.caps.timeline;
   if (ImGui::CollapsingHeader("Robot and terrain", ImGuiTreeNodeFlags_DefaultOpen)) {
     // The back-end's live parameters (their descriptions were read when the lanes were made).
     for (auto [p, value] : st.params) {
       double v = value;
-      if (control(*p, &v)) apply(p->key, v);
+      if (control(*p, &v)) apply(c, p->key, v);
     }
     // The seed of the random disturbance and noise: a new seed restarts the run (simulations
     // only: a robot or a recording has no seed).
@@ -161,6 +190,11 @@ void ControlsPanel::draw(PanelContext& c) {
       c.editor.restart(std::move(b), false);
     }
   }
+}
+
+void ControlsPanel::prediction(PanelContext& c) {
+  const SessionState& now = c.now;
+  Settings& settings = c.settings;
   if (ImGui::CollapsingHeader("Prediction", ImGuiTreeNodeFlags_DefaultOpen)) {
     if (ImGui::Checkbox("show", &settings.ghost)) c.send(ask::Predict{});
     ImGui::SameLine();
@@ -190,10 +224,6 @@ void ControlsPanel::draw(PanelContext& c) {
     ImGui::SameLine();
     ImGui::Checkbox("slice at camera alpha", &settings.slice_camera);
   }
-  ImGui::PopItemWidth();
-  sections(c);
-  readouts(c);
-  ImGui::End();
 }
 
 void ControlsPanel::readouts(PanelContext& c) {

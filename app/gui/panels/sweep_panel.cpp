@@ -149,6 +149,63 @@ ImU32 colour_of(double t) {
                   static_cast<int>(c.b * 255), 255);
 }
 
+// The colour map's range of a metric: [0, 1] for a rate, else the cells' own.
+void metric_range(const std::vector<SweepCell>& cells, int metric, double* lo, double* hi) {
+  if (kMetrics[metric].unit_range) return;
+  *lo = INFINITY;
+  *hi = -INFINITY;
+  for (const SweepCell& cell : cells)
+    if (const double v = metric_of(cell, metric); std::isfinite(v)) {
+      *lo = std::min(*lo, v);
+      *hi = std::max(*hi, v);
+    }
+  if (!(*lo <= *hi)) *lo = 0, *hi = 1;
+  if (*hi - *lo < 1e-12) *hi = *lo + 1;
+}
+
+// Tick labels: axis 1's values below, axis 2's on the left (o: the map's top-left corner).
+void axis_ticks(ImDrawList* dl, const std::vector<GridAxis>& axes, const ImVec2& o, float w,
+                float h, int nx, int ny) {
+  const float cw = w / static_cast<float>(nx), ch = h / static_cast<float>(ny);
+  const ImU32 text = ImGui::GetColorU32(ImGuiCol_Text);
+  const int xstep = std::max(1, static_cast<int>(std::ceil(52.0f / cw)));
+  for (int ix = 0; ix < nx; ix += xstep) {
+    const std::string l = value_text(axes[0].key, axes[0].values[static_cast<std::size_t>(ix)]);
+    const ImVec2 ts = ImGui::CalcTextSize(l.c_str());
+    dl->AddText({o.x + (ix + 0.5f) * cw - ts.x / 2, o.y + h + 2}, text, l.c_str());
+  }
+  const std::string xk = axes[0].key;
+  dl->AddText({o.x + w / 2 - ImGui::CalcTextSize(xk.c_str()).x / 2, o.y + h + 20}, text,
+              xk.c_str());
+  if (axes.size() > 1) {
+    const int ystep = std::max(1, static_cast<int>(std::ceil(16.0f / ch)));
+    for (int iy = 0; iy < ny; iy += ystep) {
+      const std::string l = value_text(axes[1].key, axes[1].values[static_cast<std::size_t>(iy)]);
+      const ImVec2 ts = ImGui::CalcTextSize(l.c_str());
+      dl->AddText({o.x - ts.x - 4, o.y + (ny - 1 - iy + 0.5f) * ch - ts.y / 2}, text, l.c_str());
+    }
+  }
+}
+
+// A heatmap cell's values and figures, under the pointer.
+void cell_tooltip(const SweepCell& hc) {
+  ImGui::BeginTooltip();
+  for (const auto& [key, v] : hc.values)
+    ImGui::Text("%s = %s", key.c_str(), value_text(key, v).c_str());
+  ImGui::Separator();
+  ImGui::Text("runs %d (%d distinct), converged %d", hc.runs, hc.distinct, hc.converged);
+  if (hc.distinct < hc.runs) ImGui::TextDisabled("the seed changes nothing here: runs repeat");
+  if (hc.distinct < static_cast<int>(kFewRuns))
+    ImGui::TextDisabled("marked: fewer than %d distinct runs", static_cast<int>(kFewRuns));
+  ImGui::Text("success_rate %.3f", metric_of(hc, 0));
+  ImGui::Text("lost_rate %.3f", metric_of(hc, 1));
+  ImGui::Text("settling_median %.3g s", hc.settling_median);
+  ImGui::Text("worst final_error %.3g m", hc.worst_error);
+  ImGui::Text("mean effort %.3g", hc.mean_effort);
+  ImGui::TextDisabled("click: load these values and the worst run");
+  ImGui::EndTooltip();
+}
+
 }  // namespace
 
 PANSERVO_PANEL(SweepPanel, SweepPanel::kName, Slot::window, 50, nullptr, false);
@@ -498,17 +555,7 @@ void SweepPanel::heatmap(PanelContext& c) {
       nullptr, kMetricCount);
   const Metric& mt = kMetrics[u.metric];
   double lo = 0, hi = 1;
-  if (!mt.unit_range) {
-    lo = INFINITY;
-    hi = -INFINITY;
-    for (const SweepCell& cell : u.cells)
-      if (const double v = metric_of(cell, u.metric); std::isfinite(v)) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    if (!(lo <= hi)) lo = 0, hi = 1;
-    if (hi - lo < 1e-12) hi = lo + 1;
-  }
+  metric_range(u.cells, u.metric, &lo, &hi);
   // Lost rate and errors are better low: the map's bright end is the good one either way.
   const bool low_good = u.metric != 0;
 
@@ -562,25 +609,7 @@ void SweepPanel::heatmap(PanelContext& c) {
         dl->AddRect(a, b, IM_COL32(255, 255, 255, 160), 0, 0, 1.5f);
     }
   dl->AddRect(o, {o.x + w, o.y + h}, IM_COL32(160, 160, 170, 255));
-  // Tick labels: axis 1's values below, axis 2's on the left.
-  const ImU32 text = ImGui::GetColorU32(ImGuiCol_Text);
-  const int xstep = std::max(1, static_cast<int>(std::ceil(52.0f / cw)));
-  for (int ix = 0; ix < u.nx; ix += xstep) {
-    const std::string l = value_text(axes[0].key, axes[0].values[static_cast<std::size_t>(ix)]);
-    const ImVec2 ts = ImGui::CalcTextSize(l.c_str());
-    dl->AddText({o.x + (ix + 0.5f) * cw - ts.x / 2, o.y + h + 2}, text, l.c_str());
-  }
-  const std::string xk = axes[0].key;
-  dl->AddText({o.x + w / 2 - ImGui::CalcTextSize(xk.c_str()).x / 2, o.y + h + 20}, text,
-              xk.c_str());
-  if (axes.size() > 1) {
-    const int ystep = std::max(1, static_cast<int>(std::ceil(16.0f / ch)));
-    for (int iy = 0; iy < u.ny; iy += ystep) {
-      const std::string l = value_text(axes[1].key, axes[1].values[static_cast<std::size_t>(iy)]);
-      const ImVec2 ts = ImGui::CalcTextSize(l.c_str());
-      dl->AddText({o.x - ts.x - 4, o.y + (u.ny - 1 - iy + 0.5f) * ch - ts.y / 2}, text, l.c_str());
-    }
-  }
+  axis_ticks(dl, axes, o, w, h, u.nx, u.ny);
   // The colour map's range.
   {
     const ImVec2 c0 = ImGui::GetCursorScreenPos();
@@ -594,24 +623,7 @@ void SweepPanel::heatmap(PanelContext& c) {
                 mt.unit);
   }
 
-  if (hover >= 0) {
-    const SweepCell& hc = u.cells[static_cast<std::size_t>(hover)];
-    ImGui::BeginTooltip();
-    for (const auto& [key, v] : hc.values)
-      ImGui::Text("%s = %s", key.c_str(), value_text(key, v).c_str());
-    ImGui::Separator();
-    ImGui::Text("runs %d (%d distinct), converged %d", hc.runs, hc.distinct, hc.converged);
-    if (hc.distinct < hc.runs) ImGui::TextDisabled("the seed changes nothing here: runs repeat");
-    if (hc.distinct < static_cast<int>(kFewRuns))
-      ImGui::TextDisabled("marked: fewer than %d distinct runs", static_cast<int>(kFewRuns));
-    ImGui::Text("success_rate %.3f", metric_of(hc, 0));
-    ImGui::Text("lost_rate %.3f", metric_of(hc, 1));
-    ImGui::Text("settling_median %.3g s", hc.settling_median);
-    ImGui::Text("worst final_error %.3g m", hc.worst_error);
-    ImGui::Text("mean effort %.3g", hc.mean_effort);
-    ImGui::TextDisabled("click: load these values and the worst run");
-    ImGui::EndTooltip();
-  }
+  if (hover >= 0) cell_tooltip(u.cells[static_cast<std::size_t>(hover)]);
   if (clicked && hover >= 0) load_cell(c, hover);
   if (!u.loaded.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
