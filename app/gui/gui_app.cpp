@@ -489,8 +489,14 @@ void GuiApp::build(float fb_scale) {
 
   interactive_ = views_->dragging_goal() || ImGui::IsAnyItemActive();
   if (settings_.ghost &&
-      (ghost_dirty_ || settings_.ghost_from_now || (lanes_[0].ghost.coarse && !interactive_)))
+      (ghost_dirty_ || settings_.ghost_from_now || (lanes_[0].ghost.coarse && !interactive_))) {
     predict(interactive_);
+    if (item_trace().on && !item_trace().committed.empty()) {
+      std::printf("gui: predicted in the frame that committed %s\n",
+                  item_trace().committed.c_str());
+      std::fflush(stdout);
+    }
+  }
   if (!settings_.ghost)
     for (LaneView& l : lanes_) l.ghost = Prediction{};
   PanelContext c = context();

@@ -826,12 +826,19 @@ TEST(GuiTyping, ATypedSliderValueIsAppliedOnEnterWholeAndRefusedOnce) {
       "w 'must be <= 1e+06' 1\n"
       "xdotool mousemove --window $W $X $Y keydown ctrl click 1 keyup ctrl\n"
       "xdotool type --delay 0 0.25; xdotool key Return\n"
-      "w 'value controller.k1 = ' 1\n",
+      "w 'value controller.k1 = ' 1\n"
+      "w 'predicted in the frame that committed controller.k1' 1\n",
       "gui: item param:controller.k1");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(count_of(r.out, "gui: error: controller.k1: must be <= 1e+06"), 1) << r.out;
   EXPECT_EQ(count_of(r.out, "gui: value controller.k1 = "), 1) << r.out;
-  EXPECT_NE(r.out.find("gui: value controller.k1 = 0.25\n"), std::string::npos) << r.out;
+  const std::size_t applied = r.out.find("gui: value controller.k1 = 0.25\n");
+  ASSERT_NE(applied, std::string::npos) << r.out;
+  // The prediction with the new value is computed in the frame Enter committed it, before
+  // that frame's views are drawn: the next line of the trace.
+  const std::size_t next = applied + std::string("gui: value controller.k1 = 0.25\n").size();
+  EXPECT_EQ(r.out.compare(next, 49, "gui: predicted in the frame that committed contro"), 0)
+      << r.out;
 }
 
 // Every character typed right after Ctrl+A arrives (no pause between the keys), and Tab

@@ -175,6 +175,7 @@ void ItemTrace::value(std::string_view name, double v) {
   if (!on) return;
   std::printf("gui: value %.*s = %.17g\n", static_cast<int>(name.size()), name.data(), v);
   std::fflush(stdout);
+  committed = name;
 }
 
 void ItemTrace::layout(const std::string& text) {
@@ -186,6 +187,7 @@ void ItemTrace::layout(const std::string& text) {
 void ItemTrace::end_frame() {
   seen = std::exchange(drawn, {});
   tips_seen = std::exchange(tips, {});
+  committed.clear();
 }
 
 void readout_text(const char* name, const char* text) {

@@ -35,6 +35,7 @@ struct ItemTrace {
   void tooltip(const std::string& key, const std::string& text);
   // A value committed: "gui: value NAME = V" (a field whose typing ended, a parameter applied).
   void value(std::string_view name, double v);
+  std::string committed;  // the last value committed this frame
   // The window's columns when they change: "gui: layout W H controls X0 X1 task X0 X1 ...".
   void layout(const std::string& text);
   void end_frame();
