@@ -53,8 +53,8 @@ struct RobotParams {
 };
 
 struct CameraParams {
-  double rate_hz = 30.0;    // frame rate; frames are held between captures (zero-order hold)
-  double latency = 0.0;     // from capture to the controller [s]
+  FrameTiming frames;       // rate and latency (the scene's sensor.camera_hz, sensor.latency);
+                            // frames are held between captures (zero-order hold)
   double noise = 0.0;       // standard deviation of each y_i [image units]
   double ydot_noise = 0.0;  // standard deviation of each ydot_i [1/s]
   double gyro_drift = 0.0;  // heading sensor drift [rad/s]: theta_measured = theta + drift t

@@ -266,8 +266,7 @@ Box2dConfig box2d_config(const Scene& s) {
   (void)kSection;
   Box2dConfig c = s.section<Box2dConfig>("box2d");
   c.sensor = s.sensor;
-  c.camera.rate_hz = s.frames.rate_hz;
-  c.camera.latency = s.frames.latency;
+  c.camera.frames = s.frames;
   c.start = s.initial;
   c.seed = s.sim.seed;
   c.terrain = s.terrain;

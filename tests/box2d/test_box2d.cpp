@@ -317,7 +317,7 @@ TEST(Box2d, NonFiniteCommandBrakes) {
 
 TEST(Box2d, MeasurementIsTheSensorMapOfTheCamera) {
   Box2dBackend b = backend_for("good-traction.toml", [](Box2dConfig& c) {
-    c.camera.rate_hz = 1000;
+    c.camera.frames.rate_hz = 1000;
     c.start.u1 = 0.2;
     c.start.alphadot = 0.1;
   });
@@ -333,8 +333,8 @@ TEST(Box2d, MeasurementIsTheSensorMapOfTheCamera) {
 
 TEST(Box2d, CameraHoldsFramesAndDelaysThem) {
   Box2dBackend b = backend_for("good-traction.toml", [](Box2dConfig& c) {
-    c.camera.rate_hz = 30;
-    c.camera.latency = 0.05;
+    c.camera.frames.rate_hz = 30;
+    c.camera.frames.latency = 0.05;
     c.start.u1 = 0.3;
   });
   Vec3 y_prev = b.measure().y;
@@ -361,7 +361,7 @@ TEST(Box2d, CameraHoldsFramesAndDelaysThem) {
 
 TEST(Box2d, ImageNoiseHasTheGivenDeviationAndGyroDrifts) {
   Box2dBackend b = backend_for("good-traction.toml", [](Box2dConfig& c) {
-    c.camera.rate_hz = 100;
+    c.camera.frames.rate_hz = 100;
     c.camera.noise = 0.01;
     c.camera.gyro_drift = 0.002;
   });
@@ -381,7 +381,7 @@ TEST(Box2d, ImageNoiseHasTheGivenDeviationAndGyroDrifts) {
 TEST(Box2d, InvalidWhenTheBeaconLeavesTheView) {
   // Pan away at 1 rad/s^2: the features leave the field of view and the measurement says so.
   Box2dBackend b =
-      backend_for("good-traction.toml", [](Box2dConfig& c) { c.camera.rate_hz = 1000; });
+      backend_for("good-traction.toml", [](Box2dConfig& c) { c.camera.frames.rate_hz = 1000; });
   EXPECT_TRUE(b.measure().valid);
   bool lost = false;
   for (int k = 0; k < 300 && !lost; ++k) {
