@@ -207,12 +207,18 @@ void write_map_png(const std::string& path, const Certify& cert, const CertifyRe
 }
 #endif
 
-int run_certify(const CertifyOptions& o) {
-  // Every option checked before any work.
+// The specs the options give, every option checked before any work.
+struct CertifySpecs {
+  CertifySpec spec;
+  ProveSpec prove;
+};
+
+CertifySpecs checked_specs(const CertifyOptions& o) {
   if (o.samples < 1 || o.samples > kCertifyMaxSamples)
     throw SceneError("--samples " + std::to_string(o.samples) + ": must be in 1.." +
                      std::to_string(kCertifyMaxSamples));
-  CertifySpec spec;
+  CertifySpecs s;
+  CertifySpec& spec = s.spec;
   spec.samples = o.samples;
   spec.seed = parse_seed(o.seed);
   parse_certify_grid(o.grid, spec.cols, spec.rows);
@@ -221,7 +227,7 @@ int run_certify(const CertifyOptions& o) {
   spec.max_speed = o.max_speed;
   spec.max_pan_rate = o.max_pan_rate;
   spec.refine = !o.no_refine;
-  ProveSpec pspec;
+  ProveSpec& pspec = s.prove;
   pspec.band_lo = o.eta_level;
   pspec.band_hi = std::min(1.0, o.max_phi);
   if (!o.band.empty()) parse_band(o.band, pspec.band_lo, pspec.band_hi);
@@ -235,74 +241,80 @@ int run_certify(const CertifyOptions& o) {
   if (!(o.observe_duration >= 0 && o.observe_duration <= 1e5))
     throw SceneError("--observe-duration " + format_number(o.observe_duration) +
                      ": must be in [0, 1e5] seconds (0: sim.duration)");
-  const Scene scene = o.scene.load();
+  return s;
+}
 
+// Room for samples.csv under --out, checked before any work.
+void check_room(const CertifyOptions& o) {
   namespace fs = std::filesystem;
-  // Room for samples.csv, checked before any work.
-  if (!o.out.empty()) {
-    fs::path existing = fs::absolute(o.out);
-    while (!existing.empty() && !fs::exists(existing)) existing = existing.parent_path();
-    std::error_code ec;
-    const fs::space_info room = fs::space(existing, ec);
-    const double need = kRowBytes * static_cast<double>(o.samples);
-    if (!ec && need > static_cast<double>(room.available))
-      throw SceneError("--samples " + std::to_string(o.samples) + " with --out " + o.out +
-                       ": samples.csv needs about " + bytes_text(need) + ", " +
-                       bytes_text(static_cast<double>(room.available)) +
-                       " free; fewer samples, or no --out");
-  }
-  const Certify cert(scene, spec);  // refuses what it cannot honour before any work
-  if (o.prove) check_prove_spec(cert, pspec);
+  if (o.out.empty()) return;
+  fs::path existing = fs::absolute(o.out);
+  while (!existing.empty() && !fs::exists(existing)) existing = existing.parent_path();
+  std::error_code ec;
+  const fs::space_info room = fs::space(existing, ec);
+  const double need = kRowBytes * static_cast<double>(o.samples);
+  if (!ec && need > static_cast<double>(room.available))
+    throw SceneError("--samples " + std::to_string(o.samples) + " with --out " + o.out +
+                     ": samples.csv needs about " + bytes_text(need) + ", " +
+                     bytes_text(static_cast<double>(room.available)) +
+                     " free; fewer samples, or no --out");
+}
 
-  std::printf(
-      "certify %s: a sampled search for counter-examples, not a proof: its disturbance figures "
-      "are upper estimates (a certificate can only be smaller)%s\n",
-      scene.source.c_str(), o.prove ? "; --prove gives a proved bound" : "");
-  std::printf(
-      "  it sees the ideal plant of eqs. 1-4 only: no actuator or traction limits, no sensor "
-      "rate or latency, no discrete control period\n");
-  warn_unseen(scene, cert);
+// What the sampling gave: the result, the observed tolerance's starts, where the samples went.
+struct SampledRun {
+  CertifyResult r;
+  std::vector<BodyState> starts;
+  std::string csv_path;  // empty without --out
+  double seconds = 0;
+};
 
+// The sampling, each sample written to samples.csv under --out; the observed tolerance's
+// starts are the first samples with c < eta < band_top.
+SampledRun sample(const Certify& cert, const CertifyOptions& o, double band_top) {
+  namespace fs = std::filesystem;
+  const CertifySpec& spec = cert.spec();
+  SampledRun run;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv(nullptr, &std::fclose);
-  std::string csv_path;
   if (!o.out.empty()) {
     std::error_code ec;
     fs::create_directories(o.out, ec);
     if (ec) throw std::runtime_error(o.out + ": cannot make the folder: " + ec.message());
-    csv_path = (fs::path(o.out) / "samples.csv").string();
-    csv.reset(std::fopen(csv_path.c_str(), "w"));
-    if (!csv) throw std::runtime_error(csv_path + ": cannot write");
+    run.csv_path = (fs::path(o.out) / "samples.csv").string();
+    csv.reset(std::fopen(run.csv_path.c_str(), "w"));
+    if (!csv) throw std::runtime_error(run.csv_path + ": cannot write");
   }
   auto put = [&](const std::string& line) {
     if (std::fputs(line.c_str(), csv.get()) < 0 || std::fputc('\n', csv.get()) == EOF)
-      throw std::runtime_error(csv_path + ": cannot write");
+      throw std::runtime_error(run.csv_path + ": cannot write");
   };
   if (csv) put(Certify::csv_header());
-  // The observed tolerance's starts: the first samples with c < eta < band_top.
-  const double band_top = std::min(1.0, spec.max_phi);
-  std::vector<BodyState> starts;
   Progress progress(static_cast<std::uint64_t>(spec.samples), "samples");
   const auto t0 = std::chrono::steady_clock::now();
-  const CertifyResult r = cert.run([&](const CertifySample& s) {
+  run.r = cert.run([&](const CertifySample& s) {
     if (csv) put(Certify::csv_row(s));
     if (s.refined) return;
-    if (o.observe && static_cast<int>(starts.size()) < o.observe_starts &&
+    if (o.observe && static_cast<int>(run.starts.size()) < o.observe_starts &&
         s.r.eta > spec.eta_level && s.r.eta < band_top)
-      starts.push_back(s.x);
+      run.starts.push_back(s.x);
     if ((s.index & 4095) == 4095 || s.index + 1 == spec.samples)
       progress.update(static_cast<std::uint64_t>(s.index + 1));
   });
-  const double sampled_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (csv && std::fclose(csv.release()) != 0) throw std::runtime_error(csv_path + ": cannot close");
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (csv && std::fclose(csv.release()) != 0)
+    throw std::runtime_error(run.csv_path + ": cannot close");
+  return run;
+}
 
+// The sampled figures: where etadot is positive and the disturbance each set tolerates.
+void print_sampled(const Scene& scene, const CertifySpec& spec, const CertifyResult& r,
+                   double seconds) {
   std::printf(
       "%lld samples in V (%lld draws in the box, %.1f%% in V), %lld states refined by local "
       "search, seed %llu, Upsilon2 %.6g, %s/%s, %.2f s\n",
       r.samples, r.draws, 100.0 * static_cast<double>(r.samples) / static_cast<double>(r.draws),
       r.refined, static_cast<unsigned long long>(spec.seed), r.upsilon2,
       scene.controller.orientation == Orientation::smooth ? "smooth" : "nonsmooth",
-      scene.controller.graph_error == GraphError::feedforward ? "feedforward" : "pd", sampled_s);
+      scene.controller.graph_error == GraphError::feedforward ? "feedforward" : "pd", seconds);
   std::printf("largest etadot: %.9e at %s%s\n", r.max_etadot, state_text(r.argmax).c_str(),
               r.argmax.refined ? " (refined)" : "");
   std::printf("etadot > 0: %lld samples (%.4f%%), and %lld of the refined states\n", r.positive,
@@ -337,75 +349,104 @@ int run_certify(const CertifyOptions& o) {
   };
   std::printf("sampled: %s on %.6g < eta < %.6g (an upper estimate)\n", figure(r.band).c_str(),
               spec.eta_level, r.band_top);
+}
 
-  if (o.prove) {
-    const ProveResult p = prove(cert, pspec);
-    const std::string on = "the band " + format_number(pspec.band_lo) + " < eta < " +
-                           format_number(pspec.band_hi) +
-                           (p.band_in_box ? "" : " within the sampled box");
-    if (p.proved) {
-      std::printf(
-          "proved: etadot(x, d) < 0 for |d| < %.6g m/s^2 fore-aft (|(d, w)| < %.6g with pan) on "
-          "%s (%lld boxes, %.1f s)\n",
-          p.fore, p.both, on.c_str(), p.boxes, p.seconds);
-    } else {
-      std::printf(
-          "not proved: %lld boxes of %s undecided after %lld boxes in %.1f s (budget %.4g s%s); "
-          "smallest box reached: %.3g of the first box's widths\n",
-          p.undecided, on.c_str(), p.boxes, p.seconds, pspec.budget, p.timed_out ? ", used up" : "",
-          p.smallest_share);
-      const std::size_t show = std::min<std::size_t>(5, p.undecided_boxes.size());
-      for (std::size_t i = 0; i < show; ++i) {
-        const ProveBox& b = p.undecided_boxes[i];
-        std::printf(
-            "  undecided: p1 [%.6g, %.6g], p2 [%.6g, %.6g], alpha [%.6g, %.6g], theta_r [%.3g, "
-            "%.3g], e_par [%.4g, %.4g], e3 [%.4g, %.4g]\n",
-            b.lo[0], b.hi[0], b.lo[1], b.hi[1], b.lo[2], b.hi[2], b.lo[3], b.hi[3], b.lo[4],
-            b.hi[4], b.lo[5], b.hi[5]);
-      }
-    }
+// --prove: the proved bound on the band, or the boxes left undecided.
+void print_proof(const Certify& cert, const ProveSpec& pspec) {
+  const ProveResult p = prove(cert, pspec);
+  const std::string on = "the band " + format_number(pspec.band_lo) + " < eta < " +
+                         format_number(pspec.band_hi) +
+                         (p.band_in_box ? "" : " within the sampled box");
+  if (p.proved) {
+    std::printf(
+        "proved: etadot(x, d) < 0 for |d| < %.6g m/s^2 fore-aft (|(d, w)| < %.6g with pan) on "
+        "%s (%lld boxes, %.1f s)\n",
+        p.fore, p.both, on.c_str(), p.boxes, p.seconds);
+    return;
   }
-  if (o.observe) {
-    ObserveSpec ospec;
-    ospec.starts = o.observe_starts;
-    ospec.duration = o.observe_duration > 0 ? o.observe_duration : scene.sim.duration;
-    ospec.dt = scene.sim.dt;
-    const ObservedTolerance t = observe(cert, starts, ospec);
-    if (starts.empty()) {
-      std::printf("observed: no sample with %.6g < eta < %.6g to start from\n", spec.eta_level,
-                  band_top);
-    } else if (t.undisturbed_fails) {
-      const BodyState& x = starts[t.undisturbed.start];
-      std::printf(
-          "observed: 0 m/s^2 fore-aft: with no disturbance, start %zu of %zu (p = (%.4f, %.4f), "
-          "theta = %.4f, alpha = %.4f, u1 = %+.4f, alphadot = %+.4f) %s\n",
-          t.undisturbed.start, t.starts, x.p1, x.p2, x.theta, x.alpha, x.u1, x.alphadot,
-          t.undisturbed.left_v ? "leaves V before reaching eta <= c"
-                               : "does not reach eta <= c in time (--observe-duration)");
-    } else {
-      const auto side = [](const ObservedEdge& e) {
-        char t[64];
-        std::snprintf(t, sizeof t, "%.4g%s", e.pass, e.capped ? " or more" : "");
-        return std::string(t);
-      };
-      std::printf(
-          "observed: %.4g m/s^2 fore-aft (+%s / -%s), %.4g rad/s^2 pan (+%s / -%s): every one of "
-          "%zu starts with %.6g < eta < %.6g reaches eta <= %.6g within %.4g s on the ideal plant "
-          "under that constant disturbance (bisection to %.0f%%, %lld runs)\n",
-          std::min(t.fore_pos.pass, t.fore_neg.pass), side(t.fore_pos).c_str(),
-          side(t.fore_neg).c_str(), std::min(t.pan_pos.pass, t.pan_neg.pass),
-          side(t.pan_pos).c_str(), side(t.pan_neg).c_str(), t.starts, spec.eta_level, band_top,
-          spec.eta_level, ospec.duration, 100 * ospec.tolerance, t.runs);
-    }
+  std::printf(
+      "not proved: %lld boxes of %s undecided after %lld boxes in %.1f s (budget %.4g s%s); "
+      "smallest box reached: %.3g of the first box's widths\n",
+      p.undecided, on.c_str(), p.boxes, p.seconds, pspec.budget, p.timed_out ? ", used up" : "",
+      p.smallest_share);
+  const std::size_t show = std::min<std::size_t>(5, p.undecided_boxes.size());
+  for (std::size_t i = 0; i < show; ++i) {
+    const ProveBox& b = p.undecided_boxes[i];
+    std::printf(
+        "  undecided: p1 [%.6g, %.6g], p2 [%.6g, %.6g], alpha [%.6g, %.6g], theta_r [%.3g, "
+        "%.3g], e_par [%.4g, %.4g], e3 [%.4g, %.4g]\n",
+        b.lo[0], b.hi[0], b.lo[1], b.hi[1], b.lo[2], b.hi[2], b.lo[3], b.hi[3], b.lo[4], b.hi[4],
+        b.lo[5], b.hi[5]);
   }
+}
+
+// --observe: the constant disturbance every start of the band rides through.
+void print_observed(const Scene& scene, const Certify& cert, const CertifyOptions& o,
+                    const std::vector<BodyState>& starts, double band_top) {
+  const CertifySpec& spec = cert.spec();
+  ObserveSpec ospec;
+  ospec.starts = o.observe_starts;
+  ospec.duration = o.observe_duration > 0 ? o.observe_duration : scene.sim.duration;
+  ospec.dt = scene.sim.dt;
+  const ObservedTolerance t = observe(cert, starts, ospec);
+  if (starts.empty()) {
+    std::printf("observed: no sample with %.6g < eta < %.6g to start from\n", spec.eta_level,
+                band_top);
+  } else if (t.undisturbed_fails) {
+    const BodyState& x = starts[t.undisturbed.start];
+    std::printf(
+        "observed: 0 m/s^2 fore-aft: with no disturbance, start %zu of %zu (p = (%.4f, %.4f), "
+        "theta = %.4f, alpha = %.4f, u1 = %+.4f, alphadot = %+.4f) %s\n",
+        t.undisturbed.start, t.starts, x.p1, x.p2, x.theta, x.alpha, x.u1, x.alphadot,
+        t.undisturbed.left_v ? "leaves V before reaching eta <= c"
+                             : "does not reach eta <= c in time (--observe-duration)");
+  } else {
+    const auto side = [](const ObservedEdge& e) {
+      char t[64];
+      std::snprintf(t, sizeof t, "%.4g%s", e.pass, e.capped ? " or more" : "");
+      return std::string(t);
+    };
+    std::printf(
+        "observed: %.4g m/s^2 fore-aft (+%s / -%s), %.4g rad/s^2 pan (+%s / -%s): every one of "
+        "%zu starts with %.6g < eta < %.6g reaches eta <= %.6g within %.4g s on the ideal plant "
+        "under that constant disturbance (bisection to %.0f%%, %lld runs)\n",
+        std::min(t.fore_pos.pass, t.fore_neg.pass), side(t.fore_pos).c_str(),
+        side(t.fore_neg).c_str(), std::min(t.pan_pos.pass, t.pan_neg.pass), side(t.pan_pos).c_str(),
+        side(t.pan_neg).c_str(), t.starts, spec.eta_level, band_top, spec.eta_level, ospec.duration,
+        100 * ospec.tolerance, t.runs);
+  }
+}
+
+int run_certify(const CertifyOptions& o) {
+  const CertifySpecs specs = checked_specs(o);
+  const Scene scene = o.scene.load();
+  check_room(o);
+  const Certify cert(scene, specs.spec);  // refuses what it cannot honour before any work
+  if (o.prove) check_prove_spec(cert, specs.prove);
+
+  std::printf(
+      "certify %s: a sampled search for counter-examples, not a proof: its disturbance figures "
+      "are upper estimates (a certificate can only be smaller)%s\n",
+      scene.source.c_str(), o.prove ? "; --prove gives a proved bound" : "");
+  std::printf(
+      "  it sees the ideal plant of eqs. 1-4 only: no actuator or traction limits, no sensor "
+      "rate or latency, no discrete control period\n");
+  warn_unseen(scene, cert);
+
+  const double band_top = std::min(1.0, specs.spec.max_phi);
+  const SampledRun run = sample(cert, o, band_top);
+  print_sampled(scene, specs.spec, run.r, run.seconds);
+  if (o.prove) print_proof(cert, specs.prove);
+  if (o.observe) print_observed(scene, cert, o, run.starts, band_top);
 
   if (!o.out.empty()) {
-    write_text_file((fs::path(o.out) / "map.csv").string(), cert.map_csv(r));
+    namespace fs = std::filesystem;
+    write_text_file((fs::path(o.out) / "map.csv").string(), cert.map_csv(run.r));
 #ifdef PANSERVO_CERTIFY_PNG
-    write_map_png((fs::path(o.out) / "map.png").string(), cert, r, scene);
-    std::printf("wrote %s, map.csv, map.png\n", csv_path.c_str());
+    write_map_png((fs::path(o.out) / "map.png").string(), cert, run.r, scene);
+    std::printf("wrote %s, map.csv, map.png\n", run.csv_path.c_str());
 #else
-    std::printf("wrote %s, map.csv (no map.png: built without render)\n", csv_path.c_str());
+    std::printf("wrote %s, map.csv (no map.png: built without render)\n", run.csv_path.c_str());
 #endif
   }
   return kExitOk;

@@ -1,12 +1,10 @@
 // panservo emulate: the robot's side of the serial link, with a simulated robot in real time
 // standing in for the hardware (docs/link.md). The protocol side is panservo_robot_link, the
 // library a robot's own program would use; the plant comes from the scene's sim.plant.
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -20,6 +18,7 @@
 #include "panservo/serial/link_config.hpp"
 #include "panservo/serial/posix_serial.hpp"
 #include "panservo/serial/robot_link.hpp"
+#include "panservo/serial/trace_file.hpp"
 #include "scene_options.hpp"
 
 namespace panservo {
@@ -57,6 +56,182 @@ void say(const char* fmt, double t, const std::string& what) {
   std::fflush(stdout);
 }
 
+// Seconds since the start.
+class Wall {
+ public:
+  double now() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
+// The robot's own trace: the trace table's columns for what it knows (docs/trace.md), then
+// its link state; a row every 10 ms.
+class EmulateTrace {
+ public:
+  explicit EmulateTrace(const std::string& path) {
+    for (const char* name : {"t", "p1", "p2", "theta", "alpha", "u1", "alphadot", "v1", "v3", "u2"})
+      state_cols_.push_back(find_trace_column(name));
+    valid_col_[0] = find_trace_column("valid");
+    if (path.empty()) return;
+    if (!file_.open(path)) throw std::runtime_error(path + ": cannot write the trace");
+    std::string head;
+    for (const TraceColumn* c : state_cols_) head += std::string(c->name) + ",";
+    head += "brake,estop,watchdog,session,valid,cmd_age\n";
+    std::fputs(head.c_str(), file_.file());
+  }
+
+  // A row when one is due: false when writing failed (a full disk), which stops the robot with
+  // a message: a trace cut short is never taken for a whole one.
+  bool write(double t, RobotBackend& robot, const Command& applied, const serial::RobotLink& link) {
+    if (!file_.is_open() || t < next_row_) return true;
+    std::FILE* tf = file_.file();
+    const double since = link.last_command_at();
+    Sample row;
+    row.t = t;
+    row.x = robot.state();
+    row.out.cmd = applied;
+    row.valid = robot.measure().valid;
+    write_trace_columns(tf, state_cols_, row);
+    std::fprintf(tf, ",%d,%d,%d,%d,", applied.brake ? 1 : 0, link.estopped() ? 1 : 0,
+                 link.braking_for_watchdog() ? 1 : 0, link.host_session() ? 1 : 0);
+    write_trace_columns(tf, valid_col_, row);
+    if (since < 0)
+      std::fputs(",nan\n", tf);
+    else
+      std::fprintf(tf, ",%.6f\n", t - since);
+    next_row_ = t + 0.01;
+    return file_.flush_every(t, 0.05);
+  }
+
+  // Why writing the trace failed, or empty.
+  std::string close() { return file_.close(); }
+
+ private:
+  std::vector<const TraceColumn*> state_cols_;
+  const TraceColumn* valid_col_[1] = {nullptr};
+  serial::TraceFile file_;
+  double next_row_ = 0;
+};
+
+// The PARAMS the host sent, as key=value for the log.
+std::string params_text(const serial::RobotLink& link) {
+  SceneConfig sc;
+  sc.controller = link.params();
+  std::string b;
+  for (const Param<SceneConfig>* p : wire_params()) {
+    const std::string_view key = p->info.name();
+    char v[32];
+    std::snprintf(v, sizeof v, "%g", p->get(sc));
+    b += (b.empty() ? "" : " ") + std::string(key) + "=" + v;
+  }
+  return b;
+}
+
+// What the link reported since the last call, one line each.
+void log_events(serial::RobotLink& link, double t, double watchdog) {
+  const unsigned ev = link.take_events();
+  using E = serial::RobotEvent;
+  auto has = [ev](E e) { return (ev & static_cast<unsigned>(e)) != 0; };
+  if (has(E::session_opened)) say("emulate: t=%.3f host session opened%s\n", t, "");
+  if (has(E::session_closed)) say("emulate: t=%.3f host session closed (host silent)%s\n", t, "");
+  if (has(E::watchdog))
+    say("emulate: t=%.3f watchdog: no valid command for %s, braking to a stop\n", t,
+        std::to_string(static_cast<int>(watchdog * 1e3)) + " ms");
+  if (has(E::estop_engaged)) {
+    const auto r = link.last_estop_reason();
+    say("emulate: t=%.3f ESTOP engaged (%s)\n", t,
+        r == wire::EstopReason::link_lost   ? "host lost the link"
+        : r == wire::EstopReason::host_exit ? "host exit"
+                                            : "operator");
+  }
+  if (has(E::estop_released)) say("emulate: t=%.3f ESTOP released%s\n", t, "");
+  if (has(E::schema_mismatch))
+    say("emulate: t=%.3f refused a host HELLO of another protocol or schema%s\n", t, "");
+  if (has(E::params)) say("emulate: t=%.3f PARAMS accepted: %s\n", t, params_text(link));
+}
+
+// The robot in real time on the port: it reads what the host sent, steps the plant on its
+// control period, measures on the link's period, and writes its trace.
+class Emulator {
+ public:
+  Emulator(serial::PosixSerial& port, serial::RobotLink& link, RobotBackend& robot, double dt,
+           double rate, EmulateTrace& trace)
+      : port_(port), link_(link), robot_(robot), dt_(dt), period_(1.0 / rate), trace_(trace) {}
+
+  // Runs until a signal, `duration` (> 0) or a failed trace.
+  void serve(double duration, double watchdog) {
+    while (!g_stop && (duration <= 0 || wall_.now() < duration)) {
+      wait_for_input();
+      const double t = wall_.now();
+      advance(t);
+      link_.poll(t);
+      log_events(link_, t, watchdog);
+      if (!trace_.write(t, robot_, applied_, link_)) break;
+    }
+  }
+  double now() const { return wall_.now(); }
+
+ private:
+  // Reads the port until the next step or measurement is due, reopening a port that failed.
+  void wait_for_input() {
+    const double t = wall_.now();
+    if (!port_.is_open() && t - last_reopen_ > 0.2) {
+      last_reopen_ = t;
+      if (port_.open()) say("emulate: t=%.3f port %s open again\n", t, port_.describe());
+    }
+    // Waits in microseconds: at 500 Hz a millisecond timeout would make the period jitter by
+    // half of itself.
+    const double wake = std::min(next_step_, next_pub_);
+    const long us = std::max(0L, static_cast<long>(std::ceil((wake - t) * 1e6)));
+    const int ms = static_cast<int>((us + 999) / 1000);
+    if (port_.is_open()) {
+      const long n = port_.read_us(buf_, sizeof buf_, us);
+      if (n > 0) link_.receive(buf_, static_cast<std::size_t>(n), wall_.now());
+      if (n < 0) say("emulate: t=%.3f port failed: %s; retrying\n", wall_.now(), port_.error());
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::max(ms, 1)));
+    }
+  }
+
+  // The plant's steps due by `t`, and the measurement when due.
+  void advance(double t) {
+    if (t - next_step_ > 0.25) next_step_ = t;  // fell far behind (suspended): do not race
+    while (next_step_ <= t) {
+      applied_ = link_.command(next_step_);
+      robot_.advance(dt_, applied_, nullptr);
+      next_step_ += dt_;
+    }
+    if (next_pub_ <= t) {
+      Measurement m = robot_.measure();
+      m.t = t;
+      const BodyState x = robot_.state();
+      const double thetadot = t > prev_t_ ? (x.theta - prev_theta_) / (t - prev_t_) : 0.0;
+      prev_theta_ = x.theta;
+      prev_t_ = t;
+      applied_ = link_.control(m, thetadot, x, t);
+      // On the period's grid; when this one went out more than a period late (the machine was
+      // busy), the missed slots are skipped rather than sent back to back, as a robot's timer
+      // would.
+      next_pub_ += period_;
+      if (next_pub_ <= t) next_pub_ = t + period_;
+    }
+  }
+
+  serial::PosixSerial& port_;
+  serial::RobotLink& link_;
+  RobotBackend& robot_;
+  const double dt_, period_;
+  EmulateTrace& trace_;
+  Wall wall_;
+  double next_step_ = 0, next_pub_ = 0, last_reopen_ = 0;
+  double prev_theta_ = robot_.state().theta, prev_t_ = 0;
+  Command applied_ = Controller::safe_command();
+  std::uint8_t buf_[512];
+};
+
 int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
   const Scene scene = so.load();
   const BackendInfo* info = find_backend(scene.sim.plant.substr(0, scene.sim.plant.find(':')));
@@ -84,159 +259,24 @@ int run_emulate(const SceneOptions& so, const EmulateOptions& o) {
                             ? lc.telemetry_every
                             : std::max(1, static_cast<int>(std::lround(rate / 50.0)));
   serial::RobotLink link(cfg, sink, &controller);
-
-  // The robot's own trace: the trace table's columns for what it knows (docs/trace.md), then
-  // its link state.
-  std::vector<const TraceColumn*> state_cols;
-  for (const char* name : {"t", "p1", "p2", "theta", "alpha", "u1", "alphadot", "v1", "v3", "u2"})
-    state_cols.push_back(find_trace_column(name));
-  const TraceColumn* const valid_col[] = {find_trace_column("valid")};
-  std::FILE* tf = nullptr;
-  if (!o.trace.empty()) {
-    tf = std::fopen(o.trace.c_str(), "w");
-    if (!tf) throw std::runtime_error(o.trace + ": cannot write the trace");
-    std::string head;
-    for (const TraceColumn* c : state_cols) head += std::string(c->name) + ",";
-    head += "brake,estop,watchdog,session,valid,cmd_age\n";
-    std::fputs(head.c_str(), tf);
-  }
+  EmulateTrace trace(o.trace);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGPIPE, SIG_IGN);
-  const auto t0 = std::chrono::steady_clock::now();
-  auto now = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
+  Emulator emulator(port, link, *plant.backend, plant.control_dt, rate, trace);
 
   std::printf("emulate: %s robot on %s, %.0f Hz, watchdog %.0f ms, %s control\n",
               plant.backend->name(), port.describe().c_str(), rate, watchdog * 1e3,
               o.onboard ? "onboard" : "host");
   std::fflush(stdout);
+  emulator.serve(o.duration, watchdog);
 
-  RobotBackend& robot = *plant.backend;
-  const double dt = plant.control_dt, period = 1.0 / rate;
-  double next_step = 0, next_pub = 0, next_row = 0, last_flush = 0, last_reopen = 0;
-  double prev_theta = robot.state().theta, prev_t = 0;
-  Command applied = Controller::safe_command();
-  std::string trace_error;  // why writing the trace failed
-  std::uint8_t buf[512];
-  while (!g_stop && (o.duration <= 0 || now() < o.duration)) {
-    double t = now();
-    if (!port.is_open() && t - last_reopen > 0.2) {
-      last_reopen = t;
-      if (port.open()) say("emulate: t=%.3f port %s open again\n", t, port.describe());
-    }
-    // Waits in microseconds: at 500 Hz a millisecond timeout would make the period jitter by
-    // half of itself.
-    const double wake = std::min(next_step, next_pub);
-    const long us = std::max(0L, static_cast<long>(std::ceil((wake - t) * 1e6)));
-    const int ms = static_cast<int>((us + 999) / 1000);
-    if (port.is_open()) {
-      const long n = port.read_us(buf, sizeof buf, us);
-      if (n > 0) link.receive(buf, static_cast<std::size_t>(n), now());
-      if (n < 0) say("emulate: t=%.3f port failed: %s; retrying\n", now(), port.error());
-    } else {
-      std::this_thread::sleep_for(std::chrono::milliseconds(std::max(ms, 1)));
-    }
-    t = now();
-    if (t - next_step > 0.25) next_step = t;  // fell far behind (suspended): do not race
-    while (next_step <= t) {
-      applied = link.command(next_step);
-      robot.advance(dt, applied, nullptr);
-      next_step += dt;
-    }
-    if (next_pub <= t) {
-      Measurement m = robot.measure();
-      m.t = t;
-      const BodyState x = robot.state();
-      const double thetadot = t > prev_t ? (x.theta - prev_theta) / (t - prev_t) : 0.0;
-      prev_theta = x.theta;
-      prev_t = t;
-      applied = link.control(m, thetadot, x, t);
-      // On the period's grid; when this one went out more than a period late (the machine was
-      // busy), the missed slots are skipped rather than sent back to back, as a robot's timer
-      // would.
-      next_pub += period;
-      if (next_pub <= t) next_pub = t + period;
-    }
-    link.poll(t);
-    const unsigned ev = link.take_events();
-    using E = serial::RobotEvent;
-    auto has = [ev](E e) { return (ev & static_cast<unsigned>(e)) != 0; };
-    if (has(E::session_opened)) say("emulate: t=%.3f host session opened%s\n", t, "");
-    if (has(E::session_closed)) say("emulate: t=%.3f host session closed (host silent)%s\n", t, "");
-    if (has(E::watchdog))
-      say("emulate: t=%.3f watchdog: no valid command for %s, braking to a stop\n", t,
-          std::to_string(static_cast<int>(watchdog * 1e3)) + " ms");
-    if (has(E::estop_engaged)) {
-      const auto r = link.last_estop_reason();
-      say("emulate: t=%.3f ESTOP engaged (%s)\n", t,
-          r == wire::EstopReason::link_lost   ? "host lost the link"
-          : r == wire::EstopReason::host_exit ? "host exit"
-                                              : "operator");
-    }
-    if (has(E::estop_released)) say("emulate: t=%.3f ESTOP released%s\n", t, "");
-    if (has(E::schema_mismatch))
-      say("emulate: t=%.3f refused a host HELLO of another protocol or schema%s\n", t, "");
-    if (has(E::params)) {
-      SceneConfig sc;
-      sc.controller = link.params();
-      std::string b;
-      for (const Param<SceneConfig>* p : wire_params()) {
-        const std::string_view key = p->info.name();
-        char v[32];
-        std::snprintf(v, sizeof v, "%g", p->get(sc));
-        b += (b.empty() ? "" : " ") + std::string(key) + "=" + v;
-      }
-      say("emulate: t=%.3f PARAMS accepted: %s\n", t, b.c_str());
-    }
-    if (tf && t >= next_row) {
-      const double since = link.last_command_at();
-      Sample row;
-      row.t = t;
-      row.x = robot.state();
-      row.out.cmd = applied;
-      row.valid = robot.measure().valid;
-      write_trace_columns(tf, state_cols, row);
-      std::fprintf(tf, ",%d,%d,%d,%d,", applied.brake ? 1 : 0, link.estopped() ? 1 : 0,
-                   link.braking_for_watchdog() ? 1 : 0, link.host_session() ? 1 : 0);
-      write_trace_columns(tf, valid_col, row);
-      if (since < 0)
-        std::fputs(",nan\n", tf);
-      else
-        std::fprintf(tf, ",%.6f\n", t - since);
-      next_row = t + 0.01;
-      if (t - last_flush >= 0.05) {
-        // A write that failed (a full disk) stops the robot with a message: a trace cut short
-        // is never taken for a whole one.
-        if (std::fflush(tf) != 0 || std::ferror(tf)) {
-          trace_error = std::strerror(errno);
-          break;
-        }
-        last_flush = t;
-      }
-    }
-  }
-  if (tf) {
-    const bool flushed = std::fflush(tf) == 0 && !std::ferror(tf);
-    if (!flushed && trace_error.empty()) trace_error = std::strerror(errno);
-    if (std::fclose(tf) != 0 && trace_error.empty()) trace_error = std::strerror(errno);
-  }
-  const serial::RobotLinkStats& st = link.stats();
-  const BodyState x = robot.state();
-  std::printf(
-      "emulate: done at t=%.3f | commands %llu (stale %llu) | measurements %llu | telemetry %llu "
-      "| watchdog trips %llu | estops %llu | params %llu | crc errors %llu | final p=(%.4f, "
-      "%.4f) alpha %.4f u1 %.4f\n",
-      now(), static_cast<unsigned long long>(st.commands),
-      static_cast<unsigned long long>(st.stale_commands),
-      static_cast<unsigned long long>(st.measurements),
-      static_cast<unsigned long long>(st.telemetry),
-      static_cast<unsigned long long>(st.watchdog_trips),
-      static_cast<unsigned long long>(st.estops),
-      static_cast<unsigned long long>(st.params_accepted),
-      static_cast<unsigned long long>(st.parser.crc_errors), x.p1, x.p2, x.alpha, x.u1);
+  const std::string trace_error = trace.close();
+  char done[640];
+  serial::format_done_line(done, sizeof done, {.who = "emulate", .t = emulator.now()}, link.stats(),
+                           plant.backend->state());
+  std::fputs(done, stdout);
   if (!trace_error.empty()) {
     std::fprintf(stderr, "panservo emulate: writing the trace %s failed: %s\n", o.trace.c_str(),
                  trace_error.c_str());

@@ -602,21 +602,17 @@ int run_sweep(SweepOptions o) {
   return draw_figures(o, spec, dirs);
 }
 
-std::vector<SeriesSpec> read_sweep_file(SweepOptions& o) {
-  namespace fs = std::filesystem;
-  toml::table doc;
-  try {
-    doc = toml::parse(read_text_file(o.file), o.file);
-  } catch (const toml::parse_error& e) {
-    throw SceneError(o.file + ":" + std::to_string(e.source().begin.line) + ": " +
-                     std::string(e.description()));
-  }
-  const auto fail = [&](const toml::node* n, const std::string& key, const std::string& why) {
-    std::string where = o.file;
+// A sweep file's reading: its messages name the file, the line and the key.
+class SweepFile {
+ public:
+  explicit SweepFile(const std::string& file) : file_(file) {}
+
+  SceneError fail(const toml::node* n, const std::string& key, const std::string& why) const {
+    std::string where = file_;
     if (n && n->source().begin.line > 0) where += ":" + std::to_string(n->source().begin.line);
     return SceneError(where + ": " + key + ": " + why + " (docs/sweeps.md, \"Sweep files\")");
-  };
-  const auto strings = [&](const toml::node& n, const std::string& key) {
+  }
+  std::vector<std::string> strings(const toml::node& n, const std::string& key) const {
     std::vector<std::string> out;
     if (const auto v = n.value<std::string>()) return std::vector<std::string>{*v};
     const toml::array* a = n.as_array();
@@ -627,28 +623,75 @@ std::vector<SeriesSpec> read_sweep_file(SweepOptions& o) {
       out.push_back(*v);
     }
     return out;
-  };
-  const auto relative = [&](const std::string& path) {
+  }
+  // A path the file names, relative to the file's folder.
+  std::string relative(const std::string& path) const {
+    namespace fs = std::filesystem;
     return fs::path(path).is_absolute()
                ? path
-               : (fs::path(o.file).parent_path() / path).lexically_normal().string();
-  };
-  const auto integer = [&](const toml::node& n, const std::string& key, long long lo,
-                           long long hi) {
+               : (fs::path(file_).parent_path() / path).lexically_normal().string();
+  }
+  long long integer(const toml::node& n, const std::string& key, long long lo, long long hi) const {
     const auto v = n.value<std::int64_t>();
     if (!v || *v < lo || *v > hi)
       throw fail(
           &n, key,
           "expected a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return static_cast<long long>(*v);
-  };
-  const auto real = [&](const toml::node& n, const std::string& key, double lo, double hi) {
+  }
+  double real(const toml::node& n, const std::string& key, double lo, double hi) const {
     const auto v = n.value<double>();
     if (!v || !(*v >= lo && *v <= hi))
       throw fail(&n, key,
                  "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return *v;
-  };
+  }
+
+  // The [[series]] tables, each added to `series`.
+  void read_series(const toml::node& node, std::vector<SeriesSpec>& series) const {
+    const toml::array* a = node.as_array();
+    if (!a || !a->is_array_of_tables()) throw fail(&node, "series", "expected [[series]] tables");
+    for (const toml::node& e : *a) {
+      const toml::table& t = *e.as_table();
+      SeriesSpec se;
+      for (const auto& [sk, sn] : t) {
+        const std::string skey = "series." + std::string(sk.str());
+        if (sk.str() == "name") {
+          const auto v = sn.value<std::string>();
+          static const std::regex ok("[A-Za-z0-9_.-]+");
+          if (!v || !std::regex_match(*v, ok) || *v == "." || *v == "..")
+            throw fail(&sn, skey, "expected a folder name of letters, digits, '_', '-', '.'");
+          se.name = *v;
+        } else if (sk.str() == "scene") {
+          const auto v = sn.value<std::string>();
+          if (!v) throw fail(&sn, skey, "expected a file name");
+          se.scene = relative(*v);
+        } else if (sk.str() == "set") {
+          se.set = strings(sn, skey);
+        } else {
+          throw fail(&sn, skey, "unknown key (name, scene, set)");
+        }
+      }
+      if (se.name.empty()) throw fail(&e, "series", "needs a name (its folder under --out)");
+      for (const SeriesSpec& other : series)
+        if (other.name == se.name) throw fail(&e, "series.name", "'" + se.name + "' twice");
+      series.push_back(se);
+    }
+  }
+
+ private:
+  const std::string& file_;
+};
+
+std::vector<SeriesSpec> read_sweep_file(SweepOptions& o) {
+  toml::table doc;
+  try {
+    doc = toml::parse(read_text_file(o.file), o.file);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(o.file + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
+  }
+  const SweepFile f(o.file);
   std::string scene = o.scene.path;
   std::vector<std::string> set;
   std::vector<SeriesSpec> series;
@@ -657,84 +700,57 @@ std::vector<SeriesSpec> read_sweep_file(SweepOptions& o) {
     const bool cli = o.was_given("--" + (key == "max_phi" ? std::string("max-phi") : key));
     if (key == "scene") {
       const auto v = node.value<std::string>();
-      if (!v) throw fail(&node, key, "expected a file name");
-      if (!cli) scene = relative(*v);
+      if (!v) throw f.fail(&node, key, "expected a file name");
+      if (!cli) scene = f.relative(*v);
     } else if (key == "set") {
-      set = strings(node, key);
+      set = f.strings(node, key);
     } else if (key == "grid") {
-      const std::vector<std::string> grid = strings(node, key);
+      const std::vector<std::string> grid = f.strings(node, key);
       for (const std::string& g : grid) {
         try {
           parse_grid_axis(g);
         } catch (const SceneError& e) {
-          throw fail(&node, key, e.what());
+          throw f.fail(&node, key, e.what());
         }
       }
       if (!cli) o.grid = grid;
     } else if (key == "starts") {
-      const auto v = integer(node, key, 0, 1000000);
+      const auto v = f.integer(node, key, 0, 1000000);
       if (!cli) o.starts = static_cast<int>(v);
     } else if (key == "seeds") {
-      const auto v = integer(node, key, 1, 1000000);
+      const auto v = f.integer(node, key, 1, 1000000);
       if (!cli) o.seeds = static_cast<int>(v);
     } else if (key == "seed") {
-      const auto v = integer(node, key, 0, std::numeric_limits<std::int64_t>::max());
+      const auto v = f.integer(node, key, 0, std::numeric_limits<std::int64_t>::max());
       if (!cli) o.seed = v;
     } else if (key == "max_phi") {
-      const double v = real(node, key, 0, 1);
+      const double v = f.real(node, key, 0, 1);
       if (!cli) o.max_phi = v;
     } else if (key == "tolerance") {
-      const double v = real(node, key, 1e-6, 10);
+      const double v = f.real(node, key, 1e-6, 10);
       if (!cli) o.tolerance = v;
     } else if (key == "heatmap") {
-      const auto v = strings(node, key);
+      const auto v = f.strings(node, key);
       if (!cli) o.heatmaps = v;
     } else if (key == "plot") {
-      const auto v = strings(node, key);
+      const auto v = f.strings(node, key);
       if (!cli) o.plots = v;
     } else if (key == "paired") {
-      o.paired = strings(node, key);
+      o.paired = f.strings(node, key);
       if (o.paired.size() != 2 || o.paired[0] == o.paired[1])
-        throw fail(&node, key, "expected two different series names [A, B]");
+        throw f.fail(&node, key, "expected two different series names [A, B]");
     } else if (key == "series") {
-      const toml::array* a = node.as_array();
-      if (!a || !a->is_array_of_tables()) throw fail(&node, key, "expected [[series]] tables");
-      for (const toml::node& e : *a) {
-        const toml::table& t = *e.as_table();
-        SeriesSpec se;
-        for (const auto& [sk, sn] : t) {
-          const std::string skey = "series." + std::string(sk.str());
-          if (sk.str() == "name") {
-            const auto v = sn.value<std::string>();
-            static const std::regex ok("[A-Za-z0-9_.-]+");
-            if (!v || !std::regex_match(*v, ok) || *v == "." || *v == "..")
-              throw fail(&sn, skey, "expected a folder name of letters, digits, '_', '-', '.'");
-            se.name = *v;
-          } else if (sk.str() == "scene") {
-            const auto v = sn.value<std::string>();
-            if (!v) throw fail(&sn, skey, "expected a file name");
-            se.scene = relative(*v);
-          } else if (sk.str() == "set") {
-            se.set = strings(sn, skey);
-          } else {
-            throw fail(&sn, skey, "unknown key (name, scene, set)");
-          }
-        }
-        if (se.name.empty()) throw fail(&e, "series", "needs a name (its folder under --out)");
-        for (const SeriesSpec& other : series)
-          if (other.name == se.name) throw fail(&e, "series.name", "'" + se.name + "' twice");
-        series.push_back(se);
-      }
+      f.read_series(node, series);
     } else {
-      throw fail(&node, key,
-                 "unknown key (scene, set, grid, starts, seeds, seed, max_phi, tolerance, "
-                 "heatmap, plot, paired, [[series]])");
+      throw f.fail(&node, key,
+                   "unknown key (scene, set, grid, starts, seeds, seed, max_phi, tolerance, "
+                   "heatmap, plot, paired, [[series]])");
     }
   }
   for (const std::string& name : o.paired)
     if (std::none_of(series.begin(), series.end(),
                      [&](const SeriesSpec& se) { return se.name == name; }))
-      throw fail(doc.get("paired"), "paired", "'" + name + "' is not a [[series]] name");
+      throw f.fail(doc.get("paired"), "paired", "'" + name + "' is not a [[series]] name");
   if (series.empty()) series.push_back({"", "", {}});
   for (SeriesSpec& se : series) {
     if (se.scene.empty()) se.scene = scene;

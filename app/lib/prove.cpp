@@ -763,20 +763,18 @@ ProveQ q_of(const Controller& c, const BodyState& x) {
           x.alphadot - o.f[2]};
 }
 
-ProveResult prove(const Certify& cert, const ProveSpec& spec) {
-  check_prove_spec(cert, spec);
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  ProveResult res;
+namespace {
+
+// The first box: it holds every state of the band. eta >= Upsilon2 (1 - cos theta_r), so
+// |theta_r| <= acos(1 - c_high / Upsilon2); eta >= e_par^2 / 2 and e3^2 / 2, so both are
+// below sqrt(2 c_high); and for eq. 18, phi = sigma(gamma (1 + eps / beta)) >= sigma(gamma),
+// so gamma < c_high / (1 - c_high). Each is widened by a relative 1e-9. `band_in_box` says
+// whether the band's (p1, p2, alpha) lie within the sampled box.
+ProveBox first_box(const Certify& cert, const ProveSpec& spec, bool& band_in_box) {
   const Controller& c = cert.controller();
   const NfParams& nf = c.nf();
   const double U = c.upsilon2();
   const double hi = spec.band_hi;
-  // The first box holds every state of the band: eta >= Upsilon2 (1 - cos theta_r), so
-  // |theta_r| <= acos(1 - c_high / Upsilon2); eta >= e_par^2 / 2 and e3^2 / 2, so both are
-  // below sqrt(2 c_high); and for eq. 18, phi = sigma(gamma (1 + eps / beta)) >= sigma(gamma),
-  // so gamma < c_high / (1 - c_high). Each is widened by a relative 1e-9.
   const double widen = 1 + 1e-9;
   const double t_max = hi / U >= 2 ? kPi : std::min(kPi, widen * std::acos(1 - hi / U) + 1e-300);
   const double e_max = widen * std::sqrt(2 * hi);
@@ -784,148 +782,62 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
   ProveBox d;
   d.lo = {cb.p1_lo, cb.p2_lo, cb.alpha_lo, -t_max, -e_max, -e_max};
   d.hi = {cb.p1_hi, cb.p2_hi, cb.alpha_hi, t_max, e_max, e_max};
-  res.band_in_box = false;
+  band_in_box = false;
   if (nf.kind == NfKind::eq18 && hi < 1) {
     const double g = widen * hi / (1 - hi);
     const double r = std::sqrt(2 * g) * widen;
     const double ra = nf.alpha_weight > 0 ? r / std::sqrt(nf.alpha_weight) : kPi;
     const ProveBox band_box{{nf.z_goal[0] - r, nf.z_goal[1] - r, nf.z_goal[2] - ra, 0, 0, 0},
                             {nf.z_goal[0] + r, nf.z_goal[1] + r, nf.z_goal[2] + ra, 0, 0, 0}};
-    res.band_in_box = true;
+    band_in_box = true;
     for (std::size_t i = 0; i < 3; ++i) {
-      if (band_box.lo[i] < d.lo[i] || band_box.hi[i] > d.hi[i]) res.band_in_box = false;
+      if (band_box.lo[i] < d.lo[i] || band_box.hi[i] > d.hi[i]) band_in_box = false;
       d.lo[i] = std::max(d.lo[i], band_box.lo[i]);
       d.hi[i] = std::min(d.hi[i], band_box.hi[i]);
     }
   }
-  res.domain = d;
-  ProveQ width0;
-  for (std::size_t i = 0; i < 6; ++i) width0[i] = d.hi[i] - d.lo[i];
+  return d;
+}
 
-  const double inf = std::numeric_limits<double>::infinity();
-  res.fore = res.both = inf;
-  // Depth first: the stack stays as deep as the splits.
-  std::vector<ProveBox> stack{d};
-  const auto share_of = [&](const ProveBox& b) {
-    double s = 0;
-    for (std::size_t i = 0; i < 4; ++i) s = std::max(s, (b.hi[i] - b.lo[i]) / width0[i]);
-    return s;
-  };
-  const auto keep = [&](const ProveBox& b) {
-    ++res.undecided;
-    if (res.undecided_boxes.size() < spec.keep_undecided) res.undecided_boxes.push_back(b);
-  };
-  // Where to split: the coordinate that spreads the bound the most over the box (the centred
-  // form's |d_i| r_i, BoxEnclosure::weight), or where the form does not hold, the widest of
-  // (p1, p2, alpha, theta_r) relative to the first box. The velocity coordinates are never split:
-  // each box's bound holds over its whole disc of (e_par, e3) (docs/certify.md, "Proof").
-  const auto split_axis = [&](const ProveBox& b, const std::array<double, 4>& weight) {
-    std::size_t best = 0;
-    double w = -1;
-    const bool centred = *std::min_element(weight.begin(), weight.end()) >= 0;
-    for (std::size_t i = 0; i < 4; ++i) {
-      const double wi = centred ? weight[i] : (b.hi[i] - b.lo[i]) / width0[i];
-      if (wi > w) {
-        w = wi;
-        best = i;
-      }
-    }
-    return best;
-  };
-  const auto split = [&](const ProveBox& b, std::size_t i, ProveBox& l, ProveBox& r) {
-    l = r = b;
-    const double mid = 0.5 * (b.lo[i] + b.hi[i]);
-    l.hi[i] = mid;
-    r.lo[i] = mid;
-  };
-  // The negative boxes of least ratio, to tighten D after the proof.
-  struct Leaf {
-    double first;  // the box's tolerance with pan, |(d, w)|
-    double fore;   // and fore-aft, |d|
-    ProveBox second;
-    std::array<double, 4> weight;
-  };
-  const auto by_ratio = [](const Leaf& a, const Leaf& b) { return a.first > b.first; };
-  std::priority_queue<Leaf, std::vector<Leaf>, decltype(by_ratio)> worst(by_ratio);
-  double both_min = inf, unqueued = inf, unqueued_fore = inf;
-  constexpr std::size_t kMaxLeaves = 2000000;
+// The branch and bound over the first box: its boxes, their fates, and the negative boxes of
+// least ratio, to tighten D after the proof.
+using Clock = std::chrono::steady_clock;
+
+class BoxSearch {
+ public:
+  // `start`: when the proof began, what its budget counts from.
+  BoxSearch(const Certify& cert, const ProveSpec& spec, ProveResult& res, Clock::time_point start)
+      : cert_(cert), spec_(spec), res_(res), start_(start), stack_{res.domain} {
+    for (std::size_t i = 0; i < 6; ++i) width0_[i] = res.domain.hi[i] - res.domain.lo[i];
+  }
+
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
   // Workers take boxes from the shared stack (depth first) and push the halves of those they
   // cannot decide. A box's fate and split depend on the box alone, so the tree is the same for
   // any number of workers; only the order differs.
-  std::mutex mu;
-  std::condition_variable ready;
-  int busy = 0;
-  bool stop = false;
-  const auto work = [&] {
-    std::unique_lock lock(mu);
-    for (;;) {
-      ready.wait(lock, [&] { return stop || !stack.empty() || busy == 0; });
-      if (stop || stack.empty()) break;  // stopped, or nothing left and nobody splitting
-      if (elapsed() > spec.budget) {
-        res.timed_out = stop = true;
-        break;
-      }
-      const ProveBox b = stack.back();
-      stack.pop_back();
-      ++res.boxes;
-      ++busy;
-      lock.unlock();
-      const BoxEnclosure e = enclose(cert, spec, b);
-      const double share = share_of(b);
-      ProveBox l, r;
-      const bool halve = e.kind == BoxEnclosure::Kind::undecided && share >= spec.min_share;
-      if (halve) split(b, split_axis(b, e.weight), l, r);
-      lock.lock();
-      --busy;
-      if (share < res.smallest_share) {
-        res.smallest_share = share;
-        res.smallest = b;
-      }
-      if (e.kind == BoxEnclosure::Kind::outside) {
-        ++res.outside;
-      } else if (e.kind == BoxEnclosure::Kind::negative) {
-        ++res.negative;
-        res.fore = std::min(res.fore, e.ratio_fore);
-        both_min = std::min(both_min, e.ratio_both);
-        // Memory stays bounded: beyond kMaxLeaves the boxes only lower `unqueued`, and D can
-        // never be raised above it.
-        if (worst.size() < kMaxLeaves)
-          worst.push({e.ratio_both, e.ratio_fore, b, e.weight});
-        else {
-          unqueued = std::min(unqueued, e.ratio_both);
-          unqueued_fore = std::min(unqueued_fore, e.ratio_fore);
-        }
-      } else if (!halve) {
-        keep(b);
-      } else {
-        stack.push_back(r);
-        stack.push_back(l);
-      }
-      ready.notify_all();
+  void run(unsigned n_workers) {
+    {
+      std::vector<std::jthread> workers;
+      for (unsigned i = 1; i < n_workers; ++i) workers.emplace_back([this] { work(); });
+      work();
     }
-    ready.notify_all();
-  };
-  const unsigned n_workers =
-      spec.threads > 0 ? spec.threads : std::max(1u, std::thread::hardware_concurrency());
-  {
-    std::vector<std::jthread> workers;
-    for (unsigned i = 1; i < n_workers; ++i) workers.emplace_back(work);
-    work();
+    for (const ProveBox& b : stack_) keep(b);
+    res_.proved = !res_.timed_out && res_.undecided == 0;
+    res_.both = both_min_;
   }
-  for (const ProveBox& b : stack) keep(b);
-  res.proved = !res.timed_out && res.undecided == 0;
-  res.both = both_min;
+
   // Tightening D: the box of least tolerance (with pan, the smaller of the two) split again
   // while the budget lasts (at most 4,000 splits), its halves' tolerances replacing its own; both
   // figures stay the least over every negative box of the cover.
-  if (res.proved) {
-    for (int n = 0; n < 4000 && !worst.empty() && elapsed() < spec.budget; ++n) {
-      const Leaf top = worst.top();
-      if (top.first >= unqueued) break;
-      if (share_of(top.second) < spec.min_share) break;
+  void tighten() {
+    for (int n = 0; n < 4000 && !worst_.empty() && elapsed() < spec_.budget; ++n) {
+      const Leaf top = worst_.top();
+      if (top.first >= unqueued_) break;
+      if (share_of(top.second) < spec_.min_share) break;
       ProveBox l, r;
       split(top.second, split_axis(top.second, top.weight), l, r);
-      const BoxEnclosure el = enclose(cert, spec, l), er = enclose(cert, spec, r);
+      const BoxEnclosure el = enclose(cert_, spec_, l), er = enclose(cert_, spec_, r);
       // A half that is undecided alone keeps the parent's tolerances, which hold on it (the
       // centred form is not monotone in the box: a half can be enclosed more loosely).
       std::vector<Leaf> next;
@@ -936,20 +848,156 @@ ProveResult prove(const Certify& cert, const ProveSpec& spec) {
         else
           next.push_back({top.first, top.fore, h, top.weight});
       }
-      worst.pop();
-      for (const Leaf& x : next) worst.push(x);
-      res.boxes += 2;
+      worst_.pop();
+      for (const Leaf& x : next) worst_.push(x);
+      res_.boxes += 2;
     }
     // Every negative box of the current cover is in the queue or below the unqueued figures;
     // both are the least over the cover, by a scan of the queue.
-    res.both = unqueued;
-    res.fore = unqueued_fore;
-    for (; !worst.empty(); worst.pop()) {
-      res.both = std::min(res.both, worst.top().first);
-      res.fore = std::min(res.fore, worst.top().fore);
+    res_.both = unqueued_;
+    res_.fore = unqueued_fore_;
+    for (; !worst_.empty(); worst_.pop()) {
+      res_.both = std::min(res_.both, worst_.top().first);
+      res_.fore = std::min(res_.fore, worst_.top().fore);
     }
   }
-  res.seconds = elapsed();
+
+ private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr std::size_t kMaxLeaves = 2000000;
+
+  // A negative box and its tolerances.
+  struct Leaf {
+    double first;  // the box's tolerance with pan, |(d, w)|
+    double fore;   // and fore-aft, |d|
+    ProveBox second;
+    std::array<double, 4> weight;
+  };
+  struct ByRatio {
+    bool operator()(const Leaf& a, const Leaf& b) const { return a.first > b.first; }
+  };
+
+  double share_of(const ProveBox& b) const {
+    double s = 0;
+    for (std::size_t i = 0; i < 4; ++i) s = std::max(s, (b.hi[i] - b.lo[i]) / width0_[i]);
+    return s;
+  }
+
+  void keep(const ProveBox& b) {
+    ++res_.undecided;
+    if (res_.undecided_boxes.size() < spec_.keep_undecided) res_.undecided_boxes.push_back(b);
+  }
+
+  // Where to split: the coordinate that spreads the bound the most over the box (the centred
+  // form's |d_i| r_i, BoxEnclosure::weight), or where the form does not hold, the widest of
+  // (p1, p2, alpha, theta_r) relative to the first box. The velocity coordinates are never split:
+  // each box's bound holds over its whole disc of (e_par, e3) (docs/certify.md, "Proof").
+  std::size_t split_axis(const ProveBox& b, const std::array<double, 4>& weight) const {
+    std::size_t best = 0;
+    double w = -1;
+    const bool centred = *std::min_element(weight.begin(), weight.end()) >= 0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double wi = centred ? weight[i] : (b.hi[i] - b.lo[i]) / width0_[i];
+      if (wi > w) {
+        w = wi;
+        best = i;
+      }
+    }
+    return best;
+  }
+
+  static void split(const ProveBox& b, std::size_t i, ProveBox& l, ProveBox& r) {
+    l = r = b;
+    const double mid = 0.5 * (b.lo[i] + b.hi[i]);
+    l.hi[i] = mid;
+    r.lo[i] = mid;
+  }
+
+  // A decided box's account, under the lock.
+  void record_negative(const ProveBox& b, const BoxEnclosure& e) {
+    ++res_.negative;
+    res_.fore = std::min(res_.fore, e.ratio_fore);
+    both_min_ = std::min(both_min_, e.ratio_both);
+    // Memory stays bounded: beyond kMaxLeaves the boxes only lower `unqueued_`, and D can
+    // never be raised above it.
+    if (worst_.size() < kMaxLeaves) {
+      worst_.push({e.ratio_both, e.ratio_fore, b, e.weight});
+    } else {
+      unqueued_ = std::min(unqueued_, e.ratio_both);
+      unqueued_fore_ = std::min(unqueued_fore_, e.ratio_fore);
+    }
+  }
+
+  void work() {
+    std::unique_lock lock(mu_);
+    for (;;) {
+      ready_.wait(lock, [&] { return stop_ || !stack_.empty() || busy_ == 0; });
+      if (stop_ || stack_.empty()) break;  // stopped, or nothing left and nobody splitting
+      if (elapsed() > spec_.budget) {
+        res_.timed_out = stop_ = true;
+        break;
+      }
+      const ProveBox b = stack_.back();
+      stack_.pop_back();
+      ++res_.boxes;
+      ++busy_;
+      lock.unlock();
+      const BoxEnclosure e = enclose(cert_, spec_, b);
+      const double share = share_of(b);
+      ProveBox l, r;
+      const bool halve = e.kind == BoxEnclosure::Kind::undecided && share >= spec_.min_share;
+      if (halve) split(b, split_axis(b, e.weight), l, r);
+      lock.lock();
+      --busy_;
+      if (share < res_.smallest_share) {
+        res_.smallest_share = share;
+        res_.smallest = b;
+      }
+      if (e.kind == BoxEnclosure::Kind::outside) {
+        ++res_.outside;
+      } else if (e.kind == BoxEnclosure::Kind::negative) {
+        record_negative(b, e);
+      } else if (!halve) {
+        keep(b);
+      } else {
+        stack_.push_back(r);
+        stack_.push_back(l);
+      }
+      ready_.notify_all();
+    }
+    ready_.notify_all();
+  }
+
+  const Certify& cert_;
+  const ProveSpec& spec_;
+  ProveResult& res_;
+  const Clock::time_point start_;
+  ProveQ width0_;
+  std::vector<ProveBox> stack_;  // depth first: the stack stays as deep as the splits
+  std::priority_queue<Leaf, std::vector<Leaf>, ByRatio> worst_;
+  double both_min_ = kInf, unqueued_ = kInf, unqueued_fore_ = kInf;
+  std::mutex mu_;
+  std::condition_variable ready_;
+  int busy_ = 0;
+  bool stop_ = false;
+};
+
+}  // namespace
+
+ProveResult prove(const Certify& cert, const ProveSpec& spec) {
+  check_prove_spec(cert, spec);
+  const Clock::time_point start = Clock::now();
+  ProveResult res;
+  bool band_in_box = false;
+  res.domain = first_box(cert, spec, band_in_box);
+  res.band_in_box = band_in_box;
+  res.fore = res.both = std::numeric_limits<double>::infinity();
+  BoxSearch search(cert, spec, res, start);
+  const unsigned n_workers =
+      spec.threads > 0 ? spec.threads : std::max(1u, std::thread::hardware_concurrency());
+  search.run(n_workers);
+  if (res.proved) search.tighten();
+  res.seconds = search.elapsed();
   return res;
 }
 

@@ -309,22 +309,9 @@ void Box2dBackend::physics_step(const Command& u) {
     saturated_ = tau_limit < r.max_yaw_torque ? kSaturationKinds[3] : kSaturationKinds[4];
   const double tau_yaw = clamp_abs(tau_need, tau_limit);
 
-  // Disturbances: Ornstein-Uhlenbeck force and torque, exact discretisation, plus pushes.
-  const RandomDisturbance& rd = cfg_.random;
-  if (rd.force_std > 0 || rd.torque_std > 0) {
-    const double a = std::exp(-h / rd.tau), b = std::sqrt(1 - a * a);
-    const double n1 = disturbance_rng_.normal(), n2 = disturbance_rng_.normal(),
-                 n3 = disturbance_rng_.normal();
-    ou_force_ = a * ou_force_ + b * rd.force_std * Vec2(n1, n2);
-    ou_torque_ = a * ou_torque_ + b * rd.torque_std * n3;
-  }
-  Vec2 fd = ou_force_;
-  double td = ou_torque_;
-  for (const Push& push : cfg_.pushes)
-    if (t >= push.t - 1e-12 && t < push.t + push.duration - 1e-12) {
-      fd += push.force;
-      td += push.torque;
-    }
+  Vec2 fd;
+  double td = 0;
+  disturbance(h, t, fd, td);
 
   // The ground's force is shared by body and camera in proportion to mass, so the pan joint
   // carries none of it.
@@ -332,17 +319,7 @@ void Box2dBackend::physics_step(const Command& u) {
   camera_->ApplyForceToCenter(b2(f * (m_cam_ / m)), false);
   body_->ApplyTorque(static_cast<float>(tau_yaw - tau_pan + td), false);
   camera_->ApplyTorque(static_cast<float>(tau_pan), false);
-  // What presses each slab on its support: itself, the slabs on it and the robot's load.
-  for (std::size_t i = 0; i < slabs_.size(); ++i)
-    slab_load_[i] = slabs_[i].mass + (static_cast<int>(i) == si ? m * st.load : 0.0);
-  for (std::size_t i = slabs_.size(); i-- > 0;)
-    if (slabs_[i].on >= 0) slab_load_[static_cast<std::size_t>(slabs_[i].on)] += slab_load_[i];
-  for (std::size_t i = 0; i < slabs_.size(); ++i) {
-    Slab& s = slabs_[i];
-    const double limit = s.ground_friction * slab_load_[i] * kGravity;
-    s.ground->SetMaxForce(static_cast<float>(limit));
-    s.ground->SetMaxTorque(static_cast<float>(limit * s.radius));
-  }
+  press_slabs(si, m * st.load);
   if (slab) {
     slab->body->ApplyForce(b2(-f), pb, false);  // the feet push the slab back
     slab->body->ApplyTorque(static_cast<float>(-tau_yaw), false);
@@ -358,6 +335,38 @@ void Box2dBackend::physics_step(const Command& u) {
 
   frames_.capture_due(time(), [this] { return capture(); });
   frames_.deliver_due(time(), [this](const Frame& f) { current_ = f; });
+}
+
+// Disturbances: Ornstein-Uhlenbeck force and torque, exact discretisation, plus pushes.
+void Box2dBackend::disturbance(double h, double t, Vec2& force, double& torque) {
+  const RandomDisturbance& rd = cfg_.random;
+  if (rd.force_std > 0 || rd.torque_std > 0) {
+    const double a = std::exp(-h / rd.tau), b = std::sqrt(1 - a * a);
+    const double n1 = disturbance_rng_.normal(), n2 = disturbance_rng_.normal(),
+                 n3 = disturbance_rng_.normal();
+    ou_force_ = a * ou_force_ + b * rd.force_std * Vec2(n1, n2);
+    ou_torque_ = a * ou_torque_ + b * rd.torque_std * n3;
+  }
+  force = ou_force_;
+  torque = ou_torque_;
+  for (const Push& push : cfg_.pushes)
+    if (t >= push.t - 1e-12 && t < push.t + push.duration - 1e-12) {
+      force += push.force;
+      torque += push.torque;
+    }
+}
+
+void Box2dBackend::press_slabs(int under, double robot_load) {
+  for (std::size_t i = 0; i < slabs_.size(); ++i)
+    slab_load_[i] = slabs_[i].mass + (static_cast<int>(i) == under ? robot_load : 0.0);
+  for (std::size_t i = slabs_.size(); i-- > 0;)
+    if (slabs_[i].on >= 0) slab_load_[static_cast<std::size_t>(slabs_[i].on)] += slab_load_[i];
+  for (std::size_t i = 0; i < slabs_.size(); ++i) {
+    Slab& s = slabs_[i];
+    const double limit = s.ground_friction * slab_load_[i] * kGravity;
+    s.ground->SetMaxForce(static_cast<float>(limit));
+    s.ground->SetMaxTorque(static_cast<float>(limit * s.radius));
+  }
 }
 
 // The tripod gait (docs/box2d.md, "Gait"): the legs stride at f = leg speed / stride_length,

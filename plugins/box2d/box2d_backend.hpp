@@ -158,6 +158,11 @@ class Box2dBackend final : public RobotBackend {
 
   void build_world(const BodyState& start);
   void physics_step(const Command& u);
+  // The random and scheduled disturbances at time t after a step of h: force and torque.
+  void disturbance(double h, double t, Vec2& force, double& torque);
+  // Each slab's friction on its support from what presses it: itself, the slabs on it and,
+  // on slab `under`, the robot's load [kg].
+  void press_slabs(int under, double robot_load);
   Frame capture();
   double friction_under(int slab) const;
 

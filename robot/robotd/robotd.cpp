@@ -18,6 +18,7 @@
 #include "panservo/robot/robot.hpp"
 #include "panservo/robot/sim_hardware.hpp"
 #include "panservo/serial/posix_serial.hpp"
+#include "panservo/serial/trace_file.hpp"
 
 namespace {
 
@@ -252,15 +253,14 @@ int run(const Options& o) {
     std::fprintf(stderr, "panservo-robotd: %s\n", port.error().c_str());
     return kExitUsage;
   }
-  std::FILE* tf = nullptr;
+  serial::TraceFile trace;
   if (!o.trace.empty()) {
-    tf = std::fopen(o.trace.c_str(), "w");
-    if (!tf) {
+    if (!trace.open(o.trace)) {
       std::fprintf(stderr, "panservo-robotd: %s: cannot write the trace: %s\n", o.trace.c_str(),
                    std::strerror(errno));
       return kExitUsage;
     }
-    std::fputs(kTraceHead, tf);
+    std::fputs(kTraceHead, trace.file());
   }
 
   RobotConfig cfg = RobotConfig::defaults();
@@ -285,8 +285,7 @@ int run(const Options& o) {
   std::fflush(stdout);
 
   const double period = 1.0 / o.rate;
-  double next_tick = 0, last_reopen = 0, last_flush = 0;
-  std::string trace_error;
+  double next_tick = 0, last_reopen = 0;
   while (!g_stop && (o.duration <= 0 || clock.now() < o.duration)) {
     double t = clock.now();
     if (!port.is_open() && t - last_reopen > 0.2) {
@@ -308,40 +307,24 @@ int run(const Options& o) {
       // On the period's grid; ticks missed while the machine was busy are skipped.
       next_tick += period;
       if (next_tick <= t) next_tick = t + period;
-      if (tf && trace_error.empty()) {
-        if (!write_row(tf, robot, hw)) trace_error = std::strerror(errno);
-        if (t - last_flush >= 0.05) {
-          if (std::fflush(tf) != 0 || std::ferror(tf)) trace_error = std::strerror(errno);
-          last_flush = t;
-        }
-        if (!trace_error.empty()) break;
+      if (trace.is_open() && trace.ok()) {
+        if (!write_row(trace.file(), robot, hw)) trace.failed();
+        trace.flush_every(t, 0.05);
+        if (!trace.ok()) break;
       }
     }
     log_events(robot, robot.take_events(), t, o.watchdog);
   }
   hw.apply(Controller::safe_command());  // leave the motors braking
-  if (tf) {
-    const bool ok = std::fflush(tf) == 0 && !std::ferror(tf);
-    if (!ok && trace_error.empty()) trace_error = std::strerror(errno);
-    if (std::fclose(tf) != 0 && trace_error.empty()) trace_error = std::strerror(errno);
-  }
-  const serial::RobotLinkStats& st = robot.link_stats();
-  const BodyState x = hw.state();
-  std::printf(
-      "robotd: done at t=%.3f | steps %llu | commands %llu (stale %llu) | measurements %llu | "
-      "telemetry %llu | watchdog trips %llu | estops %llu | params %llu (refused %llu) | crc "
-      "errors %llu | unknown %llu | final p=(%.4f, %.4f) alpha %.4f u1 %.4f\n",
-      clock.now(), static_cast<unsigned long long>(robot.stats().steps),
-      static_cast<unsigned long long>(st.commands),
-      static_cast<unsigned long long>(st.stale_commands),
-      static_cast<unsigned long long>(st.measurements),
-      static_cast<unsigned long long>(st.telemetry),
-      static_cast<unsigned long long>(st.watchdog_trips),
-      static_cast<unsigned long long>(st.estops),
-      static_cast<unsigned long long>(st.params_accepted),
-      static_cast<unsigned long long>(st.params_rejected),
-      static_cast<unsigned long long>(st.parser.crc_errors),
-      static_cast<unsigned long long>(st.unknown), x.p1, x.p2, x.alpha, x.u1);
+  const std::string trace_error = trace.close();
+  char done[640];
+  serial::format_done_line(done, sizeof done,
+                           {.who = "robotd",
+                            .t = clock.now(),
+                            .steps = static_cast<long long>(robot.stats().steps),
+                            .refusals = true},
+                           robot.link_stats(), hw.state());
+  std::fputs(done, stdout);
   std::fflush(stdout);
   if (!trace_error.empty()) {
     std::fprintf(stderr, "panservo-robotd: writing the trace %s failed: %s\n", o.trace.c_str(),

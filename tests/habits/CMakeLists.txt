@@ -24,3 +24,7 @@ if(TARGET panservo)
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:panservo> -P
                    ${CMAKE_CURRENT_SOURCE_DIR}/check_startup_libs.cmake)
 endif()
+
+# No function over 120 lines (docs/contributing.md): every C and C++ source of the tree read as
+# text, each longer function named with its file, line and length.
+panservo_test(test_habits function_size.cpp test_function_size.cpp)

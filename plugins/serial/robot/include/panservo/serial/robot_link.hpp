@@ -54,6 +54,19 @@ struct RobotLinkStats {
   wire::ParserStats parser;
 };
 
+// The closing line of a robot program's run (panservo emulate, panservo-robotd), into `out`
+// (snprintf's result): "<who>: done at t=... | commands ... | final p=(...) alpha ... u1 ...".
+// `steps` >= 0 adds the count of control steps; `refusals` the PARAMS refused and the unknown
+// frames.
+struct DoneLine {
+  const char* who;
+  double t;
+  long long steps = -1;
+  bool refusals = false;
+};
+int format_done_line(char* out, std::size_t size, const DoneLine& d, const RobotLinkStats& st,
+                     const BodyState& x);
+
 // What happened on the last receive()/command() call, for a program that logs.
 enum class RobotEvent : std::uint8_t {
   session_opened = 1,

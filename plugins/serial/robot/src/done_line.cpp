@@ -1,0 +1,29 @@
+#include <cstdio>
+
+#include "panservo/serial/robot_link.hpp"
+
+namespace panservo::serial {
+
+int format_done_line(char* out, std::size_t size, const DoneLine& d, const RobotLinkStats& st,
+                     const BodyState& x) {
+  using U = unsigned long long;
+  char steps[48] = "";
+  if (d.steps >= 0) std::snprintf(steps, sizeof steps, " | steps %llu", static_cast<U>(d.steps));
+  char refused[48] = "", unknown[48] = "";
+  if (d.refusals) {
+    std::snprintf(refused, sizeof refused, " (refused %llu)", static_cast<U>(st.params_rejected));
+    std::snprintf(unknown, sizeof unknown, " | unknown %llu", static_cast<U>(st.unknown));
+  }
+  return std::snprintf(
+      out, size,
+      "%s: done at t=%.3f%s | commands %llu (stale %llu) | measurements %llu | telemetry %llu | "
+      "watchdog trips %llu | estops %llu | params %llu%s | crc errors %llu%s | final p=(%.4f, "
+      "%.4f) alpha %.4f u1 %.4f\n",
+      d.who, d.t, steps, static_cast<U>(st.commands), static_cast<U>(st.stale_commands),
+      static_cast<U>(st.measurements), static_cast<U>(st.telemetry),
+      static_cast<U>(st.watchdog_trips), static_cast<U>(st.estops),
+      static_cast<U>(st.params_accepted), refused, static_cast<U>(st.parser.crc_errors), unknown,
+      x.p1, x.p2, x.alpha, x.u1);
+}
+
+}  // namespace panservo::serial
