@@ -20,14 +20,6 @@ namespace fs = std::filesystem;
 using test::panservo;
 using test::slurp;
 
-const std::string kScene = std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml";
-
-std::string fresh(const std::string& name) {
-  const std::string d = (fs::temp_directory_path() / name).string();
-  fs::remove_all(d);
-  return d;
-}
-
 std::vector<std::vector<std::string>> read_csv(const std::string& path) {
   std::vector<std::vector<std::string>> out;
   std::istringstream is(slurp(path));
@@ -70,7 +62,7 @@ std::vector<CertifySample> draw(const Scene& s, const CertifySpec& spec) {
 // plant, dt = 1e-5 s, from sampled states: (eta(x1) - eta(x0)) / dt against the mean of the
 // rates at both ends (the trapezoid rule, error O(dt^2)).
 TEST(Certify, EtadotIsEtasRateAlongTheSimulatedIdealPlant) {
-  const Scene s = load_scene_file(kScene);
+  const Scene s = load_scene_file(test::kModelScene);
   CertifySpec spec;
   spec.samples = 400;
   spec.seed = 7;
@@ -131,8 +123,9 @@ TEST(Certify, EtadotIsEtasRateAlongTheSimulatedIdealPlant) {
 // The summary's largest etadot and share of positive rates are those of samples.csv, map.csv
 // agrees with both, and the same seed gives the same bytes.
 TEST(Certify, SummaryIsWhatTheSamplesGive) {
-  const std::string a = fresh("certify_a"), b = fresh("certify_b");
-  const std::string args = "certify --scene " + kScene + " --samples 20000 --grid 30x25 --seed 3";
+  const std::string a = test::fresh_dir("certify_a"), b = test::fresh_dir("certify_b");
+  const std::string args =
+      "certify --scene " + test::kModelScene + " --samples 20000 --grid 30x25 --seed 3";
   const test::CmdRun r = panservo(args + " --out " + a);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto rows = read_csv(a + "/samples.csv");
@@ -183,9 +176,11 @@ TEST(Certify, SummaryIsWhatTheSamplesGive) {
 
   ASSERT_EQ(panservo(args + " --out " + b).status, 0);
   EXPECT_EQ(slurp(a + "/samples.csv"), slurp(b + "/samples.csv"));
-  const std::string c = fresh("certify_c");
-  ASSERT_EQ(panservo("certify --scene " + kScene + " --samples 20000 --seed 4 --out " + c).status,
-            0);
+  const std::string c = test::fresh_dir("certify_c");
+  ASSERT_EQ(
+      panservo("certify --scene " + test::kModelScene + " --samples 20000 --seed 4 --out " + c)
+          .status,
+      0);
   EXPECT_NE(slurp(a + "/samples.csv"), slurp(c + "/samples.csv"));
 }
 
@@ -193,7 +188,7 @@ TEST(Certify, SummaryIsWhatTheSamplesGive) {
 // Below c0 (the largest eta with etadot >= 0) it is 0; at and above it, positive; and it is
 // the largest |d| with etadot + |d| |fore| < 0 on every sample with eta > c.
 TEST(Certify, DisturbanceBoundGrowsWithTheEtaLevel) {
-  const Scene s = load_scene_file(kScene);
+  const Scene s = load_scene_file(test::kModelScene);
   CertifySpec spec;
   spec.samples = 20000;
   spec.seed = 11;
@@ -221,7 +216,7 @@ TEST(Certify, DisturbanceBoundGrowsWithTheEtaLevel) {
 }
 
 TEST(Certify, BadInputExitsTwoNamingIt) {
-  const std::string out = fresh("certify_bad");
+  const std::string out = test::fresh_dir("certify_bad");
   for (const auto& [args, says] : std::vector<std::pair<std::string, std::string>>{
            {"--samples 0", "--samples"},
            {"--samples -3", "--samples"},
@@ -255,7 +250,8 @@ TEST(Certify, BadInputExitsTwoNamingIt) {
            {"--band 0.1:0.2", "--band"},
            {"--budget 5", "--budget"},
            {"--observe-starts 5", "--observe-starts"}}) {
-    const test::CmdRun r = panservo("certify --scene " + kScene + " " + args + " --out " + out);
+    const test::CmdRun r =
+        panservo("certify --scene " + test::kModelScene + " " + args + " --out " + out);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
     EXPECT_NE(r.out.find(says), std::string::npos) << args << "\n" << r.out;
     EXPECT_FALSE(fs::exists(out)) << args << ": refused after work began";
@@ -264,7 +260,8 @@ TEST(Certify, BadInputExitsTwoNamingIt) {
 
 // The seed takes the whole 64-bit range: 2^64 - 1 is a seed, and not the same one as 2^63 - 1.
 TEST(Certify, SeedTakesTheWhole64BitRange) {
-  const std::string args = "certify --scene " + kScene + " --samples 300 --no-refine --grid 2x2";
+  const std::string args =
+      "certify --scene " + test::kModelScene + " --samples 300 --no-refine --grid 2x2";
   const test::CmdRun top = panservo(args + " --seed 18446744073709551615");
   const test::CmdRun mid = panservo(args + " --seed 9223372036854775807");
   ASSERT_EQ(top.status, 0) << top.out;
@@ -279,7 +276,7 @@ TEST(Certify, SeedTakesTheWhole64BitRange) {
 // What sampling cannot see is said: gains stiffer than the control period follows, and a
 // navigation function too flat to move the robot; the shipped scene has neither warning.
 TEST(Certify, WarnsOfWhatTheSamplingCannotSee) {
-  const std::string args = "certify --scene " + kScene + " --samples 2000 --grid 2x2";
+  const std::string args = "certify --scene " + test::kModelScene + " --samples 2000 --grid 2x2";
   const test::CmdRun stiff = panservo(args + " --set controller.k1=1e6");
   ASSERT_EQ(stiff.status, 0) << stiff.out;
   EXPECT_NE(stiff.out.find("warning: the closed loop is stiffer than its control period"),
@@ -298,13 +295,13 @@ TEST(Certify, WarnsOfWhatTheSamplingCannotSee) {
 // A disk too full for samples.csv is refused with sizes that mean something (not "needs about
 // 0 MB, 0 MB free"): a 64 kB tmpfs, filled, in a private mount namespace.
 TEST(Certify, NearFullDiskSaysHowMuchIsNeededAndFree) {
-  const std::string dir = fresh("certify_full");
+  const std::string dir = test::fresh_dir("certify_full");
   fs::create_directories(dir);
-  const std::string inner = "mount -t tmpfs -o size=64k tmpfs " + dir +
-                            " && (dd if=/dev/zero of=" + dir +
-                            "/fill bs=4096 2>/dev/null; true) && " + PANSERVO_BINARY_DIR +
-                            "/panservo certify --scene " + kScene + " --samples 1000 --out " + dir +
-                            "/out; echo status=$?; test -e " + dir + "/out && echo out-exists";
+  const std::string inner =
+      "mount -t tmpfs -o size=64k tmpfs " + dir + " && (dd if=/dev/zero of=" + dir +
+      "/fill bs=4096 2>/dev/null; true) && " + PANSERVO_BINARY_DIR + "/panservo certify --scene " +
+      test::kModelScene + " --samples 1000 --out " + dir + "/out; echo status=$?; test -e " + dir +
+      "/out && echo out-exists";
   const test::CmdRun r = test::run_command("unshare -rm sh -c '" + inner + "'");
   if (r.out.find("status=") == std::string::npos)
     GTEST_SKIP() << "no private mount namespace here: " << r.out;

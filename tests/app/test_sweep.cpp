@@ -36,12 +36,6 @@ const bool kNoSchedulerShard = [] {
   return true;
 }();
 
-std::string fresh(const std::string& name) {
-  const std::string d = (fs::temp_directory_path() / name).string();
-  fs::remove_all(d);
-  return d;
-}
-
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream is(text);
@@ -50,7 +44,7 @@ std::vector<std::string> lines(const std::string& text) {
 }
 
 TEST(Sweep, SameBytesWhateverTheThreadsAndShards) {
-  const std::string a = fresh("sweep_j1"), b = fresh("sweep_j2");
+  const std::string a = test::fresh_dir("sweep_j1"), b = test::fresh_dir("sweep_j2");
   ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --jobs 1 --out " + a).status, 0);
   const test::CmdRun r = panservo("sweep --scene " + kScene + kGrid + " --jobs 2 --out " + b);
   ASSERT_EQ(r.status, 0) << r.out;
@@ -63,7 +57,7 @@ TEST(Sweep, SameBytesWhateverTheThreadsAndShards) {
   // Three interleaved shards hold every run once, with the same bytes.
   std::vector<std::string> joined;
   for (int k = 0; k < 3; ++k) {
-    const std::string d = fresh("sweep_shard" + std::to_string(k));
+    const std::string d = test::fresh_dir("sweep_shard" + std::to_string(k));
     ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --shard " + std::to_string(k) +
                        "/3 --out " + d)
                   .status,
@@ -79,11 +73,11 @@ TEST(Sweep, SameBytesWhateverTheThreadsAndShards) {
 }
 
 TEST(Sweep, MergedShardsAreTheUnshardedSweepByteForByte) {
-  const std::string all = fresh("merge_all"), out = fresh("merge_out");
+  const std::string all = test::fresh_dir("merge_all"), out = test::fresh_dir("merge_out");
   ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --out " + all).status, 0);
   std::vector<std::string> shards;
   for (int k = 0; k < 3; ++k) {
-    shards.push_back(fresh("merge_s" + std::to_string(k)));
+    shards.push_back(test::fresh_dir("merge_s" + std::to_string(k)));
     ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --shard " + std::to_string(k) +
                        "/3 --out " + shards.back())
                   .status,
@@ -96,7 +90,7 @@ TEST(Sweep, MergedShardsAreTheUnshardedSweepByteForByte) {
     EXPECT_EQ(slurp(out + f), slurp(all + f)) << f;
 
   // A missing shard, a shard twice, shards of another sweep: refused, nothing written.
-  const std::string other = fresh("merge_other"), bad = fresh("merge_bad");
+  const std::string other = test::fresh_dir("merge_other"), bad = test::fresh_dir("merge_bad");
   ASSERT_EQ(
       panservo("sweep --scene " + kScene + kGrid + " --seed 7 --shard 0/3 --out " + other).status,
       0);
@@ -110,7 +104,8 @@ TEST(Sweep, MergedShardsAreTheUnshardedSweepByteForByte) {
 }
 
 TEST(Sweep, ShardFromTheSchedulersEnvironment) {
-  const std::string a = fresh("env_flag"), b = fresh("env_slurm"), c = fresh("env_other");
+  const std::string a = test::fresh_dir("env_flag"), b = test::fresh_dir("env_slurm"),
+                    c = test::fresh_dir("env_other");
   ASSERT_EQ(panservo("sweep --scene " + kScene + kGrid + " --shard 1/3 --out " + a).status, 0);
   ASSERT_EQ(test::run_command("SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_COUNT=3 " +
                               std::string(PANSERVO_BINARY_DIR) + "/panservo sweep --scene " +
@@ -127,12 +122,12 @@ TEST(Sweep, ShardFromTheSchedulersEnvironment) {
   EXPECT_EQ(slurp(b + "/sweep.txt"), slurp(a + "/sweep.txt"));
   const test::CmdRun bad = test::run_command(
       "SLURM_ARRAY_TASK_ID=5 SLURM_ARRAY_TASK_COUNT=3 " + std::string(PANSERVO_BINARY_DIR) +
-      "/panservo sweep --scene " + kScene + " --out " + fresh("env_bad"));
+      "/panservo sweep --scene " + kScene + " --out " + test::fresh_dir("env_bad"));
   EXPECT_EQ(bad.status, 2) << bad.out;
 }
 
 TEST(Sweep, MetricsMeanWhatTheySay) {
-  const std::string d = fresh("sweep_metrics");
+  const std::string d = test::fresh_dir("sweep_metrics");
   ASSERT_EQ(
       panservo("sweep --scene " + kScene + " --grid controller.k1=0.5,2 --starts 4 --out " + d)
           .status,
@@ -167,7 +162,7 @@ TEST(Sweep, MetricsMeanWhatTheySay) {
 }
 
 TEST(Sweep, BadInputIsRefusedBeforeAnythingIsWritten) {
-  const std::string d = fresh("sweep_bad");
+  const std::string d = test::fresh_dir("sweep_bad");
   for (const std::string& bad :
        {std::string(" --grid controller.k9=1:2:3"), std::string(" --grid controller.k0=1:2:0"),
         std::string(" --grid nf.eps=-1:1:3:log"), std::string(" --grid sim.plant=a,b"),
@@ -219,7 +214,7 @@ TEST(Sweep, BadInputIsRefusedBeforeAnythingIsWritten) {
 }
 
 TEST(Sweep, InterruptedSweepKeepsCompleteRows) {
-  const std::string d = fresh("sweep_sigint");
+  const std::string d = test::fresh_dir("sweep_sigint");
   const std::string log = d + ".log";
   const pid_t pid = test::spawn_process(
       {std::string(PANSERVO_BINARY_DIR) + "/panservo", "sweep", "--scene", kScene, "--grid",
@@ -257,7 +252,7 @@ TEST(Sweep, InterruptedSweepKeepsCompleteRows) {
   EXPECT_NE(resumed.out.find("resuming after " + std::to_string(rows.size() - 1)),
             std::string::npos)
       << resumed.out;
-  const std::string full = fresh("sweep_sigint_full");
+  const std::string full = test::fresh_dir("sweep_sigint_full");
   ASSERT_EQ(panservo(args + full).status, 0);
   EXPECT_EQ(slurp(d + "/runs.csv"), slurp(full + "/runs.csv"));
   EXPECT_EQ(slurp(d + "/cells.csv"), slurp(full + "/cells.csv"));
@@ -272,7 +267,7 @@ TEST(Sweep, InterruptedSweepKeepsCompleteRows) {
 // A sweep that cannot write (a full 48 KiB file system) on two threads: every worker stops, the
 // message says why, exit 1; runs.csv keeps whole rows only. Not std::terminate (exit 134).
 TEST(Sweep, AFullDiskStopsEveryWorkerAndKeepsWholeRows) {
-  const test::SmallFs small(fresh("sweep_small_fs"), "48k");
+  const test::SmallFs small(test::fresh_dir("sweep_small_fs"), "48k");
   if (!small.mounted()) GTEST_SKIP() << small.kWhyNot;
   for (const char* jobs : {"2", "1"}) {
     const std::string d = small.dir() + "/j" + jobs;
@@ -307,7 +302,7 @@ TEST(Sweep, AFullDiskStopsEveryWorkerAndKeepsWholeRows) {
 // Threads that cannot be made (1024 asked under a 400 MB address-space limit: their stacks do
 // not fit) are a clear runtime failure, exit 1, not std::terminate.
 TEST(Sweep, AThreadThatCannotStartIsAnError) {
-  const std::string d = fresh("sweep_ulimit");
+  const std::string d = test::fresh_dir("sweep_ulimit");
   const test::CmdRun r = test::run_command(
       "ulimit -v 400000; exec " + std::string(PANSERVO_BINARY_DIR) + "/panservo sweep --scene " +
       kScene + " --set sim.duration=1 --grid controller.k0=1:8:4000 --jobs 1024 --out " + d);
@@ -321,7 +316,7 @@ TEST(Sweep, AThreadThatCannotStartIsAnError) {
 // end): its peak resident size after the first rows is far below the 2 GB that holding every
 // run took; then Ctrl-C.
 TEST(Sweep, MemoryDoesNotGrowWithTheRunCount) {
-  const std::string d = fresh("sweep_1e7"), log = d + ".log";
+  const std::string d = test::fresh_dir("sweep_1e7"), log = d + ".log";
   const pid_t pid = test::spawn_process(
       {std::string(PANSERVO_BINARY_DIR) + "/panservo", "sweep", "--scene", kScene, "--set",
        "sim.duration=0.5", "--grid", "controller.k0=1:8:1000000", "--grid", "controller.k1=1:4:10",
@@ -352,7 +347,7 @@ TEST(Sweep, MemoryDoesNotGrowWithTheRunCount) {
 // runs.csv (edited on Windows) is resumed.
 TEST(Sweep, KeptRowsMustBeTheirRuns) {
   const std::string grid = " --grid controller.k0=1:8:3 --starts 3 --set sim.duration=2";
-  const std::string full = fresh("ident_full");
+  const std::string full = test::fresh_dir("ident_full");
   ASSERT_EQ(panservo("sweep --scene " + kScene + grid + " --out " + full).status, 0);
   const std::vector<std::string> rows = lines(slurp(full + "/runs.csv"));
   ASSERT_EQ(rows.size(), 10u);
@@ -374,7 +369,7 @@ TEST(Sweep, KeptRowsMustBeTheirRuns) {
       {edited(8, "12345"), "not run 3 of this sweep"},  // the seed
   };
   for (const Case& c : cases) {
-    const std::string d = fresh("ident_resume");
+    const std::string d = test::fresh_dir("ident_resume");
     fs::create_directories(d);
     fs::copy_file(full + "/sweep.txt", d + "/sweep.txt");
     std::string kept;
@@ -386,7 +381,7 @@ TEST(Sweep, KeptRowsMustBeTheirRuns) {
   }
   // CRLF: resumed, and the result is the uninterrupted sweep's bytes.
   {
-    const std::string d = fresh("ident_crlf");
+    const std::string d = test::fresh_dir("ident_crlf");
     fs::create_directories(d);
     std::string crlf;
     for (std::size_t i = 0; i < 4; ++i) crlf += rows[i] + "\r\n";
@@ -402,13 +397,13 @@ TEST(Sweep, KeptRowsMustBeTheirRuns) {
   // merge: two shards, one edited, or another scene's rows under the first's sweep.txt.
   std::vector<std::string> shard;
   for (int k = 0; k < 2; ++k) {
-    shard.push_back(fresh("ident_shard" + std::to_string(k)));
+    shard.push_back(test::fresh_dir("ident_shard" + std::to_string(k)));
     ASSERT_EQ(panservo("sweep --scene " + kScene + grid + " --shard " + std::to_string(k) +
                        "/2 --out " + shard.back())
                   .status,
               0);
   }
-  const std::string other = fresh("ident_other");
+  const std::string other = test::fresh_dir("ident_other");
   ASSERT_EQ(panservo("sweep --scene " + kScene + grid +
                      " --set 'goal.p=[0.2,-2.2]' --shard 1/2 --out " + other)
                 .status,
@@ -427,26 +422,26 @@ TEST(Sweep, KeptRowsMustBeTheirRuns) {
   };
   for (const Case& c : merges) {
     shard1_with(c.row);
-    const std::string out = fresh("ident_merged");
+    const std::string out = test::fresh_dir("ident_merged");
     const test::CmdRun r = panservo("sweep merge --out " + out + " " + shard[0] + " " + shard[1]);
     EXPECT_EQ(r.status, 2) << c.row << "\n" << r.out;
     EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(out + "/runs.csv"));
   }
   test::write_file(shard[1] + "/runs.csv", slurp(other + "/runs.csv"));
-  const test::CmdRun r =
-      panservo("sweep merge --out " + fresh("ident_merged") + " " + shard[0] + " " + shard[1]);
+  const test::CmdRun r = panservo("sweep merge --out " + test::fresh_dir("ident_merged") + " " +
+                                  shard[0] + " " + shard[1]);
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("rows of two sweeps"), std::string::npos) << r.out;
   test::write_file(shard[1] + "/runs.csv", good1);
-  const test::CmdRun ok =
-      panservo("sweep merge --out " + fresh("ident_merged") + " " + shard[0] + " " + shard[1]);
+  const test::CmdRun ok = panservo("sweep merge --out " + test::fresh_dir("ident_merged") + " " +
+                                   shard[0] + " " + shard[1]);
   EXPECT_EQ(ok.status, 0) << ok.out;
 }
 
 // On Box2D every tick's saturation is counted by kind; the kinds add up to the total.
 TEST(Sweep, SaturationIsCountedPerKind) {
-  const std::string d = fresh("sweep_saturation");
+  const std::string d = test::fresh_dir("sweep_saturation");
   const test::CmdRun r = panservo("sweep --scene " + std::string(PANSERVO_SOURCE_DIR) +
                                   "/assets/scenes/pushed.toml --set sim.duration=6 --seeds 4 "
                                   "--out " +
@@ -484,7 +479,7 @@ TEST(Sweep, SaturationIsCountedPerKind) {
 // A sweep file says what the command line says; options given on the command line win; its
 // mistakes are named by file, line and key, before anything is written.
 TEST(Sweep, ASweepFileIsTheCommandLineAsToml) {
-  const std::string d = fresh("sweep_file");
+  const std::string d = test::fresh_dir("sweep_file");
   fs::create_directories(d);
   std::FILE* f = std::fopen((d + "/s.toml").c_str(), "w");
   ASSERT_NE(f, nullptr);
@@ -520,7 +515,7 @@ TEST(Sweep, ASweepFileIsTheCommandLineAsToml) {
 // Figures: a heatmap over two keys and curves against one, as PNGs; a figure of a key that is
 // not in the sweep is refused before any run.
 TEST(Sweep, HeatmapAndCurvesAreDrawn) {
-  const std::string d = fresh("sweep_figures");
+  const std::string d = test::fresh_dir("sweep_figures");
   test::CmdRun r = panservo("sweep --scene " + kScene + kGrid +
                             " --heatmap success_rate --plot settling_median:controller.k0,nf.kind "
                             "--out " +
@@ -533,7 +528,7 @@ TEST(Sweep, HeatmapAndCurvesAreDrawn) {
   r = panservo("sweep plot " + d + " --heatmap max_eta_rise:nf.kind,controller.k0");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_TRUE(fs::exists(d + "/heatmap_max_eta_rise.png"));
-  const std::string e = fresh("sweep_figures_bad");
+  const std::string e = test::fresh_dir("sweep_figures_bad");
   r = panservo("sweep --scene " + kScene + kGrid + " --heatmap nosuch --out " + e);
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("'nosuch' is not a column"), std::string::npos) << r.out;
@@ -546,7 +541,7 @@ TEST(Sweep, HeatmapAndCurvesAreDrawn) {
 // The Fig. 4 preset runs as shipped (here with two levels and few starts) and draws its
 // curves, one folder per series, and the paired comparison of the two grounds.
 TEST(Sweep, TheFig4PresetRuns) {
-  const std::string d = fresh("sweep_fig4");
+  const std::string d = test::fresh_dir("sweep_fig4");
   const test::CmdRun r = panservo("sweep --file " + std::string(PANSERVO_SOURCE_DIR) +
                                   "/assets/sweeps/fig4.toml --grid "
                                   "terrain.slab_friction_scale=0.01,1 --starts 4 --out " +
@@ -586,7 +581,7 @@ TEST(Sweep, TheFig4PresetRuns) {
 // Seeds that change nothing are one run: cells.csv counts distinct runs and marks the cell,
 // the interval stands on the distinct runs, and the sweep warns before it runs.
 TEST(Sweep, RepeatedRunsAreCountedOnce) {
-  const std::string d = fresh("sweep_distinct");
+  const std::string d = test::fresh_dir("sweep_distinct");
   const test::CmdRun r = panservo("sweep --scene " + kScene +
                                   " --grid controller.k1=2 --starts 2 --seeds 3 --out " + d);
   ASSERT_EQ(r.status, 0) << r.out;
@@ -597,7 +592,7 @@ TEST(Sweep, RepeatedRunsAreCountedOnce) {
   // Both starts converge: Wilson's interval for 2 of 2, not 6 of 6.
   EXPECT_NE(cells[1].find(",1,0.3423802275,1,"), std::string::npos) << cells[1];
   // A seeded scene: every run distinct, no warning.
-  const std::string e = fresh("sweep_distinct_seeded");
+  const std::string e = test::fresh_dir("sweep_distinct_seeded");
   const test::CmdRun s = panservo("sweep --scene " + std::string(PANSERVO_SOURCE_DIR) +
                                   "/assets/scenes/good-traction.toml --set sim.duration=2 "
                                   "--set robot.gait=tripod --grid controller.k1=2 --starts 2 "
@@ -611,7 +606,7 @@ TEST(Sweep, RepeatedRunsAreCountedOnce) {
 // A basin map: every grid point is a start or says why not, the outcomes are the runs', and
 // the map is drawn; a bad grid is refused.
 TEST(Sweep, BasinMapCoversTheGrid) {
-  const std::string d = fresh("sweep_basin");
+  const std::string d = test::fresh_dir("sweep_basin");
   test::CmdRun r = panservo("basin --scene " + kScene + " --grid 8x6 --out " + d);
   ASSERT_EQ(r.status, 0) << r.out;
   const std::vector<std::string> rows = lines(slurp(d + "/basin.csv"));

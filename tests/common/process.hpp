@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -79,6 +80,19 @@ inline bool write_file(const std::string& path, const std::string& text) {
   out << text;
   out.close();
   return !out.fail();
+}
+
+#ifdef PANSERVO_SOURCE_DIR
+// The scene of the paper's model example, which most command tests run.
+inline const std::string kModelScene =
+    std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml";
+#endif
+
+// The folder `name` in the temporary directory, removed with what it held (not made).
+inline std::string fresh_dir(const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(d);
+  return d.string();
 }
 
 inline std::string slurp(const std::string& path) {

@@ -13,6 +13,7 @@
 
 #include "panservo/serial/crc.hpp"
 #include "panservo/serial/messages.hpp"
+#include "sample_messages.hpp"
 
 using namespace panservo::wire;
 
@@ -116,13 +117,7 @@ TEST(Messages, RoundTripEveryType) {
   EXPECT_EQ(h2.schema, 0x28B19AC7u);
   EXPECT_EQ(h2.period_us, 5000u);
 
-  MeasurementMsg m;
-  m.t_us = 0xFEDCBA98u;
-  m.flags = kMeasLandmark | kMeasHeading;
-  m.y = {-0.5f, 0.01f, 0.5f};
-  m.ydot = {1e-3f, -2.5f, 3.25f};
-  m.theta = -7.0f;
-  m.thetadot = 0.125f;
+  const MeasurementMsg m = sample_measurement();
   const MeasurementMsg m2 = round_trip(m);
   EXPECT_EQ(m2.t_us, m.t_us);
   EXPECT_EQ(m2.flags, m.flags);
@@ -131,12 +126,7 @@ TEST(Messages, RoundTripEveryType) {
   EXPECT_EQ(m2.theta, m.theta);
   EXPECT_EQ(m2.thetadot, m.thetadot);
 
-  CommandMsg c;
-  c.meas_seq = 65535;
-  c.v1 = 0.25f;
-  c.v3 = -1.5f;
-  c.u2 = 2.0f;
-  c.expiry_ms = 150;
+  CommandMsg c = sample_command();
   const CommandMsg c2 = round_trip(c);
   EXPECT_EQ(c2.meas_seq, 65535);
   EXPECT_EQ(c2.flags, 0);

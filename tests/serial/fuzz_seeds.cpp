@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "panservo/serial/messages.hpp"
+#include "sample_messages.hpp"
 
 using namespace panservo::wire;
 
@@ -52,19 +53,8 @@ int main(int argc, char** argv) {
   hello.role = Role::robot;
   hello.flags = kHelloReply;
   hello.period_us = 2000;
-  MeasurementMsg meas;
-  meas.t_us = 123456;
-  meas.flags = kMeasLandmark | kMeasHeading;
-  meas.y = {-0.4f, 0.01f, 0.5f};
-  meas.ydot = {0.1f, -0.2f, 0.3f};
-  meas.theta = 0.7f;
-  meas.thetadot = -0.05f;
-  CommandMsg cmd;
-  cmd.meas_seq = 0x0102;
-  cmd.v1 = 0.5f;
-  cmd.v3 = -1;
-  cmd.u2 = 0.25f;
-  cmd.expiry_ms = 200;
+  const MeasurementMsg meas = sample_measurement();
+  const CommandMsg cmd = sample_command();
   Heartbeat hb;
   hb.time_us = 1000;
   hb.echo_us = 900;

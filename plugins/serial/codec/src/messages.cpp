@@ -53,6 +53,36 @@ bool finite3(const std::array<float, 3>& a) {
   return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
 }
 
+// The sensors' block of MEASUREMENT and TELEMETRY at p: y[3], ydot[3], theta, thetadot.
+// Written, a landmark or a heading with a value that is not finite goes as missing (its flag
+// cleared); read, such a value reads as 0 with its flag cleared.
+template <class M>
+std::uint8_t sensor_flags(const M& m) {
+  std::uint8_t f = m.flags;
+  if (!finite3(m.y) || !finite3(m.ydot)) f &= static_cast<std::uint8_t>(~kMeasLandmark);
+  if (!std::isfinite(m.theta) || !std::isfinite(m.thetadot))
+    f &= static_cast<std::uint8_t>(~kMeasHeading);
+  return f;
+}
+template <class M>
+void put_sensors(std::uint8_t* p, const M& m) {
+  put_floats(p, m.y.data(), 3);
+  put_floats(p + 12, m.ydot.data(), 3);
+  put_f32(p + 24, m.theta);
+  put_f32(p + 28, m.thetadot);
+}
+template <class M>
+void get_sensors(const std::uint8_t* p, M& m) {
+  bool land = get_floats(p, m.y.data(), 3);
+  land = get_floats(p + 12, m.ydot.data(), 3) && land;
+  float h[2];
+  const bool head = get_floats(p + 24, h, 2);
+  m.theta = h[0];
+  m.thetadot = h[1];
+  if (!land) m.flags &= static_cast<std::uint8_t>(~kMeasLandmark);
+  if (!head) m.flags &= static_cast<std::uint8_t>(~kMeasHeading);
+}
+
 }  // namespace
 
 // HELLO: 0 version, 1 role, 2 flags, 3 reserved, 4 schema, 8 period_us.
@@ -76,29 +106,15 @@ bool Hello::get(const std::uint8_t* p, std::size_t n, Hello& m) {
 
 // MEASUREMENT: 0 t_us, 4 flags, 5 y[3], 17 ydot[3], 29 theta, 33 thetadot.
 void MeasurementMsg::put(std::uint8_t* p) const {
-  std::uint8_t f = flags;
-  if (!finite3(y) || !finite3(ydot)) f &= static_cast<std::uint8_t>(~kMeasLandmark);
-  if (!std::isfinite(theta) || !std::isfinite(thetadot))
-    f &= static_cast<std::uint8_t>(~kMeasHeading);
   put_u32(p, t_us);
-  p[4] = f;
-  put_floats(p + 5, y.data(), 3);
-  put_floats(p + 17, ydot.data(), 3);
-  put_f32(p + 29, theta);
-  put_f32(p + 33, thetadot);
+  p[4] = sensor_flags(*this);
+  put_sensors(p + 5, *this);
 }
 bool MeasurementMsg::get(const std::uint8_t* p, std::size_t n, MeasurementMsg& m) {
   if (n != kSize) return false;
   m.t_us = get_u32(p);
   m.flags = p[4];
-  bool land = get_floats(p + 5, m.y.data(), 3);
-  land = get_floats(p + 17, m.ydot.data(), 3) && land;
-  float h[2];
-  const bool head = get_floats(p + 29, h, 2);
-  m.theta = h[0];
-  m.thetadot = h[1];
-  if (!land) m.flags &= static_cast<std::uint8_t>(~kMeasLandmark);
-  if (!head) m.flags &= static_cast<std::uint8_t>(~kMeasHeading);
+  get_sensors(p + 5, m);
   return true;
 }
 
@@ -158,19 +174,13 @@ bool Estop::get(const std::uint8_t* p, std::size_t n, Estop& m) {
 // TELEMETRY: 0 t_us, 4 flags, 5 status, then 18 floats from offset 6.
 void Telemetry::put(std::uint8_t* p) const {
   const float state[10] = {p1, p2, alpha, u1, alphadot, v1, v3, u2, phi, eta};
-  std::uint8_t f = flags;
-  if (!finite3(y) || !finite3(ydot)) f &= static_cast<std::uint8_t>(~kMeasLandmark);
-  if (!std::isfinite(theta) || !std::isfinite(thetadot))
-    f &= static_cast<std::uint8_t>(~kMeasHeading);
+  std::uint8_t f = sensor_flags(*this);
   if (!std::isfinite(phi) || !std::isfinite(eta)) f &= static_cast<std::uint8_t>(~kTelPhi);
   if (!std::isfinite(v1) || !std::isfinite(v3) || !std::isfinite(u2)) f |= kTelBrake;
   put_u32(p, t_us);
   p[4] = f;
   p[5] = status;
-  put_floats(p + 6, y.data(), 3);
-  put_floats(p + 18, ydot.data(), 3);
-  put_f32(p + 30, theta);
-  put_f32(p + 34, thetadot);
+  put_sensors(p + 6, *this);
   put_floats(p + 38, state, 10);
 }
 bool Telemetry::get(const std::uint8_t* p, std::size_t n, Telemetry& m) {
@@ -178,13 +188,9 @@ bool Telemetry::get(const std::uint8_t* p, std::size_t n, Telemetry& m) {
   m.t_us = get_u32(p);
   m.flags = p[4];
   m.status = p[5];
-  bool land = get_floats(p + 6, m.y.data(), 3);
-  land = get_floats(p + 18, m.ydot.data(), 3) && land;
-  float h[2], s[10];
-  const bool head = get_floats(p + 30, h, 2);
+  get_sensors(p + 6, m);
+  float s[10];
   get_floats(p + 38, s, 10);
-  m.theta = h[0];
-  m.thetadot = h[1];
   m.p1 = s[0];
   m.p2 = s[1];
   m.alpha = s[2];
@@ -195,8 +201,6 @@ bool Telemetry::get(const std::uint8_t* p, std::size_t n, Telemetry& m) {
   m.u2 = s[7];
   m.phi = s[8];
   m.eta = s[9];
-  if (!land) m.flags &= static_cast<std::uint8_t>(~kMeasLandmark);
-  if (!head) m.flags &= static_cast<std::uint8_t>(~kMeasHeading);
   return true;
 }
 
