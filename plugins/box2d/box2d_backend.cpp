@@ -83,8 +83,7 @@ static_assert(std::size(Box2dBackend::kSaturationKinds) == Box2dBackend::kSatura
 
 }  // namespace
 
-Box2dBackend::Box2dBackend(const Box2dConfig& cfg)
-    : cfg_(cfg), frames_(cfg.camera.frames) {
+Box2dBackend::Box2dBackend(const Box2dConfig& cfg) : cfg_(cfg), frames_(cfg.camera.frames) {
   reset(cfg_.start);
 }
 
