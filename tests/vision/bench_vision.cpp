@@ -322,6 +322,42 @@ BENCHMARK(BM_VisionClosedLoopOneSecond)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond);
 
+// The figure: the vision loop's speed on vision-textured.toml against the same scene with
+// sensor.kind = "ideal", as simulated seconds per CPU second of the loop (this thread's CPU time,
+// so that neither process start-up nor the other programs of a loaded machine count). Each
+// iteration runs one simulated second of each from the start pose, in turn, so that both see
+// the same load. speed_ratio = ideal CPU / vision CPU (the target: at least 0.1).
+void BM_TexturedLoopAgainstIdeal(benchmark::State& state) {
+  Session vision(load_scene_file(kTextured, {}));
+  Session ideal(load_scene_file(kTextured, {"sensor.kind=ideal"}));
+  const auto second = [](Session& run) {
+    const double c0 = thread_ms();
+    run.runner().reset(run.scene().initial);
+    const auto ticks = static_cast<int>(std::lround(1.0 / run.control_dt()));
+    for (int i = 0; i < ticks; ++i) run.runner().step();
+    benchmark::DoNotOptimize(run.backend().state());
+    return thread_ms() - c0;
+  };
+  std::vector<double> v, id;
+  for (auto _ : state) {
+    id.push_back(second(ideal));
+    v.push_back(second(vision));
+  }
+  double sv = 0, si = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) sv += v[i], si += id[i];
+  state.counters["vision_cpu_ms"] = sv / v.size();
+  state.counters["ideal_cpu_ms"] = si / id.size();
+  state.counters["vision_median_ms"] = median(v);
+  state.counters["ideal_median_ms"] = median(id);
+  state.counters["speed_ratio"] = si / sv;
+  std::printf(
+      "vision-textured.toml, one simulated second, CPU of the loop: vision %.2f ms (median "
+      "%.2f), ideal %.3f ms (median %.3f); the vision loop's speed is %.3f of the ideal's "
+      "(1/%.1f)\n",
+      sv / v.size(), median(v), si / id.size(), median(id), si / sv, sv / si);
+}
+BENCHMARK(BM_TexturedLoopAgainstIdeal)->Unit(benchmark::kMillisecond)->Iterations(30);
+
 }  // namespace
 }  // namespace panservo
 

@@ -108,6 +108,103 @@ cv::Mat tag_cells_image(Family f, int id) {
 using Corners = std::array<std::array<double, 2>, 4>;
 using Found = std::vector<std::pair<int, Corners>>;
 
+// How far outside a marker's corners refine_corners reads [px] (its profiles across the edges,
+// and the bilinear samples' next pixel).
+constexpr int kReach = 5;
+// The AprilTag library's decimation (docs/vision.md, "Detectors").
+constexpr float kDecimate = 2;
+
+// The image at (x, y), bilinear, clamped to the image.
+double bilinear(const cv::Mat& im, double x, double y) {
+  x = std::clamp(x, 0.0, im.cols - 1.0);
+  y = std::clamp(y, 0.0, im.rows - 1.0);
+  const int ix = static_cast<int>(x), iy = static_cast<int>(y);
+  const double fx = x - ix, fy = y - iy;
+  const std::uint8_t* p = im.ptr<std::uint8_t>(iy) + ix;
+  const int right = ix + 1 < im.cols ? 1 : 0;
+  const std::size_t down = iy + 1 < im.rows ? im.step[0] : 0;
+  return (1 - fy) * ((1 - fx) * p[0] + fx * p[right]) +
+         fy * ((1 - fx) * p[down] + fx * p[down + right]);
+}
+
+// A marker's corners refined to its edges' fixed point (docs/vision.md, "Same corners"). Across
+// each edge, at points along its middle 70 %, the edge lies at the centroid of the rise from
+// ink to paper (the squared positive differences of bilinear samples along the outward normal,
+// within `reach` of the line); a line is fitted to those points, weighted by their rise; the
+// corners are where adjacent lines cross; and that is repeated until the corners move by less
+// than 1e-4 px. The result does not depend on where within a fraction of a pixel it starts (the
+// AprilTag library's corners move by up to 0.15 px with the image's offset), so the corners of
+// a cut-out are those of the whole frame. `cells`: the tag's cells a side. Returns the start
+// when an edge has too little contrast or the corners run away from it.
+Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
+  // A fixed number of samples along and across each edge, spaced in proportion to it: each
+  // iteration is then a continuous function of the corners, whose fixed point does not depend on
+  // the start (a count that changed with the edge's length would move it by 0.05 px).
+  constexpr int kAlong = 12, kAcross = 12;
+  constexpr double kMinRise = 20, kMaxMove = 3;
+  Corners c = start;
+  for (int it = 0; it < 30; ++it) {
+    double mx = 0, my = 0;
+    for (const auto& p : c) mx += p[0] / 4, my += p[1] / 4;
+    std::array<std::array<double, 4>, 4> line{};  // a point and the direction
+    for (int k = 0; k < 4; ++k) {
+      const auto& a = c[k];
+      const auto& b = c[(k + 1) % 4];
+      const double ex = b[0] - a[0], ey = b[1] - a[1], len = std::hypot(ex, ey);
+      if (!(len >= 6)) return start;
+      const double tx = ex / len, ty = ey / len;
+      const double r = std::clamp(0.75 * len / cells, 1.5, 3.0), step = 2 * r / kAcross;
+      double nx = -ty, ny = tx;
+      if (nx * ((a[0] + b[0]) / 2 - mx) + ny * ((a[1] + b[1]) / 2 - my) < 0) nx = -nx, ny = -ny;
+      double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+      int used = 0;
+      for (int j = 0; j < kAlong; ++j) {
+        const double s = len * (0.15 + 0.7 * (j + 0.5) / kAlong);
+        const double px = a[0] + s * tx, py = a[1] + s * ty;
+        double prev = bilinear(im, px - r * nx, py - r * ny), w = 0, wu = 0, rise = 0;
+        for (int i = 1; i <= kAcross; ++i) {
+          const double u = -r + i * step;
+          const double v = bilinear(im, px + u * nx, py + u * ny), dv = v - prev;
+          prev = v;
+          if (dv <= 0) continue;
+          w += dv * dv;
+          wu += dv * dv * (u - step / 2);
+          rise += dv;
+        }
+        // Weighted by the rise beyond the least: a weight that fades in, not a step.
+        const double weight = rise - kMinRise;
+        if (weight <= 0) continue;
+        const double qx = px + wu / w * nx, qy = py + wu / w * ny;
+        sw += weight, sx += weight * qx, sy += weight * qy;
+        sxx += weight * qx * qx, syy += weight * qy * qy, sxy += weight * qx * qy;
+        ++used;
+      }
+      if (used < 3) return start;
+      const double cx = sx / sw, cy = sy / sw;
+      const double vxx = sxx / sw - cx * cx, vyy = syy / sw - cy * cy, vxy = sxy / sw - cx * cy;
+      const double angle = 0.5 * std::atan2(2 * vxy, vxx - vyy);
+      line[k] = {cx, cy, std::cos(angle), std::sin(angle)};
+    }
+    Corners next{};
+    double move = 0;
+    for (int k = 0; k < 4; ++k) {
+      // Corner k: where edge k-1 (corner k-1 to k) and edge k (k to k+1) cross.
+      const auto& p = line[(k + 3) % 4];
+      const auto& q = line[k];
+      const double den = p[2] * q[3] - p[3] * q[2];
+      if (std::abs(den) < 1e-3) return start;
+      const double t = ((q[0] - p[0]) * q[3] - (q[1] - p[1]) * q[2]) / den;
+      next[k] = {p[0] + t * p[2], p[1] + t * p[3]};
+      move = std::max({move, std::abs(next[k][0] - c[k][0]), std::abs(next[k][1] - c[k][1])});
+      if (!(std::hypot(next[k][0] - start[k][0], next[k][1] - start[k][1]) < kMaxMove))
+        return start;
+    }
+    c = next;
+    if (move < 1e-4) break;
+  }
+  return c;
+}
+
 // The procedural room behind the beacon (vision.background = "texture"), the same for the same
 // seed: a wall with a gradient, furniture and posters (filled and outlined rectangles), cables
 // and shelf edges (lines), tiled patches (checkerboards): edges and corners everywhere, which
@@ -277,6 +374,8 @@ class CvEngine final : public Engine {
     }
     ideal_.create(k.height + 2 * pad_, k.width + 2 * pad_, CV_8U);
     frame_.create(k.height, k.width, CV_8U);
+    blur_.create(k.height, k.width, CV_8U);
+    if (k.distorted()) lens_.create(k.height, k.width, CV_8U);
     if (s_.background != Background::flat) backdrop_ = make_backdrop(s_, ideal_.rows, ideal_.cols);
     if (s_.band > 0 && s_.detector == Detector::apriltag) {
       // The band's edges |y/D| = band in the imaged frame: through the lens, at every column.
@@ -296,9 +395,10 @@ class CvEngine final : public Engine {
       td_ = apriltag_detector_create();
       apriltag_detector_add_family(td_, family_);
       td_->nthreads = 1;
-      td_->quad_decimate = 2.0f;
+      td_->quad_decimate = kDecimate;
       td_->qtp.min_white_black_diff = 20;  // flat noisy regions are no quads (docs/vision.md)
       td_->refine_edges = true;
+      min_cluster_ = td_->qtp.min_cluster_pixels;
     }
   }
 
@@ -309,23 +409,140 @@ class CvEngine final : public Engine {
   CvEngine(const CvEngine&) = delete;
   CvEngine& operator=(const CvEngine&) = delete;
 
+  // Keeps the frame's settings: the frame is drawn when it is needed, and only where (draw).
   void render(const RenderSettings& r) override {
-    if (backdrop_.empty()) {
-      ideal_.setTo(cv::Scalar(kBackground));
-    } else {
+    r_ = r;
+    pending_ = true;
+    whole_ = false;
+    if (r.noise > 0) {
+      // Drawing 300000 Gaussian numbers a frame took 3.2 ms, ten render times: the frame's
+      // noise is instead a window of a field of Gaussian noise drawn once for the scene (from
+      // EngineSetup::seed), at an offset drawn from the frame's seed. The field is kept as its
+      // positive and negative parts in 8 bits: frame + p - n saturated is frame + noise
+      // saturated (one of them is 0), and 8-bit sums are several times faster than a 16-bit one.
+      constexpr int kSlack = 64;
+      if (noise_pos_.empty() || noise_sigma_ != r.noise) {
+        cv::Mat field(frame_.rows + kSlack, frame_.cols + kSlack, CV_16S);
+        cv::RNG rng(s_.seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull);
+        rng.fill(field, cv::RNG::NORMAL, 0.0, r.noise);
+        field.convertTo(noise_pos_, CV_8U);
+        cv::Mat neg = -field;
+        neg.convertTo(noise_neg_, CV_8U);
+        noise_sigma_ = r.noise;
+      }
+      cv::RNG rng(r.seed ? r.seed : 1);
+      noise_at_.x = rng.uniform(0, kSlack + 1);
+      noise_at_.y = rng.uniform(0, kSlack + 1);
+    }
+  }
+
+  // The frame of render()'s settings over the rectangles `out` of the image, every pixel as the
+  // whole frame's drawing gives it (docs/vision.md, "Tracking": a tracked frame is drawn only in
+  // its windows). Each stage is drawn over what the next one reads of it: the motion blur reads
+  // its box's length either side, the optics' blur its kernel's radius, the lens its map.
+  void draw(const std::vector<cv::Rect>& out) {
+    const RenderSettings& r = r_;
+    const cv::Rect all(0, 0, frame_.cols, frame_.rows), canvas(0, 0, ideal_.cols, ideal_.rows);
+    const int len = std::min(static_cast<int>(std::lround(std::abs(r.motion_px))), frame_.cols);
+    const bool motion = len >= 2, optics = r.optics_sigma > 0.05;
+    // OpenCV's kernel for 8-bit images and this sigma: cvRound(6 sigma + 1) | 1 taps.
+    const int radius = optics ? (cvRound(r.optics_sigma * 6 + 1) | 1) / 2 + 1 : 0;
+    const auto grow = [](const cv::Rect& a, int dx, int dy) {
+      return cv::Rect(a.x - dx, a.y - dy, a.width + 2 * dx, a.height + 2 * dy);
+    };
+    std::vector<cv::Rect> blurred, lens, ideal;
+    for (const cv::Rect& o : out) {
+      blurred.push_back(grow(o, motion ? len : 0, 0) & all);
+      lens.push_back(grow(blurred.back(), radius, radius) & all);
+      cv::Rect q = lens.back() + cv::Point(pad_, pad_);
+      if (!map_x_.empty()) {
+        // The ideal pixels the lens maps onto these: the map's extent, and the next pixel.
+        double x0, x1, y0, y1;
+        cv::minMaxLoc(map_x_(lens.back()), &x0, &x1);
+        cv::minMaxLoc(map_y_(lens.back()), &y0, &y1);
+        q = std::isfinite(x0 + x1 + y0 + y1)
+                ? cv::Rect(cv::Point(static_cast<int>(std::floor(std::max(x0, -1.0))) - 1,
+                                     static_cast<int>(std::floor(std::max(y0, -1.0))) - 1),
+                           cv::Point(static_cast<int>(std::ceil(std::min(x1, 1e5))) + 2,
+                                     static_cast<int>(std::ceil(std::min(y1, 1e5))) + 2))
+                : canvas;
+      }
+      ideal.push_back(q & canvas);
+    }
+    draw_ideal(ideal);
+    cv::Mat lensed = ideal_;
+    if (!map_x_.empty()) {
+      lensed = lens_;
+      for (const cv::Rect& b : lens) {
+        cv::Mat dst = lens_(b);
+        cv::remap(ideal_, dst, map_x_(b), map_y_(b), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      }
+    }
+    // The optics' blur of a region is that of the region with its kernel's radius round it, as
+    // an image of its own (OpenCV blurs an ROI of a larger image with other code, which differs
+    // from the whole image's by a grey level here and there); the box filter reads an ROI's
+    // neighbours in its parent image, with the same results as the whole's.
+    cv::Mat sharp = lensed;
+    if (optics) {
+      sharp = blur_;
+      for (std::size_t i = 0; i < blurred.size(); ++i) {
+        const cv::Rect& a = blurred[i];
+        const cv::Rect& b = lens[i];
+        if (b == all) {
+          cv::GaussianBlur(lensed, blur_, cv::Size(), r.optics_sigma);
+          continue;
+        }
+        cv::GaussianBlur(lensed(b), part_, cv::Size(), r.optics_sigma, 0,
+                         cv::BORDER_REFLECT_101 | cv::BORDER_ISOLATED);
+        part_(a - b.tl()).copyTo(blur_(a));
+      }
+    }
+    const int x0 = std::clamp(static_cast<int>(std::floor(r.occluder_x0)), 0, frame_.cols);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(r.occluder_x1)), 0, frame_.cols);
+    for (const cv::Rect& o : out) {
+      cv::Mat dst = frame_(o);
+      if (motion)
+        cv::blur(sharp(o), dst, cv::Size(len, 1));
+      else
+        sharp(o).copyTo(dst);
+      const cv::Rect band = cv::Rect(x0, 0, x1 - x0, frame_.rows) & o;
+      if (!band.empty()) frame_(band).setTo(cv::Scalar(kOccluder));
+      if (r.brightness != 1.0) dst.convertTo(dst, CV_8U, r.brightness);
+      if (r.noise > 0) {
+        const cv::Rect at = o + noise_at_;
+        cv::add(dst, noise_pos_(at), dst);
+        cv::subtract(dst, noise_neg_(at), dst);
+      }
+    }
+  }
+
+  // The ideal (undistorted, padded) image over the rectangles `q`: the backdrop, then each
+  // tile that meets one of them, warped whole into its bounding box.
+  void draw_ideal(const std::vector<cv::Rect>& q) {
+    const RenderSettings& r = r_;
+    for (const cv::Rect& a : q) {
+      if (backdrop_.empty()) {
+        ideal_(a).setTo(cv::Scalar(kBackground));
+        continue;
+      }
       // A backdrop far behind the beacon: it turns with the camera (column c shows the
       // panorama's c - alpha fx) and does not shift with its position.
-      const int period = backdrop_.cols, w = ideal_.cols;
+      const int period = backdrop_.cols;
       double o = std::fmod(-r.pan_px, static_cast<double>(period));
       if (!std::isfinite(o)) o = 0;
-      const int at = (static_cast<int>(std::floor(o)) % period + period) % period;
-      const int first = std::min(w, period - at);
-      backdrop_.colRange(at, at + first).copyTo(ideal_.colRange(0, first));
-      if (first < w) backdrop_.colRange(0, w - first).copyTo(ideal_.colRange(first, w));
+      int from = ((static_cast<int>(std::floor(o)) + a.x) % period + period) % period;
+      for (int to = a.x; to < a.br().x;) {
+        const int take = std::min(a.br().x - to, period - from);
+        backdrop_(cv::Rect(from, a.y, take, a.height))
+            .copyTo(ideal_(cv::Rect(to, a.y, take, a.height)));
+        to += take;
+        from = 0;
+      }
     }
     const int n = tag_cells(s_.family);
-    const float q = kQuietCells * kTexCell - 0.5f, e = q + static_cast<float>(n * kTexCell);
-    const cv::Point2f tex[4] = {{q, q}, {e, q}, {e, e}, {q, e}};
+    const float qz = kQuietCells * kTexCell - 0.5f, e = qz + static_cast<float>(n * kTexCell);
+    const cv::Point2f tex[4] = {{qz, qz}, {e, qz}, {e, e}, {qz, e}};
+    const cv::Rect canvas(0, 0, ideal_.cols, ideal_.rows);
     for (int i = 0; i < 3; ++i) {
       const TileView& t = r.tiles[i];
       if (!t.front) continue;
@@ -338,48 +555,24 @@ class CvEngine final : public Engine {
       const float s = static_cast<float>(tile_[i].cols) - 0.5f;
       std::vector<cv::Point2f> outline = {{-0.5f, -0.5f}, {s, -0.5f}, {s, s}, {-0.5f, s}}, out;
       cv::perspectiveTransform(outline, out, H);
-      cv::Rect box = cv::boundingRect(out) & cv::Rect(0, 0, ideal_.cols, ideal_.rows);
+      cv::Rect box = cv::boundingRect(out) & canvas;
       box = box + cv::Size(2, 2) - cv::Point(1, 1);
-      box &= cv::Rect(0, 0, ideal_.cols, ideal_.rows);
-      if (box.empty()) continue;
+      box &= canvas;
+      if (box.empty() ||
+          std::none_of(q.begin(), q.end(), [&](const cv::Rect& a) { return !(a & box).empty(); }))
+        continue;
       const cv::Mat shift = (cv::Mat_<double>(3, 3) << 1, 0, -box.x, 0, 1, -box.y, 0, 0, 1);
       cv::Mat roi = ideal_(box);
       cv::warpPerspective(tile_[i], roi, shift * H, roi.size(), cv::INTER_LINEAR,
                           cv::BORDER_TRANSPARENT);
     }
-    cv::Mat img = ideal_;
-    if (!map_x_.empty()) {
-      cv::remap(ideal_, frame_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-      img = frame_;
-    }
-    cv::Mat view = img(cv::Rect(img.cols == frame_.cols ? 0 : pad_,
-                                img.rows == frame_.rows ? 0 : pad_, frame_.cols, frame_.rows));
-    if (r.optics_sigma > 0.05)
-      cv::GaussianBlur(view, frame_, cv::Size(), r.optics_sigma);
-    else if (view.data != frame_.data)
-      view.copyTo(frame_);
-    const int len = static_cast<int>(std::lround(std::abs(r.motion_px)));
-    if (len >= 2) cv::blur(frame_, frame_, cv::Size(std::min(len, frame_.cols), 1));
-    const int x0 = std::clamp(static_cast<int>(std::floor(r.occluder_x0)), 0, frame_.cols);
-    const int x1 = std::clamp(static_cast<int>(std::ceil(r.occluder_x1)), 0, frame_.cols);
-    if (x1 > x0) frame_(cv::Rect(x0, 0, x1 - x0, frame_.rows)).setTo(cv::Scalar(kOccluder));
-    if (r.brightness != 1.0) frame_.convertTo(frame_, CV_8U, r.brightness);
-    if (r.noise > 0) {
-      // Drawing 300000 Gaussian numbers a frame took 3.2 ms, ten render times: the frame's
-      // noise is instead a window of a field of Gaussian noise drawn once for the scene (from
-      // EngineSetup::seed), at an offset drawn from the frame's seed.
-      constexpr int kSlack = 64;
-      if (noise_.empty() || noise_sigma_ != r.noise) {
-        noise_.create(frame_.rows + kSlack, frame_.cols + kSlack, CV_16S);
-        cv::RNG field(s_.seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull);
-        field.fill(noise_, cv::RNG::NORMAL, 0.0, r.noise);
-        noise_sigma_ = r.noise;
-      }
-      cv::RNG rng(r.seed ? r.seed : 1);
-      const int ox = rng.uniform(0, kSlack + 1), oy = rng.uniform(0, kSlack + 1);
-      cv::add(frame_, noise_(cv::Rect(ox, oy, frame_.cols, frame_.rows)), frame_, cv::noArray(),
-              CV_8U);
-    }
+  }
+
+  // The whole frame drawn, when it is not yet: for a whole-frame search, a recording, a view.
+  void draw_whole() {
+    if (!pending_ || whole_) return;
+    draw({cv::Rect(0, 0, frame_.cols, frame_.rows)});
+    whole_ = true;
   }
 
   bool read_frame() override {
@@ -391,6 +584,7 @@ class CvEngine final : public Engine {
          << frame_.cols << "x" << frame_.rows;
       throw std::runtime_error(os.str());
     }
+    pending_ = false;  // the frame is the source's, whole
     if (raw_.channels() == 1)
       raw_.copyTo(frame_);
     else
@@ -403,20 +597,38 @@ class CvEngine final : public Engine {
     Detection d;
     const bool whole = !tracking_ || since_whole_ + 1 >= s_.full_frame_every;
     if (!whole) {
-      // The windows copied onto a flat canvas at their places, and that searched from the
-      // frame's origin to the windows' far corner: the detector sees the windows' pixels at the
-      // coordinates of the whole frame, so that it fits the same quads (the AprilTag library's
-      // corners move by up to 0.15 px when the image is shifted, not when it is cut short),
-      // and the flat rest costs it little.
+      // Each window drawn (when the frame is not drawn whole) and searched as a cut-out. The
+      // corners do not depend on where a cut-out starts: refine() iterates them to the edges'
+      // fixed point, in every path. A marker whose edges refine() reads beyond its window is
+      // not counted: the window saw too little of it.
+      const std::vector<Window> w = windows();
+      std::vector<cv::Rect> rects;
+      for (const Window& v : w) rects.push_back(v.r);
+      if (pending_ && !whole_) draw(rects);
       Found found;
-      const std::vector<cv::Rect> w = windows();
-      cv::Rect extent(0, 0, 16, 16);
-      for (const cv::Rect& r : w) extent |= cv::Rect(0, 0, r.br().x, r.br().y);
-      canvas_.create(frame_.size(), CV_8U);
-      cv::Mat region = canvas_(extent);
-      region.setTo(cv::Scalar(kBackground));
-      for (const cv::Rect& r : w) frame_(r).copyTo(canvas_(r));
-      find(region, found);
+      for (const Window& v : w) {
+        const cv::Rect& r = v.r;
+        // In a window, no cluster smaller than the marker's side is its border: the border's
+        // cluster has about 4 sides' worth of pixels (at decimation 2, on both sides of the edge).
+        if (td_) td_->qtp.min_cluster_pixels = std::max(5, static_cast<int>(v.side));
+        const std::size_t before = found.size();
+        find(frame_(r), r.tl(), found);
+        // The window less kReach on each side that is not the frame's edge.
+        const int left = r.x > 0 ? kReach : 0, top = r.y > 0 ? kReach : 0;
+        const int right = r.br().x < frame_.cols ? kReach : 0;
+        const int bottom = r.br().y < frame_.rows ? kReach : 0;
+        const cv::Rect2d inner(r.x + left, r.y + top, r.width - left - right,
+                               r.height - top - bottom);
+        const auto outside = [&](const std::pair<int, Corners>& f) {
+          return std::any_of(f.second.begin(), f.second.end(), [&](const auto& c) {
+            return !inner.contains(cv::Point2d(c[0], c[1]));
+          });
+        };
+        found.erase(std::remove_if(found.begin() + static_cast<std::ptrdiff_t>(before), found.end(),
+                                   outside),
+                    found.end());
+      }
+      if (td_) td_->qtp.min_cluster_pixels = min_cluster_;  // the whole frame's
       d = assemble(found);
       d.tracked = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
       d.windows = static_cast<int>(w.size());
@@ -426,6 +638,7 @@ class CvEngine final : public Engine {
     } else {
       // Not tracking, due, or a marker not in its window: the whole frame.
       const int tried = d.windows;
+      draw_whole();
       d = search_whole();
       d.windows += tried;
       since_whole_ = 0;
@@ -441,8 +654,9 @@ class CvEngine final : public Engine {
 
   Detection detect_whole() override {
     const auto t0 = std::chrono::steady_clock::now();
+    draw_whole();
     Found found;
-    find(frame_, found);
+    find(frame_, {0, 0}, found);
     Detection d = assemble(found);
     d.windows = 1;
     d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -454,11 +668,15 @@ class CvEngine final : public Engine {
     since_whole_ = 0;
   }
 
-  const std::uint8_t* frame() const override { return frame_.data; }
+  const std::uint8_t* frame() override {
+    draw_whole();
+    return frame_.data;
+  }
   const Intrinsics& camera() const override { return s_.camera; }
 
   void record_frame() override {
     if (!writer_.isOpened()) return;
+    draw_whole();
     cv::cvtColor(frame_, bgr_, cv::COLOR_GRAY2BGR);
     writer_.write(bgr_);
     ++recorded_;
@@ -526,24 +744,22 @@ class CvEngine final : public Engine {
   Detection search_whole() {
     if (!band_.empty()) {
       Found found;
-      canvas_.create(frame_.size(), CV_8U);
-      const cv::Mat region = canvas_(cv::Rect(0, 0, frame_.cols, band_.br().y));
-      region.rowRange(0, band_.y).setTo(cv::Scalar(kBackground));
-      frame_(band_).copyTo(canvas_(band_));
-      find(region, found);
+      find(frame_(band_), band_.tl(), found);
       Detection d = assemble(found);
       d.windows = 1;
       if (std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; })) return d;
     }
     Found found;
-    find(frame_, found);
+    find(frame_, {0, 0}, found);
     Detection d = assemble(found);
     d.windows = band_.empty() ? 1 : 2;
     return d;
   }
 
-  // The markers of the family in `img` (the frame or the canvas), corners in pixels.
-  void find(const cv::Mat& img, Found& found) {
+  // The markers of the family in `img` (the frame or a cut-out of it at `at`), corners in the
+  // frame's pixels.
+  void find(const cv::Mat& img, cv::Point at, Found& found) {
+    const std::size_t before = found.size();
     if (td_) {
       image_u8_t im{img.cols, img.rows, static_cast<int32_t>(img.step[0]), img.data};
       zarray_t* z = apriltag_detector_detect(td_, &im);
@@ -559,20 +775,25 @@ class CvEngine final : public Engine {
     } else if (aruco_) {
       aruco_->detect(img, found);
     }
+    for (std::size_t i = before; i < found.size(); ++i)
+      for (auto& c : found[i].second) c = {c[0] + at.x, c[1] + at.y};
   }
 
   // The windows of the tracked markers (docs/vision.md, "Tracking"). Each marker's corners are
   // predicted from the last two frames at constant image velocity (the last detection plus
-  // ydot over one frame, per corner); the window is their bounding box with a margin of half
-  // the marker's last side (its quiet zone, and growth when it nears), twice its last motion
-  // (the prediction's uncertainty: its speed may double or reverse in a frame) and 4 px.
-  // Corners are aligned to the detector's grid (decimation times its 4-pixel threshold tiles)
-  // and the margin is at least two of its tiles, so that round the marker it sees the pixels,
-  // tiles and thresholds of the whole frame. Windows may overlap: the canvas gets their union.
-  std::vector<cv::Rect> windows() const {
-    const int align = td_ ? 4 * static_cast<int>(std::ceil(td_->quad_decimate)) : 1;
+  // ydot over one frame, per corner); the window is their bounding box with a margin of 0.3 of
+  // the marker's last side (its quiet zone is 0.25; the rest for growth when it nears) and at
+  // least one of the detector's threshold tiles, twice its last motion (the prediction's
+  // uncertainty: its speed may double or reverse in a frame) and 4 px. Its corner is aligned to
+  // the detector's grid (decimation times its 4-pixel tiles). Windows that overlap are merged.
+  struct Window {
+    cv::Rect r;
+    double side;  // the smallest marker's last side in it [px]
+  };
+  std::vector<Window> windows() const {
+    const int align = td_ ? 4 * static_cast<int>(std::ceil(kDecimate)) : 1;
     const cv::Rect all(0, 0, frame_.cols, frame_.rows);
-    std::vector<cv::Rect> w;
+    std::vector<Window> w;
     for (int i = 0; i < 3; ++i) {
       double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, side = 0, speed = 0;
       for (int k = 0; k < 4; ++k) {
@@ -585,7 +806,7 @@ class CvEngine final : public Engine {
         x0 = std::min(x0, a[0] + dx), x1 = std::max(x1, a[0] + dx);
         y0 = std::min(y0, a[1] + dy), y1 = std::max(y1, a[1] + dy);
       }
-      const double m = std::max(0.5 * side, 2.0 * align) + 2 * speed + 4;
+      const double m = std::max(0.3 * side, 1.0 * align) + 2 * speed + 4;
       const auto lo = [&](double v) {
         return static_cast<int>(std::floor(std::clamp(v - m, -1.0, 1e5) / align)) * align;
       };
@@ -593,9 +814,21 @@ class CvEngine final : public Engine {
         return static_cast<int>(std::ceil(std::clamp(v + m, -1.0, 1e5)));
       };
       const int a0 = lo(x0), b0 = lo(y0);
-      w.push_back(cv::Rect(a0, b0, hi(x1) - a0, hi(y1) - b0) & all);
+      w.push_back({cv::Rect(a0, b0, hi(x1) - a0, hi(y1) - b0) & all, side});
     }
-    std::erase_if(w, [](const cv::Rect& r) { return r.width < 8 || r.height < 8; });
+    std::erase_if(w, [](const Window& v) { return v.r.width < 8 || v.r.height < 8; });
+    // Windows that overlap are searched as one: their union.
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (std::size_t i = 0; i < w.size() && !merged; ++i)
+        for (std::size_t j = i + 1; j < w.size() && !merged; ++j)
+          if (!(w[i].r & w[j].r).empty()) {
+            w[i].r |= w[j].r;
+            w[i].side = std::min(w[i].side, w[j].side);
+            w.erase(w.begin() + static_cast<std::ptrdiff_t>(j));
+            merged = true;
+          }
+    }
     return w;
   }
 
@@ -607,7 +840,7 @@ class CvEngine final : public Engine {
       for (const auto& [id, c] : found)
         if (id == s_.ids[i]) {
           ++hits;
-          d.corners[i] = c;
+          d.corners[i] = refine_corners(frame_, c, tag_cells(s_.family));
         }
       // The same id twice in one frame is no measurement: which one is the beacon's?
       d.found[i] = hits == 1;
@@ -635,13 +868,21 @@ class CvEngine final : public Engine {
   apriltag_detector_t* td_ = nullptr;
   cv::Mat K_, D_;
   std::array<cv::Mat, 3> tile_;
-  cv::Mat blank_, ideal_, frame_, noise_, map_x_, map_y_, raw_, bgr_, backdrop_, canvas_;
+  // The frame's stages (draw): the ideal image (padded for the lens), through the lens, through
+  // the optics' blur; the frame.
+  cv::Mat ideal_, lens_, blur_, frame_, part_;
+  cv::Mat blank_, noise_pos_, noise_neg_, map_x_, map_y_, raw_, bgr_, backdrop_;
+  RenderSettings r_;      // the frame's, from render()
+  cv::Point noise_at_;    // where the frame's noise is in the noise field
+  bool pending_ = false;  // a synthetic frame to draw (render() called)
+  bool whole_ = false;    // drawn whole
+  int min_cluster_ = 5;   // the AprilTag library's least cluster for the whole frame (its own)
   // Tracking: the markers' corners in the last two frames, whether all three were found in
   // each, frames since the last whole one.
   std::array<Corners, 3> last_{}, prev_{};
   bool tracking_ = false, have_prev_ = false;
   int since_whole_ = 0;
-  double noise_sigma_ = 0;  // of the noise field noise_
+  double noise_sigma_ = 0;  // of the noise field noise_pos_ - noise_neg_
   cv::Rect band_;           // the rows where the beacon can be (EngineSetup::band); empty: none
   int pad_ = 0;
   cv::VideoCapture cap_;

@@ -79,7 +79,8 @@ struct Detection {
 class Engine {
  public:
   virtual ~Engine() = default;
-  // Draws the synthetic frame (8-bit grey, row major, width x height).
+  // The synthetic frame (8-bit grey, row major, width x height) of these settings: drawn when
+  // it is needed, only in the windows for a tracked detection, whole for anything else.
   virtual void render(const RenderSettings& r) = 0;
   // The next frame of the source opened with open_source; false at its end.
   virtual bool read_frame() = 0;
@@ -92,7 +93,8 @@ class Engine {
   virtual Detection detect_whole() = 0;
   // Forgets the markers' last positions: the next detect searches the whole frame.
   virtual void restart_tracking() = 0;
-  virtual const std::uint8_t* frame() const = 0;
+  // The current frame, whole (drawn now when detection drew only its windows).
+  virtual const std::uint8_t* frame() = 0;
   virtual const Intrinsics& camera() const = 0;
   // Appends the current frame to the recording opened with record (a lossless-enough MJPG
   // AVI); no-op when none.
