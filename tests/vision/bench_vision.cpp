@@ -47,8 +47,9 @@ struct Fixture {
   }
 };
 
-// Arg 0: vision.toml's flat room; 1: vision-textured.toml's (the backdrop and 2 grey levels of
-// noise); 2: that without the noise.
+// A whole frame drawn (render() keeps the settings, frame() draws it). Arg 0: vision.toml's flat
+// room; 1: vision-textured.toml's (the backdrop and 2 grey levels of noise); 2: that without the
+// noise.
 void BM_RenderFrame(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   std::vector<std::string> ov;
@@ -136,21 +137,29 @@ double median(std::vector<double> v) {
 // a loaded machine inflates); one iteration is the 334 frames.
 void BM_TexturedSideBySide(benchmark::State& state) {
   const std::vector<Vec3> poses = run_poses();
-  Fixture tag({}, kTextured), band({"vision.full_frame_every=1"}, kTextured);
+  Fixture tag({}, kTextured), band({"vision.full_frame_every=1"}, kTextured), run({}, kTextured);
   std::unique_ptr<Fixture> aruco;
   try {
     aruco = std::make_unique<Fixture>(std::vector<std::string>{"vision.detector=aruco"}, kTextured);
   } catch (const std::exception&) {  // a build without aruco: its column is NaN
   }
-  std::vector<double> whole, banded, tracked, ar, whole_wall, tracked_wall, ar_wall;
+  std::vector<double> whole, banded, tracked, ar, whole_wall, tracked_wall, ar_wall, frame_ms;
   int lost = 0, whole_found = 0, tracked_frames = 0, aruco_found = 0;
   double worst = 0;
   for (auto _ : state) {
     tag.engine->restart_tracking();
+    run.engine->restart_tracking();
     for (std::size_t i = 0; i < poses.size(); ++i) {
+      // As a run does it: render, then detect, which draws the windows alone when it tracks.
+      run.pose(poses[i]);
+      run.r.seed = i + 1;
+      const double f0 = thread_ms();
+      run.engine->render(run.r);
+      if (run.engine->detect().tracked) frame_ms.push_back(thread_ms() - f0);
       tag.pose(poses[i]);
       tag.r.seed = i + 1;
       tag.engine->render(tag.r);
+      tag.engine->frame();  // drawn whole first: the times below are detection alone
       double c0 = thread_ms();
       const vision::Detection t = tag.engine->detect();
       double c1 = thread_ms();
@@ -163,6 +172,7 @@ void BM_TexturedSideBySide(benchmark::State& state) {
       band.pose(poses[i]);
       band.r.seed = i + 1;
       band.engine->render(band.r);
+      band.engine->frame();
       c0 = thread_ms();
       band.engine->detect();
       banded.push_back(thread_ms() - c0);
@@ -178,6 +188,7 @@ void BM_TexturedSideBySide(benchmark::State& state) {
         aruco->pose(poses[i]);
         aruco->r.seed = i + 1;
         aruco->engine->render(aruco->r);
+        aruco->engine->frame();
         c0 = thread_ms();
         const vision::Detection a = aruco->engine->detect_whole();
         ar.push_back(thread_ms() - c0);
@@ -193,6 +204,7 @@ void BM_TexturedSideBySide(benchmark::State& state) {
   state.counters["wall_tracked_ms"] = median(tracked_wall);
   state.counters["wall_aruco_ms"] = median(ar_wall);
   state.counters["tracked_ms"] = mt;
+  state.counters["tracked_frame_ms"] = median(frame_ms);
   state.counters["aruco_ms"] = ma;
   state.counters["aruco_over_tracked"] = ma / mt;
   state.counters["aruco_over_whole"] = ma / mw;
@@ -204,9 +216,11 @@ void BM_TexturedSideBySide(benchmark::State& state) {
       "textured 640x480, %zu frames, CPU: median whole %.3f ms (band first %.3f), tracked "
       "%.3f ms, aruco %.3f ms; "
       "aruco/tracked %.1f, aruco/whole %.1f, whole/tracked %.1f; %.0f%% tracked; markers "
-      "whole %d, aruco %d, lost by tracking %d; largest corner difference %.2g px\n",
+      "whole %d, aruco %d, lost by tracking %d; largest corner difference %.2g px; a tracked "
+      "frame drawn (its windows) and detected %.3f ms\n",
       poses.size(), mw, mb, mt, ma, ma / mt, ma / mw, mw / mt,
-      100.0 * tracked_frames / tracked.size(), whole_found, aruco_found, lost, worst);
+      100.0 * tracked_frames / tracked.size(), whole_found, aruco_found, lost, worst,
+      median(frame_ms));
 }
 BENCHMARK(BM_TexturedSideBySide)->Unit(benchmark::kMillisecond)->Iterations(1);
 

@@ -353,13 +353,32 @@ std::vector<std::pair<Vec3, double>> sweep(const SensorModel& m) {
 void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) {
   EngineAt e("vision-textured.toml", ov);
   const auto frames = sweep(e.scene.sensor);
+  const auto image = [&](const std::uint8_t* p) {
+    return cv::Mat(e.cfg.intrinsics.height, e.cfg.intrinsics.width, CV_8U,
+                   const_cast<std::uint8_t*>(p));
+  };
   int tracked = 0, in_view = 0, lost_in_view = 0, since_whole = 0, longest = 0, after_all = 0;
   bool all_before = false;
   double worst = 0;
+  long compared = 0;
+  double pixel_diff = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     e.render(frames[i].first, i + 1, frames[i].second);
     const vision::Detection t = e.engine->detect();
+    // A tracked frame is drawn only in its windows: they must be the whole frame's pixels.
+    std::vector<cv::Mat> windows;
+    const auto region = [](const vision::Detection& d, int k) {
+      return cv::Rect(d.window[k][0], d.window[k][1], d.window[k][2], d.window[k][3]);
+    };
+    if (t.tracked)
+      for (int k = 0; k < t.windows; ++k)
+        windows.push_back(image(e.engine->drawn())(region(t, k)).clone());
     const vision::Detection w = e.engine->detect_whole();
+    for (int k = 0; k < static_cast<int>(windows.size()); ++k) {
+      pixel_diff = std::max(
+          pixel_diff, cv::norm(windows[k], image(e.engine->frame())(region(t, k)), cv::NORM_INF));
+      compared += windows[k].total();
+    }
     tracked += t.tracked;
     after_all += all_before;
     all_before = t.found[0] && t.found[1] && t.found[2];
@@ -379,6 +398,8 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
         }
     }
   }
+  EXPECT_EQ(pixel_diff, 0) << what << ": the windows as drawn differ from the whole frame";
+  EXPECT_GT(compared, 1000000) << what;
   EXPECT_EQ(lost_in_view, 0) << what;
   EXPECT_GT(in_view, static_cast<int>(frames.size()) / 2) << what;
   // Tracked whenever the frame before had all three, but for the whole frames due every N.
@@ -386,8 +407,9 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
   EXPECT_LE(longest, e.cfg.full_frame_every - 1) << what << ": a whole frame every N";
   std::printf(
       "[%s] %zu frames, %d with every tile in view, %d tracked; largest corner difference "
-      "to the whole frame %.2g px\n",
-      what, frames.size(), in_view, tracked, worst);
+      "to the whole frame %.2g px; %ld window pixels drawn, largest difference to the whole "
+      "frame's %g\n",
+      what, frames.size(), in_view, tracked, worst, compared, pixel_diff);
 }
 
 TEST(VisionTracking, TrackedEqualsWholeFrameToTheEdgesUnderBlur) {
@@ -395,6 +417,37 @@ TEST(VisionTracking, TrackedEqualsWholeFrameToTheEdgesUnderBlur) {
 }
 TEST(VisionTracking, TrackedEqualsWholeFrameWithLensDistortion) {
   tracked_equals_whole(kDistorted, "textured, distorted");
+}
+
+// A tracked frame's windows are drawn as the whole frame draws them, whatever the optics' blur,
+// motion blur, brightness, occluder and noise: pixel for pixel.
+TEST(VisionTracking, WindowsAreDrawnAsTheWholeFrame) {
+  for (const char* blur : {"0", "0.3", "1.2", "1.6"}) {
+    EngineAt e("vision-textured.toml", {std::string("vision.blur=") + blur, "vision.noise=4"});
+    const Vec3 z = e.scene.initial.z();
+    e.render(z, 1);
+    ASSERT_TRUE(e.engine->detect().found[2]) << blur;
+    int tracked = 0;
+    for (int i = 0; i < 6; ++i) {
+      e.r.brightness = i % 2 ? 0.8 : 1.0;
+      e.r.occluder_x0 = i == 3 ? 300 : 0;  // over the middle marker: lost, then whole
+      e.r.occluder_x1 = i == 3 ? 330 : 0;
+      e.render(Vec3(z[0] + 0.01 * i, z[1], z[2] + 0.004 * i), i + 2, i % 3 * 2.0);
+      const vision::Detection d = e.engine->detect();
+      if (!d.tracked) continue;
+      ++tracked;
+      const cv::Mat drawn(480, 640, CV_8U, const_cast<std::uint8_t*>(e.engine->drawn()));
+      std::vector<std::pair<cv::Rect, cv::Mat>> windows;
+      for (int k = 0; k < d.windows; ++k) {
+        const cv::Rect r(d.window[k][0], d.window[k][1], d.window[k][2], d.window[k][3]);
+        windows.emplace_back(r, drawn(r).clone());
+      }
+      const cv::Mat whole(480, 640, CV_8U, const_cast<std::uint8_t*>(e.engine->frame()));
+      for (const auto& [r, px] : windows)
+        EXPECT_EQ(cv::norm(px, whole(r), cv::NORM_INF), 0) << "blur " << blur << " frame " << i;
+    }
+    EXPECT_GE(tracked, 4) << blur;
+  }
 }
 
 // The whole frame after a lost frame, when a marker is not in its window, and every N frames.

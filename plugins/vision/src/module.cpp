@@ -127,12 +127,72 @@ double bilinear(const cv::Mat& im, double x, double y) {
          fy * ((1 - fx) * p[down] + fx * p[down + right]);
 }
 
+// A window's pixels must be the whole frame's (docs/vision.md, "Tracking"). OpenCV's Gaussian
+// blur of a small region costs 116 us of CPU (as an image of its own; an ROI's reads its parent
+// but differs from the whole image's by a grey level here and there), and its 8-bit kernels
+// wider than 7 taps are not computed in fixed point. gaussian_blur is the same computation for
+// every pixel whatever the region, in a third of that time for a window (and, with 7 taps, the
+// same pixels as OpenCV's whole-image blur).
+
+// Index i of n reflected at the ends, the edge pixel not repeated (OpenCV's BORDER_REFLECT_101).
+int reflect101(int i, int n) {
+  if (n == 1) return 0;
+  while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;
+  return i;
+}
+
+// The optics' Gaussian blur of `src` into `dst` (same size) over the rectangle `a`: OpenCV's
+// kernel for 8-bit images (getGaussianKernel with cvRound(6 sigma + 1) | 1 taps) in 8-bit fixed
+// point, separable, the border reflected (BORDER_REFLECT_101). `rows`, `sums`: scratch.
+void gaussian_blur(const cv::Mat& src, cv::Mat& dst, const cv::Rect& a, double sigma,
+                   std::vector<std::uint16_t>& rows, std::vector<std::uint32_t>& sums) {
+  const int taps = cvRound(sigma * 6 + 1) | 1, rad = taps / 2;
+  const cv::Mat k = cv::getGaussianKernel(taps, sigma, CV_64F);
+  std::vector<std::uint16_t> w(static_cast<std::size_t>(taps));
+  int total = 0;
+  for (int t = 0; t < taps; ++t)
+    total += w[t] = static_cast<std::uint16_t>(std::lround(k.at<double>(t) * 256));
+  w[rad] = static_cast<std::uint16_t>(w[rad] + 256 - total);  // each pass's weights sum to 256
+  const int width = a.width, height = a.height + 2 * rad;
+  // Rows: each source row's span with its reflected border, then its horizontal sums (at most
+  // 255 x 256: 16 bits).
+  rows.resize(static_cast<std::size_t>(width) * height + width + 2 * rad);
+  std::uint16_t* line = rows.data() + static_cast<std::size_t>(width) * height;
+  for (int r = 0; r < height; ++r) {
+    const std::uint8_t* in = src.ptr<std::uint8_t>(reflect101(a.y - rad + r, src.rows));
+    const int x0 = a.x - rad, span = width + 2 * rad;
+    if (x0 >= 0 && x0 + span <= src.cols) {
+      std::copy(in + x0, in + x0 + span, line);
+    } else {
+      for (int x = 0; x < span; ++x) line[x] = in[reflect101(x0 + x, src.cols)];
+    }
+    std::uint16_t* out = rows.data() + static_cast<std::size_t>(r) * width;
+    std::fill(out, out + width, std::uint16_t{0});
+    for (int t = 0; t < taps; ++t) {
+      const std::uint16_t wt = w[t];
+      const std::uint16_t* p = line + t;
+      for (int x = 0; x < width; ++x) out[x] = static_cast<std::uint16_t>(out[x] + wt * p[x]);
+    }
+  }
+  sums.resize(static_cast<std::size_t>(width));
+  for (int y = 0; y < a.height; ++y) {
+    std::fill(sums.begin(), sums.end(), 1u << 15);  // rounding
+    for (int t = 0; t < taps; ++t) {
+      const std::uint16_t* in = rows.data() + static_cast<std::size_t>(y + t) * width;
+      const std::uint32_t wt = w[t];
+      for (int x = 0; x < width; ++x) sums[x] += wt * in[x];
+    }
+    std::uint8_t* out = dst.ptr<std::uint8_t>(a.y + y) + a.x;
+    for (int x = 0; x < width; ++x) out[x] = static_cast<std::uint8_t>(sums[x] >> 16);
+  }
+}
+
 // A marker's corners refined to its edges' fixed point (docs/vision.md, "Same corners"). Across
 // each edge, at points along its middle 70 %, the edge lies at the centroid of the rise from
 // ink to paper (the squared positive differences of bilinear samples along the outward normal,
 // within `reach` of the line); a line is fitted to those points, weighted by their rise; the
 // corners are where adjacent lines cross; and that is repeated until the corners move by less
-// than 1e-4 px. The result does not depend on where within a fraction of a pixel it starts (the
+// than 1e-3 px. The result does not depend on where within a fraction of a pixel it starts (the
 // AprilTag library's corners move by up to 0.15 px with the image's offset), so the corners of
 // a cut-out are those of the whole frame. `cells`: the tag's cells a side. Returns the start
 // when an edge has too little contrast or the corners run away from it.
@@ -200,7 +260,7 @@ Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
         return start;
     }
     c = next;
-    if (move < 1e-4) break;
+    if (move < 1e-3) break;
   }
   return c;
 }
@@ -478,24 +538,12 @@ class CvEngine final : public Engine {
         cv::remap(ideal_, dst, map_x_(b), map_y_(b), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
       }
     }
-    // The optics' blur of a region is that of the region with its kernel's radius round it, as
-    // an image of its own (OpenCV blurs an ROI of a larger image with other code, which differs
-    // from the whole image's by a grey level here and there); the box filter reads an ROI's
-    // neighbours in its parent image, with the same results as the whole's.
+    // The box filter reads an ROI's neighbours in its parent image: its results are the whole's.
     cv::Mat sharp = lensed;
     if (optics) {
       sharp = blur_;
-      for (std::size_t i = 0; i < blurred.size(); ++i) {
-        const cv::Rect& a = blurred[i];
-        const cv::Rect& b = lens[i];
-        if (b == all) {
-          cv::GaussianBlur(lensed, blur_, cv::Size(), r.optics_sigma);
-          continue;
-        }
-        cv::GaussianBlur(lensed(b), part_, cv::Size(), r.optics_sigma, 0,
-                         cv::BORDER_REFLECT_101 | cv::BORDER_ISOLATED);
-        part_(a - b.tl()).copyTo(blur_(a));
-      }
+      for (const cv::Rect& a : blurred)
+        gaussian_blur(lensed, blur_, a, r.optics_sigma, rows_, sums_);
     }
     const int x0 = std::clamp(static_cast<int>(std::floor(r.occluder_x0)), 0, frame_.cols);
     const int x1 = std::clamp(static_cast<int>(std::ceil(r.occluder_x1)), 0, frame_.cols);
@@ -561,6 +609,7 @@ class CvEngine final : public Engine {
       if (box.empty() ||
           std::none_of(q.begin(), q.end(), [&](const cv::Rect& a) { return !(a & box).empty(); }))
         continue;
+      // The whole box, in every drawing that meets it: the same pixels whatever the region.
       const cv::Mat shift = (cv::Mat_<double>(3, 3) << 1, 0, -box.x, 0, 1, -box.y, 0, 0, 1);
       cv::Mat roi = ideal_(box);
       cv::warpPerspective(tile_[i], roi, shift * H, roi.size(), cv::INTER_LINEAR,
@@ -630,6 +679,8 @@ class CvEngine final : public Engine {
       }
       if (td_) td_->qtp.min_cluster_pixels = min_cluster_;  // the whole frame's
       d = assemble(found);
+      for (std::size_t i = 0; i < w.size(); ++i)
+        d.window[i] = {w[i].r.x, w[i].r.y, w[i].r.width, w[i].r.height};
       d.tracked = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
       d.windows = static_cast<int>(w.size());
     }
@@ -668,6 +719,7 @@ class CvEngine final : public Engine {
     since_whole_ = 0;
   }
 
+  const std::uint8_t* drawn() const override { return frame_.data; }
   const std::uint8_t* frame() override {
     draw_whole();
     return frame_.data;
@@ -870,7 +922,9 @@ class CvEngine final : public Engine {
   std::array<cv::Mat, 3> tile_;
   // The frame's stages (draw): the ideal image (padded for the lens), through the lens, through
   // the optics' blur; the frame.
-  cv::Mat ideal_, lens_, blur_, frame_, part_;
+  cv::Mat ideal_, lens_, blur_, frame_;
+  std::vector<std::uint16_t> rows_;  // gaussian_blur's scratch
+  std::vector<std::uint32_t> sums_;
   cv::Mat blank_, noise_pos_, noise_neg_, map_x_, map_y_, raw_, bgr_, backdrop_;
   RenderSettings r_;      // the frame's, from render()
   cv::Point noise_at_;    // where the frame's noise is in the noise field

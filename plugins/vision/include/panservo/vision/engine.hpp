@@ -74,6 +74,8 @@ struct Detection {
   double ms = 0;         // the detector's wall time for this frame [ms]
   bool tracked = false;  // found in the windows around the predicted markers alone
   int windows = 0;       // image regions searched (1 for the whole frame)
+  // A tracked detection's windows (x, y, width, height), `windows` of them.
+  std::array<std::array<int, 4>, 3> window{};
 };
 
 class Engine {
@@ -95,6 +97,9 @@ class Engine {
   virtual void restart_tracking() = 0;
   // The current frame, whole (drawn now when detection drew only its windows).
   virtual const std::uint8_t* frame() = 0;
+  // The frame's pixels as drawn so far: after a tracked detection, only its windows are the
+  // frame's (VisionTracking.* compares them with the whole frame's).
+  virtual const std::uint8_t* drawn() const = 0;
   virtual const Intrinsics& camera() const = 0;
   // Appends the current frame to the recording opened with record (a lossless-enough MJPG
   // AVI); no-op when none.
