@@ -131,8 +131,9 @@ double bilinear(const cv::Mat& im, double x, double y) {
 // blur of a small region costs 116 us of CPU (as an image of its own; an ROI's reads its parent
 // but differs from the whole image's by a grey level here and there), and its 8-bit kernels
 // wider than 7 taps are not computed in fixed point. gaussian_blur is the same computation for
-// every pixel whatever the region, in a third of that time for a window (and, with 7 taps, the
-// same pixels as OpenCV's whole-image blur).
+// every pixel whatever the region, in a third of that time for a window, and with up to 7 taps
+// the same pixels as OpenCV's blur of the whole image (which is 3.7 times faster on a whole
+// frame: it is used there).
 
 // Index i of n reflected at the ends, the edge pixel not repeated (OpenCV's BORDER_REFLECT_101).
 int reflect101(int i, int n) {
@@ -542,8 +543,15 @@ class CvEngine final : public Engine {
     cv::Mat sharp = lensed;
     if (optics) {
       sharp = blur_;
-      for (const cv::Rect& a : blurred)
-        gaussian_blur(lensed, blur_, a, r.optics_sigma, rows_, sums_);
+      // OpenCV's whole-image blur is the faster, and with up to 7 taps (sigma < 1) its pixels
+      // are gaussian_blur's (VisionTracking.* compares them).
+      const bool same = (cvRound(r.optics_sigma * 6 + 1) | 1) <= 7;
+      for (const cv::Rect& a : blurred) {
+        if (a == all && same)
+          cv::GaussianBlur(lensed, blur_, cv::Size(), r.optics_sigma);
+        else
+          gaussian_blur(lensed, blur_, a, r.optics_sigma, rows_, sums_);
+      }
     }
     const int x0 = std::clamp(static_cast<int>(std::floor(r.occluder_x0)), 0, frame_.cols);
     const int x1 = std::clamp(static_cast<int>(std::ceil(r.occluder_x1)), 0, frame_.cols);
