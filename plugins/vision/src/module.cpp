@@ -800,7 +800,7 @@ class CvEngine final : public Engine {
   }
 
   // The whole frame as detection searches it: the band of rows where the beacon can be first
-  // (on the flat canvas, as the windows), the rest too when a marker is not found there.
+  // (a cut-out, as the windows), the rest too when a marker is not found there.
   Detection search_whole() {
     if (!band_.empty()) {
       Found found;
