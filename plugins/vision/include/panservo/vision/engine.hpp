@@ -74,12 +74,15 @@ struct Detection {
   double ms = 0;         // the detector's wall time for this frame [ms]
   bool tracked = false;  // found in the windows around the predicted markers alone
   int windows = 0;       // image regions searched (1 for the whole frame)
+  // A tracked detection's windows (x, y, width, height), `windows` of them.
+  std::array<std::array<int, 4>, 3> window{};
 };
 
 class Engine {
  public:
   virtual ~Engine() = default;
-  // Draws the synthetic frame (8-bit grey, row major, width x height).
+  // The synthetic frame (8-bit grey, row major, width x height) of these settings: drawn when
+  // it is needed, only in the windows for a tracked detection, whole for anything else.
   virtual void render(const RenderSettings& r) = 0;
   // The next frame of the source opened with open_source; false at its end.
   virtual bool read_frame() = 0;
@@ -92,7 +95,11 @@ class Engine {
   virtual Detection detect_whole() = 0;
   // Forgets the markers' last positions: the next detect searches the whole frame.
   virtual void restart_tracking() = 0;
-  virtual const std::uint8_t* frame() const = 0;
+  // The current frame, whole (drawn now when detection drew only its windows).
+  virtual const std::uint8_t* frame() = 0;
+  // The frame's pixels as drawn so far: after a tracked detection, only its windows are the
+  // frame's (VisionTracking.* compares them with the whole frame's).
+  virtual const std::uint8_t* drawn() const = 0;
   virtual const Intrinsics& camera() const = 0;
   // Appends the current frame to the recording opened with record (a lossless-enough MJPG
   // AVI); no-op when none.
