@@ -15,7 +15,11 @@ RunFrames::RunFrames(const Scene& scene, const Options& o)
   snap_ = render::snapshot_of(scene, session_.backend(), session_.controller());
   snap_.t_end = o.t_end;
   const render::Rect full{0, 0, static_cast<double>(o.width), static_cast<double>(o.height)};
-  vo_.task.view = render::default_view(view_ ? full : render::layout_all(full).task, snap_);
+  // The task view framed on its tile of the "all" layout with no camera (as before a camera
+  // view existed, so frames stay the same), or on the whole frame when drawn alone.
+  const render::View& task = render::view_for<render::TaskViewOptions>();
+  vo_.get<render::TaskViewOptions>().view = render::default_view(
+      view_ ? full : render::tile_of(render::layout_all(full, render::Snapshot{}), task), snap_);
 }
 
 void RunFrames::draw(double t, std::vector<std::uint8_t>& rgba) {
@@ -30,7 +34,7 @@ void RunFrames::draw(double t, std::vector<std::uint8_t>& rgba) {
   if (view_)
     view_->draw(renderer_, full, snap_, vo_);
   else
-    renderer_.draw_all(full, snap_, vo_.task, vo_.image, vo_.plots);
+    render::draw_all(renderer_, full, snap_, vo_);
   renderer_.end_frame();
   fb_.read_rgba(rgba);
 }

@@ -40,7 +40,7 @@ class RunFrames {
   Session session_;
   Trace trace_;
   render::Snapshot snap_;
-  const render::View* view_;  // null: all three tiled
+  const render::View* view_;  // null: the "all" layout
   render::ViewOptions vo_;
 };
 

@@ -34,17 +34,6 @@ void main() {
 }
 )";
 
-class CameraView final : public View {
- public:
-  std::string_view name() const override { return "camera"; }
-  std::string_view description() const override {
-    return "camera image: detected markers, their ids and y, LOST frames";
-  }
-  void draw(Renderer& rd, const Rect& r, const Snapshot& s, const ViewOptions& o) const override {
-    draw_camera_view(impl(rd), r, s, o.image);
-  }
-};
-
 }  // namespace
 
 // A grey texture of the camera's image and the program that draws it as one quad.
@@ -109,11 +98,6 @@ struct CameraTexture {
   }
 };
 
-const View& camera_view() {
-  static const CameraView v;
-  return v;
-}
-
 Rect camera_image_rect(const Rect& r, int width, int height) {
   const double top = 34, bottom = 24, side = 8;  // the title above, the status line below
   const double sw = std::max(1.0, r.w - 2 * side), sh = std::max(1.0, r.h - top - bottom);
@@ -122,8 +106,10 @@ Rect camera_image_rect(const Rect& r, int width, int height) {
   return {std::round(r.x + (r.w - w) / 2), std::round(r.y + top + (sh - h) / 2), w, h};
 }
 
+namespace {
+
 void draw_camera_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
-                      const ImageViewOptions& o) {
+                      const CameraViewOptions& o) {
   Canvas& cv = im.canvas;
   im.panel(r, o.labels ? "Camera" : nullptr);
   const CameraFrame* f = s.camera.get();
@@ -200,5 +186,25 @@ void draw_camera_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
   im.border(r);
   cv.clip_none();
 }
+
+class CameraView final : public ViewOf<CameraViewOptions> {
+ public:
+  std::string_view name() const override { return "camera"; }
+  std::string_view description() const override {
+    return "camera image: detected markers, their ids and y, LOST frames";
+  }
+  Placement placement() const override { return {Place::right_top, 0.46}; }
+  bool shown(const Snapshot& s) const override { return s.camera != nullptr; }
+
+ protected:
+  void paint(Renderer& rd, const Rect& r, const Snapshot& s,
+             const CameraViewOptions& o) const override {
+    draw_camera_view(impl(rd), r, s, o);
+  }
+};
+
+}  // namespace
+
+PANSERVO_REGISTER_VIEW(CameraView, 40);
 
 }  // namespace panservo::render

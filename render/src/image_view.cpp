@@ -15,23 +15,7 @@ namespace {
 constexpr double kImageRange = 1.25;  // the image view shows y in [-1.25, 1.25]
 constexpr double kImageMargin = 16;   // pixels left and right
 
-class ImageView final : public View {
- public:
-  std::string_view name() const override { return "image"; }
-  std::string_view description() const override {
-    return "camera image line: features now, at the goal, their history";
-  }
-  void draw(Renderer& rd, const Rect& r, const Snapshot& s, const ViewOptions& o) const override {
-    draw_image_view(impl(rd), r, s, o.image);
-  }
-};
-
 }  // namespace
-
-const View& image_view() {
-  static const ImageView v;
-  return v;
-}
 
 double image_x_to_pixel(const Rect& r, double y) {
   const double w = r.w - 2 * kImageMargin;
@@ -41,6 +25,8 @@ double image_x_to_pixel(const Rect& r, double y) {
 double image_line_row(const Rect& r) {
   return std::round(r.y + 58) + 0.5;
 }
+
+namespace {
 
 void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
                      const ImageViewOptions& o) {
@@ -143,5 +129,24 @@ void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
   im.border(r);
   cv.clip_none();
 }
+
+class ImageView final : public ViewOf<ImageViewOptions> {
+ public:
+  std::string_view name() const override { return "image"; }
+  std::string_view description() const override {
+    return "camera image line: features now, at the goal, their history";
+  }
+  Placement placement() const override { return {Place::right_top}; }
+
+ protected:
+  void paint(Renderer& rd, const Rect& r, const Snapshot& s,
+             const ImageViewOptions& o) const override {
+    draw_image_view(impl(rd), r, s, o);
+  }
+};
+
+}  // namespace
+
+PANSERVO_REGISTER_VIEW(ImageView, 20);
 
 }  // namespace panservo::render

@@ -345,17 +345,6 @@ void plot_panel(Renderer::Impl& im, const Rect& r, const Snapshot& s, double t0,
   draw_title_row(c);
 }
 
-class PlotsView final : public View {
- public:
-  std::string_view name() const override { return "plots"; }
-  std::string_view description() const override {
-    return "phi, eta, |e|, theta_r and the commands against time";
-  }
-  void draw(Renderer& rd, const Rect& r, const Snapshot& s, const ViewOptions& o) const override {
-    draw_plots_view(impl(rd), r, s, o.plots);
-  }
-};
-
 }  // namespace
 
 void plot_time_axis(const Rect& r, double* x0, double* w) {
@@ -376,10 +365,7 @@ const Sample* plot_sample_at(const std::vector<Sample>& trace, double t0, double
   return best;
 }
 
-const View& plots_view() {
-  static const PlotsView v;
-  return v;
-}
+namespace {
 
 void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const PlotOptions& o) {
   im.panel(r, "Plots");
@@ -463,5 +449,23 @@ void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const
   im.border(r);
   im.canvas.clip_none();
 }
+
+class PlotsView final : public ViewOf<PlotOptions> {
+ public:
+  std::string_view name() const override { return "plots"; }
+  std::string_view description() const override {
+    return "phi, eta, |e|, theta_r and the commands against time";
+  }
+  Placement placement() const override { return {Place::right_bottom}; }
+
+ protected:
+  void paint(Renderer& rd, const Rect& r, const Snapshot& s, const PlotOptions& o) const override {
+    draw_plots_view(impl(rd), r, s, o);
+  }
+};
+
+}  // namespace
+
+PANSERVO_REGISTER_VIEW(PlotsView, 30);
 
 }  // namespace panservo::render

@@ -35,22 +35,6 @@ std::string find_font() {
 
 Renderer::Impl::Impl() : canvas(find_font()) {}
 
-AllLayout layout_all(const Rect& r, bool camera) {
-  AllLayout l;
-  // With a camera the right column is wider: image line and camera image share its top row.
-  const double tw = std::round(r.w * (camera ? 0.48 : 0.58));
-  l.task = {r.x, r.y, tw, r.h};
-  const double ih = std::round(r.h * (camera ? 0.40 : 0.30));
-  l.image = {r.x + tw, r.y, r.w - tw, ih};
-  if (camera) {
-    const double cw = std::round((r.w - tw) * 0.46);
-    l.image.w -= cw;
-    l.camera = {l.image.x + l.image.w, r.y, cw, ih};
-  }
-  l.plots = {r.x + tw, r.y + ih, r.w - tw, r.h - ih};
-  return l;
-}
-
 Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
 Renderer::~Renderer() = default;
 
@@ -158,27 +142,6 @@ Rect Renderer::Impl::legend(const Rect& r, const std::vector<std::pair<std::stri
 
 void Renderer::Impl::border(const Rect& r) {
   canvas.stroke_rect({r.x + 0.5, r.y + 0.5, r.w - 1, r.h - 1}, 1, kBorder);
-}
-
-void Renderer::draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions& o) {
-  draw_task_view(*impl_, r, s, o);
-}
-
-void Renderer::draw_image(const Rect& r, const Snapshot& s, const ImageViewOptions& o) {
-  draw_image_view(*impl_, r, s, o);
-}
-
-void Renderer::draw_plots(const Rect& r, const Snapshot& s, const PlotOptions& o) {
-  draw_plots_view(*impl_, r, s, o);
-}
-
-void Renderer::draw_all(const Rect& r, const Snapshot& s, const TaskViewOptions& task,
-                        const ImageViewOptions& image, const PlotOptions& plots) {
-  const AllLayout l = layout_all(r, s.camera != nullptr);
-  draw_task(l.task, s, task);
-  draw_image(l.image, s, image);
-  if (s.camera) draw_camera_view(*impl_, l.camera, s, image);
-  draw_plots(l.plots, s, plots);
 }
 
 }  // namespace panservo::render

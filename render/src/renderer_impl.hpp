@@ -1,5 +1,6 @@
 // What the views share through the Renderer: the canvas with its font, the level-set layer and
-// a few panel helpers. One source file per view: task_view.cpp, image_view.cpp, plots_view.cpp.
+// a few panel helpers. One source file per view (task_view.cpp, image_view.cpp, ...), each
+// registering itself (views.hpp).
 #pragma once
 
 #include <cmath>
@@ -35,19 +36,5 @@ struct Renderer::Impl {
 inline bool finite2(const Vec2& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y());
 }
-
-// The views' drawing, behind both View::draw and Renderer::draw_task etc.
-void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const TaskViewOptions& o);
-void draw_image_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
-                     const ImageViewOptions& o);
-void draw_plots_view(Renderer::Impl& im, const Rect& r, const Snapshot& s, const PlotOptions& o);
-void draw_camera_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
-                      const ImageViewOptions& o);
-
-// The registry's entries (views.cpp lists them).
-const View& task_view();
-const View& image_view();
-const View& plots_view();
-const View& camera_view();
 
 }  // namespace panservo::render

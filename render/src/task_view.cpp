@@ -105,23 +105,7 @@ void basin_cells(Canvas& cv, const Rect& r, const ViewTransform& v, const BasinO
     }
 }
 
-class TaskView final : public View {
- public:
-  std::string_view name() const override { return "task"; }
-  std::string_view description() const override {
-    return "world plane: level sets of phi, trajectory, robot, goal, beacon";
-  }
-  void draw(Renderer& rd, const Rect& r, const Snapshot& s, const ViewOptions& o) const override {
-    draw_task_view(impl(rd), r, s, o.task);
-  }
-};
-
 }  // namespace
-
-const View& task_view() {
-  static const TaskView v;
-  return v;
-}
 
 double slice_alpha(const Snapshot& s, Slice slice) {
   return slice == Slice::camera ? s.current.x.alpha : s.nf.z_goal[2];
@@ -481,8 +465,6 @@ void place_labels(Labels& lb, const Pixels& P, const TaskViewOptions& o,
     lb.place(m->tag, FontSize::small, m->color, spots_around(P(m->p), m->shape == 1 ? 200 : 40));
 }
 
-}  // namespace
-
 void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
                     const TaskViewOptions& o) {
   Canvas& cv = im.canvas;
@@ -534,5 +516,24 @@ void draw_task_view(Renderer::Impl& im, const Rect& r, const Snapshot& s,
   im.border(r);
   cv.clip_none();
 }
+
+class TaskView final : public ViewOf<TaskViewOptions> {
+ public:
+  std::string_view name() const override { return "task"; }
+  std::string_view description() const override {
+    return "world plane: level sets of phi, trajectory, robot, goal, beacon";
+  }
+  Placement placement() const override { return {Place::left}; }
+
+ protected:
+  void paint(Renderer& rd, const Rect& r, const Snapshot& s,
+             const TaskViewOptions& o) const override {
+    draw_task_view(impl(rd), r, s, o);
+  }
+};
+
+}  // namespace
+
+PANSERVO_REGISTER_VIEW(TaskView, 10);
 
 }  // namespace panservo::render

@@ -42,7 +42,7 @@ constexpr Rect kFull{0, 0, kW, kH};
 // the task rectangle of the "all" layout.
 TaskViewOptions task_options(const Fixture& f, bool all_layout) {
   TaskViewOptions o;
-  o.view = default_view(all_layout ? layout_all(kFull).task : kFull, f.snap);
+  o.view = default_view(all_layout ? tile_for<TaskViewOptions>(kFull, Snapshot{}) : kFull, f.snap);
   return o;
 }
 
@@ -50,7 +50,7 @@ TaskViewOptions task_options(const Fixture& f, bool all_layout) {
 void draw_all_and_read(Fixture& f, const TaskViewOptions& o, std::vector<std::uint8_t>& rgba) {
   f.fb.bind();
   f.renderer.begin_frame(kW, kH);
-  f.renderer.draw_all(kFull, f.snap, o);
+  draw_all(f.renderer, kFull, f.snap, ViewOptions(o));
   f.renderer.end_frame();
   f.fb.read_rgba(rgba);
 }
@@ -80,7 +80,7 @@ void BM_LevelSetsAfterEpsChange(benchmark::State& state) {
   int i = 0;
   for (auto _ : state) {
     s.nf.eps = 0.05 + 0.001 * (i++ % 100);
-    draw_frame(f, rd, [&] { rd.draw_task(full, s, o); });
+    draw_frame(f, rd, [&] { draw(rd, full, s, o); });
   }
   count_fps(state);
 }
@@ -105,7 +105,7 @@ void BM_LevelSetsAfterGoalMove(benchmark::State& state) {
   int i = 0;
   for (auto _ : state) {
     s.nf.z_goal[0] = x0 + 0.002 * (i++ % 100);
-    draw_frame(f, rd, [&] { rd.draw_task(full, s, o); });
+    draw_frame(f, rd, [&] { draw(rd, full, s, o); });
   }
   count_fps(state);
 }
@@ -119,7 +119,7 @@ void BM_TaskViewUnchanged(benchmark::State& state) {
   const Rect full = kFull;
   TaskViewOptions o = task_options(f, false);
   for (auto _ : state) {
-    draw_frame(f, rd, [&] { rd.draw_task(full, f.snap, o); });
+    draw_frame(f, rd, [&] { draw(rd, full, f.snap, o); });
   }
 }
 BENCHMARK(BM_TaskViewUnchanged)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -136,7 +136,7 @@ void BM_AllViewsAfterEpsChange(benchmark::State& state) {
   int i = 0;
   for (auto _ : state) {
     s.nf.eps = 0.05 + 0.001 * (i++ % 100);
-    draw_frame(f, rd, [&] { rd.draw_all(full, s, o); });
+    draw_frame(f, rd, [&] { draw_all(rd, full, s, ViewOptions(o)); });
   }
   count_fps(state);
 }

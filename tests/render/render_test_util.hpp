@@ -9,6 +9,7 @@
 #include "panservo/app/session.hpp"
 #include "panservo/render/headless.hpp"
 #include "panservo/render/renderer.hpp"
+#include "panservo/render/views.hpp"
 #include "panservo/scene/scene.hpp"
 
 namespace panservo::render::testing {

@@ -35,20 +35,20 @@ void golden(const std::string& name, const Scene& scene, double t, What what, in
   const Rect full{0, 0, static_cast<double>(w), static_cast<double>(h)};
   TaskViewOptions task;
   task.slice = slice;
-  const Rect task_rect = what == What::all ? layout_all(full).task : full;
+  const Rect task_rect = what == What::all ? tile_for<TaskViewOptions>(full, Snapshot{}) : full;
   task.view = default_view(task_rect, snapshot_of(scene));
   switch (what) {
     case What::task:
-      rd.draw_task(full, s, task);
+      draw(rd, full, s, task);
       break;
     case What::image:
-      rd.draw_image(full, s);
+      draw(rd, full, s, ImageViewOptions{});
       break;
     case What::plots:
-      rd.draw_plots(full, s);
+      draw(rd, full, s, PlotOptions{});
       break;
     case What::all:
-      rd.draw_all(full, s, task);
+      draw_all(rd, full, s, ViewOptions(task));
       break;
   }
   rd.end_frame();

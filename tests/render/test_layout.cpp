@@ -41,7 +41,7 @@ Rect full(int w, int h) {
 std::string task_layout(const Snapshot& s, const Scene& scene, int w, int h,
                         TaskViewOptions o = {}) {
   o.view = default_view(full(w, h), snapshot_of(scene));
-  return layout_of(w, h, [&](Renderer& rd) { rd.draw_task(full(w, h), s, o); });
+  return layout_of(w, h, [&](Renderer& rd) { draw(rd, full(w, h), s, o); });
 }
 
 TEST(Layout, GoldenFramesHaveNoCollidingOrClippedText) {
@@ -58,15 +58,20 @@ TEST(Layout, GoldenFramesHaveNoCollidingOrClippedText) {
     EXPECT_EQ(task_layout(testing::run_to(kr, 1.0), kr, 640, 480, o), "");
   }
   const Snapshot s2 = testing::run_to(scene, 2.0);
-  EXPECT_EQ(layout_of(560, 240, [&](Renderer& rd) { rd.draw_image(full(560, 240), s2); }), "")
+  EXPECT_EQ(
+      layout_of(560, 240, [&](Renderer& rd) { draw(rd, full(560, 240), s2, ImageViewOptions{}); }),
+      "")
       << "image_default_t2";
   const Snapshot s8 = testing::run_to(scene, 8.0);
-  EXPECT_EQ(layout_of(560, 520, [&](Renderer& rd) { rd.draw_plots(full(560, 520), s8); }), "")
+  EXPECT_EQ(layout_of(560, 520, [&](Renderer& rd) { draw(rd, full(560, 520), s8, PlotOptions{}); }),
+            "")
       << "plots_default_t8";
   const Snapshot s5 = testing::run_to(scene, 5.0);
   TaskViewOptions o;
-  o.view = default_view(layout_all(full(1280, 720)).task, snapshot_of(scene));
-  EXPECT_EQ(layout_of(1280, 720, [&](Renderer& rd) { rd.draw_all(full(1280, 720), s5, o); }), "")
+  o.view = default_view(tile_for<TaskViewOptions>(full(1280, 720), Snapshot{}), snapshot_of(scene));
+  EXPECT_EQ(layout_of(1280, 720,
+                      [&](Renderer& rd) { draw_all(rd, full(1280, 720), s5, ViewOptions(o)); }),
+            "")
       << "all_default_t5";
 }
 
@@ -144,7 +149,7 @@ TEST(Layout, SlipperyCommandsAndAComparison) {
   const Snapshot s = testing::run_to(scene, 18.0);
   for (const auto& [w, h] : {std::pair{560, 520}, std::pair{520, 400}}) {
     SCOPED_TRACE(w);
-    EXPECT_EQ(layout_of(w, h, [&](Renderer& rd) { rd.draw_plots(full(w, h), s); }), "");
+    EXPECT_EQ(layout_of(w, h, [&](Renderer& rd) { draw(rd, full(w, h), s, PlotOptions{}); }), "");
   }
   PlotOptions po;
   const Color c[3] = {{0.1f, 0.4f, 0.8f, 1}, {0.9f, 0.5f, 0.1f, 1}, {0.2f, 0.6f, 0.3f, 1}};
@@ -156,7 +161,7 @@ TEST(Layout, SlipperyCommandsAndAComparison) {
     run.label = names[k];
     po.runs.push_back(run);
   }
-  EXPECT_EQ(layout_of(520, 520, [&](Renderer& rd) { rd.draw_plots(full(520, 520), s, po); }), "")
+  EXPECT_EQ(layout_of(520, 520, [&](Renderer& rd) { draw(rd, full(520, 520), s, po); }), "")
       << "comparison";
 }
 

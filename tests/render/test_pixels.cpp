@@ -44,7 +44,7 @@ cv::Mat draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions& o) {
   Renderer& rd = renderer();
   Framebuffer fb(kW, kH);
   rd.begin_frame(kW, kH);
-  rd.draw_task(r, s, o);
+  draw(rd, r, s, o);
   rd.end_frame();
   return fb.read_bgr();
 }
@@ -284,20 +284,20 @@ TEST(Pixels, InteractiveLayersAreNotCachedAndAFullOneIsMadeOnceAfterTheDrag) {
   o.view = default_view(kRect, s);
   o.view.pan_pixels({7, 3});  // a view of its own, so that no other test's entry is hit
   rd.begin_frame(kW, kH);
-  rd.draw_task(kRect, s, o);
+  draw(rd, kRect, s, o);
   const long e0 = rd.level_set_evaluations();
   o.interactive = true;
-  rd.draw_task(kRect, s, o);  // the drag has not moved anything yet: the full entry serves
+  draw(rd, kRect, s, o);  // the drag has not moved anything yet: the full entry serves
   EXPECT_EQ(rd.level_set_evaluations(), e0);
   for (int i = 0; i < 3; ++i) {
     s.nf.eps = 0.02 + 0.01 * i;
-    rd.draw_task(kRect, s, o);  // evaluated on the coarse grid, not cached
-    rd.draw_task(kRect, s, o);
+    draw(rd, kRect, s, o);  // evaluated on the coarse grid, not cached
+    draw(rd, kRect, s, o);
   }
   EXPECT_EQ(rd.level_set_evaluations(), e0 + 6);
   o.interactive = false;  // the drag ended: one full evaluation, then the cache
-  rd.draw_task(kRect, s, o);
-  rd.draw_task(kRect, s, o);
+  draw(rd, kRect, s, o);
+  draw(rd, kRect, s, o);
   EXPECT_EQ(rd.level_set_evaluations(), e0 + 7);
   rd.end_frame();
 }
@@ -311,7 +311,7 @@ TEST(Pixels, ImageViewFeaturesLandOnTheImageLine) {
   ImageViewOptions o;
   o.labels = false;
   o.history = false;
-  rd.draw_image(r, s, o);
+  draw(rd, r, s, o);
   rd.end_frame();
   const cv::Mat img = fb.read_bgr();
   const Vec3 y = c(s.sensor, s.current.x.z());
@@ -329,16 +329,16 @@ TEST(Pixels, LevelSetsAreCachedUntilAParameterOrTheViewMoves) {
   o.view = default_view(kRect, s);
   o.view.pan_pixels({-5, 11});  // a view of its own: the first draw evaluates
   rd.begin_frame(kW, kH);
-  rd.draw_task(kRect, s, o);
+  draw(rd, kRect, s, o);
   const long n0 = rd.level_set_updates(), e0 = rd.level_set_evaluations();
-  rd.draw_task(kRect, s, o);  // nothing moved: copied from the cache
+  draw(rd, kRect, s, o);  // nothing moved: copied from the cache
   EXPECT_EQ(rd.level_set_evaluations(), e0);
   o.view.pan_pixels({10, 0});
-  rd.draw_task(kRect, s, o);  // the view moved: evaluated again, parameters kept
+  draw(rd, kRect, s, o);  // the view moved: evaluated again, parameters kept
   EXPECT_EQ(rd.level_set_evaluations(), e0 + 1);
   EXPECT_EQ(rd.level_set_updates(), n0);
   s.nf.eps = 0.05;
-  rd.draw_task(kRect, s, o);
+  draw(rd, kRect, s, o);
   EXPECT_EQ(rd.level_set_updates(), n0 + 1);
   rd.end_frame();
 }

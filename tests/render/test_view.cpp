@@ -67,13 +67,5 @@ TEST(ViewTransform, FitShowsTheBox) {
   }
 }
 
-TEST(Layout, AllTilesTheRectangle) {
-  const AllLayout l = layout_all({0, 0, 1280, 720});
-  EXPECT_DOUBLE_EQ(l.task.w + l.image.w, 1280);
-  EXPECT_DOUBLE_EQ(l.image.h + l.plots.h, 720);
-  EXPECT_DOUBLE_EQ(l.image.x, l.task.w);
-  EXPECT_DOUBLE_EQ(l.plots.y, l.image.h);
-}
-
 }  // namespace
 }  // namespace panservo::render

@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <vector>
 
 #include "common/process.hpp"
 
@@ -178,7 +180,7 @@ TEST(CameraView, TheTaskViewMarksWhereDetectionFailed) {
     for (const Sample& q : s.trace) invalid += q.valid ? 0 : 1;
     TaskViewOptions o;
     o.view = default_view(kRect, s);
-    const cv::Mat img = frame([&](Renderer& rd) { rd.draw_task(kRect, s, o); });
+    const cv::Mat img = frame([&](Renderer& rd) { draw(rd, kRect, s, o); });
     return std::pair<long, long>{invalid, count_colour(img, kRect, bgr(kLost), 20)};
   };
   const auto [invalid_ok, drawn_ok] = lost_pixels("vision.toml", 6.0);
@@ -191,14 +193,20 @@ TEST(CameraView, TheTaskViewMarksWhereDetectionFailed) {
 
 TEST(CameraView, TheAllLayoutHasACameraOnlyWithOne) {
   const Rect full{0, 0, 1280, 720};
-  const AllLayout plain = layout_all(full), cam = layout_all(full, true);
-  EXPECT_EQ(plain.camera.w, 0);
+  Snapshot with;
+  with.camera = std::make_shared<CameraFrame>();
+  const std::vector<Tile> plain = layout_all(full, Snapshot{}), cam = layout_all(full, with);
+  const auto tile = [](const std::vector<Tile>& l, const char* name) {
+    return tile_of(l, view_named(name));
+  };
+  EXPECT_EQ(tile(plain, "camera").w, 0);
   // The right column widens so that the image line beside the camera keeps its labels apart.
-  EXPECT_LT(cam.task.w, plain.task.w);
-  EXPECT_GE(cam.image.w, 340);
-  EXPECT_GT(cam.camera.w, 280);
-  EXPECT_DOUBLE_EQ(cam.image.x + cam.image.w, cam.camera.x);  // beside the image view
-  EXPECT_DOUBLE_EQ(cam.camera.x + cam.camera.w, full.w);
+  EXPECT_LT(tile(cam, "task").w, tile(plain, "task").w);
+  EXPECT_GE(tile(cam, "image").w, 340);
+  EXPECT_GT(tile(cam, "camera").w, 280);
+  EXPECT_DOUBLE_EQ(tile(cam, "image").x + tile(cam, "image").w,
+                   tile(cam, "camera").x);  // beside the image view
+  EXPECT_DOUBLE_EQ(tile(cam, "camera").x + tile(cam, "camera").w, full.w);
 }
 
 // The GUI's camera panel (app/gui/panels/camera_panel.cpp), in the GUI as a user runs it.

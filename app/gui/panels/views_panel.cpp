@@ -401,22 +401,20 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
         o.marks.push_back(std::move(m));
       }
     }
-    render::ViewOptions vo;
-    vo.task = std::move(o);
-    render::view_named("task").draw(*renderer_, l.rect, l.snap, vo);
+    render::draw(*renderer_, l.rect, l.snap, o);
   }
-  // The same views, found by name, as panservo render --view draws them.
-  render::ViewOptions vo;
+  // The same views, found in the registry by their options type, as panservo render draws them.
+  render::PlotOptions po;
   const double t = lanes_[0].snap.current.t;
-  plots_window(&vo.plots.t_min, &vo.plots.t_max);
-  vo.plots.cursor_t = plots_cursor_;
-  if (!plots_follow_) vo.plots.note = "frozen";
-  render::view_named("image").draw(*renderer_, image_rect_, lanes_[0].snap, vo);
-  vo.plots.saturated = lanes_[0].saturated;
+  plots_window(&po.t_min, &po.t_max);
+  po.cursor_t = plots_cursor_;
+  if (!plots_follow_) po.note = "frozen";
+  render::draw(*renderer_, image_rect_, lanes_[0].snap, render::ImageViewOptions{});
+  po.saturated = lanes_[0].saturated;
   for (const RunEvent& e : lanes_[0].events)
-    if (e.kind == RunEvent::eta_rise) vo.plots.eta_rises.push_back(e.t);
-  if (lanes_[0].state.sat_since >= 0) vo.plots.saturated.emplace_back(lanes_[0].state.sat_since, t);
-  if (!lanes_[0].ghost.samples.empty()) vo.plots.predicted = &lanes_[0].ghost.samples;
+    if (e.kind == RunEvent::eta_rise) po.eta_rises.push_back(e.t);
+  if (lanes_[0].state.sat_since >= 0) po.saturated.emplace_back(lanes_[0].state.sat_since, t);
+  if (!lanes_[0].ghost.samples.empty()) po.predicted = &lanes_[0].ghost.samples;
   if (lanes() > 1)  // every lane in its colour, as its title in the task views
     for (int i = 0; i < lanes(); ++i) {
       const LaneView& l = lanes_[i];
@@ -427,9 +425,9 @@ void GuiApp::draw_views(int fb_w, int fb_h) {
       if (l.state.sat_since >= 0) run.saturated.emplace_back(l.state.sat_since, l.snap.current.t);
       run.color = lane_colour(i);
       run.label = l.label;
-      vo.plots.runs.push_back(std::move(run));
+      po.runs.push_back(std::move(run));
     }
-  render::view_named("plots").draw(*renderer_, plots_rect_, lanes_[0].snap, vo);
+  render::draw(*renderer_, plots_rect_, lanes_[0].snap, po);
   renderer_->end_frame();
 }
 

@@ -1,6 +1,5 @@
-// Draws the task view, the image view and the plots of a Snapshot into rectangles of whatever
-// OpenGL 3.3 core framebuffer is bound, in the context current when the Renderer was made. The
-// views by name: views.hpp.
+// Draws the views of a Snapshot (views.hpp) into rectangles of whatever OpenGL 3.3 core
+// framebuffer is bound, in the context current when the Renderer was made; the views' options.
 #pragma once
 
 #include <cstdint>
@@ -102,6 +101,10 @@ struct ImageViewOptions {
   bool labels = true;
 };
 
+struct CameraViewOptions {
+  bool labels = true;  // the title
+};
+
 // One run of a comparison drawn in the plots (PlotOptions::runs).
 struct PlotRun {
   const std::vector<Sample>* trace = nullptr;        // not owned
@@ -138,13 +141,6 @@ void plot_time_axis(const Rect& r, double* x0, double* w);
 // one the hover readout shows); nullptr when there is none.
 const Sample* plot_sample_at(const Snapshot& s, double t0, double t1, double t);
 const Sample* plot_sample_at(const std::vector<Sample>& trace, double t0, double t1, double t);
-
-// The rectangles of the "all" layout (task view left, image view and plots right; with a
-// camera, the camera view beside the image view, and camera is empty without).
-struct AllLayout {
-  Rect task, image, plots, camera;
-};
-AllLayout layout_all(const Rect& r, bool camera = false);
 
 // The phi slice a task view draws: the goal's alpha or the camera's current alpha.
 double slice_alpha(const Snapshot& s, Slice slice);
@@ -189,12 +185,8 @@ class Renderer {
   // Starts drawing into the bound framebuffer of size fb_w x fb_h pixels. Clears it to the
   // background when `clear` is set.
   void begin_frame(int fb_w, int fb_h, bool clear = true);
-  void draw_task(const Rect& r, const Snapshot& s, const TaskViewOptions& o);
-  void draw_image(const Rect& r, const Snapshot& s, const ImageViewOptions& o = {});
-  void draw_plots(const Rect& r, const Snapshot& s, const PlotOptions& o = {});
-  // Task view, image view and plots in layout_all(r).
-  void draw_all(const Rect& r, const Snapshot& s, const TaskViewOptions& task,
-                const ImageViewOptions& image = {}, const PlotOptions& plots = {});
+  // The views draw between begin_frame and end_frame, through the registry (views.hpp):
+  // View::draw, render::draw(renderer, rect, snapshot, options), draw_all.
   // A sweep's figures (charts.hpp) filling r.
   void draw_heatmap(const Rect& r, const HeatmapChart& c);
   void draw_curves(const Rect& r, const CurveChart& c);
