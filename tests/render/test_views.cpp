@@ -245,7 +245,9 @@ TEST(Views, RenderCommandRefusesAnUnknownViewNamingTheKnownOnes) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("nosuch"), std::string::npos) << r.out;
   for (const View* v : views())
-    if (shipped(v)) EXPECT_NE(r.out.find(std::string(v->name())), std::string::npos) << r.out;
+    if (shipped(v)) {
+      EXPECT_NE(r.out.find(std::string(v->name())), std::string::npos) << r.out;
+    }
   EXPECT_NE(r.out.find("all"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d)) << "nothing is written for a usage error";
 }

@@ -7,6 +7,7 @@
 #include <any>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -98,7 +99,6 @@ const void* options_key() {
 template <class Options>
 class ViewOf : public View {
  public:
-  using options_type_t = Options;
   void draw(Renderer& rd, const Rect& r, const Snapshot& s, const ViewOptions& o) const final {
     paint(rd, r, s, o.get<Options>());
   }
@@ -126,10 +126,8 @@ struct ViewRegistrar {
     register_view(v, order);
   }
 };
-#define PANSERVO_REGISTER_VIEW(V, order)                                          \
-  static const ::panservo::render::ViewRegistrar<V> panservo_view_registrar_##V { \
-    order                                                                         \
-  }
+#define PANSERVO_REGISTER_VIEW(V, order) \
+  static const ::panservo::render::ViewRegistrar<V> panservo_view_registrar_##V(order)
 
 // The registered views, by order: task, image, plots, camera.
 const std::vector<const View*>& views();
@@ -149,6 +147,7 @@ const ViewOf<O>& view_for() {
 // Draws s into r with the view whose options type is O (as the GUI places its views).
 template <class O>
 void draw(Renderer& rd, const Rect& r, const Snapshot& s, const O& o) {
+  static_assert(!std::is_same_v<O, ViewOptions>, "a ViewOptions: View::draw or draw_all");
   view_for<O>().draw(rd, r, s, o);
 }
 
