@@ -179,6 +179,10 @@ void GuiApp::pull() {
     l.snap.nf = l.scene.nf;
     l.snap.controller = l.scene.controller;
   }
+  // Lane 1's camera frame as the views draw it (a new one shared when it arrives).
+  if (caps_.camera && caps_.camera->latest_frame(camera_frame_) &&
+      (!lanes_[0].snap.camera || lanes_[0].snap.camera->index != camera_frame_.index))
+    lanes_[0].snap.camera = std::make_shared<const CameraFrame>(camera_frame_);
   log_.set_sim_time(lanes_[0].state.current.t);
   watch_events();
 }
@@ -524,6 +528,10 @@ void GuiApp::plots_window(double* t0, double* t1) const {
 
 const render::Rect& GuiApp::plots_rect() const {
   return views_->plots_rect();
+}
+
+bool GuiApp::show_view(const std::string& name, bool on) {
+  return views_->show_view(name, on);
 }
 
 Vec2 GuiApp::lane_pixel(int i, const Vec2& w) const {

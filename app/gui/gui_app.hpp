@@ -84,6 +84,8 @@ class GuiApp {
   const std::string& scene_path() const { return opts_.scene_path; }
   const LaneView& lane(int i) const { return lanes_[static_cast<std::size_t>(i)]; }
   int lanes() const { return static_cast<int>(lanes_.size()); }
+  // Opens or closes a registered view's own window (View menu; ViewsPanel::show_view).
+  bool show_view(const std::string& name, bool on);
   // Where world point w is drawn in lane i's task view [framebuffer pixels].
   Vec2 lane_pixel(int i, const Vec2& w) const;
   MessageLog& log() { return log_; }
@@ -150,6 +152,7 @@ class GuiApp {
   std::vector<double> drag_ms_;       // the same, of the frames with a drag going on
 
   Capabilities caps_;           // lane 1's back-end's
+  CameraFrame camera_frame_;    // its camera's latest frame, when it has one
   LinkStats link_stats_;        // lane 1's link now (when it has one), read once a frame
   std::vector<int> lost_seen_;  // per lane: landmark losses already told
   // Per lane: the burst of saturation going on (ticks that saturate with less than 2 s of

@@ -82,6 +82,10 @@ Script Script::load(const std::string& path) {
                   e.target == "items" || e.target == "scenes");
     } else if (e.command == "wait") {
       ok = ok && (e.target == "sweep" || e.target == "basin");
+    } else if (e.command == "view") {  // FRAME view NAME on|off: a registered view's window
+      std::string on;
+      ok = ok && static_cast<bool>(is >> on) && (on == "on" || on == "off");
+      e.args = {on};
     } else if (e.command == "click") {
       int ix = -1, iy = -1;
       ok = ok && e.target == "cell" && static_cast<bool>(is >> ix >> iy) && ix >= 0 && iy >= 0;
@@ -122,6 +126,9 @@ void Script::apply(long frame, ImGuiIO& io, GuiApp& app, float fb_scale) {
       app.record_trace(e.target == "on");  // as the Record the trace button does
     } else if (e.command == "compare" && frame == e.frame) {
       app.set_compare(e.target == "on");  // as View > Comparison mode does
+    } else if (e.command == "view" && frame == e.frame) {
+      if (!app.show_view(e.target, e.args[0] == "on"))  // as its item of the View menu
+        app.log().refuse("No view " + e.target + " outside the task views, image and plots");
     } else if (e.command == "basin" && frame == e.frame) {
       app.set_basin(e.target == "on");  // as key B and View > Basin overlay do
     } else if (e.command == "where" && frame == e.frame && e.target == "items") {

@@ -33,6 +33,8 @@
 //                                     # "gui: item menu:File at window pixel X Y"
 //   160 where scenes                  # prints File > Bundled scenes' files, one a line:
 //                                     # "gui: bundled scene PATH"
+//   170 view camera on                # a registered view the views panel does not lay out
+//                                     # (render/views.hpp) in a window of its own (View menu)
 #pragma once
 
 #include <string>

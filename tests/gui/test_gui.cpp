@@ -179,6 +179,20 @@ TEST(GuiScript, PausedDragsSetTheStartAndShiftTurnsIt) {
   EXPECT_NEAR(field(r.out, R"(sim t ([0-9.]+) s)"), 0.0, 1e-9) << r.out;  // paused at the start
 }
 
+// A registered view the views panel does not lay out itself (render/views.hpp: the camera
+// view) reaches the GUI by its registration alone: an item of the View menu, a window.
+TEST(GuiScript, ARegisteredViewOpensInAWindowOfItsOwn) {
+  const std::string script = tmp("gui_view_script.txt");
+  write(script, "2 where items\n5 view camera on\n6 view task on\n20 view camera off\n");
+  const std::string vision = std::string(PANSERVO_SOURCE_DIR) + "/assets/scenes/vision.toml";
+  const CmdRun r = sh(kBin + " gui --headless --deterministic --frames 30 --size 1280x720 " +
+                      "--scene " + vision + " --script " + script);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("gui: item window:camera view at window pixel"), std::string::npos) << r.out;
+  // The task view is laid out by the panel, not listed as another view.
+  EXPECT_NE(r.out.find("No view task outside the task views"), std::string::npos) << r.out;
+}
+
 TEST(GuiScript, BadScriptIsRefusedWithItsLine) {
   const std::string script = tmp("gui_bad_script.txt");
   write(script, "5 set controller.k1 3.5\n7 jump goal\n");

@@ -69,6 +69,64 @@ void ViewsPanel::draw(PanelContext& c) {
   task_views(c);
   image_window(c);
   plots_window_ui(c);
+  other_views(c);
+}
+
+// Every registered view but the three laid out above reaches the GUI by its registration: an
+// item of the View menu (appended to the menu panel's) opens it in a window of its own.
+void ViewsPanel::list_others() {
+  if (!others_.empty()) return;
+  for (const render::View* v : render::views())
+    if (v->options_type() != render::options_key<render::TaskViewOptions>() &&
+        v->options_type() != render::options_key<render::ImageViewOptions>() &&
+        v->options_type() != render::options_key<render::PlotOptions>())
+      others_.push_back(OtherView{v, false, {}});
+}
+
+void ViewsPanel::other_views(PanelContext& c) {
+  list_others();
+  if (!others_.empty() && ImGui::BeginMainMenuBar()) {
+    if (ImGui::BeginMenu("View")) {
+      ImGui::Separator();
+      for (OtherView& o : others_) {
+        const std::string item = std::string(o.view->name()) + " view";
+        ImGui::MenuItem(item.c_str(), nullptr, &o.open);
+        if (ImGui::IsItemHovered())
+          ImGui::SetTooltip("%.*s", static_cast<int>(o.view->description().size()),
+                            o.view->description().data());
+      }
+      ImGui::EndMenu();
+    }
+    ImGui::EndMainMenuBar();
+  }
+  const float fb = c.fb_scale;
+  for (OtherView& o : others_) {
+    if (!o.open) continue;
+    const std::string title = std::string(o.view->name()) + " view";
+    ImGui::SetNextWindowPos({c.cols.left + 40, ImGui::GetFrameHeight() + 40},
+                            ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize({480, 360}, ImGuiCond_FirstUseEver);
+    if (ImGui::Begin(title.c_str(), &o.open,
+                     ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoScrollbar |
+                         ImGuiWindowFlags_NoSavedSettings)) {
+      item_trace().window(title);
+      const ImVec2 p = ImGui::GetCursorScreenPos(), a = ImGui::GetContentRegionAvail();
+      o.rect = {p.x * fb, p.y * fb, std::max(1.0f, a.x) * fb, std::max(1.0f, a.y) * fb};
+    } else {
+      o.rect = {};
+    }
+    ImGui::End();
+  }
+}
+
+bool ViewsPanel::show_view(const std::string& name, bool on) {
+  list_others();
+  for (OtherView& o : others_)
+    if (o.view->name() == name) {
+      o.open = on;
+      return true;
+    }
+  return false;
 }
 
 void ViewsPanel::reset_views() {
@@ -391,6 +449,9 @@ bool ViewsPanel::export_plots_csv(const LaneView& lane, MessageLog& log) {
 void ViewsPanel::render(PanelContext& c) {
   for (int i = 0; i < c.now.lane_count(); ++i) render_task_view(c, i);
   render_image_and_plots(c);
+  for (const OtherView& o : others_)
+    if (o.open && o.rect.w > 1 && o.rect.h > 1)
+      o.view->draw(c.renderer, o.rect, c.now.lanes[0].snap, render::ViewOptions{});
 }
 
 void ViewsPanel::render_task_view(PanelContext& c, int i) {

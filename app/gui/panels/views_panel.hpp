@@ -8,7 +8,7 @@
 
 #include "camera_image.hpp"
 #include "panel.hpp"
-#include "panservo/render/view.hpp"
+#include "panservo/render/views.hpp"
 
 namespace panservo::gui {
 
@@ -37,6 +37,9 @@ class ViewsPanel : public Panel {
   // An export of the plots as PNG was asked (Ctrl+P): true once.
   bool take_plots_png() { return std::exchange(plots_png_, false); }
   void ask_plots_png() { plots_png_ = true; }
+  // Opens or closes a registered view the panel does not lay out itself (View menu); false
+  // when there is none of that name.
+  bool show_view(const std::string& name, bool on);
   // The goal is being dragged (its level sets are drawn coarse).
   bool dragging_goal() const { return dragging_ == 1; }
 
@@ -53,6 +56,17 @@ class ViewsPanel : public Panel {
   void plots_input(PanelContext& c);
   void render_task_view(PanelContext& c, int lane);
   void render_image_and_plots(PanelContext& c);
+  void other_views(PanelContext& c);
+  void list_others();
+
+  // A registered view this panel does not lay out itself (render/views.hpp): listed in the View
+  // menu, shown in a window of its own with its options' defaults.
+  struct OtherView {
+    const render::View* view;
+    bool open = false;
+    render::Rect rect;  // this frame's [framebuffer pixels]
+  };
+  std::vector<OtherView> others_;
 
   std::vector<TaskView> views_;  // one per lane
   int dragging_ = 0;             // 0 none, 1 goal, 2 robot (start pose), 3 shove, 4 pan
