@@ -409,18 +409,8 @@ Box2dBackend::Frame Box2dBackend::capture() {
 }
 
 Measurement Box2dBackend::measure() {
-  Measurement m;
-  m.t = current_.t;
-  m.y = current_.y;
-  m.ydot = current_.ydot;
-  m.valid = current_.valid;
   // The heading gyro is read now, with its drift.
-  m.theta = body_->GetAngle() + cfg_.camera.gyro_drift * time();
-  if (!m.valid) {  // nothing usable: never hand on non-finite numbers
-    if (!m.y.allFinite()) m.y.setZero();
-    if (!m.ydot.allFinite()) m.ydot.setZero();
-  }
-  return m;
+  return current_.measurement(body_->GetAngle() + cfg_.camera.gyro_drift * time());
 }
 
 void Box2dBackend::advance(double dt, const Command& u, CommandSource* /*stages*/) {

@@ -137,11 +137,7 @@ class Box2dBackend final : public RobotBackend {
   int slab_under_robot() const;
 
  private:
-  struct Frame {
-    double t = 0;  // capture time
-    Vec3 y = Vec3::Zero(), ydot = Vec3::Zero();
-    bool valid = false;
-  };
+  using Frame = SensorFrame;
   struct Slab {
     b2Body* body = nullptr;
     b2FrictionJoint* ground = nullptr;  // to what it lies on: the ground or slab `on`

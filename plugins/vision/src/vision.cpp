@@ -225,13 +225,7 @@ bool VisionBackend::latest_frame(CameraFrame& out) const {
 }
 
 Measurement VisionBackend::measure() {
-  Measurement m;
-  m.t = current_.t;
-  m.y = current_.y;
-  m.ydot = current_.ydot;
-  m.valid = current_.valid;
-  m.theta = inner().measure().theta;  // the heading sensor is the back-end's
-  return m;
+  return current_.measurement(inner().measure().theta);  // the heading sensor is the back-end's
 }
 
 const char* VisionBackend::extra_name(int i) const {

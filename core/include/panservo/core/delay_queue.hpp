@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "panservo/core/types.hpp"
+
 namespace panservo {
 
 // The keys sensor.camera_hz and sensor.latency.
@@ -23,6 +25,25 @@ struct FrameTiming {
 
 // Frames in flight from capture to delivery: a FIFO of fixed capacity that allocates once, at
 // reset. A push into a full queue drops the oldest frame.
+// A camera's frame as the controller sees it once delivered: its capture time and the
+// features' y and ydot (eq. 15), or not valid. Box2D's and the vision plugin's frames are these.
+struct SensorFrame {
+  double t = 0;  // capture time [s]
+  Vec3 y = Vec3::Zero(), ydot = Vec3::Zero();
+  bool valid = false;
+
+  // The measurement it gives with the heading read now; a frame that is not valid never hands
+  // on non-finite numbers.
+  Measurement measurement(double theta) const {
+    Measurement m{t, y, ydot, theta, valid};
+    if (!valid) {
+      if (!m.y.allFinite()) m.y.setZero();
+      if (!m.ydot.allFinite()) m.ydot.setZero();
+    }
+    return m;
+  }
+};
+
 template <class T>
 class DelayQueue {
  public:

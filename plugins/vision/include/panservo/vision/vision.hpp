@@ -95,14 +95,11 @@ class VisionBackend final : public ForwardingBackend, public Camera {
   // The newest captured frame with its image (Camera, capabilities.hpp); any thread.
   bool latest_frame(CameraFrame& out) const override;
 
-  struct Frame {
-    double t = 0;
+  struct Frame : SensorFrame {
     std::int64_t index = -1;  // frame k of the run, captured at k / sensor.camera_hz
-    Vec3 y = Vec3::Zero(), ydot = Vec3::Zero();
-    bool valid = false;
-    int markers = 0;   // of the beacon's, found
-    double ms = 0;     // detection time
-    double y_err = 0;  // max |y_i - c(z)_i| at capture (NaN when not valid)
+    int markers = 0;          // of the beacon's, found
+    double ms = 0;            // detection time
+    double y_err = 0;         // max |y_i - c(z)_i| at capture (NaN when not valid)
     Detection detection;
   };
   // The newest captured frame (not yet delivered when there is latency) and its image.
