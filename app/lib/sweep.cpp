@@ -377,13 +377,33 @@ std::uint64_t Sweep::shard_runs() const {
 
 void Sweep::run_all(const std::function<void(const RunMetrics&)>& row,
                     const std::atomic<bool>* stop, std::uint64_t skip) const {
-  // This shard's runs from the `skip`-th on, in order: workers take the next index, at most
-  // `window` ahead of the first one not yet handed out, so memory does not grow with the run
-  // count; results are handed out in order. The first exception of any worker (a failed write
-  // in `row`, a thread that cannot start) stops the others and is rethrown here.
+  // This shard's runs from the `skip`-th on, in order.
   const auto n = static_cast<std::uint64_t>(spec_.shards);
   const std::uint64_t first = static_cast<std::uint64_t>(spec_.shard) + skip * n;
   const std::uint64_t count = first < runs_ ? (runs_ - first + n - 1) / n : 0;
+  run_indexed(
+      count, [&](std::uint64_t i) { return first + i * n; }, row, stop);
+}
+
+void Sweep::run_list(const std::vector<std::uint64_t>& list,
+                     const std::function<void(const RunMetrics&)>& row,
+                     const std::atomic<bool>* stop) const {
+  for (const std::uint64_t r : list)
+    if (r >= runs_)
+      throw std::out_of_range("run_list: run " + std::to_string(r) + " of a sweep of " +
+                              std::to_string(runs_) + " runs");
+  run_indexed(
+      list.size(), [&](std::uint64_t i) { return list[static_cast<std::size_t>(i)]; }, row, stop);
+}
+
+void Sweep::run_indexed(std::uint64_t count,
+                        const std::function<std::uint64_t(std::uint64_t)>& run_of,
+                        const std::function<void(const RunMetrics&)>& row,
+                        const std::atomic<bool>* stop) const {
+  // Runs run_of(0), run_of(1), ...: workers take the next i, at most `window` ahead of the
+  // first one not yet handed out, so memory does not grow with the run count; results are
+  // handed out in order of i. The first exception of any worker (a failed write in `row`, a
+  // thread that cannot start) stops the others and is rethrown here.
   const auto threads = static_cast<int>(std::min<std::uint64_t>(
       static_cast<std::uint64_t>(spec_.jobs), std::max<std::uint64_t>(count, 1)));
   const std::uint64_t window = 4 * static_cast<std::uint64_t>(threads);
@@ -410,7 +430,7 @@ void Sweep::run_all(const std::function<void(const RunMetrics&)>& row,
           if (halted() || next >= count) return;
           i = next++;
         }
-        RunMetrics m = run(first + i * n);
+        RunMetrics m = run(run_of(i));
         std::lock_guard lock(mu);
         if (failure) return;
         done.emplace(i, std::move(m));

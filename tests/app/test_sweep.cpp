@@ -716,5 +716,139 @@ TEST(Basin, EarlyStoppedOutcomesAreTheFullRuns) {
   EXPECT_EQ(cache.hits(), static_cast<std::uint64_t>(early.starts));
 }
 
+// Runs in an order of one's own: the rows come in that order and are run_all's rows.
+TEST(Sweep, RunListGivesRunAllsRowsInItsOrder) {
+  const Scene scene =
+      load_scene_file(std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml",
+                      {"sim.duration=2", "disturbance.fore_std=0.2"});
+  SweepSpec spec;
+  spec.starts = 3;
+  spec.seeds = 2;
+  spec.jobs = 2;
+  const Sweep sweep(scene, spec);
+  std::vector<std::string> all;
+  sweep.run_all([&](const RunMetrics& m) { all.push_back(sweep.runs_row(m)); });
+  ASSERT_EQ(all.size(), 6u);
+  const std::vector<std::uint64_t> list = {5, 0, 3, 3, 1};
+  std::vector<std::string> listed;
+  sweep.run_list(list, [&](const RunMetrics& m) { listed.push_back(sweep.runs_row(m)); });
+  ASSERT_EQ(listed.size(), list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) EXPECT_EQ(listed[i], all[list[i]]) << i;
+  EXPECT_NE(all[0], all[1]) << "the seed changes a run";
+  EXPECT_THROW(sweep.run_list({6}, [](const RunMetrics&) {}), std::out_of_range);
+}
+
+// The coarse grids inside a grid, coarsest first, with at least 5 points along each axis.
+TEST(Basin, CoarseLevelsAreSubgrids) {
+  EXPECT_EQ(basin_levels(25, 19), std::vector<int>{2});  // 13x10
+  EXPECT_EQ(basin_levels(41, 31), std::vector<int>{2});  // 21x16
+  EXPECT_EQ(basin_levels(81, 61), (std::vector<int>{4, 2}));
+  EXPECT_EQ(basin_levels(33, 33), (std::vector<int>{8, 4, 2}));
+  EXPECT_TRUE(basin_levels(13, 10).empty());
+  EXPECT_TRUE(basin_levels(7, 9).empty());  // 4x5: too coarse
+  EXPECT_TRUE(basin_levels(2, 2).empty());
+}
+
+bool same_map(const BasinMap& a, const BasinMap& b) {
+  const auto same = [](const std::vector<double>& x, const std::vector<double>& y) {
+    return x.size() == y.size() &&
+           std::equal(x.begin(), x.end(), y.begin(), [](double u, double v) {
+             return u == v || (std::isnan(u) && std::isnan(v));
+           });
+  };
+  return a.p1s == b.p1s && a.p2s == b.p2s && a.outcome == b.outcome &&
+         same(a.settling_time, b.settling_time) && same(a.final_error, b.final_error) &&
+         a.landmark_lost == b.landmark_lost && a.starts == b.starts &&
+         std::equal(a.counts, a.counts + 3, b.counts);
+}
+
+// The coarse grid's points run first: its map comes before the whole one, and is the coarse
+// grid's own map (the ideal plant: the seed changes nothing); the whole map is the one run in
+// row order. No cache: every map from its own runs.
+TEST(Basin, CoarseLevelFirstIsTheCoarseGridsMap) {
+  const Scene scene = load_scene_file(
+      std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml", {"sim.duration=8"});
+  BasinSpec spec;
+  spec.nx = spec.ny = 9;
+  spec.jobs = 2;
+  std::vector<BasinMap> levels;
+  std::vector<std::uint64_t> done_at_level;
+  std::uint64_t done = 0;
+  const BasinMap fine = compute_basin(
+      scene, spec, [&](std::uint64_t d, std::uint64_t) { done = d; }, nullptr,
+      [&](const BasinMap& m) {
+        levels.push_back(m);
+        done_at_level.push_back(done);
+      });
+  ASSERT_EQ(levels.size(), 1u);
+  spec.coarse_first = false;
+  const BasinMap in_rows = compute_basin(scene, spec);
+  EXPECT_TRUE(same_map(fine, in_rows));
+  spec.nx = spec.ny = 5;
+  const BasinMap coarse = compute_basin(scene, spec);
+  EXPECT_TRUE(same_map(levels[0], coarse));
+  EXPECT_EQ(done_at_level[0], static_cast<std::uint64_t>(coarse.starts))
+      << "the coarse map came once its own runs were done, before the others";
+  EXPECT_LT(coarse.starts, fine.starts);
+  EXPECT_GT(coarse.counts[0], 0) << "some start converges";
+  EXPECT_GT(coarse.counts[1] + coarse.counts[2], 0) << "some start does not";
+  for (std::size_t j = 0; j < 5; ++j)
+    for (std::size_t i = 0; i < 5; ++i)
+      EXPECT_EQ(coarse.outcome[j * 5 + i], fine.outcome[2 * j * 9 + 2 * i]) << i << "," << j;
+}
+
+// A map on its own thread: the coarse level, then the whole map (the same as compute_basin's);
+// a refused spec ends with its message; a cancelled one ends.
+TEST(Basin, JobHandsOutTheCoarseMapThenTheWholeOne) {
+  const Scene scene = load_scene_file(
+      std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml", {"sim.duration=8"});
+  BasinSpec spec;
+  spec.nx = spec.ny = 9;
+  spec.jobs = 2;
+  RunCache cache;
+  spec.cache = &cache;
+  BasinJob job;
+  EXPECT_FALSE(job.busy());
+  job.start(scene, spec);
+  EXPECT_TRUE(job.busy());
+  ASSERT_TRUE(job.wait(600));
+  auto coarse = job.take();
+  ASSERT_TRUE(coarse.has_value());
+  EXPECT_FALSE(coarse->final);
+  EXPECT_EQ(coarse->map.p1s.size(), 5u);
+  auto whole = job.take();
+  ASSERT_TRUE(whole.has_value());
+  EXPECT_TRUE(whole->final);
+  EXPECT_FALSE(whole->cancelled);
+  EXPECT_TRUE(whole->error.empty()) << whole->error;
+  EXPECT_GE(whole->seconds, coarse->seconds);
+  EXPECT_FALSE(job.take().has_value());
+  EXPECT_FALSE(job.busy());
+  EXPECT_EQ(job.done(), static_cast<std::uint64_t>(whole->map.starts));
+  EXPECT_EQ(job.total(), job.done());
+  spec.cache = nullptr;
+  EXPECT_TRUE(same_map(whole->map, compute_basin(scene, spec)));
+
+  spec.max_phi = 2;
+  job.start(scene, spec);
+  ASSERT_TRUE(job.wait(600));
+  auto refused = job.take();
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_TRUE(refused->final);
+  EXPECT_NE(refused->error.find("max_phi"), std::string::npos) << refused->error;
+
+  spec.max_phi = 1;
+  spec.nx = spec.ny = 41;
+  job.start(scene, spec);
+  job.cancel();
+  ASSERT_TRUE(job.wait(600));
+  std::optional<BasinJob::Result> last;
+  while (auto r = job.take()) last = std::move(r);
+  ASSERT_TRUE(last.has_value());
+  EXPECT_TRUE(last->final);
+  EXPECT_TRUE(last->cancelled || last->map.starts == static_cast<int>(job.done()));
+  EXPECT_FALSE(job.busy());
+}
+
 }  // namespace
 }  // namespace panservo

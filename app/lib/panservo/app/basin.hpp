@@ -4,10 +4,14 @@
 
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "panservo/app/sweep.hpp"
@@ -29,6 +33,10 @@ struct BasinSpec {
   // and landmark_lost are then those at its first loss. false: every run to the end.
   bool stop_when_decided = true;
   RunCache* cache = nullptr;  // runs to reuse (SweepSpec::cache); null: none
+  // The coarse levels' points first (basin_levels), each level's map handed out as soon as
+  // its runs are done; false: the points in row order. Either way the same runs (a run is
+  // numbered by its point), so the same map.
+  bool coarse_first = true;
 };
 
 enum class BasinOutcome : std::int8_t { not_a_start = -1, converged, landmark_lost, not_settled };
@@ -51,11 +59,68 @@ struct BasinMap {
   std::string csv() const;
 };
 
+// The coarse grids whose points are among an nx x ny grid's, coarsest first, as steps: level
+// `step` is every step-th point along both axes, a ((nx - 1) / step + 1) x ((ny - 1) / step + 1)
+// grid, for step = 2, 4, ... while it divides nx - 1 and ny - 1 (25x19: 13x10; 41x31: 21x16;
+// 81x61: 21x16, 41x31; 13x10: none).
+std::vector<int> basin_levels(int nx, int ny);
+
 // Checks the spec (throws SceneError naming what is wrong), then runs every start on spec.jobs
-// threads. `progress` gets the number of runs done, from one thread at a time.
+// threads. `progress` gets the number of runs done, from one thread at a time. With
+// spec.coarse_first, `level` gets each coarse level's map (basin_levels, coarsest first) once
+// its runs are done, from one thread at a time: the map of that coarser grid, point for point
+// the whole map's there (and the coarse grid's own map when the seed does not change a run, as
+// on the ideal plant without noise). When `stop` is set, the runs not begun are not run and
+// the result is incomplete (its outcomes are not to be shown).
 BasinMap compute_basin(
     const Scene& base, const BasinSpec& spec,
     const std::function<void(std::uint64_t done, std::uint64_t total)>& progress = {},
-    const std::atomic<bool>* stop = nullptr);
+    const std::atomic<bool>* stop = nullptr,
+    const std::function<void(const BasinMap& coarse)>& level = {});
+
+// A basin map computed on a thread of its own (the GUI's overlay), its coarse levels handed out
+// first: started and polled from one thread, cancelled through its stop flag; nothing waits for
+// it but wait().
+class BasinJob {
+ public:
+  struct Result {
+    BasinMap map;        // a coarse level's, or (final) the whole grid's
+    bool final = false;  // the last result of the job: the whole map, or cancelled, or failed
+    bool cancelled = false;
+    std::string error;   // why there is no map (the spec's refusal); empty: none
+    double seconds = 0;  // from start() to this result (wall time)
+  };
+
+  BasinJob() = default;
+  BasinJob(const BasinJob&) = delete;
+  BasinJob& operator=(const BasinJob&) = delete;
+  ~BasinJob();
+
+  // Starts a map of `base` (cancelling and joining the one running).
+  void start(const Scene& base, const BasinSpec& spec);
+  // Asks the running map to stop (the runs in progress finish).
+  void cancel() { stop_ = true; }
+  // Started and its final result not taken yet.
+  bool busy() const { return thread_.joinable(); }
+  bool cancelling() const { return stop_.load(); }
+  // Runs done and the map's starts (0 until its starts are known).
+  std::uint64_t done() const { return done_.load(); }
+  std::uint64_t total() const { return total_.load(); }
+  // The oldest result not taken yet (coarse levels, coarsest first, then the final one, which
+  // joins the thread); nothing when there is none yet.
+  std::optional<Result> take();
+  // Blocks until the final result is there (taken or not), at most timeout_s; false on
+  // time-out.
+  bool wait(double timeout_s);
+
+ private:
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> done_{0}, total_{0};
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<Result> results_;
+  bool ended_ = false;
+};
 
 }  // namespace panservo

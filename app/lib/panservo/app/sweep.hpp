@@ -120,6 +120,13 @@ class Sweep {
   // one is done. Stops early when `stop` is set.
   void run_all(const std::function<void(const RunMetrics&)>& row,
                const std::atomic<bool>* stop = nullptr, std::uint64_t skip = 0) const;
+  // Runs the runs of `list` (run indices, any shard's; throws std::out_of_range for one beyond
+  // runs()) on spec.jobs threads, in the list's order: `row` gets each result in that order,
+  // as run_all does. A run is the same whatever order it is run in (a basin map's coarse grid
+  // first).
+  void run_list(const std::vector<std::uint64_t>& list,
+                const std::function<void(const RunMetrics&)>& row,
+                const std::atomic<bool>* stop = nullptr) const;
 
   // runs.csv: the header and one row.
   std::string runs_header() const;
@@ -140,6 +147,10 @@ class Sweep {
   // Runs scene s (run r's) to the end or until settled (or decided); `m` has its identity.
   RunMetrics run_scene(const Scene& s, RunMetrics m) const;
   double upsilon2(const Scene& s) const;
+  // run_all's and run_list's loop: runs run_of(i) for i < count.
+  void run_indexed(std::uint64_t count, const std::function<std::uint64_t(std::uint64_t)>& run_of,
+                   const std::function<void(const RunMetrics&)>& row,
+                   const std::atomic<bool>* stop) const;
 
   Scene base_;
   SweepSpec spec_;
