@@ -762,15 +762,24 @@ bool same_map(const BasinMap& a, const BasinMap& b) {
          std::equal(a.counts, a.counts + 3, b.counts);
 }
 
+// The closed-loop example for 8 s, and a 9x9 map of it on two threads (5x5 the coarse level).
+Scene short_example() {
+  return load_scene_file(std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml",
+                         {"sim.duration=8"});
+}
+BasinSpec nine_by_nine() {
+  BasinSpec spec;
+  spec.nx = spec.ny = 9;
+  spec.jobs = 2;
+  return spec;
+}
+
 // The coarse grid's points run first: its map comes before the whole one, and is the coarse
 // grid's own map (the ideal plant: the seed changes nothing); the whole map is the one run in
 // row order. No cache: every map from its own runs.
 TEST(Basin, CoarseLevelFirstIsTheCoarseGridsMap) {
-  const Scene scene = load_scene_file(
-      std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml", {"sim.duration=8"});
-  BasinSpec spec;
-  spec.nx = spec.ny = 9;
-  spec.jobs = 2;
+  const Scene scene = short_example();
+  BasinSpec spec = nine_by_nine();
   std::vector<BasinMap> levels;
   std::vector<std::uint64_t> done_at_level;
   std::uint64_t done = 0;
@@ -800,11 +809,8 @@ TEST(Basin, CoarseLevelFirstIsTheCoarseGridsMap) {
 // A map on its own thread: the coarse level, then the whole map (the same as compute_basin's);
 // a refused spec ends with its message; a cancelled one ends.
 TEST(Basin, JobHandsOutTheCoarseMapThenTheWholeOne) {
-  const Scene scene = load_scene_file(
-      std::string(PANSERVO_SOURCE_DIR) + "/tests/scenes/model_example.toml", {"sim.duration=8"});
-  BasinSpec spec;
-  spec.nx = spec.ny = 9;
-  spec.jobs = 2;
+  const Scene scene = short_example();
+  BasinSpec spec = nine_by_nine();
   RunCache cache;
   spec.cache = &cache;
   BasinJob job;
