@@ -67,21 +67,32 @@ int run_basin(const BasinOptions& o) {
   if (ec) throw std::runtime_error(o.out + ": cannot make the folder: " + ec.message());
   std::unique_ptr<Progress> progress;
   const auto t0 = std::chrono::steady_clock::now();
-  const BasinMap map = compute_basin(base, spec, [&](std::uint64_t done, std::uint64_t total) {
-    if (!progress) progress = std::make_unique<Progress>(total, "runs");
-    progress->update(done);
-  });
+  const auto since_t0 = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::string levels;  // "; the 13x10 map after 0.6 s"
+  const BasinMap map = compute_basin(
+      base, spec,
+      [&](std::uint64_t done, std::uint64_t total) {
+        if (!progress) progress = std::make_unique<Progress>(total, "runs");
+        progress->update(done);
+      },
+      nullptr,
+      [&](const BasinMap& coarse) {
+        char b[80];
+        std::snprintf(b, sizeof b, "; the %zux%zu map after %.2f s", coarse.p1s.size(),
+                      coarse.p2s.size(), since_t0());
+        levels += b;
+      });
   progress.reset();
 
   const std::string csv_path = (fs::path(o.out) / "basin.csv").string();
   write_text_file(csv_path, map.csv());
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(
-      "basin: %d starts of %zu: %d converged, %d lost the landmark, %d not settled (%.2f s); "
+      "basin: %d starts of %zu: %d converged, %d lost the landmark, %d not settled (%.2f s%s); "
       "%s\n",
-      map.starts, map.outcome.size(), map.counts[0], map.counts[1], map.counts[2], seconds,
-      csv_path.c_str());
+      map.starts, map.outcome.size(), map.counts[0], map.counts[1], map.counts[2], since_t0(),
+      levels.c_str(), csv_path.c_str());
 #ifdef PANSERVO_WITH_RENDER
   const std::string png = (fs::path(o.out) / "basin.png").string();
   try {
