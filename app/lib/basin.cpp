@@ -174,10 +174,8 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
       order,
       [&](const RunMetrics& m) {
         runs[static_cast<std::size_t>(m.start)] = m;
-        if (progress)
-          progress(++done, runs.size());
-        else
-          ++done;
+        ++done;
+        if (progress) progress(done, runs.size());
         for (; next_level + 1 < steps.size() && level_end[next_level] <= done; ++next_level)
           if (level) level(map_of(axes, steps[next_level], start_of, runs));
       },

@@ -96,7 +96,8 @@ class BasinJob {
   BasinJob& operator=(const BasinJob&) = delete;
   ~BasinJob();
 
-  // Starts a map of `base` (cancelling and joining the one running).
+  // Starts a map of `base` (cancelling and joining the one running); spec.cache, when given,
+  // must outlive the job.
   void start(const Scene& base, const BasinSpec& spec);
   // Asks the running map to stop (the runs in progress finish).
   void cancel() { stop_ = true; }
