@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "panservo/app/basin.hpp"
 #include "panservo/render/renderer.hpp"
 #include "sweep_job.hpp"
 
@@ -53,16 +54,15 @@ struct SweepUi {
   // The maps' runs, reused while their parameters do not change; before the job, whose thread
   // (joined when the job goes) uses them.
   RunCache basin_runs;
-  SweepJob basin_job;
+  BasinJob basin_job;      // its coarse grid's map first, then the whole one
   std::string wanted_sig;  // the current parameters (what a fresh overlay is computed for)
   double wanted_since = 0;
   bool recompute = false;  // the user asked for it (the robot's heading now)
   struct Pending {
     std::string sig, label;
-    std::vector<double> p1, p2;
-    std::vector<int> start_of;  // grid point -> start index, -1: not a start
   } pending;
   bool have_overlay = false;
+  bool refining = false;  // the overlay is the coarse grid's map; the whole one follows
   std::string overlay_sig;
   render::BasinOverlay overlay;
   int counts[3] = {0, 0, 0};

@@ -498,6 +498,11 @@ TEST(GuiBasin, OverlayIsDrawnForTheCurrentGainsAndGoesStale) {
       R"(basin 25x19 for k0 3 k1 2 [^|]*: ([0-9]+) converged, ([0-9]+) lost, ([0-9]+) not settled)");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(on.out, m, label)) << on.out;
+  // The coarse grid's map (its points are the whole grid's) came first, drawn while refining.
+  const std::size_t coarse = on.out.find("gui: basin 13x10 for k0 3 k1 2");
+  ASSERT_NE(coarse, std::string::npos) << on.out;
+  EXPECT_LT(coarse, on.out.find("gui: basin 25x19")) << on.out;
+  EXPECT_NE(on.out.find("(refining)", coarse), std::string::npos) << on.out;
   const int converged = std::stoi(m[1]), total = converged + std::stoi(m[2]) + std::stoi(m[3]);
   EXPECT_GT(total, 300) << on.out;  // of the 475 grid points, those in V
   EXPECT_GT(converged, total / 2) << on.out;

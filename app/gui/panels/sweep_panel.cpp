@@ -652,74 +652,58 @@ void SweepPanel::start_basin(const LaneView& l) {
   // The robot's heading and pan angle now (before its first sample: the start's).
   const BodyState& x = l.snap.trace.empty() ? s.initial : l.state.current.x;
   const BasinGrid& g = kBasinGrids[u.basin_grid];
-  const Vec3 goal = s.nf.z_goal;
-  SweepUi::Pending p;
-  p.sig = u.wanted_sig;
-  for (int i = 0; i < g.nx; ++i) p.p1.push_back(goal[0] - 2 + 4.0 * i / (g.nx - 1));
-  for (int j = 0; j < g.ny; ++j) p.p2.push_back(goal[1] - 3 + 3.0 * j / (g.ny - 1));
-  // As panservo basin: starts at rest, in V with phi <= 1.
-  SweepSpec spec;
+  // As panservo basin: starts at rest, in V with phi <= 1, over the default window.
+  BasinSpec spec;
+  spec.nx = g.nx;
+  spec.ny = g.ny;
+  spec.theta = x.theta;
+  spec.alpha = x.alpha;
+  spec.max_phi = 1.0;
   spec.tolerance = 0.05;
-  spec.stop_when_decided = true;  // outcomes only: a run stops once its outcome is decided
   spec.cache = &u.basin_runs;
   spec.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  p.start_of.assign(static_cast<std::size_t>(g.nx * g.ny), -1);
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      BodyState b;
-      b.p1 = p.p1[static_cast<std::size_t>(i)];
-      b.p2 = p.p2[static_cast<std::size_t>(j)];
-      b.theta = x.theta;
-      b.alpha = x.alpha;
-      if (!in_visible_set(s.sensor, b.z()) || phi_z_value(s.sensor, s.nf, b.z()) > 1.0) continue;
-      p.start_of[static_cast<std::size_t>(j * g.nx + i)] = static_cast<int>(spec.start_list.size());
-      spec.start_list.push_back(b);
-    }
-  p.label = "basin " + std::string(g.name) + " for " + gains_text(s) + "\nat theta " +
-            num(wrap_angle(x.theta), "%.2f") + ", alpha " + num(x.alpha, "%.2f") + " rad";
+  u.pending.sig = u.wanted_sig;
+  u.pending.label = "basin " + std::string(g.name) + " for " + gains_text(s) + "\nat theta " +
+                    num(wrap_angle(x.theta), "%.2f") + ", alpha " + num(x.alpha, "%.2f") + " rad";
   u.recompute = false;
-  if (spec.start_list.empty()) {
-    u.basin_status = "No point of the basin's grid is a start (in V with phi <= 1).";
-    u.have_overlay = true;
-    u.overlay_sig = p.sig;
-    u.overlay = render::BasinOverlay{};
-    u.overlay.label = p.label + ": no starts";
-    return;
-  }
-  u.pending = std::move(p);
   u.basin_job.start(s, spec);
 }
 
-void SweepPanel::finish_basin(SweepJob::Result r) {
+// A map the job handed out: a coarse level's (drawn while the whole map is computed) or the
+// whole grid's.
+void SweepPanel::finish_basin(BasinJob::Result r) {
   SweepUi& u = u_;
+  if (r.final && r.cancelled) return;  // the parameters moved on: a new one follows
   if (!r.error.empty()) {
     u.basin_status = "The basin map failed: " + r.error;
     u.have_overlay = true;  // not tried again until the parameters change
     u.overlay_sig = u.pending.sig;
     u.overlay = render::BasinOverlay{};
+    u.overlay.label = u.pending.label + ": no starts";
     return;
   }
-  if (r.cancelled) return;  // the parameters moved on: a new one follows
-  const SweepUi::Pending& p = u.pending;
+  const BasinMap& m = r.map;
   render::BasinOverlay b;
-  b.p1 = p.p1;
-  b.p2 = p.p2;
-  b.outcome.assign(p.start_of.size(), -1);
+  b.p1 = m.p1s;
+  b.p2 = m.p2s;
+  b.outcome.reserve(m.outcome.size());
   int n[3] = {0, 0, 0};
-  for (std::size_t k = 0; k < p.start_of.size(); ++k) {
-    if (p.start_of[k] < 0) continue;
-    const RunMetrics& m = r.runs[static_cast<std::size_t>(p.start_of[k])];
-    const int oc = static_cast<int>(basin_outcome(m));
-    b.outcome[k] = static_cast<signed char>(oc);
-    ++n[oc];
+  for (const BasinOutcome o : m.outcome) {
+    b.outcome.push_back(static_cast<signed char>(o));
+    if (o != BasinOutcome::not_a_start) ++n[static_cast<int>(o)];
   }
-  b.label = p.label + ": " + std::to_string(n[0]) + " converged, " + std::to_string(n[1]) +
-            " lost, " + std::to_string(n[2]) + " not settled";
+  const std::string grid = std::to_string(m.p1s.size()) + "x" + std::to_string(m.p2s.size());
+  b.label = (r.final ? u.pending.label
+                     : "basin " + grid + u.pending.label.substr(u.pending.label.find(" for ")) +
+                           " (refining)") +
+            ": " + std::to_string(n[0]) + " converged, " + std::to_string(n[1]) + " lost, " +
+            std::to_string(n[2]) + " not settled";
   std::copy(n, n + 3, u.counts);
   u.overlay = std::move(b);
-  u.overlay_sig = p.sig;
+  u.overlay_sig = u.pending.sig;
   u.have_overlay = true;
-  u.basin_status = "computed in " + num(r.seconds, "%.1f") + " s";
+  u.refining = !r.final;
+  if (r.final) u.basin_status = "computed in " + num(r.seconds, "%.1f") + " s";
   std::string line = u.overlay.label;
   std::replace(line.begin(), line.end(), '\n', ' ');
   std::printf("gui: %s (%.1f s)\n", line.c_str(), r.seconds);
@@ -730,7 +714,7 @@ void SweepPanel::finish_basin(SweepJob::Result r) {
 // once when forced), the running one cancelled when they move again.
 void SweepPanel::basin_update(PanelContext& c, bool force) {
   SweepUi& u = u_;
-  if (auto r = u.basin_job.take()) finish_basin(std::move(*r));
+  while (auto r = u.basin_job.take()) finish_basin(std::move(*r));
   if (!u.basin_on) return;
   const std::string sig = basin_signature(c.now.lanes[0].scene);
   const double now = ImGui::GetTime();
@@ -738,8 +722,8 @@ void SweepPanel::basin_update(PanelContext& c, bool force) {
     u.wanted_sig = sig;
     u.wanted_since = now;
   }
-  const bool fresh = u.have_overlay && u.overlay_sig == sig;
-  u.overlay.stale = u.have_overlay && !fresh;
+  const bool fresh = u.have_overlay && u.overlay_sig == sig && !u.refining;
+  u.overlay.stale = u.have_overlay && u.overlay_sig != sig;  // a coarse map is not stale
   if (u.basin_job.busy()) {
     if (u.pending.sig != sig) u.basin_job.cancel();
     if (!u.basin_job.cancelling())

@@ -54,7 +54,7 @@ class SweepPanel : public Panel {
   void heatmap(PanelContext& c);
   void basin_controls(PanelContext& c);
   void start_basin(const LaneView& l);
-  void finish_basin(SweepJob::Result r);
+  void finish_basin(BasinJob::Result r);
 
   SweepUi u_;
   render::BasinOverlay shown_;  // overlay_shown()'s
