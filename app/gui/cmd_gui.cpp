@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <thread>
 #include <utility>
 
 #include "../command.hpp"
@@ -192,15 +191,7 @@ int run_gui(const Options& o) {
     const long n = frames > 0 ? frames : (win->offscreen() ? 60 : 0);
     std::vector<std::string> dropped;
     std::string titled = o.scene.path;  // the scene the title names
-    // A window's frames are paced to 60 a second where the display does not (no vsync, as
-    // under Xvfb): faster frames would only take the cores from the simulation and the sweeps.
-    constexpr std::chrono::microseconds kPeriod{16667};
-    auto next = std::chrono::steady_clock::now();
     for (long f = 1; !win->should_close() && !app.quit_requested(); ++f) {
-      if (!win->offscreen() && !go.lockstep) {
-        std::this_thread::sleep_until(next);
-        next = std::max(next + kPeriod, std::chrono::steady_clock::now());
-      }
       if (app.scene_path() != titled)  // after File > Open or a drop
         win->set_title(window_title(titled = app.scene_path()));
       win->poll(dropped);
