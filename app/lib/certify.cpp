@@ -102,16 +102,11 @@ void parse_certify_grid(const std::string& text, int& cols, int& rows) {
 }
 
 EtaRate eta_rate(const Controller& c, const BodyState& x) {
-  EtaRate r;
   const Vec3 zdot = x.zdot();
   const ControllerOutput o = c.evaluate_task(x.z(), zdot, x.theta);
-  if (o.status != Status::ok) return r;
-  r.ok = true;
-  r.phi = o.phi;
-  r.theta_r = o.theta_r;
-  r.eta0 = o.eta0;
-  r.eta1 = o.eta1;
-  r.eta = o.eta;
+  if (o.status != Status::ok) return {};
+  EtaRate r{
+      .ok = true, .phi = o.phi, .theta_r = o.theta_r, .eta0 = o.eta0, .eta1 = o.eta1, .eta = o.eta};
   const Command& u = o.cmd;
   const double ct = std::cos(x.theta), st = std::sin(x.theta);
   // The ideal plant under the command (eqs. 1-4): thetadot = u2, u1dot = v1, alphaddot = v3,

@@ -5,22 +5,16 @@ assets/sweeps/fig4.toml), and the paired difference between the two.
     PYTHONPATH=build/python python3 examples/python/fig4.py --out fig4.png
 """
 
-import argparse
 import tomllib
-from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 import panservo
+from example_args import arguments
 
-ROOT = Path(__file__).resolve().parents[2]
-
-ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-ap.add_argument("--preset", default=ROOT / "assets" / "sweeps" / "fig4.toml", type=Path)
-ap.add_argument("--out", default="fig4.png")
-ap.add_argument("--quick", action="store_true", help="3 levels and 6 starts (a smoke test)")
-args = ap.parse_args()
+args = arguments(__doc__, "preset", "assets/sweeps/fig4.toml", "fig4.png",
+                 "3 levels and 6 starts (a smoke test)")
 
 preset = tomllib.loads(args.preset.read_text())
 key, values = preset["grid"][0].split("=")

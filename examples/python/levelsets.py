@@ -4,21 +4,14 @@ edge of the visible set V, and a run's trajectory on top.
     PYTHONPATH=build/python python3 examples/python/levelsets.py --out levelsets.png
 """
 
-import argparse
-from pathlib import Path
-
 import matplotlib.pyplot as plt
 import numpy as np
 
 import panservo
+from example_args import arguments
 
-ROOT = Path(__file__).resolve().parents[2]
-
-ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-ap.add_argument("--scene", default=ROOT / "assets" / "scenes" / "default.toml", type=Path)
-ap.add_argument("--out", default="levelsets.png")
-ap.add_argument("--quick", action="store_true", help="a coarser grid (a smoke test)")
-args = ap.parse_args()
+args = arguments(__doc__, "scene", "assets/scenes/default.toml", "levelsets.png",
+                 "a coarser grid (a smoke test)")
 
 scene = panservo.load_scene(args.scene)
 goal_p1, goal_p2 = scene.goal.p

@@ -13,13 +13,12 @@ using namespace style;
 
 namespace {
 
-const char* kVs = R"(#version 330 core
+const char* kVs = R"(
 layout(location = 0) in vec2 a_pos;
 layout(location = 1) in vec2 a_uv;
-uniform vec2 u_fb;
 out vec2 v_uv;
 void main() {
-  gl_Position = vec4(a_pos.x / u_fb.x * 2.0 - 1.0, 1.0 - a_pos.y / u_fb.y * 2.0, 0.0, 1.0);
+  gl_Position = pixel_to_clip(a_pos);
   v_uv = a_uv;
 }
 )";

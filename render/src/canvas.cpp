@@ -22,17 +22,16 @@ constexpr int kAtlasW = 1024, kAtlasH = 1024;
 constexpr float kSizes[3] = {12.0f, 14.0f, 17.0f};
 enum Mode { kSolid = 0, kText = 1, kLine = 2, kDisc = 3 };
 
-const char* kVs = R"(#version 330 core
+const char* kVs = R"(
 layout(location = 0) in vec2 a_pos;
 layout(location = 1) in vec2 a_uv;
 layout(location = 2) in vec2 a_mode;
 layout(location = 3) in vec4 a_color;
-uniform vec2 u_fb;
 out vec2 v_uv;
 out vec2 v_mode;
 out vec4 v_color;
 void main() {
-  gl_Position = vec4(a_pos.x / u_fb.x * 2.0 - 1.0, 1.0 - a_pos.y / u_fb.y * 2.0, 0.0, 1.0);
+  gl_Position = pixel_to_clip(a_pos);
   v_uv = a_uv;
   v_mode = a_mode;
   v_color = a_color;

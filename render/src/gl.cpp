@@ -28,7 +28,7 @@ GLuint compile(const char* name, GLenum type, const char* src) {
 }  // namespace
 
 GLuint make_program(const char* name, const char* vs, const char* fs) {
-  const GLuint v = compile(name, GL_VERTEX_SHADER, vs);
+  const GLuint v = compile(name, GL_VERTEX_SHADER, (std::string(kVertexHead) + vs).c_str());
   const GLuint f = compile(name, GL_FRAGMENT_SHADER, fs);
   const GLuint p = glCreateProgram();
   glAttachShader(p, v);

@@ -11,8 +11,16 @@
 
 namespace panservo::render::gl {
 
-// Compiles and links a vertex + fragment program; throws RenderError with the info log.
+// Compiles and links a vertex + fragment program; throws RenderError with the info log. The
+// vertex program's text follows kVertexHead: GLSL 3.30 and pixel_to_clip(p), framebuffer
+// pixels (top-left origin, y down) to clip space for a framebuffer of u_fb pixels.
 GLuint make_program(const char* name, const char* vs, const char* fs);
+inline constexpr char kVertexHead[] =
+    "#version 330 core\n"
+    "uniform vec2 u_fb;\n"
+    "vec4 pixel_to_clip(vec2 p) {\n"
+    "  return vec4(p.x / u_fb.x * 2.0 - 1.0, 1.0 - p.y / u_fb.y * 2.0, 0.0, 1.0);\n"
+    "}\n";
 
 // Sets the bound 2D texture's filter (both ways) and clamps it at the edges.
 void set_texture_sampling(GLint filter = GL_LINEAR);

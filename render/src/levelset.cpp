@@ -10,13 +10,11 @@ namespace panservo::render {
 
 namespace {
 
-const char* kVs = R"(#version 330 core
-uniform vec2 u_fb;
+const char* kVs = R"(
 uniform vec4 u_rect;  // x, y (top-left origin), w, h in pixels
 void main() {
   vec2 c = vec2((gl_VertexID & 1) != 0 ? 1.0 : 0.0, (gl_VertexID & 2) != 0 ? 1.0 : 0.0);
-  vec2 px = u_rect.xy + c * u_rect.zw;
-  gl_Position = vec4(px.x / u_fb.x * 2.0 - 1.0, 1.0 - px.y / u_fb.y * 2.0, 0.0, 1.0);
+  gl_Position = pixel_to_clip(u_rect.xy + c * u_rect.zw);
 }
 )";
 

@@ -539,13 +539,16 @@ bool have_xdotool() {
 // the keyboard. Returns the GUI's output, with the exit status of the whole. Taps of one key
 // are sent 40 ms apart: GLFW takes a release and a press of the same key within 20 ms for the
 // X server's autorepeat (no person taps that fast); each tap itself has zero length.
+// A file of this test's own: ctest runs tests in parallel processes sharing the temporary
+// folder.
+std::string own_file(const std::string& prefix, const std::string& ext) {
+  return tmp(prefix + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ext);
+}
+
 CmdRun in_window(const std::string& args, const std::string& actions,
                  const std::string& ready = "gui: first frame",
                  const std::string& screen = "1280x800") {
-  // One script per test: ctest runs tests in parallel processes sharing the temporary folder.
-  const std::string sh_path =
-      tmp(std::string("gui_xdo_") +
-          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sh");
+  const std::string sh_path = own_file("gui_xdo_", ".sh");
   write(sh_path,
         "LOG=$(mktemp)\n"
         "timeout 120 " +
@@ -564,7 +567,14 @@ CmdRun in_window(const std::string& args, const std::string& actions,
             "w() { i=0; until [ $(grep -c \"$1\" $LOG) -ge $2 ]; do i=$((i+1));\n"
             "  [ $i -gt 400 ] && { echo \"no line $1\"; break; }; sleep 0.05; done; }\n"
             "W=$(xdotool search --name '^panservo' | head -1)\n"
-            "xdotool windowfocus --sync $W\n" +
+            "xdotool windowfocus --sync $W\n"
+            // pos WHAT: X and Y of the first "gui: WHAT at window pixel X Y" line.
+            "pos() { set -- $(grep -m1 \"$1 at window pixel\" $LOG); X=$6; Y=$7; }\n"
+            // press: the left button down at X, Y; by DX DY: the pointer to X+DX, Y+DY.
+            // to [XDOTOOL...]: the pointer to X, Y, then the rest of an xdotool chain.
+            "to() { xdotool mousemove --window $W $X $Y \"$@\"; }\n"
+            "press() { to; sleep 0.3; xdotool mousedown 1; sleep 0.3; }\n"
+            "by() { xdotool mousemove --window $W $((X+$1)) $((Y+$2)); sleep 0.1; }\n" +
             actions +
             // Ctrl+Q through the keyboard, again while the GUI is still up (it may still be
             // working through the taps queued before it).
@@ -576,16 +586,37 @@ CmdRun in_window(const std::string& args, const std::string& actions,
   return sh("xvfb-run -a -s '-screen 0 " + screen + "x24' sh " + sh_path);
 }
 
+// in_window on the model example with a script of this test's own (`script` text).
+CmdRun with_script(const std::string& script_text, const std::string& actions,
+                   const std::string& ready = "gui: first frame",
+                   const std::string& screen = "1280x800") {
+  const std::string script = own_file("gui_script_", ".txt");
+  write(script, script_text);
+  return in_window("--scene " + kScene + " --script " + script, actions, ready, screen);
+}
+
+// at NAME: $X and $Y of the widget's last "gui: item NAME at" line (script `where items`).
+const std::string kAt =
+    "at() { L=$(grep \"item $1 at\" $LOG | tail -1); X=$(echo $L | awk '{print $(NF-1)}');\n"
+    "  Y=$(echo $L | awk '{print $NF}'); }\n"
+    // go NAME: waits for the widget's line, then at NAME.
+    "go() { w \"item $1 at\" 1; at \"$1\"; }\n";
+
+// in_window on the model example with named widgets printing where they are (`where items`,
+// and `extra` script lines) and `at NAME` defined for the actions.
+CmdRun with_items(const std::string& actions, const std::string& ready = "gui: first frame",
+                  const std::string& extra = "", const std::string& screen = "1280x800") {
+  return with_script("3 where items\n" + extra, kAt + actions, ready, screen);
+}
+
 // Key taps of zero length (xdotool's press and release in one event batch) are each seen:
 // paused from the first frame, R (back to tick 0: the simulation ran a few ticks before the
 // pause) then four taps of S are four control ticks; what is drawn is the instant the
 // simulation is at.
 TEST(GuiInput, EveryKeyTapIsSeenAndThePausedViewIsTheSimulationsState) {
   if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
-  const std::string script = tmp("gui_taps.txt");
-  write(script, "1 press space\n3 where goal\n");
-  const CmdRun r = in_window("--scene " + kScene + " --script " + script,
-                             "xdotool key --delay 40 r s s s s\n", "gui: goal at window pixel");
+  const CmdRun r = with_script("1 press space\n3 where goal\n",
+                               "xdotool key --delay 40 r s s s s\n", "gui: goal at window pixel");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(field(r.out, R"(\| ticks ([0-9]+))"), 4) << r.out;
   // The view draws the last tick evaluated, one control period (2 ms) behind the plant's clock.
@@ -620,17 +651,11 @@ TEST(GuiInput, AChordWhoseModifierIsReleasedFirstIsSeen) {
 // Step; so does dragging the start with the mouse while paused.
 TEST(GuiInput, PausedResetAndStartDragAreDrawnAtOnce) {
   if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
-  const std::string script = tmp("gui_paused.txt");
-  write(script, "1 press space\n3 where robot\n");
-  const CmdRun r = in_window(
-      "--scene " + kScene + " --script " + script,
+  const CmdRun r = with_script(
+      "1 press space\n3 where robot\n",
       "xdotool key --delay 40 s s s s s r\n"
-      "set -- $(grep -m1 'robot at window pixel' $LOG)\n"
-      "X=$6; Y=$7\n"
       // A drag of the robot by 40 px to the right, with the user's pauses between the steps.
-      "xdotool mousemove --window $W $X $Y; sleep 0.3\n"
-      "xdotool mousedown 1; sleep 0.3\n"
-      "for d in 10 20 30 40; do xdotool mousemove --window $W $((X+d)) $Y; sleep 0.1; done\n"
+      "pos robot; press; for d in 10 20 30 40; do by $d 0; done\n"
       "sleep 0.3; xdotool mouseup 1; sleep 0.3\n",
       "gui: robot at window pixel");
   ASSERT_EQ(r.status, 0) << r.out;
@@ -654,15 +679,10 @@ TEST(GuiInput, PressOnARobotOnTheGoalShovesTheRobot) {
   const std::string scene = tmp("gui_on_goal.toml"), script = tmp("gui_on_goal.txt");
   write(scene, text);
   write(script, "3 where goal\n");
-  const CmdRun r = in_window(
-      "--scene " + scene + " --script " + script,
-      "set -- $(grep -m1 'goal at window pixel' $LOG)\n"
-      "X=$6; Y=$7\n"
-      "xdotool mousemove --window $W $X $Y; sleep 0.3\n"
-      "xdotool mousedown 1; sleep 0.3\n"
-      "for d in 15 30 45 60; do xdotool mousemove --window $W $((X+d)) $((Y+d)); sleep 0.1; done\n"
-      "sleep 0.5; xdotool mouseup 1\n",
-      "gui: goal at window pixel");
+  const CmdRun r = in_window("--scene " + scene + " --script " + script,
+                             "pos goal; press; for d in 15 30 45 60; do by $d $d; done\n"
+                             "sleep 0.5; xdotool mouseup 1\n",
+                             "gui: goal at window pixel");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(field(r.out, R"(drags: goal ([0-9]+))"), 0) << r.out;
   EXPECT_EQ(field(r.out, R"(shove ([0-9]+))"), 1) << r.out;
@@ -676,22 +696,20 @@ TEST(GuiInput, PressOnARobotOnTheGoalShovesTheRobot) {
 // pointer, a drag pans, Ctrl+D writes the window's samples, a double-click follows the run again.
 TEST(GuiInput, PlotsHoverZoomPanFreezeAndExport) {
   if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
-  const std::string script = tmp("gui_plots.txt");
-  write(script, "400 where plots\n");
-  const CmdRun r = in_window(
-      "--scene " + kScene + " --script " + script,
+  const CmdRun r = with_script(
+      "400 where plots\n",
       "set -- $(grep -m1 'plots at window pixel' $LOG)\n"
       "X=$(($6 + $9 / 5)); Y=$7; PW=$9\n"  // t = 4 s of the window [0, 20]
       "echo \"pointer $X $Y width $PW\"\n"
       "xdotool key z; w 'plots window.*frozen' 1\n"
-      "xdotool mousemove --window $W $X $Y; w 'plots cursor' 1\n"
+      "to; w 'plots cursor' 1\n"
       "xdotool key ctrl+p; w 'plots PNG' 1\n"
       "for n in 2 3 4; do xdotool click 4; w 'plots window.*frozen' $n; done\n"
       "xdotool key ctrl+d; w 'plots CSV' 1\n"
       "xdotool mousedown 1; sleep 0.1\n"
       "for d in 15 30 45 60; do xdotool mousemove --window $W $((X-d)) $Y; sleep 0.1; done\n"
       "xdotool mouseup 1; sleep 0.2\n"
-      "xdotool mousemove --window $W $X $Y; sleep 0.2\n"
+      "to; sleep 0.2\n"
       // A double-click is two clicks within 0.3 s of the GUI's clock: on a loaded machine,
       // with slow frames, it may take the user another try.
       "for k in 1 2 3 4 5; do xdotool click --repeat 2 --delay 60 1; i=0\n"
@@ -774,23 +792,16 @@ TEST(GuiInput, PlotsHoverZoomPanFreezeAndExport) {
 // scenes opens one of the scenes that come with panservo.
 TEST(GuiInput, TooltipLogWindowAndBundledScenesMenu) {
   if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
-  const std::string script = tmp("gui_items.txt");
-  write(script, "3 where items\n");
-  const CmdRun r = in_window(
-      "--scene " + kScene + " --script " + script,
-      // at NAME: X and Y of the item's last position line.
-      "at() { L=$(grep \"item $1 at\" $LOG | tail -1); X=$(echo $L | awk '{print $(NF-1)}');\n"
-      "  Y=$(echo $L | awk '{print $NF}'); }\n"
-      "w 'item param:controller.k1 at' 1; at param:controller.k1\n"
-      "xdotool mousemove --window $W $X $Y; w 'tooltip controller.k1' 1\n"
+  const CmdRun r = with_items(
+      "go param:controller.k1; to; w 'tooltip controller.k1' 1\n"
       "xdotool key l; w 'item window:Log at' 1\n"
-      "at button:log; xdotool mousemove --window $W $X $Y click 1\n"
+      "at button:log; to click 1\n"
       "sleep 0.3; xdotool key l; w 'item window:Log at' 2\n"
-      "at menu:File; xdotool mousemove --window $W $X $Y click 1\n"
+      "at menu:File; to click 1\n"
       "w 'item menu:Bundled scenes at' 1; at 'menu:Bundled scenes'; BY=$Y\n"
-      "xdotool mousemove --window $W $X $Y; w 'item scene:slippery at' 1; at scene:slippery\n"
+      "to; go scene:slippery\n"
       "xdotool mousemove --window $W $X $BY; sleep 0.2\n"
-      "xdotool mousemove --window $W $X $Y; sleep 0.2; xdotool click 1\n"
+      "to; sleep 0.2; xdotool click 1\n"
       "w 'opened .*slippery.toml' 1\n",
       "gui: item param:controller.k1");
   ASSERT_EQ(r.status, 0) << r.out;
@@ -812,22 +823,6 @@ TEST(GuiInput, TooltipLogWindowAndBundledScenesMenu) {
   EXPECT_NE(r.out.find("| backend box2d"), std::string::npos) << "slippery is a Box2D scene";
 }
 
-// at NAME: $X and $Y of the widget's last "gui: item NAME at" line (script `where items`).
-const std::string kAt =
-    "at() { L=$(grep \"item $1 at\" $LOG | tail -1); X=$(echo $L | awk '{print $(NF-1)}');\n"
-    "  Y=$(echo $L | awk '{print $NF}'); }\n";
-
-// in_window on the model example with named widgets printing where they are (`where items`,
-// and `extra` script lines) and `at NAME` defined for the actions.
-CmdRun with_items(const std::string& actions, const std::string& ready,
-                  const std::string& extra = "", const std::string& screen = "1280x800") {
-  const std::string script =
-      tmp(std::string("gui_items_") +
-          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt");
-  write(script, "3 where items\n" + extra);
-  return in_window("--scene " + kScene + " --script " + script, kAt + actions, ready, screen);
-}
-
 long count_of(const std::string& text, const std::string& what) {
   long n = 0;
   for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
@@ -839,11 +834,10 @@ long count_of(const std::string& text, const std::string& what) {
 TEST(GuiTyping, ATypedSliderValueIsAppliedOnEnterWholeAndRefusedOnce) {
   if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
   const CmdRun r = with_items(
-      "w 'item param:controller.k1 at' 1; at param:controller.k1\n"
-      "xdotool mousemove --window $W $X $Y keydown ctrl click 1 keyup ctrl\n"
+      "go param:controller.k1; to keydown ctrl click 1 keyup ctrl\n"
       "xdotool type --delay 0 2e6; xdotool key Return\n"
       "w 'must be <= 1e+06' 1\n"
-      "xdotool mousemove --window $W $X $Y keydown ctrl click 1 keyup ctrl\n"
+      "to keydown ctrl click 1 keyup ctrl\n"
       "xdotool type --delay 0 0.25; xdotool key Return\n"
       "w 'value controller.k1 = ' 1\n"
       "w 'predicted in the frame that committed controller.k1' 1\n",
@@ -865,11 +859,10 @@ TEST(GuiTyping, ATypedSliderValueIsAppliedOnEnterWholeAndRefusedOnce) {
 TEST(GuiTyping, CharactersRightAfterSelectAllArrive) {
   if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
   const CmdRun r = with_items(
-      "w 'item field:starts at' 1; at field:starts\n"
-      "xdotool mousemove --window $W $X $Y click 1\n"
+      "go field:starts; to click 1\n"
       "xdotool key --delay 0 ctrl+a; xdotool type --delay 0 117; xdotool key --delay 0 Tab\n"
       "w 'value starts = ' 1\n"
-      "xdotool mousemove --window $W $X $Y click 1\n"
+      "to click 1\n"
       "xdotool key --delay 0 ctrl+a; xdotool type --delay 0 12; xdotool key --delay 0 Tab\n"
       "w 'value starts = ' 2\n",
       "gui: item field:starts", "3 sweep on\n");
@@ -935,8 +928,7 @@ TEST(GuiLayout, EverySizeFromSmallToLargeKeepsEveryPanelInSight) {
 TEST(GuiTyping, EscapeLeavesATextFieldAndShortcutsActAgain) {
   if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
   const CmdRun r = with_items(
-      "w 'item field:starts at' 1; at field:starts\n"
-      "xdotool mousemove --window $W $X $Y click 1\n"
+      "go field:starts; to click 1\n"
       "xdotool key --delay 40 Tab b Escape b\n"
       "w 'value basin = ' 1\n",
       "gui: item field:starts", "3 sweep on\n");

@@ -65,24 +65,36 @@ void count_fps(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// Frames of the fixture's snapshot changed by move(s, i) before frame i and drawn by
+// draw_one(rd, s, o), the task view interactive when the benchmark's first argument is 1;
+// `all`: framed on the "all" layout's task rectangle.
+template <class Move, class Draw>
+void moving_frames(benchmark::State& state, bool all, TaskViewOptions o, Move move, Draw draw_one) {
+  Fixture& f = fixture();
+  o.view = task_options(f, all).view;
+  o.interactive = state.range(0) != 0;
+  Snapshot s = f.snap;
+  int i = 0;
+  for (auto _ : state) {
+    move(s, i++);
+    draw_frame(f, f.renderer, [&] { draw_one(f.renderer, s, o); });
+  }
+  count_fps(state);
+}
+
+void draw_task(Renderer& rd, const Snapshot& s, const TaskViewOptions& o) {
+  draw(rd, kFull, s, o);
+}
+
 // Task view at 1280x720 with nf.eps changing every frame (the GUI's eps slider), glFinish
 // waiting for the rasteriser. Arg 0: the level sets re-evaluated at every pixel; arg 1:
 // TaskViewOptions::interactive (phi every 3 px, bilinear). Second argument: 1 draws only
 // the level sets and markers (no labels, axes, wedge, trajectory), 0 the whole task view.
 void BM_LevelSetsAfterEpsChange(benchmark::State& state) {
-  Fixture& f = fixture();
-  Renderer& rd = f.renderer;
-  const Rect full = kFull;
-  TaskViewOptions o = task_options(f, false);
-  o.interactive = state.range(0) != 0;
+  TaskViewOptions o;
   if (state.range(1) != 0) o.labels = o.axes = o.fov = o.trajectory = false;
-  Snapshot s = f.snap;
-  int i = 0;
-  for (auto _ : state) {
-    s.nf.eps = 0.05 + 0.001 * (i++ % 100);
-    draw_frame(f, rd, [&] { draw(rd, full, s, o); });
-  }
-  count_fps(state);
+  moving_frames(
+      state, false, o, [](Snapshot& s, int i) { s.nf.eps = 0.05 + 0.001 * (i % 100); }, draw_task);
 }
 BENCHMARK(BM_LevelSetsAfterEpsChange)
     ->ArgNames({"interactive", "layer_only"})
@@ -95,19 +107,10 @@ BENCHMARK(BM_LevelSetsAfterEpsChange)
 
 // The same with the goal moving every frame (a goal drag), interactive or not.
 void BM_LevelSetsAfterGoalMove(benchmark::State& state) {
-  Fixture& f = fixture();
-  Renderer& rd = f.renderer;
-  const Rect full = kFull;
-  TaskViewOptions o = task_options(f, false);
-  o.interactive = state.range(0) != 0;
-  Snapshot s = f.snap;
-  const double x0 = s.nf.z_goal[0];
-  int i = 0;
-  for (auto _ : state) {
-    s.nf.z_goal[0] = x0 + 0.002 * (i++ % 100);
-    draw_frame(f, rd, [&] { draw(rd, full, s, o); });
-  }
-  count_fps(state);
+  const double x0 = fixture().snap.nf.z_goal[0];
+  moving_frames(
+      state, false, {}, [x0](Snapshot& s, int i) { s.nf.z_goal[0] = x0 + 0.002 * (i % 100); },
+      draw_task);
 }
 BENCHMARK(BM_LevelSetsAfterGoalMove)->Apply(interactive_arg);
 
@@ -127,18 +130,11 @@ BENCHMARK(BM_TaskViewUnchanged)->Unit(benchmark::kMillisecond)->UseRealTime();
 // A GUI-like frame: all three views at 1280x720 with eps changing every frame, interactive or
 // not (no read-back).
 void BM_AllViewsAfterEpsChange(benchmark::State& state) {
-  Fixture& f = fixture();
-  Renderer& rd = f.renderer;
-  const Rect full = kFull;
-  TaskViewOptions o = task_options(f, true);
-  o.interactive = state.range(0) != 0;
-  Snapshot s = f.snap;
-  int i = 0;
-  for (auto _ : state) {
-    s.nf.eps = 0.05 + 0.001 * (i++ % 100);
-    draw_frame(f, rd, [&] { draw_all(rd, full, s, ViewOptions(o)); });
-  }
-  count_fps(state);
+  moving_frames(
+      state, true, {}, [](Snapshot& s, int i) { s.nf.eps = 0.05 + 0.001 * (i % 100); },
+      [](Renderer& rd, const Snapshot& s, const TaskViewOptions& o) {
+        draw_all(rd, kFull, s, ViewOptions(o));
+      });
 }
 BENCHMARK(BM_AllViewsAfterEpsChange)->Apply(interactive_arg);
 

@@ -276,15 +276,22 @@ TEST(Pixels, InteractiveTaskViewMatchesTheFullOne) {
   EXPECT_LT(fraction, 0.005) << fraction * 100 << "% of pixels differ by more than 40 levels";
 }
 
+// The reference scene's task view panned by `pan` pixels (a view of its own, so that no other
+// test's level-set cache entry serves it), drawn once into a new frame.
+TaskViewOptions drawn_own_view(Renderer& rd, const Snapshot& s, const Vec2& pan) {
+  TaskViewOptions o;
+  o.view = default_view(kRect, s);
+  o.view.pan_pixels(pan);
+  rd.begin_frame(kW, kH);
+  draw(rd, kRect, s, o);
+  return o;
+}
+
 TEST(Pixels, InteractiveLayersAreNotCachedAndAFullOneIsMadeOnceAfterTheDrag) {
   Renderer& rd = renderer();
   Framebuffer fb(kW, kH);
   Snapshot s = snapshot_of(reference_scene());
-  TaskViewOptions o;
-  o.view = default_view(kRect, s);
-  o.view.pan_pixels({7, 3});  // a view of its own, so that no other test's entry is hit
-  rd.begin_frame(kW, kH);
-  draw(rd, kRect, s, o);
+  TaskViewOptions o = drawn_own_view(rd, s, {7, 3});
   const long e0 = rd.level_set_evaluations();
   o.interactive = true;
   draw(rd, kRect, s, o);  // the drag has not moved anything yet: the full entry serves
@@ -325,11 +332,7 @@ TEST(Pixels, LevelSetsAreCachedUntilAParameterOrTheViewMoves) {
   Renderer& rd = renderer();
   Framebuffer fb(kW, kH);
   Snapshot s = snapshot_of(reference_scene());
-  TaskViewOptions o;
-  o.view = default_view(kRect, s);
-  o.view.pan_pixels({-5, 11});  // a view of its own: the first draw evaluates
-  rd.begin_frame(kW, kH);
-  draw(rd, kRect, s, o);
+  TaskViewOptions o = drawn_own_view(rd, s, {-5, 11});  // the first draw evaluates
   const long n0 = rd.level_set_updates(), e0 = rd.level_set_evaluations();
   draw(rd, kRect, s, o);  // nothing moved: copied from the cache
   EXPECT_EQ(rd.level_set_evaluations(), e0);

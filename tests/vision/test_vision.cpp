@@ -246,30 +246,44 @@ struct BrakeWatch final : SampleSink {
   }
 };
 
-TEST(VisionLoop, ConvergesOnTheVisionScene) {
-  Session run(vision_scene());
-  BrakeWatch watch(run.backend());
-  ASSERT_GE(watch.err_column, 0);
-  run.runner().add_sink(&watch);
-  run.run_to_end();
-  EXPECT_LT(watch.worst_y_err, kTolerance);
-  const RunStats& st = run.runner().stats();
+// A scene run to its end with a BrakeWatch on its samples.
+struct WatchedRun {
+  Session run;
+  BrakeWatch watch;
+  explicit WatchedRun(const Scene& scene) : run(scene), watch(run.backend()) {
+    EXPECT_GE(watch.err_column, 0) << "no vision_y_err column";
+    if (watch.err_column < 0) return;
+    run.runner().add_sink(&watch);
+    run.run_to_end();
+  }
+  // Within 5 cm and 0.03 rad of the goal at the end.
+  void expect_at_goal(const char* why = "") {
+    const GoalError e = goal_error(run.scene(), run.backend().state());
+    EXPECT_LT(e.position, 0.05) << why;
+    EXPECT_LT(e.alpha, 0.03) << why;
+  }
+};
+
+// Every frame valid and within the tolerance of c(z), no loss, and at the goal at the end.
+void expect_clean_convergence(WatchedRun& w) {
+  EXPECT_LT(w.watch.worst_y_err, kTolerance);
+  const RunStats& st = w.run.runner().stats();
   EXPECT_EQ(st.landmark_lost, 0);
   EXPECT_EQ(st.invalid_ticks, 0);
-  const GoalError e = goal_error(run.scene(), run.backend().state());
-  EXPECT_LT(e.position, 0.05);
-  EXPECT_LT(e.alpha, 0.03);
-  auto& cam = dynamic_cast<VisionBackend&>(run.backend());
-  EXPECT_EQ(cam.frames(), 601);  // 20 s at 30 Hz and the frame at t = 0
-  EXPECT_EQ(cam.frames_lost(), 0);
+  w.expect_at_goal();
+  EXPECT_EQ(dynamic_cast<VisionBackend&>(w.run.backend()).frames_lost(), 0);
+}
+
+TEST(VisionLoop, ConvergesOnTheVisionScene) {
+  WatchedRun w(vision_scene());
+  expect_clean_convergence(w);
+  EXPECT_EQ(dynamic_cast<VisionBackend&>(w.run.backend()).frames(), 601);  // 20 s at 30 Hz, t = 0
 }
 
 TEST(VisionLoop, RidesThroughOcclusionsAndMotionBlurAndRecovers) {
-  Session run(load_scene_file(kScenes + "vision-occluded.toml"));
-  BrakeWatch watch(run.backend());
-  ASSERT_GE(watch.err_column, 0);
-  run.runner().add_sink(&watch);
-  run.run_to_end();
+  WatchedRun w(load_scene_file(kScenes + "vision-occluded.toml"));
+  Session& run = w.run;
+  const BrakeWatch& watch = w.watch;
   // Blur, noise and half-hidden markers never give a wrong y: valid frames stay within the
   // tolerance of c(z).
   EXPECT_GT(watch.valid, 1000);
@@ -280,28 +294,15 @@ TEST(VisionLoop, RidesThroughOcclusionsAndMotionBlurAndRecovers) {
   EXPECT_GE(st.landmark_lost, 2) << "the occluders should take the landmark away";
   EXPECT_GT(watch.invalid, 0);
   EXPECT_EQ(watch.invalid_not_braked, 0) << "a drop-out must give the safe command";
-  const GoalError e = goal_error(run.scene(), run.backend().state());
-  EXPECT_LT(e.position, 0.05) << "not recovered after the drop-outs";
-  EXPECT_LT(e.alpha, 0.03);
+  w.expect_at_goal("not recovered after the drop-outs");
   EXPECT_TRUE(run.runner().last().valid);
 }
 
 TEST(VisionLoop, ConvergesOnTheTexturedScene) {
-  Session run(load_scene_file(kScenes + "vision-textured.toml"));
-  BrakeWatch watch(run.backend());
-  ASSERT_GE(watch.err_column, 0);
-  run.runner().add_sink(&watch);
-  run.run_to_end();
-  EXPECT_LT(watch.worst_y_err, kTolerance);
-  EXPECT_EQ(run.runner().stats().landmark_lost, 0);
-  EXPECT_EQ(run.runner().stats().invalid_ticks, 0);
-  const GoalError e = goal_error(run.scene(), run.backend().state());
-  EXPECT_LT(e.position, 0.05);
-  EXPECT_LT(e.alpha, 0.03);
-  auto& cam = dynamic_cast<VisionBackend&>(run.backend());
-  EXPECT_EQ(cam.frames_lost(), 0);
-  std::printf("textured run: largest |y - c(z)| %.2e over %d valid rows\n", watch.worst_y_err,
-              watch.valid);
+  WatchedRun w(load_scene_file(kScenes + "vision-textured.toml"));
+  expect_clean_convergence(w);
+  std::printf("textured run: largest |y - c(z)| %.2e over %d valid rows\n", w.watch.worst_y_err,
+              w.watch.valid);
 }
 
 // An engine of a vision scene, to render poses and detect in them as a run does.

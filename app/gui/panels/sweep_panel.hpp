@@ -13,12 +13,6 @@ namespace panservo::gui {
 
 class SweepPanel : public Panel {
  public:
-  static constexpr const char* kName = "sweep";
-
-  void keys(PanelContext& c) override;
-  void draw(PanelContext& c) override;
-  std::string summary() const override;
-
   bool open() const { return u_.open; }
   void show(bool on) { u_.open = on; }
   // A sweep of lane 1's scene over grid specs ("controller.k0=1:8:3", at most two) with
@@ -48,6 +42,12 @@ class SweepPanel : public Panel {
   // Blocks until the sweep ("sweep") or a fresh basin map ("basin") is done (scripts' wait);
   // false on time-out.
   bool wait_for(PanelContext& c, const std::string& what, double timeout_s);
+
+  // As a panel (registered as kName): key B, the Sweep window, the basin label for the exit line.
+  static constexpr const char* kName = "sweep";
+  void keys(PanelContext& c) override;
+  void draw(PanelContext& c) override;
+  std::string summary() const override;
 
  private:
   void poll_sweep(MessageLog& log);
