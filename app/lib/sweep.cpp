@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <system_error>
 #include <thread>
+#include <tuple>
 
 #include "panservo/app/session.hpp"
 #include "panservo/scene/section.hpp"
@@ -299,12 +300,8 @@ RunMetrics Sweep::run(std::uint64_t r) const {
     RunMetrics kept;
     if (spec_.cache->find(key, &kept)) {
       // The same run, numbered as this sweep numbers it.
-      kept.run = m.run;
-      kept.cell = m.cell;
-      kept.start = m.start;
-      kept.seed_index = m.seed_index;
-      kept.seed = m.seed;
-      kept.x0 = m.x0;
+      std::tie(kept.run, kept.cell, kept.start, kept.seed_index, kept.seed, kept.x0) =
+          std::tie(m.run, m.cell, m.start, m.seed_index, m.seed, m.x0);
       return kept;
     }
   }

@@ -23,10 +23,9 @@ void main() {
 }
 )";
 
-const char* kFs = R"(#version 330 core
+const char* kFs = R"(
 in vec2 v_uv;
 uniform sampler2D u_image;
-out vec4 o_color;
 void main() {
   float g = texture(u_image, v_uv).r;
   o_color = vec4(g, g, g, 1.0);
@@ -44,10 +43,7 @@ struct CameraTexture {
     prog = gl::make_program("camera image", kVs, kFs);
     u_fb = glGetUniformLocation(prog, "u_fb");
     u_image = glGetUniformLocation(prog, "u_image");
-    glGenVertexArrays(1, &vao);
-    glGenBuffers(1, &vbo);
-    glBindVertexArray(vao);
-    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    gl::make_vertex_buffers(&vao, &vbo);
     glBufferData(GL_ARRAY_BUFFER, 16 * sizeof(float), nullptr, GL_STREAM_DRAW);
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);

@@ -38,12 +38,11 @@ void main() {
 }
 )";
 
-const char* kFs = R"(#version 330 core
+const char* kFs = R"(
 in vec2 v_uv;
 in vec2 v_mode;
 in vec4 v_color;
 uniform sampler2D u_atlas;
-out vec4 o_color;
 void main() {
   float a = 1.0;
   int mode = int(v_mode.x + 0.5);
@@ -139,10 +138,7 @@ Canvas::Canvas(const std::string& font_path) : font_(new Font) {
   prog_ = gl::make_program("canvas", kVs, kFs);
   u_fb_ = glGetUniformLocation(prog_, "u_fb");
   u_atlas_ = glGetUniformLocation(prog_, "u_atlas");
-  glGenVertexArrays(1, &vao_);
-  glGenBuffers(1, &vbo_);
-  glBindVertexArray(vao_);
-  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  gl::make_vertex_buffers(&vao_, &vbo_);
   const auto stride = static_cast<GLsizei>(sizeof(Vertex));
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));

@@ -27,9 +27,16 @@ GLuint compile(const char* name, GLenum type, const char* src) {
 
 }  // namespace
 
+void make_vertex_buffers(GLuint* vao, GLuint* vbo) {
+  glGenVertexArrays(1, vao);
+  glGenBuffers(1, vbo);
+  glBindVertexArray(*vao);
+  glBindBuffer(GL_ARRAY_BUFFER, *vbo);
+}
+
 GLuint make_program(const char* name, const char* vs, const char* fs) {
   const GLuint v = compile(name, GL_VERTEX_SHADER, (std::string(kVertexHead) + vs).c_str());
-  const GLuint f = compile(name, GL_FRAGMENT_SHADER, fs);
+  const GLuint f = compile(name, GL_FRAGMENT_SHADER, (std::string(kFragmentHead) + fs).c_str());
   const GLuint p = glCreateProgram();
   glAttachShader(p, v);
   glAttachShader(p, f);

@@ -20,10 +20,9 @@ void main() {
 
 // The fragment programs are put together from these pieces: kField (phi at a point of the
 // rectangle) and kShade (bands, contours and boundary from sqrt(phi) and the margin).
-const char* kHead = R"(#version 330 core
+const char* kHead = R"(
 uniform vec2 u_fb;
 uniform vec4 u_rect;
-out vec4 o_color;
 )";
 
 // Mirrors core/nav.hpp: feature_frame, sensor_map, beta, gamma and phi_of; phi = 1 outside V.
