@@ -43,7 +43,7 @@ std::string view_help() {
   std::string s = "What to draw:";
   for (const render::View* v : render::views())
     s += "\n  " + std::string(v->name()) + ": " + std::string(v->description());
-  return s + "\n  all: the three tiled";
+  return s + "\n  all: the registered views tiled (the camera only with a camera)";
 }
 
 CLI::Validator view_check() {
@@ -54,7 +54,7 @@ CLI::Validator view_check() {
       [](std::string& name) {
         if (name == "all" || render::find_view(name)) return std::string();
         return "unknown view '" + name + "': the known views are " + render::view_names() +
-               ", or all (the three tiled)";
+               ", or all (those tiled)";
       },
       "{" + choices + "}");
 }
