@@ -176,7 +176,7 @@ std::string unused_key(const Scene& base, const std::vector<GridAxis>& axes,
     return "the Box2D back-end's, and the scene's sim.plant is " + plant;
   if (section == "vision" && key != keys::kSensorKind && !camera)
     return "the camera's, and the scene's sensor.kind is ideal";
-  if ((key == "sensor.camera_hz" || key == "sensor.latency") && plant == "ideal" && !camera)
+  if ((ref->info().affects & kAffectsCamera) && plant == "ideal" && !camera)
     return "a camera's frame timing, and the scene's plant and sensor are ideal";
   if (key == keys::kSimDt && plant != "ideal")
     return "the ideal plant's step, and the scene's sim.plant is " + plant;

@@ -282,7 +282,7 @@ constexpr P kCore[] = {
       .label = "camera rate",
       .help = "frame rate of the Box2D plant's camera and of the vision camera; a frame is held "
               "until the next (zero-order hold)",
-      .affects = kAffectsPlant},
+      .affects = kAffectsPlant | kAffectsCamera},
      PANSERVO_FIELD(frames.rate_hz)},
     {{.key = "sensor.latency",
       .def = 0,
@@ -290,7 +290,7 @@ constexpr P kCore[] = {
       .unit = "s",
       .label = "latency",
       .help = "from capture to the controller (exposure and processing)",
-      .affects = kAffectsPlant},
+      .affects = kAffectsPlant | kAffectsCamera},
      PANSERVO_FIELD(frames.latency)},
     {{.key = "disturbance.fore",
       .def = 0.0,

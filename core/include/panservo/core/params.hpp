@@ -58,6 +58,7 @@ inline constexpr unsigned kAffectsNf = 1;          // phi (eqs. 17, 18), its lev
 inline constexpr unsigned kAffectsSensor = 2;      // the sensor map c (eq. 15), as kAffectsNf
 inline constexpr unsigned kAffectsController = 4;  // the control law (eqs. 5-9)
 inline constexpr unsigned kAffectsPlant = 8;       // the robot and its run
+inline constexpr unsigned kAffectsCamera = 16;     // a camera's frames (Box2D's, the vision one's)
 
 // A slider for a live real parameter.
 struct SliderSpec {
