@@ -182,7 +182,7 @@ void GuiApp::pull() {
   // Lane 1's camera frame as the views draw it (a new one shared when it arrives).
   if (caps_.camera && caps_.camera->latest_frame(camera_frame_) &&
       (!lanes_[0].snap.camera || lanes_[0].snap.camera->index != camera_frame_.index))
-    lanes_[0].snap.camera = std::make_shared<const CameraFrame>(camera_frame_);
+    lanes_[0].snap.camera = std::make_shared<const CameraFrame>(std::move(camera_frame_));
   log_.set_sim_time(lanes_[0].state.current.t);
   watch_events();
 }
@@ -306,6 +306,7 @@ void GuiApp::push_gains_to_robot() {
 void GuiApp::frame_time(double ms) {
   frame_ms_.push_back(ms);
   if (interactive_) drag_ms_.push_back(ms);  // a goal or slider drag's frames
+  recent_ms_ = frame_time_median(false);
 }
 
 double GuiApp::frame_time_median(bool whole_run) const {
@@ -402,7 +403,7 @@ void GuiApp::refresh_session() {
   n.lockstep = opts_.lockstep;
   n.interactive = interactive_;
   n.measured_rtf = sim_->measured_rtf.load();
-  n.frame_ms = frame_time_median(false);
+  n.frame_ms = recent_ms_;
   n.upsilon2 = editor_->upsilon2();
   n.recording = recording_;
   n.trace_recording = trace_recording_;
@@ -414,7 +415,6 @@ void GuiApp::refresh_session() {
 }
 
 PanelContext GuiApp::context() {
-  refresh_session();
   return PanelContext{*editor_,  *session_,  cols_, ImGui::GetFrameHeight() + 4,
                       fb_scale_, *renderer_, log_,  settings_,
                       sections_, asks_};
@@ -431,7 +431,7 @@ Overloaded(F...) -> Overloaded<F...>;
 
 void GuiApp::apply(const Ask& a) {
   std::visit(Overloaded{
-                 [&](const ask::TogglePause&) { sim_->paused = !sim_->paused; },
+                 [&](const ask::RealTime& o) { set_param("rtf", o.rtf); },
                  [&](const ask::Pause& p) { sim_->paused = p.on; },
                  [&](const ask::Step&) {
                    sim_->paused = true;
@@ -456,14 +456,18 @@ void GuiApp::apply(const Ask& a) {
              a);
 }
 
-// What the last panel asked, then a restart it asked of the editor.
+// What the last panel asked, then a restart it asked of the editor; the session's state again
+// when anything was done.
 void GuiApp::apply_asks() {
+  const bool asked = !asks_.empty();
   for (const Ask& a : std::exchange(asks_, {})) apply(a);
-  if (auto r = editor_->take_restart()) {
+  auto r = editor_->take_restart();
+  if (r) {
     base_ = std::move(r->base);
     rebuild_sim();
     if (r->reframe) views_->reset_views();
   }
+  if (asked || r) refresh_session();
 }
 
 void GuiApp::build(float fb_scale) {
@@ -473,6 +477,7 @@ void GuiApp::build(float fb_scale) {
   for (const std::string& path : std::exchange(dropped_, {})) open_scene(path);
   pull();
   layout_columns();
+  refresh_session();  // once a frame, and again after what a panel asked (apply_asks)
   {
     PanelContext c = context();
     for (PanelEntry* w : windows_) w->panel->keys(c);
@@ -489,8 +494,6 @@ void GuiApp::build(float fb_scale) {
     w->panel->overlay(c);
     apply_asks();
   }
-  sim_->rtf = settings_.rtf;
-
   interactive_ = views_->dragging_goal() || ImGui::IsAnyItemActive();
   if (settings_.ghost &&
       (ghost_dirty_ || settings_.ghost_from_now || (lanes_[0].ghost.coarse && !interactive_))) {
@@ -503,6 +506,7 @@ void GuiApp::build(float fb_scale) {
   }
   if (!settings_.ghost)
     for (LaneView& l : lanes_) l.ghost = Prediction{};
+  refresh_session();  // the frame's drag state
   PanelContext c = context();
   sweep_->basin_update(c, false);
   item_trace().end_frame();
@@ -510,7 +514,7 @@ void GuiApp::build(float fb_scale) {
 
 void GuiApp::draw_views(int fb_w, int fb_h) {
   renderer_->begin_frame(fb_w, fb_h, true);
-  PanelContext c = context();
+  PanelContext c = context();  // the session's state as build() left it
   session_->basin = sweep_->overlay_shown();
   for (PanelEntry* w : windows_) w->panel->render(c);
   session_->basin = nullptr;

@@ -149,6 +149,7 @@ class GuiApp {
   long frames_ = 0;
   std::vector<std::string> dropped_;  // files dropped since the last frame
   std::vector<double> frame_ms_;      // every frame's work time [ms]
+  double recent_ms_ = 0;              // the median of the last 120 (the readouts')
   std::vector<double> drag_ms_;       // the same, of the frames with a drag going on
 
   Capabilities caps_;           // lane 1's back-end's

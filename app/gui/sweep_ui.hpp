@@ -59,13 +59,13 @@ struct SweepUi {
   double wanted_since = 0;
   bool recompute = false;  // the user asked for it (the robot's heading now)
   struct Pending {
-    std::string sig, label;
+    std::string sig;
+    std::string what;  // the label's " for <gains>\nat theta ..., alpha ... rad"
   } pending;
   bool have_overlay = false;
   bool refining = false;  // the overlay is the coarse grid's map; the whole one follows
   std::string overlay_sig;
   render::BasinOverlay overlay;
-  int counts[3] = {0, 0, 0};
   std::string basin_status;  // computing ..., or the last error
 };
 

@@ -141,8 +141,6 @@ struct Cen {
   }
 };
 
-bool usable(const I& x);
-
 Cen& tighten(Cen& a) {
   if (!a.smooth) return a;
   I t = a.c;
@@ -833,10 +831,10 @@ class BoxSearch {
   void tighten() {
     for (int n = 0; n < 4000 && !worst_.empty() && elapsed() < spec_.budget; ++n) {
       const Leaf top = worst_.top();
-      if (top.first >= unqueued_) break;
-      if (share_of(top.second) < spec_.min_share) break;
+      if (top.both >= unqueued_) break;
+      if (share_of(top.box) < spec_.min_share) break;
       ProveBox l, r;
-      split(top.second, split_axis(top.second, top.weight), l, r);
+      split(top.box, split_axis(top.box, top.weight), l, r);
       const BoxEnclosure el = enclose(cert_, spec_, l), er = enclose(cert_, spec_, r);
       // A half that is undecided alone keeps the parent's tolerances, which hold on it (the
       // centred form is not monotone in the box: a half can be enclosed more loosely).
@@ -846,7 +844,7 @@ class BoxSearch {
         if (eh.kind == BoxEnclosure::Kind::negative)
           next.push_back({eh.ratio_both, eh.ratio_fore, h, eh.weight});
         else
-          next.push_back({top.first, top.fore, h, top.weight});
+          next.push_back({top.both, top.fore, h, top.weight});
       }
       worst_.pop();
       for (const Leaf& x : next) worst_.push(x);
@@ -857,7 +855,7 @@ class BoxSearch {
     res_.both = unqueued_;
     res_.fore = unqueued_fore_;
     for (; !worst_.empty(); worst_.pop()) {
-      res_.both = std::min(res_.both, worst_.top().first);
+      res_.both = std::min(res_.both, worst_.top().both);
       res_.fore = std::min(res_.fore, worst_.top().fore);
     }
   }
@@ -868,13 +866,13 @@ class BoxSearch {
 
   // A negative box and its tolerances.
   struct Leaf {
-    double first;  // the box's tolerance with pan, |(d, w)|
-    double fore;   // and fore-aft, |d|
-    ProveBox second;
+    double both;  // the box's tolerance with pan, |(d, w)|
+    double fore;  // and fore-aft, |d|
+    ProveBox box;
     std::array<double, 4> weight;
   };
   struct ByRatio {
-    bool operator()(const Leaf& a, const Leaf& b) const { return a.first > b.first; }
+    bool operator()(const Leaf& a, const Leaf& b) const { return a.both > b.both; }
   };
 
   double share_of(const ProveBox& b) const {
@@ -933,7 +931,7 @@ class BoxSearch {
     for (;;) {
       ready_.wait(lock, [&] { return stop_ || !stack_.empty() || busy_ == 0; });
       if (stop_ || stack_.empty()) break;  // stopped, or nothing left and nobody splitting
-      if (elapsed() > spec_.budget) {
+      if ((res_.boxes & 63) == 0 && elapsed() > spec_.budget) {  // the clock now and then
         res_.timed_out = stop_ = true;
         break;
       }

@@ -296,7 +296,7 @@ RunMetrics Sweep::run(std::uint64_t r) const {
     char settings[96];
     std::snprintf(settings, sizeof settings, "\ntolerance %.17g hold %.17g decided %d",
                   spec_.tolerance, spec_.hold, spec_.stop_when_decided ? 1 : 0);
-    key = write_scene(s) + settings;
+    key = scene_identity(s) + settings;
     RunMetrics kept;
     if (spec_.cache->find(key, &kept)) {
       // The same run, numbered as this sweep numbers it.

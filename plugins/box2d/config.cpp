@@ -232,11 +232,11 @@ void read_box2d(const SceneReader& r, Box2dConfig& c) {
     const std::string k = "disturbance.push[" + std::to_string(i) + "].";
     if (!r.has(k + "t")) r.fail(k + "t", "missing required key (start time [s])");
     if (!r.has(k + "duration")) r.fail(k + "duration", "missing required key (duration [s])");
-    const Vec2 zero = Vec2::Zero();
     Push p;
     p.t = r.number(k + "t", info("disturbance.push[].t"));
     p.duration = r.number(k + "duration", info("disturbance.push[].duration"));
-    p.force = r.vec2(k + "force", &zero);
+    const std::vector<double> f = r.vector(k + "force", info("disturbance.push[].force"));
+    p.force = {f[0], f[1]};  // [0, 0] when not given
     if (!(p.force.cwiseAbs().maxCoeff() <= 1e4)) r.fail(k + "force", "must be within 1e4 N");
     p.torque = r.number(k + "torque", info("disturbance.push[].torque"));
     c.pushes.push_back(p);

@@ -204,9 +204,9 @@ Color band_color(int i, int n) {
 bool LevelSetParams::same_field(const LevelSetParams& o) const {
   // The NF by the values of the table's entries that affect it (a new one is compared by being
   // added), the sensor model whole.
-  return sensor == o.sensor && nf_cache_key(nf) == nf_cache_key(o.nf) && alpha == o.alpha &&
-         levels == o.levels && bands == o.bands && contours == o.contours &&
-         boundary == o.boundary && contour_width_px == o.contour_width_px;
+  return sensor == o.sensor && nf_key == o.nf_key && alpha == o.alpha && levels == o.levels &&
+         bands == o.bands && contours == o.contours && boundary == o.boundary &&
+         contour_width_px == o.contour_width_px;
 }
 
 void LevelSetLayer::Program::make(const char* name, const char* fs) {
@@ -336,7 +336,9 @@ void LevelSetLayer::update_lut(const std::vector<double>& levels) {
 }
 
 void LevelSetLayer::draw(int fb_w, int fb_h, const Rect& r, const ViewTransform& v,
-                         const LevelSetParams& p, int step) {
+                         const LevelSetParams& given, int step) {
+  LevelSetParams p = given;
+  p.nf_key = nf_cache_key(p.nf);  // once a draw: every cache comparison below uses it
   step = std::clamp(step, 1, 8);
   // Only opaque layers (with bands) are cached; a layer over other content is drawn directly.
   const int w = static_cast<int>(std::lround(r.w)), h = static_cast<int>(std::lround(r.h));

@@ -20,6 +20,8 @@ struct LevelSetParams {
   std::vector<double> levels;
   bool bands = true, contours = true, boundary = true;
   float contour_width_px = 1.5f;
+  // The values of the NF's table entries (nf_cache_key(nf)), set once by LevelSetLayer::draw.
+  std::vector<double> nf_key;
 
   bool same_field(const LevelSetParams& o) const;  // everything that changes phi or the levels
 };

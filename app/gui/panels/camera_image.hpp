@@ -5,9 +5,7 @@
 
 #include <memory>
 
-namespace panservo {
-class Camera;
-}
+#include "panservo/core/camera_frame.hpp"
 
 namespace panservo::gui {
 
@@ -15,8 +13,9 @@ class CameraImage {
  public:
   CameraImage();
   ~CameraImage();
-  // Into the current ImGui window, as large as its region allows (needs a GL context).
-  void draw(Camera& camera);
+  // Into the current ImGui window, as large as its region allows (needs a GL context); null:
+  // no frame yet. Lane 1's snapshot holds the camera's latest frame (GuiApp::pull).
+  void draw(const CameraFrame* frame);
 
  private:
   struct State;

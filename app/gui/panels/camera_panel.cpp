@@ -14,16 +14,14 @@
 
 namespace panservo::gui {
 
-// The latest frame and its grey texture (swizzled so that red gives grey).
+// The grey texture of the frame last drawn (swizzled so that red gives grey).
 struct CameraImage::State {
-  CameraFrame frame;
-  bool have = false;
   GLuint tex = 0;
   std::uint64_t uploaded = ~std::uint64_t{0};  // the frame index in the texture
   ~State() {
     if (tex) glDeleteTextures(1, &tex);
   }
-  void upload() {
+  void upload(const CameraFrame& frame) {
     if (frame.index == uploaded) return;
     if (!tex) {
       glGenTextures(1, &tex);
@@ -65,7 +63,7 @@ class CameraPanel : public Panel {
                             ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(size, ImGuiCond_FirstUseEver);
     if (ImGui::Begin("Camera", &window_, ImGuiWindowFlags_NoSavedSettings))
-      image_.draw(*c.now.caps.camera);
+      image_.draw(c.now.lanes[0].snap.camera.get());
     ImGui::End();
   }
 
@@ -80,14 +78,13 @@ PANSERVO_PANEL(
 
 }  // namespace
 
-void CameraImage::draw(Camera& camera) {
+void CameraImage::draw(const CameraFrame* frame) {
   State& st = *st_;
-  st.have = camera.latest_frame(st.frame) || st.have;  // any thread (capabilities.hpp)
-  const CameraFrame& f = st.frame;
-  if (!st.have) {
+  if (!frame) {
     ImGui::TextDisabled("no frame yet");
     return;
   }
+  const CameraFrame& f = *frame;
   const bool image =
       f.width > 0 && f.height > 0 &&
       f.pixels.size() == static_cast<std::size_t>(f.width) * static_cast<std::size_t>(f.height);
@@ -95,7 +92,7 @@ void CameraImage::draw(Camera& camera) {
     ImGui::TextDisabled("no image (the video ended)");
     return;
   }
-  st.upload();
+  st.upload(f);
   // The image as large as the region allows with the lines of text under it (three when
   // narrow, beside the image line).
   const ImVec2 avail = ImGui::GetContentRegionAvail();

@@ -36,7 +36,7 @@ PANSERVO_PANEL(ControlsPanel, "controls", Slot::window, 30, nullptr, false);
 
 void ControlsPanel::keys(PanelContext& c) {
   if (typing_text()) return;
-  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) c.send(ask::TogglePause{});
+  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) c.send(ask::Pause{!c.now.paused});
   if (ImGui::IsKeyPressed(GLFW_KEY_S, true)) c.send(ask::Step{});
   if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) c.editor.reset();
 }
@@ -103,7 +103,7 @@ void apply(PanelContext& c, std::string_view key, double v, bool settled = true)
 // and the real-time factor.
 void ControlsPanel::transport(PanelContext& c) {
   const SessionState& now = c.now;
-  if (ImGui::Button(now.paused ? "Run (Space)" : "Pause (Space)")) c.send(ask::TogglePause{});
+  if (ImGui::Button(now.paused ? "Run (Space)" : "Pause (Space)")) c.send(ask::Pause{!now.paused});
   item_trace().item("button", "run");
   same_line_if_fits("Step (S)");
   if (ImGui::Button("Step (S)")) c.send(ask::Step{});
@@ -112,8 +112,7 @@ void ControlsPanel::transport(PanelContext& c) {
   if (ImGui::Button("Reset (R)")) c.editor.reset();
   item_trace().item("button", "reset");
   double rtf = c.settings.rtf;
-  if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx"))
-    c.settings.rtf = std::clamp(rtf, 0.01, 100.0);
+  if (slider("real-time factor", &rtf, 0.05, 20.0, true, "%.2fx")) c.send(ask::RealTime{rtf});
 }
 
 void ControlsPanel::gains_and_nf(PanelContext& c) {
@@ -168,7 +167,7 @@ void ControlsPanel::compared(PanelContext& c) {
 void ControlsPanel::robot(PanelContext& c) {
   const SessionState& now = c.now;
   const LaneState& st = now.lanes[0].state;
-  const bool simulated = !now.caps.live_link && !now.caps.timeline;
+  const bool simulated = now.simulated();
   if (ImGui::CollapsingHeader("Robot and terrain", ImGuiTreeNodeFlags_DefaultOpen)) {
     // The back-end's live parameters (their descriptions were read when the lanes were made).
     for (auto [p, value] : st.params) {

@@ -35,6 +35,25 @@ std::string default_save_path(const std::string& scene_path) {
   return scene_path;
 }
 
+// A file dialog's path field, selected when the dialog opens (typing replaces it); true on
+// Enter.
+bool path_field(std::string* path) {
+  ImGui::SetNextItemWidth(420);
+  if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+  return ImGui::InputText("file", path,
+                          ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
+}
+
+// The dialog's action and Cancel buttons, each closing it; true when the action is chosen (or
+// `enter` was pressed in its field).
+bool action_or_cancel(const char* action, bool enter) {
+  const bool act = ImGui::Button(action) || enter;
+  ImGui::SameLine();
+  const bool cancel = ImGui::Button("Cancel");
+  if (act || cancel) ImGui::CloseCurrentPopup();
+  return act;
+}
+
 class MenuPanel : public Panel {
  public:
   void keys(PanelContext& c) override;
@@ -42,6 +61,10 @@ class MenuPanel : public Panel {
   void overlay(PanelContext& c) override;  // the Open and Save popups
 
  private:
+  void ask_save(const SessionState& now) {  // the Save dialog, on the scene's own file
+    save_path_ = default_save_path(now.scene_path);
+    save_popup_ = true;
+  }
   std::string open_path_, save_path_;
   bool open_popup_ = false, save_popup_ = false;
 };
@@ -52,10 +75,7 @@ void MenuPanel::keys(PanelContext& c) {
   if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) c.send(ask::Screenshot{});
   const bool ctrl = ImGui::GetIO().KeyCtrl;
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) open_popup_ = true;
-  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
-    save_path_ = default_save_path(c.now.scene_path);
-    save_popup_ = true;
-  }
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) ask_save(c.now);
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) c.send(ask::Quit{});
 }
 
@@ -82,10 +102,7 @@ void MenuPanel::draw(PanelContext& c) {
         if (ImGui::MenuItem(r.c_str())) c.send(ask::Open{r});
       ImGui::EndMenu();
     }
-    if (ImGui::MenuItem("Save scene as...", "Ctrl+S")) {
-      save_path_ = default_save_path(now.scene_path);
-      save_popup_ = true;
-    }
+    if (ImGui::MenuItem("Save scene as...", "Ctrl+S")) ask_save(now);
     ImGui::Separator();
     if (ImGui::MenuItem("Screenshot", "F12")) c.send(ask::Screenshot{});
     if (ImGui::MenuItem("Record video frames", nullptr, now.recording))
@@ -140,38 +157,19 @@ void MenuPanel::overlay(PanelContext& c) {
   if (save_popup_) ImGui::OpenPopup("Save scene");
   open_popup_ = save_popup_ = false;
   if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::SetNextItemWidth(420);
-    // The path is selected when the dialog opens: typing replaces it.
-    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
-    const bool enter =
-        ImGui::InputText("file", &open_path_,
-                         ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
+    const bool enter = path_field(&open_path_);
     if (!settings.recent.empty()) ImGui::TextDisabled("recent");
     for (const std::string& r : settings.recent)
       if (ImGui::Selectable(r.c_str())) open_path_ = r;
     if (!bundled_list().empty()) ImGui::TextDisabled("bundled");
     for (const std::string& b : bundled_list())
       if (ImGui::Selectable(std::filesystem::path(b).stem().string().c_str())) open_path_ = b;
-    if (ImGui::Button("Open") || enter) {
-      c.send(ask::Open{open_path_});
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::SameLine();
-    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    if (action_or_cancel("Open", enter)) c.send(ask::Open{open_path_});
     ImGui::EndPopup();
   }
   if (ImGui::BeginPopupModal("Save scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::SetNextItemWidth(420);
-    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
-    const bool enter =
-        ImGui::InputText("file", &save_path_,
-                         ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
-    if (ImGui::Button("Save") || enter) {
-      c.send(ask::Save{save_path_});
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::SameLine();
-    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    const bool enter = path_field(&save_path_);
+    if (action_or_cancel("Save", enter)) c.send(ask::Save{save_path_});
     ImGui::EndPopup();
   }
 }

@@ -30,11 +30,13 @@ struct PanelEntry;
 // What a panel may ask of the window. Applied as soon as the panel's draw returns, in the
 // order asked.
 namespace ask {
-struct TogglePause {};
 struct Pause {
   bool on;
 };
 struct Step {};
+struct RealTime {  // the simulation's real-time factor (clamped to [0.01, 100])
+  double rtf;
+};
 struct Open {
   std::string path;
 };
@@ -70,10 +72,10 @@ struct PlotsPng {};
 struct Predict {};  // the predictions are out of date
 }  // namespace ask
 
-using Ask = std::variant<ask::TogglePause, ask::Pause, ask::Step, ask::Open, ask::Save,
-                         ask::Compare, ask::Screenshot, ask::Quit, ask::RecordVideo,
-                         ask::RecordTrace, ask::Seek, ask::ResetViews, ask::Basin, ask::SweepPanel,
-                         ask::FreezePlots, ask::PlotsCsv, ask::PlotsPng, ask::Predict>;
+using Ask = std::variant<ask::RealTime, ask::Pause, ask::Step, ask::Open, ask::Save, ask::Compare,
+                         ask::Screenshot, ask::Quit, ask::RecordVideo, ask::RecordTrace, ask::Seek,
+                         ask::ResetViews, ask::Basin, ask::SweepPanel, ask::FreezePlots,
+                         ask::PlotsCsv, ask::PlotsPng, ask::Predict>;
 
 // The window's columns this frame (docs/gui.md, "Layout"): the Controls on the left, the camera
 // image and the plots on the right, the task views between, never narrower than a third of the
@@ -108,6 +110,8 @@ struct SessionState {
 
   int lane_count() const { return static_cast<int>(lanes.size()); }
   bool no_robot() const { return caps.live_link && !link.link_up; }
+  // A simulation (not a robot nor a recording): it has a seed and restarts.
+  bool simulated() const { return !caps.live_link && !caps.timeline; }
   // Lane i's time as drawn. With no robot (lane 1's link down) the clock and the plots hold at
   // the last sample the robot sent (0 before the first), not the host's clock running on.
   double drawn_time(int lane) const;

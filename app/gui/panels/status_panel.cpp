@@ -89,7 +89,7 @@ void StatusPanel::draw(PanelContext& c) {
   ImGui::SameLine();
   if (ImGui::SmallButton(log_open_ ? "hide log (L)" : "log (L)")) log_open_ = !log_open_;
   item_trace().item("button", "log");
-  if (const std::string message = c.log.message(); !message.empty()) {
+  if (const std::string& message = c.log.message(); !message.empty()) {
     ImGui::SameLine();
     if (ImGui::SmallButton("x")) c.log.dismiss();
     ImGui::SameLine();

@@ -129,7 +129,7 @@ double metric_of(const SweepCell& c, int metric) {
 std::string basin_signature(const Scene& s) {
   Scene c = s;
   c.initial = BodyState{};
-  return write_scene(c);
+  return scene_identity(c);
 }
 
 // "k0 3 k1 2 ...": the real gains of the controller, as the overlay's label names them.
@@ -371,7 +371,7 @@ void SweepPanel::load_cell(PanelContext& c, long cell) {
   u.selected = cell;
   // Its worst run into the views: the simulation restarts from that run's start and seed (a
   // simulation only: a robot or a recording has neither).
-  if (sc.worst >= 0 && !c.now.caps.live_link && !c.now.caps.timeline) {
+  if (sc.worst >= 0 && c.now.simulated()) {
     const RunMetrics& m = res.runs[static_cast<std::size_t>(sc.worst)];
     Scene base = c.now.lanes[0].scene;
     for (const auto& [key, v] : not_live) c.log.refuse_if(panservo::set_param(base, key, v));
@@ -663,8 +663,8 @@ void SweepPanel::start_basin(const LaneView& l) {
   spec.cache = &u.basin_runs;
   spec.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   u.pending.sig = u.wanted_sig;
-  u.pending.label = "basin " + std::string(g.name) + " for " + gains_text(s) + "\nat theta " +
-                    num(wrap_angle(x.theta), "%.2f") + ", alpha " + num(x.alpha, "%.2f") + " rad";
+  u.pending.what = " for " + gains_text(s) + "\nat theta " + num(wrap_angle(x.theta), "%.2f") +
+                   ", alpha " + num(x.alpha, "%.2f") + " rad";
   u.recompute = false;
   u.basin_job.start(s, spec);
 }
@@ -679,7 +679,8 @@ void SweepPanel::finish_basin(BasinJob::Result r) {
     u.have_overlay = true;  // not tried again until the parameters change
     u.overlay_sig = u.pending.sig;
     u.overlay = render::BasinOverlay{};
-    u.overlay.label = u.pending.label + ": no starts";
+    u.overlay.label =
+        "basin " + std::string(kBasinGrids[u.basin_grid].name) + u.pending.what + ": no starts";
     return;
   }
   const BasinMap& m = r.map;
@@ -693,12 +694,9 @@ void SweepPanel::finish_basin(BasinJob::Result r) {
     if (o != BasinOutcome::not_a_start) ++n[static_cast<int>(o)];
   }
   const std::string grid = std::to_string(m.p1s.size()) + "x" + std::to_string(m.p2s.size());
-  b.label = (r.final ? u.pending.label
-                     : "basin " + grid + u.pending.label.substr(u.pending.label.find(" for ")) +
-                           " (refining)") +
-            ": " + std::to_string(n[0]) + " converged, " + std::to_string(n[1]) + " lost, " +
+  b.label = "basin " + grid + u.pending.what + (r.final ? "" : " (refining)") + ": " +
+            std::to_string(n[0]) + " converged, " + std::to_string(n[1]) + " lost, " +
             std::to_string(n[2]) + " not settled";
-  std::copy(n, n + 3, u.counts);
   u.overlay = std::move(b);
   u.overlay_sig = u.pending.sig;
   u.have_overlay = true;
@@ -755,19 +753,15 @@ bool SweepPanel::wait_for(PanelContext& c, const std::string& what, double timeo
 }
 
 const render::BasinOverlay* SweepPanel::overlay_shown() {
-  const SweepUi& u = u_;
+  SweepUi& u = u_;
   if (!u.basin_on) return nullptr;
-  if (u.have_overlay) {
-    shown_ = u.overlay;
-  } else {
-    shown_ = render::BasinOverlay{};
+  if (!u.have_overlay)
     shown_.label = u.basin_status.empty() ? "basin: computing" : "basin: " + u.basin_status;
-  }
-  if (u.basin_job.busy()) {  // the next map's progress, in the label
-    shown_.done = u.basin_job.done();
-    shown_.total = u.basin_job.total();
-  }
-  return &shown_;
+  render::BasinOverlay& o = u.have_overlay ? u.overlay : shown_;
+  const bool busy = u.basin_job.busy();  // the next map's progress, in the label
+  o.done = busy ? u.basin_job.done() : 0;
+  o.total = busy ? u.basin_job.total() : 0;
+  return &o;
 }
 
 std::string SweepPanel::summary() const {

@@ -57,7 +57,7 @@ class SweepPanel : public Panel {
   void finish_basin(BasinJob::Result r);
 
   SweepUi u_;
-  render::BasinOverlay shown_;  // overlay_shown()'s
+  render::BasinOverlay shown_;  // overlay_shown()'s while there is no map yet (a note)
 };
 
 }  // namespace panservo::gui

@@ -59,7 +59,7 @@ void ViewsPanel::keys(PanelContext& c) {
   const ImGuiIO& io = ImGui::GetIO();
   if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) reset_views();
   if (ImGui::IsKeyPressed(GLFW_KEY_Z, false)) plots_freeze(plots_follow_);
-  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_D, false)) c.send(ask::PlotsCsv{});
+  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_D, false)) export_plots_csv(c.now.lanes[0], c.log);
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_P, false)) plots_png_ = true;
 }
 
@@ -295,7 +295,7 @@ void ViewsPanel::image_window(PanelContext& c) {
     ImGui::PushStyleColor(ImGuiCol_ChildBg, ImVec4(0.10f, 0.10f, 0.12f, 1));
     ImGui::BeginChild("camera", {std::max(1.0f, a.x - iw - 6), std::max(1.0f, a.y)}, false,
                       ImGuiWindowFlags_NoScrollbar);
-    camera_.draw(*camera);
+    camera_.draw(c.now.lanes[0].snap.camera.get());
     ImGui::EndChild();
     ImGui::PopStyleColor();
   }
@@ -336,7 +336,7 @@ void ViewsPanel::plots_window_ui(PanelContext& c) {
     if (!roomy && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", keys[k]);
     if (!pressed) continue;
     if (k == 0) plots_freeze(plots_follow_);
-    if (k == 1) c.send(ask::PlotsCsv{});
+    if (k == 1) export_plots_csv(c.now.lanes[0], c.log);
     if (k == 2) plots_png_ = true;
   }
   ImGui::PopStyleColor(2);

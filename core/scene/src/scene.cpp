@@ -433,20 +433,6 @@ std::vector<double> SceneReader::vector(std::string_view key, const ParamInfo& i
   return v;
 }
 
-Vec2 SceneReader::vec2(std::string_view key, const Vec2* def) const {
-  const toml::node* n = find_node(scene_, key);
-  if (!n) {
-    if (def) return *def;
-    fail(key, "missing required key");
-  }
-  const toml::array* a = n->as_array();
-  if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number())
-    fail(key, "expected an array of 2 numbers [x, y]");
-  const Vec2 v((*a)[0].value_or(0.0), (*a)[1].value_or(0.0));
-  if (!v.allFinite()) fail(key, "must be finite");
-  return v;
-}
-
 std::string SceneReader::text(std::string_view key, std::string_view def) const {
   const toml::node* n = find_node(scene_, key);
   return n ? n->value_or(std::string()) : std::string(def);
@@ -616,6 +602,10 @@ std::uint64_t scene_hash(const Scene& s) {
 
 std::string write_scene(const Scene& s) {
   return shortest_floats(full_text(s));
+}
+
+std::string scene_identity(const Scene& s) {
+  return full_text(s);
 }
 
 std::optional<double> get_param(const Scene& s, std::string_view key) {

@@ -204,7 +204,8 @@ bool VisionBackend::latest_frame(CameraFrame& out) const {
   if (source_ended_) {
     out.pixels.clear();  // the video ended: no image
   } else {
-    out.pixels.assign(engine_->frame(), engine_->frame() + n);
+    const std::uint8_t* px = engine_->frame();  // draws the whole frame when it is not yet
+    out.pixels.assign(px, px + n);
   }
   const Detection& d = last_.detection;
   const std::array<int, 3> ids = {cfg_.id1, cfg_.id2, cfg_.id3};

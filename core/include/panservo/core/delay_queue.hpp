@@ -23,8 +23,6 @@ struct FrameTiming {
   }
 };
 
-// Frames in flight from capture to delivery: a FIFO of fixed capacity that allocates once, at
-// reset. A push into a full queue drops the oldest frame.
 // A camera's frame as the controller sees it once delivered: its capture time and the
 // features' y and ydot (eq. 15), or not valid. Box2D's and the vision plugin's frames are these.
 struct SensorFrame {
@@ -44,6 +42,8 @@ struct SensorFrame {
   }
 };
 
+// Frames in flight from capture to delivery: a FIFO of fixed capacity that allocates once, at
+// reset. A push into a full queue drops the oldest frame.
 template <class T>
 class DelayQueue {
  public:

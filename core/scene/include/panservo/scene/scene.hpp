@@ -66,6 +66,9 @@ std::string_view default_scene_text();
 // The scene as TOML: its document with every scalar parameter that differs from its default,
 // or was given, written back from the typed configurations (and the goal and start).
 std::string write_scene(const Scene& s);
+// The same text with every number in 17 digits (what scene_hash hashes): an exact identity for
+// cache keys, not shortened for people.
+std::string scene_identity(const Scene& s);
 // At most `n` characters of `text`, for a message: "abc..." when cut (a refusal never echoes a
 // megabyte of what it refused).
 std::string truncated(std::string_view text, std::size_t n = 60);

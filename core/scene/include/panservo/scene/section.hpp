@@ -31,8 +31,6 @@ class SceneReader {
   double number(std::string_view key, const ParamInfo& info) const;
   // info.size reals; zeros when absent (or refused when info is required).
   std::vector<double> vector(std::string_view key, const ParamInfo& info) const;
-  // [x, y]; `def` when absent (or refused as required when def is null).
-  Vec2 vec2(std::string_view key, const Vec2* def = nullptr) const;
   // A convex polygon [[x, y], ...], either winding, returned counter-clockwise.
   std::vector<Vec2> polygon(std::string_view key) const;
   std::string text(std::string_view key, std::string_view def) const;
