@@ -616,7 +616,10 @@ CmdRun with_items(const std::string& actions, const std::string& ready = "gui: f
 TEST(GuiInput, EveryKeyTapIsSeenAndThePausedViewIsTheSimulationsState) {
   if (!have_xdotool()) GTEST_SKIP() << "xdotool is missing (Debian package xdotool)";
   const CmdRun r = with_script("1 press space\n3 where goal\n",
-                               "xdotool key --delay 40 r s s s s\n", "gui: goal at window pixel");
+                               "xdotool key --delay 40 r s s s s\n"
+                               // Ctrl+S opens the Save dialog and does not also step.
+                               "xdotool key ctrl+s\n",
+                               "gui: goal at window pixel");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(field(r.out, R"(\| ticks ([0-9]+))"), 4) << r.out;
   // The view draws the last tick evaluated, one control period (2 ms) behind the plant's clock.

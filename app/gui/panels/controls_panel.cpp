@@ -35,10 +35,9 @@ class ControlsPanel : public Panel {
 PANSERVO_PANEL(ControlsPanel, "controls", Slot::window, 30, nullptr, false);
 
 void ControlsPanel::keys(PanelContext& c) {
-  if (typing_text()) return;
-  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) c.send(ask::Pause{!c.now.paused});
-  if (ImGui::IsKeyPressed(GLFW_KEY_S, true)) c.send(ask::Step{});
-  if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) c.editor.reset();
+  if (shortcut(GLFW_KEY_SPACE)) c.send(ask::Pause{!c.now.paused});
+  if (shortcut(GLFW_KEY_S, true)) c.send(ask::Step{});
+  if (shortcut(GLFW_KEY_R)) c.editor.reset();
 }
 
 // The capabilities' sections (trace, timeline, camera, live link), under one header.

@@ -13,7 +13,7 @@ namespace {
 class LinkPanel : public Panel {
  public:
   void keys(PanelContext& c) override {
-    if (ImGui::IsKeyPressed(GLFW_KEY_E, false) && !typing_text()) estop(c, !estopped_);
+    if (shortcut(GLFW_KEY_E)) estop(c, !estopped_);
   }
   void draw(PanelContext& c) override;
   std::string summary() const override { return estopped_ ? " | e-stop engaged" : ""; }

@@ -33,7 +33,7 @@ ImVec4 level_colour(Level l) {
 class StatusPanel : public Panel {
  public:
   void keys(PanelContext&) override {
-    if (!typing_text() && ImGui::IsKeyPressed(GLFW_KEY_L, false)) log_open_ = !log_open_;
+    if (shortcut(GLFW_KEY_L)) log_open_ = !log_open_;
   }
   void draw(PanelContext& c) override;     // the status bar
   void overlay(PanelContext& c) override;  // the Log window and the notifications

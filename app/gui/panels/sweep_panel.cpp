@@ -211,7 +211,7 @@ void cell_tooltip(const SweepCell& hc) {
 PANSERVO_PANEL(SweepPanel, SweepPanel::kName, Slot::window, 50, nullptr, false);
 
 void SweepPanel::keys(PanelContext& c) {
-  if (!typing_text() && ImGui::IsKeyPressed(GLFW_KEY_B, false)) set_basin(c, !u_.basin_on);
+  if (shortcut(GLFW_KEY_B)) set_basin(c, !u_.basin_on);
 }
 
 bool SweepPanel::set_metric(const std::string& name, MessageLog& log) {

@@ -57,8 +57,8 @@ PANSERVO_PANEL(ViewsPanel, ViewsPanel::kName, Slot::window, 40, nullptr, false);
 void ViewsPanel::keys(PanelContext& c) {
   if (typing_text()) return;
   const ImGuiIO& io = ImGui::GetIO();
-  if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) reset_views();
-  if (ImGui::IsKeyPressed(GLFW_KEY_Z, false)) plots_freeze(plots_follow_);
+  if (shortcut(GLFW_KEY_F)) reset_views();
+  if (shortcut(GLFW_KEY_Z)) plots_freeze(plots_follow_);
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_D, false)) export_plots_csv(c.now.lanes[0], c.log);
   if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_P, false)) plots_png_ = true;
 }

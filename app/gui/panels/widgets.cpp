@@ -81,6 +81,10 @@ namespace {
 bool g_escaped_before = false;  // Escape went down in the last frame
 }  // namespace
 
+bool shortcut(int key, bool repeat) {
+  return !ImGui::GetIO().KeyCtrl && !typing_text() && ImGui::IsKeyPressed(key, repeat);
+}
+
 void typing_new_frame() {
   static bool now = false;
   g_escaped_before = now;

@@ -48,6 +48,9 @@ ItemTrace& item_trace();
 bool typing_text();
 // Called at the start of each frame, before typing_text.
 void typing_new_frame();
+// A one-key shortcut went down (again, while held, when `repeat`): not while a text field has
+// the keyboard, nor with Ctrl held (Ctrl+S saves; it does not also step).
+bool shortcut(int key, bool repeat = false);
 
 // Text wrapped to the region's width at spaces only, so a number ("0.981") is never cut in two
 // (ImGui's own wrap also breaks after a full stop).
