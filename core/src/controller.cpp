@@ -29,13 +29,20 @@ ControllerOutput Controller::evaluate(const Measurement& m) const {
   if (!finite(m.y) || !finite(m.ydot) || !std::isfinite(m.theta)) return safe(Status::non_finite);
   if (!in_image_simplex(m.y)) return safe(Status::outside_visible);
   const Vec3 z = c_inv(sensor_, m.y);
-  // zdot = J(y) ydot with J(y) = Dc(c^-1(y))^-1, from the z already inverted.
-  return evaluate_task(z, Dc(sensor_, z).inverse() * m.ydot, m.theta);
+  // zdot = J(y) ydot with J(y) = Dc(c^-1(y))^-1, from the z already inverted; phi_z reads the
+  // same feature frame.
+  const FeatureFrame<double> f = feature_frame(sensor_, z[0], z[1], z[2]);
+  return evaluate_task(z, Dc(sensor_, f).inverse() * m.ydot, m.theta, f);
 }
 
 ControllerOutput Controller::evaluate_task(const Vec3& z, const Vec3& zdot, double theta) const {
+  return evaluate_task(z, zdot, theta, feature_frame(sensor_, z[0], z[1], z[2]));
+}
+
+ControllerOutput Controller::evaluate_task(const Vec3& z, const Vec3& zdot, double theta,
+                                           const FeatureFrame<double>& frame) const {
   if (!finite(z) || !finite(zdot) || !std::isfinite(theta)) return safe(Status::non_finite);
-  const NfEval nav = phi_z(sensor_, nf_, z);
+  const NfEval nav = phi_z(sensor_, nf_, z, frame);
   if (!nav.inside) return safe(Status::outside_visible);
   const Gains& k = config_.gains;
 

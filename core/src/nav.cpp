@@ -58,6 +58,11 @@ PhiPartials phi_partials(const NfParams& nf, double g, double b) {
 }  // namespace
 
 NfEval phi_z(const SensorModel& m, const NfParams& nf, const Vec3& z) {
+  return phi_z(m, nf, z, feature_frame(m, z[0], z[1], z[2]));
+}
+
+NfEval phi_z(const SensorModel& m, const NfParams& nf, const Vec3& z,
+             const FeatureFrame<double>& f) {
   NfEval r;
   // y = c(z) with grad_z y_i (the rows of Dc) and Hess_z y_i, feature by feature (eq. 15,
   // Section III; docs/model.md, "Sensor map"): dX/dz = (-cos alpha / h, -sin alpha / h, D),
@@ -65,7 +70,6 @@ NfEval phi_z(const SensorModel& m, const NfParams& nf, const Vec3& z) {
   // grad y = w / (t D) with w = dX - (X / D) dD, and
   // Hess y = (K / t - dD grad y^T - grad y dD^T) / D, where K = Hess X - (X / D) Hess D is
   // zero but for its alpha row and column, (-w2, w1, 0).
-  const FeatureFrame<double> f = feature_frame(m, z[0], z[1], z[2]);
   const double ch = f.cos_alpha / m.h, sh = f.sin_alpha / m.h;
   std::array<double, 3> y;
   std::array<Vec3, 3> dy;

@@ -37,9 +37,7 @@ Vec3 c(const SensorModel& m, const Vec3& z) {
   return {y[0], y[1], y[2]};
 }
 
-namespace {
-
-Mat3 Dc_of_frame(const SensorModel& m, const FeatureFrame<double>& f) {
+Mat3 Dc(const SensorModel& m, const FeatureFrame<double>& f) {
   const double ca = f.cos_alpha, sa = f.sin_alpha;
   Mat3 d;
   for (int i = 0; i < 3; ++i) {
@@ -53,10 +51,8 @@ Mat3 Dc_of_frame(const SensorModel& m, const FeatureFrame<double>& f) {
   return d;
 }
 
-}  // namespace
-
 Mat3 Dc(const SensorModel& m, const Vec3& z) {
-  return Dc_of_frame(m, feature_frame(m, z[0], z[1], z[2]));
+  return Dc(m, feature_frame(m, z[0], z[1], z[2]));
 }
 
 SensorEval c_with_Dc(const SensorModel& m, const Vec3& z) {
@@ -67,7 +63,7 @@ SensorEval c_with_Dc(const SensorModel& m, const Vec3& z) {
     e.y[i] = f.X[i] / (f.D[i] * m.tan_half_fov);
     if (!(f.D[i] > 0)) depths_positive = false;
   }
-  e.Dc = Dc_of_frame(m, f);
+  e.Dc = Dc(m, f);
   e.visible = depths_positive && in_image_simplex(e.y);
   return e;
 }

@@ -8,6 +8,7 @@
 #include <iterator>
 #include <unordered_map>
 
+#include "panservo/render/polyline.hpp"
 #include "panservo/render/renderer.hpp"
 
 #define STB_TRUETYPE_IMPLEMENTATION
@@ -19,6 +20,9 @@ namespace panservo::render {
 namespace {
 
 constexpr int kAtlasW = 1024, kAtlasH = 1024;
+// A polyline's points within this of the drawn chords are left out [px]: a smooth curve
+// sampled every pixel draws as a few segments (llvmpipe's cost is per triangle).
+constexpr double kSimplifyTol = 0.2;
 constexpr float kSizes[3] = {12.0f, 14.0f, 17.0f};
 enum Mode { kSolid = 0, kText = 1, kLine = 2, kDisc = 3 };
 
@@ -261,13 +265,55 @@ void Canvas::line(const Vec2& a, const Vec2& b, float width, const Color& c) {
     vertex(static_cast<float>(p[i].x()), static_cast<float>(p[i].y()), u[i], hw, kLine, 0, c);
 }
 
-void Canvas::polyline(const std::vector<Vec2>& pts, float width, const Color& c, bool closed) {
-  for (std::size_t i = 1; i < pts.size(); ++i) line(pts[i - 1], pts[i], width, c);
-  if (closed && pts.size() > 2) line(pts.back(), pts.front(), width, c);
+std::vector<Vec2> simplified(const std::vector<Vec2>& pts, double tol) {
+  // Each kept point is an anchor a; the chord from a may end at p when every point after a lies
+  // within tol of the line a-p (inside the sleeve: p's direction within each one's
+  // +-asin(tol / r)) and no nearer a than p (so also within tol of the segment). Angles are
+  // relative to the first point beyond tol, so each sleeve lies within (-pi, pi).
+  if (pts.size() < 3) return pts;
+  std::vector<Vec2> out{pts.front()};
+  Vec2 a = pts.front(), ref(1, 0);
+  double lo = -kPi, hi = kPi, max_r = 0;
+  bool have_ref = false;
+  std::size_t last = 0;  // the last point the chord from a may end at
+  const auto add = [&](const Vec2& p) {
+    const Vec2 v = p - a;
+    const double r = v.norm();
+    if (r > tol) {
+      if (!have_ref) ref = v / r, have_ref = true;
+      const double ang = std::atan2(ref.x() * v.y() - ref.y() * v.x(), ref.dot(v));
+      const double half = std::asin(tol / r);
+      if (ang < lo || ang > hi || r < max_r) return false;
+      lo = std::max(lo, ang - half);
+      hi = std::min(hi, ang + half);
+    } else if (r < max_r) {
+      return false;
+    }
+    max_r = std::max(max_r, r);
+    return true;
+  };
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    if (!add(pts[i])) {
+      a = pts[last];
+      out.push_back(a);
+      lo = -kPi, hi = kPi, max_r = 0, have_ref = false;
+      add(pts[i]);  // always accepted from the new anchor
+    }
+    last = i;
+  }
+  out.push_back(pts.back());
+  return out;
 }
 
-void Canvas::dashed_polyline(const std::vector<Vec2>& pts, float width, const Color& c, float dash,
+void Canvas::polyline(const std::vector<Vec2>& pts, float width, const Color& c, bool closed) {
+  const std::vector<Vec2> q = simplified(pts, kSimplifyTol);
+  for (std::size_t i = 1; i < q.size(); ++i) line(q[i - 1], q[i], width, c);
+  if (closed && q.size() > 2) line(q.back(), q.front(), width, c);
+}
+
+void Canvas::dashed_polyline(const std::vector<Vec2>& in, float width, const Color& c, float dash,
                              float gap) {
+  const std::vector<Vec2> pts = simplified(in, kSimplifyTol);
   double phase = 0;  // distance along the current dash period
   const double period = dash + gap;
   for (std::size_t i = 1; i < pts.size(); ++i) {

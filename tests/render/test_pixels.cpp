@@ -8,6 +8,7 @@
 
 #include "panservo/core/nav.hpp"
 #include "panservo/core/params.hpp"
+#include "panservo/render/polyline.hpp"
 #include "panservo/render/style.hpp"
 #include "render_test_util.hpp"
 
@@ -351,6 +352,63 @@ TEST(Headless, BadFramebufferSizesAreRefused) {
   EXPECT_THROW(Framebuffer(0, 10), HeadlessError);
   EXPECT_THROW(Framebuffer(10, -1), HeadlessError);
   EXPECT_THROW(Framebuffer(1 << 20, 10), HeadlessError);
+}
+
+}  // namespace
+}  // namespace panservo::render
+
+namespace panservo::render {
+namespace {
+
+// Distance from p to the segment a-b.
+double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 d = b - a;
+  const double s = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0;
+  return (p - (a + s * d)).norm();
+}
+
+// Every left-out point within tol of the kept segment that spans it; kept points in order.
+void expect_within(const std::vector<Vec2>& pts, const std::vector<Vec2>& kept, double tol) {
+  ASSERT_GE(kept.size(), std::min<std::size_t>(pts.size(), 2));
+  EXPECT_EQ(kept.front(), pts.front());
+  EXPECT_EQ(kept.back(), pts.back());
+  std::size_t k = 0;  // kept[k] is pts[i] or the kept point before it
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (k + 1 < kept.size() && pts[i] == kept[k + 1]) {
+      ++k;
+      continue;
+    }
+    if (pts[i] == kept[k]) continue;
+    ASSERT_LT(k + 1, kept.size()) << "point " << i << " after the last kept point";
+    EXPECT_LE(segment_distance(pts[i], kept[k], kept[k + 1]), tol + 1e-12) << "point " << i;
+  }
+}
+
+TEST(Polyline, LeftOutPointsLieWithinTheToleranceOfTheDrawnSegments) {
+  // A smooth curve every pixel, a noisy one, one that turns back on itself, and a circle.
+  std::vector<std::vector<Vec2>> curves(4);
+  for (int i = 0; i <= 600; ++i) {
+    const double x = i;
+    curves[0].emplace_back(x, 200 + 150 * std::exp(-x / 150) * std::cos(x / 40));
+    curves[1].emplace_back(x, 200 + 3 * std::sin(1.7 * x) + ((i * 7919) % 13) * 0.1);
+    curves[2].emplace_back(300 + 200 * std::sin(x / 100), 0.3 * x);
+    curves[3].emplace_back(300 + 100 * std::cos(x / 600 * 2 * kPi),
+                           300 + 100 * std::sin(x / 600 * 2 * kPi));
+  }
+  std::size_t kept_smooth = 0;
+  for (const auto& c : curves) {
+    const std::vector<Vec2> k = simplified(c, 0.2);
+    expect_within(c, k, 0.2);
+    if (&c == &curves[0]) kept_smooth = k.size();
+  }
+  EXPECT_LT(kept_smooth, curves[0].size() / 4);  // a smooth curve is mostly straight at 1 px
+  // A curve that goes out and back along a line keeps its turning point.
+  const std::vector<Vec2> back{{0, 0}, {5, 0}, {10, 0}, {5, 0.01}, {0, 0.02}};
+  const std::vector<Vec2> kb = simplified(back, 0.2);
+  expect_within(back, kb, 0.2);
+  EXPECT_NE(std::find(kb.begin(), kb.end(), Vec2(10, 0)), kb.end());
+  EXPECT_EQ(simplified({{1, 2}}, 0.2).size(), 1u);
+  EXPECT_TRUE(simplified({}, 0.2).empty());
 }
 
 }  // namespace

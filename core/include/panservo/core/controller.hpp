@@ -79,6 +79,10 @@ class Controller {
   static Command safe_command() { return {0, 0, 0, true}; }
 
  private:
+  // evaluate_task with z's feature frame, already computed.
+  ControllerOutput evaluate_task(const Vec3& z, const Vec3& zdot, double theta,
+                                 const FeatureFrame<double>& frame) const;
+
   SensorModel sensor_;
   NfParams nf_;
   ControllerConfig config_;

@@ -73,6 +73,9 @@ struct NfEval {
   bool inside = false;
 };
 NfEval phi_z(const SensorModel& m, const NfParams& nf, const Vec3& z);
+// The same from z's feature frame, already computed.
+NfEval phi_z(const SensorModel& m, const NfParams& nf, const Vec3& z,
+             const FeatureFrame<double>& f);
 // Value only (level sets); 1 outside V.
 double phi_z_value(const SensorModel& m, const NfParams& nf, const Vec3& z);
 

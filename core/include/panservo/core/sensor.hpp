@@ -55,8 +55,9 @@ std::array<T, 3> sensor_map(const SensorModel& m, const T& p1, const T& p2, cons
 }
 
 Vec3 c(const SensorModel& m, const Vec3& z);
-// Dc(z), analytic.
+// Dc(z), analytic; the second from z's feature frame, already computed.
 Mat3 Dc(const SensorModel& m, const Vec3& z);
+Mat3 Dc(const SensorModel& m, const FeatureFrame<double>& f);
 
 // c(z), Dc(z) and whether z is in V from one evaluation of the feature frame: the same values
 // as c, Dc and in_visible_set (the ideal plant's measurement).
