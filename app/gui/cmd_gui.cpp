@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <thread>
 #include <utility>
 
 #include "../command.hpp"
@@ -199,6 +200,7 @@ int run_gui(const Options& o) {
       if (go.lockstep) app.sim().advance_blocking(settings.rtf / 60.0);
       const Window::Size sz = win->size();
       const auto t0 = std::chrono::steady_clock::now();
+      const double period = win->offscreen() || go.lockstep ? 0.0 : app.frame_period();
       ImGui_ImplOpenGL3_NewFrame();
       win->new_frame();
       loop.before_frame(f, sz.scale);
@@ -215,6 +217,7 @@ int run_gui(const Options& o) {
       const bool last = n > 0 && f >= n;
       loop.after_frame(sz.w, sz.h, last);
       win->present();
+      std::this_thread::sleep_until(t0 + std::chrono::duration<double>(period));
       if (f == 1 && !win->offscreen())
         std::printf(
             "gui: first frame %.0f ms after launch\n",

@@ -309,6 +309,17 @@ void GuiApp::frame_time(double ms) {
   recent_ms_ = frame_time_median(false);
 }
 
+double GuiApp::frame_period() {
+  bool working = false;
+  for (const PanelEntry& e : panels_) working = working || e.panel->working();
+  const ImGuiIO& io = ImGui::GetIO();
+  bool pressed = false;
+  for (const bool b : io.MouseDown) pressed = pressed || b;
+  if (!working || pressed || interactive_ || ImGui::IsAnyItemActive()) return 0;
+  ++paced_frames_;
+  return 1.0 / 30;
+}
+
 double GuiApp::frame_time_median(bool whole_run) const {
   if (frame_ms_.empty()) return 0;
   const std::size_t n = whole_run ? frame_ms_.size() : std::min<std::size_t>(120, frame_ms_.size());
@@ -344,7 +355,7 @@ std::string GuiApp::summary() {
                 frame_time_median(true));
   std::string out = buf;
   out += " | ticks " + std::to_string(ticks) + " | lanes " + std::to_string(lanes()) +
-         " | backend " + backend;
+         " | backend " + backend + " | paced " + std::to_string(paced_frames_) + " frames";
   if (lanes() > 1) {
     out += " | lane ghosts";
     for (const LaneView& l : lanes_) out += " " + std::to_string(l.ghost.samples.size());

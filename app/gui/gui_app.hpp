@@ -44,6 +44,13 @@ class GuiApp {
   // Draws the views into the bound framebuffer (after ImGui::Render, before ImGui's draw data).
   void draw_views(int fb_w, int fb_h);
 
+  // The shortest time from one frame's start to the next's [s]: 0 (as fast as frames are
+  // drawn, or the display's refresh) but while a panel's computation runs and the user is not
+  // dragging or typing, when it is a 30 Hz frame, so that the computation gets the cores
+  // drawing would take (llvmpipe draws on every core). Counted in paced_frames().
+  double frame_period();
+  long paced_frames() const { return paced_frames_; }
+
   // What the window system should do after this frame.
   bool quit_requested() const { return quit_; }
   bool screenshot_requested() { return std::exchange(screenshot_, false); }
@@ -150,6 +157,7 @@ class GuiApp {
   std::vector<std::string> dropped_;  // files dropped since the last frame
   std::vector<double> frame_ms_;      // every frame's work time [ms]
   double recent_ms_ = 0;              // the median of the last 120 (the readouts')
+  long paced_frames_ = 0;             // frames given a 30 Hz period (frame_period)
   std::vector<double> drag_ms_;       // the same, of the frames with a drag going on
 
   Capabilities caps_;           // lane 1's back-end's

@@ -89,6 +89,23 @@ TEST(GuiWindow, RunsUnderXvfbShowsTheViewsAndTheRobotMoves) {
   EXPECT_GT(dev[0] + dev[1] + dev[2], 60.0);
   // The simulation ran on its own thread against the wall clock and moved the robot.
   EXPECT_GT(field(r.out, R"(robot moved ([0-9.]+) m)"), 0.01) << r.out;
+  // With no computation of a panel's running, no frame waits (GuiApp::frame_period).
+  EXPECT_NE(r.out.find(" | paced 0 frames"), std::string::npos) << r.out;
+}
+
+// While a basin map is computed, the window's frames are given a 30 Hz period (the map gets
+// the cores llvmpipe would draw with); the map is the same.
+TEST(GuiWindow, FramesWaitOnlyWhileABasinMapIsComputed) {
+  const std::string script = tmp("gui_paced.txt");
+  write(script, "3 basin on\n");
+  const CmdRun r = sh("PANSERVO_CONFIG_DIR=" + tmp("gui_paced_cfg") +
+                      " xvfb-run -a -s '-screen 0 1280x800x24' " + kBin + " gui --scene " + kScene +
+                      " --frames 40 --size 1280x800 --script " + script);
+  ASSERT_EQ(r.status, 0) << r.out;
+  // Frames 4 to 40 began while the job ran, unless the whole 25x19 map took under a frame.
+  const double paced = field(r.out, R"(\| paced ([0-9]+) frames)");
+  EXPECT_GT(paced, 0) << r.out;
+  EXPECT_LE(paced, 37) << r.out;
 }
 
 // Issue 21, item 4: with no settings the first window is the screen's work area (not the

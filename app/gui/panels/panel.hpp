@@ -145,6 +145,9 @@ class Panel {
   virtual void render(PanelContext&) {}
   // Its part of the line printed when the GUI exits (" | ..." fields), if any.
   virtual std::string summary() const { return {}; }
+  // A computation of its own is running on other threads (a sweep, a basin map): the frame
+  // loop then leaves them the cores (GuiApp::frame_period).
+  virtual bool working() const { return false; }
 };
 
 // Where a panel goes: a window of its own (drawn in registration order), or a section of the

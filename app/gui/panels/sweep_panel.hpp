@@ -48,6 +48,7 @@ class SweepPanel : public Panel {
   void keys(PanelContext& c) override;
   void draw(PanelContext& c) override;
   std::string summary() const override;
+  bool working() const override { return u_.job.busy() || u_.basin_job.busy(); }
 
  private:
   void poll_sweep(MessageLog& log);
