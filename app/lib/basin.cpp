@@ -183,69 +183,30 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
   return map_of(axes, 1, start_of, runs);
 }
 
-BasinJob::~BasinJob() {
-  cancel();
-  if (thread_.joinable()) thread_.join();
-}
-
 void BasinJob::start(const Scene& base, const BasinSpec& spec) {
-  cancel();
-  if (thread_.joinable()) thread_.join();
-  stop_ = false;
-  done_ = 0;
-  total_ = 0;
-  {
-    std::lock_guard lock(mu_);
-    results_.clear();
-    ended_ = false;
-  }
-  thread_ = std::thread([this, base, spec] {
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto add = [&](Result r) {
-      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::lock_guard lock(mu_);
-      ended_ = ended_ || r.final;
-      results_.push_back(std::move(r));
-      cv_.notify_all();
-    };
+  run([base, spec](Context& c) {
     Result last;
     last.final = true;
     try {
       last.map = compute_basin(
           base, spec,
           [&](std::uint64_t done, std::uint64_t total) {
-            total_ = total;
-            done_ = done;
+            c.total = total;
+            c.done = done;
           },
-          &stop_,
+          &c.stop,
           [&](const BasinMap& coarse) {
             Result r;
             r.map = coarse;
-            add(std::move(r));
+            c.post(std::move(r));
           });
-      last.cancelled = done_.load() < static_cast<std::uint64_t>(last.map.starts);
+      last.cancelled = c.done.load() < static_cast<std::uint64_t>(last.map.starts);
     } catch (const std::exception& e) {
       last.map = BasinMap{};
       last.error = e.what();
     }
-    add(std::move(last));
+    c.post(std::move(last));
   });
-}
-
-std::optional<BasinJob::Result> BasinJob::take() {
-  std::unique_lock lock(mu_);
-  if (results_.empty()) return std::nullopt;
-  Result r = std::move(results_.front());
-  results_.pop_front();
-  lock.unlock();
-  if (r.final && thread_.joinable()) thread_.join();  // its last act was to hand this out
-  return r;
-}
-
-bool BasinJob::wait(double timeout_s) {
-  if (!thread_.joinable()) return true;
-  std::unique_lock lock(mu_);
-  return cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [this] { return ended_; });
 }
 
 }  // namespace panservo

@@ -4,16 +4,12 @@
 
 #include <atomic>
 #include <cmath>
-#include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <functional>
-#include <mutex>
-#include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "panservo/app/background_job.hpp"
 #include "panservo/app/sweep.hpp"
 #include "panservo/scene/scene.hpp"
 
@@ -78,50 +74,22 @@ BasinMap compute_basin(
     const std::atomic<bool>* stop = nullptr,
     const std::function<void(const BasinMap& coarse)>& level = {});
 
+struct BasinJobResult {
+  BasinMap map;        // a coarse level's, or (final) the whole grid's
+  bool final = false;  // the last result of the job: the whole map, or cancelled, or failed
+  bool cancelled = false;
+  std::string error;   // why there is no map (the spec's refusal); empty: none
+  double seconds = 0;  // from start() to this result (wall time)
+};
+
 // A basin map computed on a thread of its own (the GUI's overlay), its coarse levels handed out
-// first: started and polled from one thread, cancelled through its stop flag; nothing waits for
-// it but wait().
-class BasinJob {
+// first (done() and total() count its runs).
+class BasinJob : public BackgroundJob<BasinJobResult> {
  public:
-  struct Result {
-    BasinMap map;        // a coarse level's, or (final) the whole grid's
-    bool final = false;  // the last result of the job: the whole map, or cancelled, or failed
-    bool cancelled = false;
-    std::string error;   // why there is no map (the spec's refusal); empty: none
-    double seconds = 0;  // from start() to this result (wall time)
-  };
-
-  BasinJob() = default;
-  BasinJob(const BasinJob&) = delete;
-  BasinJob& operator=(const BasinJob&) = delete;
-  ~BasinJob();
-
+  using Result = BasinJobResult;
   // Starts a map of `base` (cancelling and joining the one running); spec.cache, when given,
   // must outlive the job.
   void start(const Scene& base, const BasinSpec& spec);
-  // Asks the running map to stop (the runs in progress finish).
-  void cancel() { stop_ = true; }
-  // Started and its final result not taken yet.
-  bool busy() const { return thread_.joinable(); }
-  bool cancelling() const { return stop_.load(); }
-  // Runs done and the map's starts (0 until its starts are known).
-  std::uint64_t done() const { return done_.load(); }
-  std::uint64_t total() const { return total_.load(); }
-  // The oldest result not taken yet (coarse levels, coarsest first, then the final one, which
-  // joins the thread); nothing when there is none yet.
-  std::optional<Result> take();
-  // Blocks until the final result is there (taken or not), at most timeout_s; false on
-  // time-out.
-  bool wait(double timeout_s);
-
- private:
-  std::thread thread_;
-  std::atomic<bool> stop_{false};
-  std::atomic<std::uint64_t> done_{0}, total_{0};
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<Result> results_;
-  bool ended_ = false;
 };
 
 }  // namespace panservo
