@@ -355,7 +355,7 @@ std::string GuiApp::summary() {
                 frame_time_median(true));
   std::string out = buf;
   out += " | ticks " + std::to_string(ticks) + " | lanes " + std::to_string(lanes()) +
-         " | backend " + backend + " | paced " + std::to_string(paced_frames_) + " frames";
+         " | backend " + backend;
   if (lanes() > 1) {
     out += " | lane ghosts";
     for (const LaneView& l : lanes_) out += " " + std::to_string(l.ghost.samples.size());
@@ -379,6 +379,7 @@ std::string GuiApp::summary() {
                   v[v.size() / 2], v.size());
     out += buf;
   }
+  out += " | paced " + std::to_string(paced_frames_) + " frames";
   for (const PanelEntry& e : panels_)
     if (e.panel.get() != views_) out += e.panel->summary();
   if (!log_.message().empty()) {

@@ -53,15 +53,8 @@ double margin(const Vec3& y) {
 double sheet_moved(const RobotBackend& b, const Terrain& t) {
   double moved = std::nan("");
   for (int i = 0; i < b.movable_count() && i < static_cast<int>(t.slabs.size()); ++i) {
-    Vec2 c = Vec2::Zero();
-    const auto& poly = t.slabs[static_cast<std::size_t>(i)].polygon;
-    for (const Vec2& p : poly) c += p;
-    c /= static_cast<double>(poly.size());
-    const auto posed = [&](const Vec3& q) {
-      return Vec2(q[0] + std::cos(q[2]) * c.x() - std::sin(q[2]) * c.y(),
-                  q[1] + std::sin(q[2]) * c.x() + std::cos(q[2]) * c.y());
-    };
-    const double d = (posed(b.movable_pose(i)) - posed(b.movable_start(i))).norm();
+    const double d =
+        slab_moved(t.slabs[static_cast<std::size_t>(i)], b.movable_start(i), b.movable_pose(i));
     moved = std::isnan(moved) ? d : std::max(moved, d);
   }
   return moved;

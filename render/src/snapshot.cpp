@@ -56,22 +56,4 @@ void capture_current(RobotBackend& backend, const Controller& controller, Snapsh
   }
 }
 
-Vec2 polygon_centroid(const std::vector<Vec2>& poly) {
-  double a = 0;
-  Vec2 c = Vec2::Zero();
-  for (std::size_t i = 0; i < poly.size(); ++i) {
-    const Vec2& p = poly[i];
-    const Vec2& q = poly[(i + 1) % poly.size()];
-    const double cr = p.x() * q.y() - q.x() * p.y();
-    a += cr;
-    c += (p + q) * cr;
-  }
-  if (std::abs(a) < 1e-12) {
-    Vec2 m = Vec2::Zero();
-    for (const Vec2& p : poly) m += p;
-    return poly.empty() ? m : Vec2(m / static_cast<double>(poly.size()));
-  }
-  return c / (3 * a);
-}
-
 }  // namespace panservo::render

@@ -183,11 +183,6 @@ void draw_terrain(Canvas& cv, const Pixels& P, const Snapshot& s, const TaskView
     if (o.labels && !px.empty())
       labels.push_back({P(polygon_centroid(t.polygon)), format("μ %.2f", t.friction), kText});
   }
-  // RobotBackend::movable_pose's convention: w -> R(angle) w + (x, y).
-  const auto posed = [](const Vec3& q, const Vec2& p) {
-    const double ca = std::cos(q[2]), sa = std::sin(q[2]);
-    return Vec2(q[0] + ca * p.x() - sa * p.y(), q[1] + sa * p.x() + ca * p.y());
-  };
   for (std::size_t i = 0; i < s.terrain.slabs.size(); ++i) {
     const TerrainSlab& sl = s.terrain.slabs[i];
     std::vector<Vec2> poly = sl.polygon;
@@ -198,10 +193,9 @@ void draw_terrain(Canvas& cv, const Pixels& P, const Snapshot& s, const TaskView
     cv.polyline(px, 1.5f, Color{0.35f, 0.22f, 0.10f, 1}, true);
     // How far the sheet has moved since t = 0 (its centroid).
     if (o.labels && i < s.slab_poses.size() && i < s.slab_starts.size()) {
-      const Vec2 c = polygon_centroid(sl.polygon);
-      const Vec2 now = posed(s.slab_poses[i], c);
-      const double moved = (now - posed(s.slab_starts[i], c)).norm();
-      labels.push_back({P(now), format("moved %.2f m", moved), kText});
+      const double moved = slab_moved(sl, s.slab_starts[i], s.slab_poses[i]);
+      labels.push_back({P(posed(s.slab_poses[i], polygon_centroid(sl.polygon))),
+                        format("moved %.2f m", moved), kText});
     }
   }
   for (const Obstacle& ob : s.terrain.obstacles) {

@@ -108,16 +108,9 @@ double largest_sheet_move(const Scene& s) {
   run.run_to_end();
   const RobotBackend& b = run.backend();
   double moved = 0;
-  for (int i = 0; i < b.movable_count(); ++i) {
-    const auto& poly = s.terrain.slabs[static_cast<std::size_t>(i)].polygon;
-    Vec2 c = Vec2::Zero();
-    for (const Vec2& p : poly) c += p / static_cast<double>(poly.size());
-    const auto at = [&](const Vec3& q) {
-      return Vec2(q[0] + std::cos(q[2]) * c.x() - std::sin(q[2]) * c.y(),
-                  q[1] + std::sin(q[2]) * c.x() + std::cos(q[2]) * c.y());
-    };
-    moved = std::max(moved, (at(b.movable_pose(i)) - at(b.movable_start(i))).norm());
-  }
+  for (int i = 0; i < b.movable_count(); ++i)
+    moved = std::max(moved, slab_moved(s.terrain.slabs[static_cast<std::size_t>(i)],
+                                       b.movable_start(i), b.movable_pose(i)));
   return moved;
 }
 

@@ -235,4 +235,32 @@ std::vector<Vec2> SceneReader::polygon(std::string_view key) const {
   return v;
 }
 
+Vec2 polygon_centroid(const std::vector<Vec2>& poly) {
+  double a = 0;
+  Vec2 c = Vec2::Zero();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec2& p = poly[i];
+    const Vec2& q = poly[(i + 1) % poly.size()];
+    const double cr = p.x() * q.y() - q.x() * p.y();
+    a += cr;
+    c += (p + q) * cr;
+  }
+  if (std::abs(a) < 1e-12) {
+    Vec2 m = Vec2::Zero();
+    for (const Vec2& p : poly) m += p;
+    return poly.empty() ? m : Vec2(m / static_cast<double>(poly.size()));
+  }
+  return c / (3 * a);
+}
+
+Vec2 posed(const Vec3& q, const Vec2& p) {
+  const double ca = std::cos(q[2]), sa = std::sin(q[2]);
+  return {q[0] + ca * p.x() - sa * p.y(), q[1] + sa * p.x() + ca * p.y()};
+}
+
+double slab_moved(const TerrainSlab& slab, const Vec3& start, const Vec3& now) {
+  const Vec2 c = polygon_centroid(slab.polygon);
+  return (posed(now, c) - posed(start, c)).norm();
+}
+
 }  // namespace panservo

@@ -51,7 +51,4 @@ void copy_trace(const Trace& trace, Snapshot& s);
 // committed), and s.slab_poses and s.slab_starts to the back-end's movable bodies.
 void capture_current(RobotBackend& backend, const Controller& controller, Snapshot& s);
 
-// Area centroid of a polygon.
-Vec2 polygon_centroid(const std::vector<Vec2>& poly);
-
 }  // namespace panservo::render

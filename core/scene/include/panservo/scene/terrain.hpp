@@ -38,6 +38,14 @@ struct Terrain {
   std::vector<Obstacle> obstacles;
 };
 
+// Area centroid of a polygon (its vertices' mean when its area is zero).
+Vec2 polygon_centroid(const std::vector<Vec2>& poly);
+// A point p of a movable body at pose q = (x, y, angle): R(angle) p + (x, y), the convention of
+// RobotBackend::movable_pose.
+Vec2 posed(const Vec3& q, const Vec2& p);
+// How far a slab's area centroid moved from pose `start` to pose `now` [m].
+double slab_moved(const TerrainSlab& slab, const Vec3& start, const Vec3& now);
+
 // The terrain's entries of the parameter table (section "terrain").
 std::span<const Param<Terrain>> terrain_params();
 
