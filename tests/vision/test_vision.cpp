@@ -359,6 +359,7 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
                    const_cast<std::uint8_t*>(p));
   };
   int tracked = 0, in_view = 0, lost_in_view = 0, since_whole = 0, longest = 0, after_all = 0;
+  int verified = 0, tracked_markers = 0;
   bool all_before = false;
   double worst = 0;
   long compared = 0;
@@ -381,6 +382,7 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
       compared += windows[k].total();
     }
     tracked += t.tracked;
+    if (t.tracked) verified += t.verified, tracked_markers += 3;
     after_all += all_before;
     all_before = t.found[0] && t.found[1] && t.found[2];
     since_whole = t.tracked ? since_whole + 1 : 0;
@@ -407,10 +409,11 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
   EXPECT_GE(tracked, after_all * 9 / 10) << what;
   EXPECT_LE(longest, e.cfg.full_frame_every - 1) << what << ": a whole frame every N";
   std::printf(
-      "[%s] %zu frames, %d with every tile in view, %d tracked; largest corner difference "
-      "to the whole frame %.2g px; %ld window pixels drawn, largest difference to the whole "
-      "frame's %g\n",
-      what, frames.size(), in_view, tracked, worst, compared, pixel_diff);
+      "[%s] %zu frames, %d with every tile in view, %d tracked (%d of their %d markers verified "
+      "at the prediction); largest corner difference to the whole frame %.2g px; %ld window "
+      "pixels drawn, largest difference to the whole frame's %g\n",
+      what, frames.size(), in_view, tracked, verified, tracked_markers, worst, compared,
+      pixel_diff);
 }
 
 TEST(VisionTracking, TrackedEqualsWholeFrameToTheEdgesUnderBlur) {

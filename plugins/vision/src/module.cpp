@@ -197,13 +197,23 @@ void gaussian_blur(const cv::Mat& src, cv::Mat& dst, const cv::Rect& a, double s
 // AprilTag library's corners move by up to 0.15 px with the image's offset), so the corners of
 // a cut-out are those of the whole frame. `cells`: the tag's cells a side. Returns the start
 // when an edge has too little contrast or the corners run away from it.
-Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
+// How far refine_corners lets a corner run from its start [px] before it gives up.
+constexpr double kMaxMove = 3;
+
+// refine_corners, saying how it ended: true when the corners reached the fixed point (the last
+// iteration moved them by less than 1e-3 px), false when they were given back as the start (too
+// little contrast, or run away) or are the last of 30 iterations that did not settle (`c`).
+bool refine_to_fixed_point(const cv::Mat& im, Corners& c, int cells) {
   // A fixed number of samples along and across each edge, spaced in proportion to it: each
   // iteration is then a continuous function of the corners, whose fixed point does not depend on
   // the start (a count that changed with the edge's length would move it by 0.05 px).
   constexpr int kAlong = 12, kAcross = 12;
-  constexpr double kMinRise = 20, kMaxMove = 3;
-  Corners c = start;
+  constexpr double kMinRise = 20;
+  const Corners start = c;
+  const auto give_up = [&] {
+    c = start;
+    return false;
+  };
   for (int it = 0; it < 30; ++it) {
     double mx = 0, my = 0;
     for (const auto& p : c) mx += p[0] / 4, my += p[1] / 4;
@@ -212,7 +222,7 @@ Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
       const auto& a = c[k];
       const auto& b = c[(k + 1) % 4];
       const double ex = b[0] - a[0], ey = b[1] - a[1], len = std::hypot(ex, ey);
-      if (!(len >= 6)) return start;
+      if (!(len >= 6)) return give_up();
       const double tx = ex / len, ty = ey / len;
       const double r = std::clamp(0.75 * len / cells, 1.5, 3.0), step = 2 * r / kAcross;
       double nx = -ty, ny = tx;
@@ -240,7 +250,7 @@ Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
         sxx += weight * qx * qx, syy += weight * qy * qy, sxy += weight * qx * qy;
         ++used;
       }
-      if (used < 3) return start;
+      if (used < 3) return give_up();
       const double cx = sx / sw, cy = sy / sw;
       const double vxx = sxx / sw - cx * cx, vyy = syy / sw - cy * cy, vxy = sxy / sw - cx * cy;
       const double angle = 0.5 * std::atan2(2 * vxy, vxx - vyy);
@@ -253,17 +263,102 @@ Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
       const auto& p = line[(k + 3) % 4];
       const auto& q = line[k];
       const double den = p[2] * q[3] - p[3] * q[2];
-      if (std::abs(den) < 1e-3) return start;
+      if (std::abs(den) < 1e-3) return give_up();
       const double t = ((q[0] - p[0]) * q[3] - (q[1] - p[1]) * q[2]) / den;
       next[k] = {p[0] + t * p[2], p[1] + t * p[3]};
       move = std::max({move, std::abs(next[k][0] - c[k][0]), std::abs(next[k][1] - c[k][1])});
       if (!(std::hypot(next[k][0] - start[k][0], next[k][1] - start[k][1]) < kMaxMove))
-        return start;
+        return give_up();
     }
     c = next;
-    if (move < 1e-3) break;
+    if (move < 1e-3) return true;
   }
+  return false;
+}
+
+Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
+  Corners c = start;
+  refine_to_fixed_point(im, c, cells);
   return c;
+}
+
+// The printed corner (top-left 0, top-right 1, bottom-right 2, bottom-left 3 of the tag as
+// tag_cells_of gives it) of each of a detector's corners. The AprilTag library's go round the
+// other way from the printed top-right (its tag coordinates (-1, 1), (1, 1), (1, -1), (-1, -1)
+// in apriltag_to_image's cells, which are the printed ones turned by 180 degrees); aruco's are
+// the printed ones.
+constexpr std::array<int, 4> kAprilTagCorners = {1, 0, 3, 2}, kArucoCorners = {0, 1, 2, 3};
+
+// Whether the quad `c` (a detector's corners, `order` as above) reads as the printed tag
+// `cells` (n x n, 0 black, 255 white: the black border and the data, tag_cells_of), as the
+// AprilTag library decodes a quad: the centre of each cell through the quad's homography,
+// thresholded halfway between the border's mean and the white quiet zone's (half a cell outside
+// each side). Every cell must be the printed one (the code's bits with Hamming distance 0, and the
+// border), every sample on its side of the threshold by a tenth of the contrast, and the contrast
+// at least the library's min_white_black_diff (20 grey levels).
+bool reads_as(const cv::Mat& im, const Corners& c, const std::array<int, 4>& order,
+              const std::vector<std::uint8_t>& cells, int n) {
+  Corners p{};
+  for (int k = 0; k < 4; ++k) p[order[k]] = c[k];
+  // The unit square's (0, 0), (1, 0), (1, 1), (0, 1) to p[0..3] (Heckbert's square to quad).
+  const double sx = p[0][0] - p[1][0] + p[2][0] - p[3][0],
+               sy = p[0][1] - p[1][1] + p[2][1] - p[3][1];
+  const double dx1 = p[1][0] - p[2][0], dx2 = p[3][0] - p[2][0];
+  const double dy1 = p[1][1] - p[2][1], dy2 = p[3][1] - p[2][1];
+  const double den = dx1 * dy2 - dx2 * dy1;
+  if (!(std::abs(den) > 1e-9)) return false;
+  const double g = (sx * dy2 - dx2 * sy) / den, h = (dx1 * sy - sx * dy1) / den;
+  const double a = p[1][0] - p[0][0] + g * p[1][0], b = p[3][0] - p[0][0] + h * p[3][0];
+  const double d = p[1][1] - p[0][1] + g * p[1][1], e = p[3][1] - p[0][1] + h * p[3][1];
+  const auto at = [&](double u, double v) {
+    const double w = g * u + h * v + 1;
+    return bilinear(im, (a * u + b * v + p[0][0]) / w, (d * u + e * v + p[0][1]) / w);
+  };
+  // The cells (row r, column q) and the quiet zone along each side.
+  std::vector<double> value(static_cast<std::size_t>(n) * n), quiet;
+  double ink = 0, paper = 0;
+  int border = 0;
+  for (int r = 0; r < n; ++r)
+    for (int q = 0; q < n; ++q) {
+      const double v = at((q + 0.5) / n, (r + 0.5) / n);
+      value[static_cast<std::size_t>(r) * n + q] = v;
+      if (r == 0 || q == 0 || r == n - 1 || q == n - 1) ink += v, ++border;
+    }
+  for (int k = 0; k < n; ++k) {
+    const double s = (k + 0.5) / n, out = 0.5 / n;
+    for (const double v : {at(s, -out), at(s, 1 + out), at(-out, s), at(1 + out, s)}) {
+      quiet.push_back(v);
+      paper += v;
+    }
+  }
+  ink /= border;
+  paper /= static_cast<double>(quiet.size());
+  const double contrast = paper - ink, mid = (paper + ink) / 2, margin = 0.1 * contrast;
+  if (!(contrast >= 20)) return false;
+  for (std::size_t i = 0; i < value.size(); ++i)
+    if (cells[i] ? value[i] < mid + margin : value[i] > mid - margin) return false;
+  return std::all_of(quiet.begin(), quiet.end(), [&](double v) { return v >= mid + margin; });
+}
+
+// Whether the quad `c` can be the marker that was at `last` a frame before: convex, turning the
+// same way, each side within 20 % of its last length.
+bool like(const Corners& c, const Corners& last) {
+  const auto turn = [](const Corners& q, int k) {
+    const auto& a = q[k];
+    const auto& b = q[(k + 1) % 4];
+    const auto& o = q[(k + 2) % 4];
+    return (b[0] - a[0]) * (o[1] - b[1]) - (b[1] - a[1]) * (o[0] - b[0]);
+  };
+  const auto side = [](const Corners& q, int k) {
+    return std::hypot(q[(k + 1) % 4][0] - q[k][0], q[(k + 1) % 4][1] - q[k][1]);
+  };
+  const double way = turn(last, 0) > 0 ? 1 : -1;
+  for (int k = 0; k < 4; ++k) {
+    if (!(way * turn(c, k) > 0 && way * turn(last, k) > 0)) return false;
+    const double ratio = side(c, k) / side(last, k);
+    if (!(ratio > 0.8 && ratio < 1.25)) return false;
+  }
+  return true;
 }
 
 // The procedural room behind the beacon (vision.background = "texture"), the same for the same
@@ -399,6 +494,7 @@ class CvEngine final : public Engine {
     // Tiles: the tag with kQuietCells of paper around it, at kTexCell pixels a cell.
     const int n = tag_cells(s_.family), side = (n + 2 * kQuietCells) * kTexCell;
     for (int i = 0; i < 3; ++i) {
+      cells_[i] = tag_cells_of(s_.family, s_.ids[i]);
       const cv::Mat cells = tag_cells_image(s_.family, s_.ids[i]);
       cv::Mat tile(side, side, CV_8U, cv::Scalar(kPaper));
       cv::Mat big;
@@ -654,16 +750,32 @@ class CvEngine final : public Engine {
     Detection d;
     const bool whole = !tracking_ || since_whole_ + 1 >= s_.full_frame_every;
     if (!whole) {
-      // Each window drawn (when the frame is not drawn whole) and searched as a cut-out. The
-      // corners do not depend on where a cut-out starts: refine() iterates them to the edges'
-      // fixed point, in every path. A marker whose edges refine() reads beyond its window is
-      // not counted: the window saw too little of it.
-      const std::vector<Window> w = windows();
+      // First each marker at its prediction: refined to its edges' fixed point and read as its
+      // code (verify). Then the detector in the windows of those that were not. The corners do
+      // not depend on where they start: refine_corners iterates them to the edges' fixed point,
+      // in every path. Only what each step reads is drawn (when the frame is not drawn whole).
+      const std::array<Prediction, 3> pred = predict();
+      std::vector<cv::Rect> drawn;
+      std::array<cv::Rect, 3> near{};
+      for (int i = 0; i < 3; ++i) {
+        near[i] = around(pred[i]);
+        if (!near[i].empty()) drawn.push_back(near[i]);
+      }
+      if (pending_ && !whole_) draw(drawn);
+      std::array<std::optional<Corners>, 3> verified;
+      std::array<bool, 3> rest{};
+      for (int i = 0; i < 3; ++i) {
+        if (!near[i].empty()) verified[i] = verify(i, pred[i]);
+        rest[i] = !verified[i];
+      }
+      const std::vector<Window> w = windows(pred, rest);
       std::vector<cv::Rect> rects;
       for (const Window& v : w) rects.push_back(v.r);
-      if (pending_ && !whole_) draw(rects);
+      if (pending_ && !whole_ && !rects.empty()) draw(rects);
       Found found;
       for (const Window& v : w) {
+        // A marker whose edges refine() reads beyond its window is not counted: the window saw
+        // too little of it.
         const cv::Rect& r = v.r;
         // In a window, no cluster smaller than the marker's side is its border: the border's
         // cluster has about 4 sides' worth of pixels (at decimation 2, on both sides of the edge).
@@ -686,11 +798,12 @@ class CvEngine final : public Engine {
                     found.end());
       }
       if (td_) td_->qtp.min_cluster_pixels = min_cluster_;  // the whole frame's
-      d = assemble(found);
-      for (std::size_t i = 0; i < w.size(); ++i)
-        d.window[i] = {w[i].r.x, w[i].r.y, w[i].r.width, w[i].r.height};
+      d = assemble(found, verified);
+      drawn.insert(drawn.end(), rects.begin(), rects.end());
+      for (std::size_t i = 0; i < drawn.size(); ++i)
+        d.window[i] = {drawn[i].x, drawn[i].y, drawn[i].width, drawn[i].height};
       d.tracked = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
-      d.windows = static_cast<int>(w.size());
+      d.windows = static_cast<int>(drawn.size());
     }
     if (d.tracked) {
       ++since_whole_;
@@ -839,34 +952,92 @@ class CvEngine final : public Engine {
       for (auto& c : found[i].second) c = {c[0] + at.x, c[1] + at.y};
   }
 
-  // The windows of the tracked markers (docs/vision.md, "Tracking"). Each marker's corners are
-  // predicted from the last two frames at constant image velocity (the last detection plus
-  // ydot over one frame, per corner); the window is their bounding box with a margin of 0.3 of
-  // the marker's last side (its quiet zone is 0.25; the rest for growth when it nears) and at
-  // least one of the detector's threshold tiles, twice its last motion (the prediction's
-  // uncertainty: its speed may double or reverse in a frame) and 4 px. Its corner is aligned to
-  // the detector's grid (decimation times its 4-pixel tiles). Windows that overlap are merged.
+  // Each tracked marker's corners predicted from the last two frames at constant image velocity
+  // (the last detection plus ydot over one frame, per corner; no motion after a whole frame),
+  // with its last side and its corners' last motion [px] (docs/vision.md, "Tracking").
+  struct Prediction {
+    Corners c{};
+    double side = 0, speed = 0;
+  };
+  std::array<Prediction, 3> predict() const {
+    std::array<Prediction, 3> p{};
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 4; ++k) {
+        const auto& a = last_[i][k];
+        const auto& b = last_[i][(k + 1) % 4];
+        p[i].side = std::max(p[i].side, std::hypot(b[0] - a[0], b[1] - a[1]));
+        double dx = 0, dy = 0;
+        if (have_prev_) dx = a[0] - prev_[i][k][0], dy = a[1] - prev_[i][k][1];
+        p[i].speed = std::max(p[i].speed, std::hypot(dx, dy));
+        p[i].c[k] = {a[0] + dx, a[1] + dy};
+      }
+    return p;
+  }
+
+  // What verify reads of the frame for a marker predicted at `p`: the corners' bounding box and
+  // what refine_corners may read round it (its corners move by kMaxMove at most, its profiles
+  // reach 3 px across the edges), or the quiet zone's samples (half a cell outside the corners),
+  // and the bilinear samples' next pixel. Empty when a corner is not kReach inside the frame.
+  cv::Rect around(const Prediction& p) const {
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (const auto& c : p.c) {
+      x0 = std::min(x0, c[0]), x1 = std::max(x1, c[0]);
+      y0 = std::min(y0, c[1]), y1 = std::max(y1, c[1]);
+    }
+    const double m = kMaxMove + std::max(3.0, 0.75 * p.side / tag_cells(s_.family)) + 2;
+    if (!(x0 - kMaxMove >= kReach && y0 - kMaxMove >= kReach &&
+          x1 + kMaxMove <= frame_.cols - 1 - kReach && y1 + kMaxMove <= frame_.rows - 1 - kReach))
+      return {};
+    const cv::Rect all(0, 0, frame_.cols, frame_.rows);
+    return cv::Rect(cv::Point(static_cast<int>(std::floor(x0 - m)),
+                              static_cast<int>(std::floor(y0 - m))),
+                    cv::Point(static_cast<int>(std::ceil(x1 + m)) + 1,
+                              static_cast<int>(std::ceil(y1 + m)) + 1)) &
+           all;
+  }
+
+  // Marker i at its prediction, without the detector: the predicted corners refined to the
+  // edges' fixed point, accepted only when they settled there (the last iteration moved them by
+  // less than 1e-3 px, none ran kMaxMove away), are kReach inside the frame, make a quad like
+  // the last frame's (like) and read as the marker's own code, every bit and the border
+  // (reads_as). Otherwise nothing: the detector searches its window.
+  std::optional<Corners> verify(int i, const Prediction& p) const {
+    Corners c = p.c;
+    const int n = tag_cells(s_.family);
+    if (!refine_to_fixed_point(frame_, c, n)) return std::nullopt;
+    for (const auto& q : c)
+      if (!(q[0] >= kReach && q[1] >= kReach && q[0] <= frame_.cols - 1 - kReach &&
+            q[1] <= frame_.rows - 1 - kReach))
+        return std::nullopt;
+    if (!like(c, last_[i])) return std::nullopt;
+    if (!reads_as(frame_, c, td_ ? kAprilTagCorners : kArucoCorners, cells_[i], n))
+      return std::nullopt;
+    return c;
+  }
+
+  // The windows of the predicted markers `want` (docs/vision.md, "Tracking"): each one's
+  // predicted corners' bounding box with a margin of 0.3 of the marker's last side (its quiet
+  // zone is 0.25; the rest for growth when it nears) and at least one of the detector's
+  // threshold tiles, twice its last motion (the prediction's uncertainty: its speed may double
+  // or reverse in a frame) and 4 px. Its corner is aligned to the detector's grid (decimation
+  // times its 4-pixel tiles). Windows that overlap are merged.
   struct Window {
     cv::Rect r;
     double side;  // the smallest marker's last side in it [px]
   };
-  std::vector<Window> windows() const {
+  std::vector<Window> windows(const std::array<Prediction, 3>& pred,
+                              const std::array<bool, 3>& want) const {
     const int align = td_ ? 4 * static_cast<int>(std::ceil(kDecimate)) : 1;
     const cv::Rect all(0, 0, frame_.cols, frame_.rows);
     std::vector<Window> w;
     for (int i = 0; i < 3; ++i) {
-      double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, side = 0, speed = 0;
-      for (int k = 0; k < 4; ++k) {
-        const auto& a = last_[i][k];
-        const auto& b = last_[i][(k + 1) % 4];
-        side = std::max(side, std::hypot(b[0] - a[0], b[1] - a[1]));
-        double dx = 0, dy = 0;
-        if (have_prev_) dx = a[0] - prev_[i][k][0], dy = a[1] - prev_[i][k][1];
-        speed = std::max(speed, std::hypot(dx, dy));
-        x0 = std::min(x0, a[0] + dx), x1 = std::max(x1, a[0] + dx);
-        y0 = std::min(y0, a[1] + dy), y1 = std::max(y1, a[1] + dy);
+      if (!want[i]) continue;
+      double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+      for (const auto& c : pred[i].c) {
+        x0 = std::min(x0, c[0]), x1 = std::max(x1, c[0]);
+        y0 = std::min(y0, c[1]), y1 = std::max(y1, c[1]);
       }
-      const double m = std::max(0.3 * side, 1.0 * align) + 2 * speed + 4;
+      const double m = std::max(0.3 * pred[i].side, 1.0 * align) + 2 * pred[i].speed + 4;
       const auto lo = [&](double v) {
         return static_cast<int>(std::floor(std::clamp(v - m, -1.0, 1e5) / align)) * align;
       };
@@ -874,7 +1045,7 @@ class CvEngine final : public Engine {
         return static_cast<int>(std::ceil(std::clamp(v + m, -1.0, 1e5)));
       };
       const int a0 = lo(x0), b0 = lo(y0);
-      w.push_back({cv::Rect(a0, b0, hi(x1) - a0, hi(y1) - b0) & all, side});
+      w.push_back({cv::Rect(a0, b0, hi(x1) - a0, hi(y1) - b0) & all, pred[i].side});
     }
     std::erase_if(w, [](const Window& v) { return v.r.width < 8 || v.r.height < 8; });
     // Windows that overlap are searched as one: their union.
@@ -892,16 +1063,26 @@ class CvEngine final : public Engine {
     return w;
   }
 
-  Detection assemble(const Found& found) const {
+  // The markers `found` by the detector, their corners refined (refine_corners), and those
+  // `verified` at their prediction (verify): which were found, their corners and centres.
+  Detection assemble(const Found& found,
+                     const std::array<std::optional<Corners>, 3>& verified = {}) const {
     Detection d;
     d.candidates = static_cast<int>(found.size());
     for (int i = 0; i < 3; ++i) {
       int hits = 0;
-      for (const auto& [id, c] : found)
-        if (id == s_.ids[i]) {
-          ++hits;
-          d.corners[i] = refine_corners(frame_, c, tag_cells(s_.family));
-        }
+      if (verified[i]) {
+        d.corners[i] = *verified[i];
+        hits = 1;
+        ++d.verified;
+        ++d.candidates;
+      } else {
+        for (const auto& [id, c] : found)
+          if (id == s_.ids[i]) {
+            ++hits;
+            d.corners[i] = refine_corners(frame_, c, tag_cells(s_.family));
+          }
+      }
       // The same id twice in one frame is no measurement: which one is the beacon's?
       d.found[i] = hits == 1;
       if (!d.found[i]) continue;
@@ -928,6 +1109,7 @@ class CvEngine final : public Engine {
   apriltag_detector_t* td_ = nullptr;
   cv::Mat K_, D_;
   std::array<cv::Mat, 3> tile_;
+  std::array<std::vector<std::uint8_t>, 3> cells_;  // the markers' printed cells (tag_cells_of)
   // The frame's stages (draw): the ideal image (padded for the lens), through the lens, through
   // the optics' blur; the frame.
   cv::Mat ideal_, lens_, blur_, frame_;

@@ -73,9 +73,11 @@ struct Detection {
   int candidates = 0;    // markers of the family found, whatever their id
   double ms = 0;         // the detector's wall time for this frame [ms]
   bool tracked = false;  // found in the windows around the predicted markers alone
-  int windows = 0;       // image regions searched (1 for the whole frame)
-  // A tracked detection's windows (x, y, width, height), `windows` of them.
-  std::array<std::array<int, 4>, 3> window{};
+  int windows = 0;       // image regions drawn and searched (1 for the whole frame)
+  int verified = 0;      // markers found at their prediction, without the detector (tracked)
+  // A tracked detection's regions (x, y, width, height), `windows` of them: where each marker
+  // was verified at its prediction, then the windows the detector searched.
+  std::array<std::array<int, 4>, 6> window{};
 };
 
 class Engine {
