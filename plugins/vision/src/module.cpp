@@ -127,6 +127,16 @@ double bilinear(const cv::Mat& im, double x, double y) {
          fy * ((1 - fx) * p[down] + fx * p[down + right]);
 }
 
+// bilinear at a point at least a pixel inside the image's last row and column: the same value
+// without the clamps.
+double bilinear_inside(const cv::Mat& im, double x, double y) {
+  const int ix = static_cast<int>(x), iy = static_cast<int>(y);
+  const double fx = x - ix, fy = y - iy;
+  const std::size_t down = im.step[0];
+  const std::uint8_t* p = im.data + static_cast<std::size_t>(iy) * down + ix;
+  return (1 - fy) * ((1 - fx) * p[0] + fx * p[1]) + fy * ((1 - fx) * p[down] + fx * p[down + 1]);
+}
+
 // A window's pixels must be the whole frame's (docs/vision.md, "Tracking"). OpenCV's Gaussian
 // blur of a small region costs 116 us of CPU (as an image of its own; an ROI's reads its parent
 // but differs from the whole image's by a grey level here and there), and its 8-bit kernels
@@ -144,9 +154,9 @@ int reflect101(int i, int n) {
 
 // The optics' Gaussian blur of `src` into `dst` (same size) over the rectangle `a`: OpenCV's
 // kernel for 8-bit images (getGaussianKernel with cvRound(6 sigma + 1) | 1 taps) in 8-bit fixed
-// point, separable, the border reflected (BORDER_REFLECT_101). `rows`, `sums`: scratch.
-void gaussian_blur(const cv::Mat& src, cv::Mat& dst, const cv::Rect& a, double sigma,
-                   std::vector<std::uint16_t>& rows, std::vector<std::uint32_t>& sums) {
+// point, separable, the border reflected (BORDER_REFLECT_101). `w`: the kernel (blur_kernel);
+// `rows`, `sums`: scratch.
+std::vector<std::uint16_t> blur_kernel(double sigma) {
   const int taps = cvRound(sigma * 6 + 1) | 1, rad = taps / 2;
   const cv::Mat k = cv::getGaussianKernel(taps, sigma, CV_64F);
   std::vector<std::uint16_t> w(static_cast<std::size_t>(taps));
@@ -154,6 +164,13 @@ void gaussian_blur(const cv::Mat& src, cv::Mat& dst, const cv::Rect& a, double s
   for (int t = 0; t < taps; ++t)
     total += w[t] = static_cast<std::uint16_t>(std::lround(k.at<double>(t) * 256));
   w[rad] = static_cast<std::uint16_t>(w[rad] + 256 - total);  // each pass's weights sum to 256
+  return w;
+}
+
+void gaussian_blur(const cv::Mat& src, cv::Mat& dst, const cv::Rect& a,
+                   const std::vector<std::uint16_t>& w, std::vector<std::uint16_t>& rows,
+                   std::vector<std::uint32_t>& sums) {
+  const int taps = static_cast<int>(w.size()), rad = taps / 2;
   const int width = a.width, height = a.height + 2 * rad;
   // Rows: each source row's span with its reflected border, then its horizontal sums (at most
   // 255 x 256: 16 bits).
@@ -227,17 +244,28 @@ bool refine_to_fixed_point(const cv::Mat& im, Corners& c, int cells) {
       const double r = std::clamp(0.75 * len / cells, 1.5, 3.0), step = 2 * r / kAcross;
       double nx = -ty, ny = tx;
       if (nx * ((a[0] + b[0]) / 2 - mx) + ny * ((a[1] + b[1]) / 2 - my) < 0) nx = -nx, ny = -ny;
+      // The samples span the edge's middle 70 % and r either side: when that is inside the
+      // image, they need no clamping.
+      bool inside = true;
+      for (const double s : {0.15 * len, 0.85 * len})
+        for (const double u : {-r, r}) {
+          const double x = a[0] + s * tx + u * nx, y = a[1] + s * ty + u * ny;
+          inside = inside && x >= 0 && y >= 0 && x <= im.cols - 2 && y <= im.rows - 2;
+        }
+      const auto at = [&](double x, double y) {
+        return inside ? bilinear_inside(im, x, y) : bilinear(im, x, y);
+      };
       double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
       int used = 0;
       for (int j = 0; j < kAlong; ++j) {
         const double s = len * (0.15 + 0.7 * (j + 0.5) / kAlong);
         const double px = a[0] + s * tx, py = a[1] + s * ty;
-        double prev = bilinear(im, px - r * nx, py - r * ny), w = 0, wu = 0, rise = 0;
+        double prev = at(px - r * nx, py - r * ny), w = 0, wu = 0, rise = 0;
         for (int i = 1; i <= kAcross; ++i) {
           const double u = -r + i * step;
-          const double v = bilinear(im, px + u * nx, py + u * ny), dv = v - prev;
+          const double v = at(px + u * nx, py + u * ny), dv = std::max(v - prev, 0.0);
           prev = v;
-          if (dv <= 0) continue;
+          // Only the rises (without a branch: adding 0 changes no sum).
           w += dv * dv;
           wu += dv * dv * (u - step / 2);
           rise += dv;
@@ -639,6 +667,10 @@ class CvEngine final : public Engine {
     cv::Mat sharp = lensed;
     if (optics) {
       sharp = blur_;
+      if (kernel_sigma_ != r.optics_sigma) {
+        kernel_ = blur_kernel(r.optics_sigma);
+        kernel_sigma_ = r.optics_sigma;
+      }
       // OpenCV's whole-image blur is the faster, and with up to 7 taps (sigma < 1) its pixels
       // are gaussian_blur's (VisionTracking.* compares them).
       const bool same = (cvRound(r.optics_sigma * 6 + 1) | 1) <= 7;
@@ -646,7 +678,7 @@ class CvEngine final : public Engine {
         if (a == all && same)
           cv::GaussianBlur(lensed, blur_, cv::Size(), r.optics_sigma);
         else
-          gaussian_blur(lensed, blur_, a, r.optics_sigma, rows_, sums_);
+          gaussian_blur(lensed, blur_, a, kernel_, rows_, sums_);
       }
     }
     const int x0 = std::clamp(static_cast<int>(std::floor(r.occluder_x0)), 0, frame_.cols);
@@ -1113,6 +1145,8 @@ class CvEngine final : public Engine {
   // The frame's stages (draw): the ideal image (padded for the lens), through the lens, through
   // the optics' blur; the frame.
   cv::Mat ideal_, lens_, blur_, frame_;
+  std::vector<std::uint16_t> kernel_;  // gaussian_blur's, for kernel_sigma_
+  double kernel_sigma_ = -1;
   std::vector<std::uint16_t> rows_;  // gaussian_blur's scratch
   std::vector<std::uint32_t> sums_;
   cv::Mat blank_, noise_pos_, noise_neg_, map_x_, map_y_, raw_, bgr_, backdrop_;
