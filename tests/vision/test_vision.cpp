@@ -382,7 +382,8 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
       compared += windows[k].total();
     }
     tracked += t.tracked;
-    if (t.tracked) verified += t.verified, tracked_markers += 3;
+    if (t.tracked)
+      for (int m = 0; m < 3; ++m) verified += t.verified[m], ++tracked_markers;
     after_all += all_before;
     all_before = t.found[0] && t.found[1] && t.found[2];
     since_whole = t.tracked ? since_whole + 1 : 0;
@@ -408,6 +409,8 @@ void tracked_equals_whole(const std::vector<std::string>& ov, const char* what) 
   // Tracked whenever the frame before had all three, but for the whole frames due every N.
   EXPECT_GE(tracked, after_all * 9 / 10) << what;
   EXPECT_LE(longest, e.cfg.full_frame_every - 1) << what << ": a whole frame every N";
+  // Most tracked markers are verified at their prediction, without the detector.
+  EXPECT_GE(verified, tracked_markers * 8 / 10) << what;
   std::printf(
       "[%s] %zu frames, %d with every tile in view, %d tracked (%d of their %d markers verified "
       "at the prediction); largest corner difference to the whole frame %.2g px; %ld window "
@@ -490,6 +493,76 @@ TEST(VisionTracking, FallsBackToTheWholeFrame) {
   // restart_tracking (a reset of the back-end): the whole frame.
   e.engine->restart_tracking();
   EXPECT_EQ(step(turned, 25).windows, 1);
+}
+
+// A tracked frame first verifies each marker at its prediction (docs/vision.md, "Tracking"):
+// refined to its edges' fixed point and read as its own code. Markers where they were predicted
+// are verified, with the whole frame's corners, in each family and with either detector.
+// Another marker where one was predicted (two tiles swapped) or a marker half hidden is not
+// verified: the frame is then what the detector finds, as in the whole frame.
+TEST(VisionTracking, OnlyTheMarkerItselfIsVerified) {
+  std::vector<std::vector<std::string>> setups = {
+      {}, {"vision.family=25h9"}, {"vision.family=16h5"}, {"vision.blur=1.6", "vision.noise=4"}};
+#if PANSERVO_WITH_ARUCO
+  setups.push_back({"vision.detector=aruco"});
+#endif
+  for (const auto& ov : setups) {
+    const std::string what = ov.empty() ? "36h11" : ov[0];
+    EngineAt e("vision-textured.toml", ov);
+    const Vec3 z = e.scene.initial.z();
+    const auto as_whole = [&](const vision::Detection& d, const std::string& when) {
+      const vision::Detection w = e.engine->detect_whole();
+      for (int m = 0; m < 3; ++m) {
+        ASSERT_EQ(d.found[m], w.found[m]) << what << ", " << when << ": marker " << m;
+        if (!d.found[m]) continue;
+        for (int k = 0; k < 4; ++k)
+          for (int j = 0; j < 2; ++j)
+            EXPECT_NEAR(d.corners[m][k][j], w.corners[m][k][j], 0.1)
+                << what << ", " << when << ": marker " << m << " corner " << k;
+      }
+    };
+    const auto all = [](const std::array<bool, 3>& f) { return f[0] && f[1] && f[2]; };
+    // Moving as predicted: every marker verified.
+    for (int i = 0; i < 6; ++i) {
+      e.render(Vec3(z[0] + 0.01 * i, z[1], z[2] + 0.003 * i), i + 1);
+      const vision::Detection d = e.engine->detect();
+      ASSERT_TRUE(all(d.found)) << what << ", frame " << i;
+      EXPECT_EQ(d.tracked, i > 0) << what << ", frame " << i;
+      EXPECT_EQ(all(d.verified), i > 0) << what << ", frame " << i;
+      as_whole(d, "frame " + std::to_string(i));
+    }
+    // Markers 1 and 3 swapped: each is where the other was predicted. Neither is verified; the
+    // detector finds each in the other's window.
+    const Vec3 at(z[0] + 0.06, z[1], z[2] + 0.018);
+    e.render(at, 7);
+    std::swap(e.r.tiles[0], e.r.tiles[2]);
+    e.engine->render(e.r);
+    vision::Detection d = e.engine->detect();
+    EXPECT_FALSE(d.verified[0] || d.verified[2]) << what;
+    EXPECT_TRUE(d.verified[1]) << what;
+    ASSERT_TRUE(all(d.found)) << what;
+    as_whole(d, "swapped");
+    // The same frame again twice: the jump is taken for a motion once (the prediction misses,
+    // the detector finds them), then each is where it is predicted.
+    for (int i = 0; i < 2; ++i) {
+      e.engine->render(e.r);
+      d = e.engine->detect();
+      ASSERT_TRUE(all(d.found)) << what;
+      as_whole(d, "swapped, then again");
+    }
+    EXPECT_TRUE(all(d.verified)) << what << ", swapped, then tracked";
+    // The middle marker half hidden by a dark band: not verified, whatever the detector makes
+    // of it.
+    double x0 = 1e9, x1 = -1e9;
+    for (const auto& c : e.r.tiles[1].corner) x0 = std::min(x0, c[0]), x1 = std::max(x1, c[0]);
+    e.r.occluder_x0 = x0 - 2;
+    e.r.occluder_x1 = (x0 + x1) / 2;
+    e.engine->render(e.r);
+    d = e.engine->detect();
+    EXPECT_FALSE(d.verified[1]) << what << ": a half hidden marker";
+    EXPECT_TRUE(d.verified[0] || !d.tracked) << what;
+    as_whole(d, "half hidden");
+  }
 }
 
 // The backdrop: the same room for the same seed, another for another; it turns with the

@@ -141,7 +141,7 @@ const P kVision[] = {
      PANSERVO_FIELD(ydot_smoothing)},
     {{.key = "vision.full_frame_every",
       .type = ParamType::integer,
-      .def = 30,
+      .def = 150,
       .range = {1.0, 1e6},
       .unit = "frames",
       .help = "tracking: markers are searched in windows round their predicted positions, and "

@@ -320,10 +320,11 @@ constexpr std::array<int, 4> kAprilTagCorners = {1, 0, 3, 2}, kArucoCorners = {0
 // Whether the quad `c` (a detector's corners, `order` as above) reads as the printed tag
 // `cells` (n x n, 0 black, 255 white: the black border and the data, tag_cells_of), as the
 // AprilTag library decodes a quad: the centre of each cell through the quad's homography,
-// thresholded halfway between the border's mean and the white quiet zone's (half a cell outside
-// each side). Every cell must be the printed one (the code's bits with Hamming distance 0, and the
-// border), every sample on its side of the threshold by a tenth of the contrast, and the contrast
-// at least the library's min_white_black_diff (20 grey levels).
+// sharpened, thresholded halfway between the border's mean and the white quiet zone's (the
+// centres of the cells round the border). Every cell must be the printed one (the code's bits
+// with Hamming distance 0, where the library corrects up to 2, and the whole border), every
+// quiet zone's cell white, and the contrast at least the library's min_white_black_diff (20
+// grey levels).
 bool reads_as(const cv::Mat& im, const Corners& c, const std::array<int, 4>& order,
               const std::vector<std::uint8_t>& cells, int n) {
   Corners p{};
@@ -342,30 +343,42 @@ bool reads_as(const cv::Mat& im, const Corners& c, const std::array<int, 4>& ord
     const double w = g * u + h * v + 1;
     return bilinear(im, (a * u + b * v + p[0][0]) / w, (d * u + e * v + p[0][1]) / w);
   };
-  // The cells (row r, column q) and the quiet zone along each side.
-  std::vector<double> value(static_cast<std::size_t>(n) * n), quiet;
+  // The centres of the cells (row r, column q) and of the quiet zone's cells round them: a
+  // grid of n + 2 a side.
+  const int side = n + 2;
+  std::vector<double> value(static_cast<std::size_t>(side) * side);
+  for (int r = 0; r < side; ++r)
+    for (int q = 0; q < side; ++q)
+      value[static_cast<std::size_t>(r) * side + q] = at((q - 0.5) / n, (r - 0.5) / n);
+  const auto cell = [&](int r, int q) {
+    return value[static_cast<std::size_t>(r + 1) * side + q + 1];
+  };
   double ink = 0, paper = 0;
-  int border = 0;
+  int inks = 0, papers = 0;
+  for (int r = -1; r <= n; ++r)
+    for (int q = -1; q <= n; ++q) {
+      const bool ring = r == -1 || q == -1 || r == n || q == n;
+      const bool border = !ring && (r == 0 || q == 0 || r == n - 1 || q == n - 1);
+      if (ring && (r == q || r + q == n - 1)) continue;  // the ring's corners: not sampled
+      if (ring) paper += cell(r, q), ++papers;
+      if (border) ink += cell(r, q), ++inks;
+    }
+  ink /= inks;
+  paper /= papers;
+  const double contrast = paper - ink, mid = (paper + ink) / 2;
+  if (!(contrast >= 20)) return false;
+  // The tag's cells sharpened as the library sharpens them (its decode_sharpening, 0.25): a
+  // cell among cells of the other colour is blurred towards them.
+  constexpr double kSharpen = 0.25;
   for (int r = 0; r < n; ++r)
     for (int q = 0; q < n; ++q) {
-      const double v = at((q + 0.5) / n, (r + 0.5) / n);
-      value[static_cast<std::size_t>(r) * n + q] = v;
-      if (r == 0 || q == 0 || r == n - 1 || q == n - 1) ink += v, ++border;
+      const double v = cell(r, q) + kSharpen * (4 * cell(r, q) - cell(r - 1, q) - cell(r + 1, q) -
+                                                cell(r, q - 1) - cell(r, q + 1));
+      if (cells[static_cast<std::size_t>(r) * n + q] ? v <= mid : v >= mid) return false;
     }
-  for (int k = 0; k < n; ++k) {
-    const double s = (k + 0.5) / n, out = 0.5 / n;
-    for (const double v : {at(s, -out), at(s, 1 + out), at(-out, s), at(1 + out, s)}) {
-      quiet.push_back(v);
-      paper += v;
-    }
-  }
-  ink /= border;
-  paper /= static_cast<double>(quiet.size());
-  const double contrast = paper - ink, mid = (paper + ink) / 2, margin = 0.1 * contrast;
-  if (!(contrast >= 20)) return false;
-  for (std::size_t i = 0; i < value.size(); ++i)
-    if (cells[i] ? value[i] < mid + margin : value[i] > mid - margin) return false;
-  return std::all_of(quiet.begin(), quiet.end(), [&](double v) { return v >= mid + margin; });
+  for (int k = 0; k < n; ++k)
+    if (!(std::min({cell(-1, k), cell(n, k), cell(k, -1), cell(k, n)}) > mid)) return false;
+  return true;
 }
 
 // Whether the quad `c` can be the marker that was at `last` a frame before: convex, turning the
@@ -1106,7 +1119,7 @@ class CvEngine final : public Engine {
       if (verified[i]) {
         d.corners[i] = *verified[i];
         hits = 1;
-        ++d.verified;
+        d.verified[i] = true;
         ++d.candidates;
       } else {
         for (const auto& [id, c] : found)

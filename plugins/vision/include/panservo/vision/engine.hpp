@@ -38,7 +38,7 @@ struct EngineSetup {
   std::uint64_t seed = 0;       // of the procedural texture
   // Tracking (docs/vision.md, "Tracking"): every this many frames the whole frame is searched
   // even when the markers were found in their windows; 1: every frame whole.
-  int full_frame_every = 30;
+  int full_frame_every = 150;
   // The rows where the beacon can be (docs/vision.md, "Whole frames"): the synthetic camera is
   // at the height of the board's centre, so its tiles lie within |v - cy| <= fy band of the
   // horizon row; a whole frame is searched there first. 0: no band (the real camera).
@@ -74,7 +74,8 @@ struct Detection {
   double ms = 0;         // the detector's wall time for this frame [ms]
   bool tracked = false;  // found in the windows around the predicted markers alone
   int windows = 0;       // image regions drawn and searched (1 for the whole frame)
-  int verified = 0;      // markers found at their prediction, without the detector (tracked)
+  // Found at the prediction, verified by its code, without the detector (a tracked frame's).
+  std::array<bool, 3> verified = {false, false, false};
   // A tracked detection's regions (x, y, width, height), `windows` of them: where each marker
   // was verified at its prediction, then the windows the detector searched.
   std::array<std::array<int, 4>, 6> window{};

@@ -47,7 +47,7 @@ struct VisionConfig {
   double noise = 0;     // [grey levels]
   double brightness = 1;
   double ydot_smoothing = 0;        // a of the ydot filter (docs/vision.md)
-  int full_frame_every = 30;        // tracking: the whole frame at least every this many frames
+  int full_frame_every = 150;       // tracking: the whole frame at least every this many frames
   std::string background = "flat";  // vision.background: flat, texture or an image file
   Background background_kind = Background::flat;
   double band = 0;  // EngineSetup::band
