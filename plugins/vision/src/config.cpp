@@ -144,9 +144,9 @@ const P kVision[] = {
       .def = 150,
       .range = {1.0, 1e6},
       .unit = "frames",
-      .help = "tracking: markers are searched in windows round their predicted positions, and "
-              "the whole frame at least every this many frames (1: always the whole frame; "
-              "docs/vision.md, \"Tracking\")"},
+      .help = "tracking: markers are verified at their predicted positions (searched in "
+              "windows round them when not there), and the whole frame at least every this "
+              "many frames (1: always the whole frame; docs/vision.md, \"Tracking\")"},
      PANSERVO_FIELD(full_frame_every)},
     {{.key = "vision.background",
       .type = ParamType::text,
