@@ -141,12 +141,12 @@ const P kVision[] = {
      PANSERVO_FIELD(ydot_smoothing)},
     {{.key = "vision.full_frame_every",
       .type = ParamType::integer,
-      .def = 30,
+      .def = 150,
       .range = {1.0, 1e6},
       .unit = "frames",
-      .help = "tracking: markers are searched in windows round their predicted positions, and "
-              "the whole frame at least every this many frames (1: always the whole frame; "
-              "docs/vision.md, \"Tracking\")"},
+      .help = "tracking: markers are verified at their predicted positions (searched in "
+              "windows round them when not there), and the whole frame at least every this "
+              "many frames (1: always the whole frame; docs/vision.md, \"Tracking\")"},
      PANSERVO_FIELD(full_frame_every)},
     {{.key = "vision.background",
       .type = ParamType::text,
