@@ -133,24 +133,16 @@ std::string params_text(const serial::RobotLink& link) {
 // What the link reported since the last call, one line each.
 void log_events(serial::RobotLink& link, double t, double watchdog) {
   const unsigned ev = link.take_events();
-  using E = serial::RobotEvent;
-  auto has = [ev](E e) { return (ev & static_cast<unsigned>(e)) != 0; };
-  if (has(E::session_opened)) say("emulate: t=%.3f host session opened%s\n", t, "");
-  if (has(E::session_closed)) say("emulate: t=%.3f host session closed (host silent)%s\n", t, "");
-  if (has(E::watchdog))
-    say("emulate: t=%.3f watchdog: no valid command for %s, braking to a stop\n", t,
-        std::to_string(static_cast<int>(watchdog * 1e3)) + " ms");
-  if (has(E::estop_engaged)) {
-    const auto r = link.last_estop_reason();
-    say("emulate: t=%.3f ESTOP engaged (%s)\n", t,
-        r == wire::EstopReason::link_lost   ? "host lost the link"
-        : r == wire::EstopReason::host_exit ? "host exit"
-                                            : "operator");
-  }
-  if (has(E::estop_released)) say("emulate: t=%.3f ESTOP released%s\n", t, "");
-  if (has(E::schema_mismatch))
-    say("emulate: t=%.3f refused a host HELLO of another protocol or schema%s\n", t, "");
-  if (has(E::params)) say("emulate: t=%.3f PARAMS accepted: %s\n", t, params_text(link));
+  if (ev == 0) return;
+  const std::string params = params_text(link);
+  const serial::EventLine l{"emulate", t, watchdog, link.last_estop_reason(), params.c_str()};
+  char line[512];
+  for (const serial::RobotEvent e : serial::kLoggedEvents)
+    if ((ev & static_cast<unsigned>(e)) != 0) {
+      serial::format_event_line(line, sizeof line, e, l);
+      std::fputs(line, stdout);
+    }
+  std::fflush(stdout);
 }
 
 // The robot in real time on the port: it reads what the host sent, steps the plant on its

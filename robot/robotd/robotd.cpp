@@ -190,31 +190,18 @@ void say(const char* fmt, double t, const char* what = "") {
 }
 
 void log_events(const Robot& robot, unsigned ev, double t, double watchdog) {
-  using E = serial::RobotEvent;
-  auto has = [ev](E e) { return (ev & static_cast<unsigned>(e)) != 0; };
-  if (has(E::session_opened)) say("robotd: t=%.3f host session opened%s\n", t);
-  if (has(E::session_closed)) say("robotd: t=%.3f host session closed (host silent)%s\n", t);
-  if (has(E::watchdog)) {
-    std::printf("robotd: t=%.3f watchdog: no valid command for %.0f ms, braking to a stop\n", t,
-                watchdog * 1e3);
-    std::fflush(stdout);
-  }
-  if (has(E::estop_engaged)) {
-    const auto r = robot.last_estop_reason();
-    say("robotd: t=%.3f ESTOP engaged (%s)\n", t,
-        r == wire::EstopReason::link_lost   ? "host lost the link"
-        : r == wire::EstopReason::host_exit ? "host exit"
-                                            : "operator");
-  }
-  if (has(E::estop_released)) say("robotd: t=%.3f ESTOP released%s\n", t);
-  if (has(E::schema_mismatch))
-    say("robotd: t=%.3f refused a host HELLO of another protocol or schema%s\n", t);
-  if (has(E::params)) {
-    const Gains& g = robot.params().gains;
-    std::printf("robotd: t=%.3f PARAMS accepted: k0=%g k1=%g eps_angle=%g kp=%g kd=%g\n", t, g.k0,
-                g.k1, g.eps_angle, g.kp, g.kd);
-    std::fflush(stdout);
-  }
+  if (ev == 0) return;
+  const Gains& g = robot.params().gains;
+  char params[160], line[256];
+  std::snprintf(params, sizeof params, "k0=%g k1=%g eps_angle=%g kp=%g kd=%g", g.k0, g.k1,
+                g.eps_angle, g.kp, g.kd);
+  const serial::EventLine l{"robotd", t, watchdog, robot.last_estop_reason(), params};
+  for (const serial::RobotEvent e : serial::kLoggedEvents)
+    if ((ev & static_cast<unsigned>(e)) != 0) {
+      serial::format_event_line(line, sizeof line, e, l);
+      std::fputs(line, stdout);
+    }
+  std::fflush(stdout);
 }
 
 const char kTraceHead[] =

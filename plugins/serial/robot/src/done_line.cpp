@@ -26,4 +26,36 @@ int format_done_line(char* out, std::size_t size, const DoneLine& d, const Robot
       x.p1, x.p2, x.alpha, x.u1);
 }
 
+int format_event_line(char* out, std::size_t size, RobotEvent e, const EventLine& l) {
+  const char* what = "";
+  char buf[96] = "";
+  switch (e) {
+    case RobotEvent::session_opened:
+      what = "host session opened";
+      break;
+    case RobotEvent::session_closed:
+      what = "host session closed (host silent)";
+      break;
+    case RobotEvent::watchdog:
+      std::snprintf(buf, sizeof buf, "watchdog: no valid command for %.0f ms, braking to a stop",
+                    l.watchdog_s * 1e3);
+      what = buf;
+      break;
+    case RobotEvent::estop_engaged:
+      what = l.estop == wire::EstopReason::link_lost   ? "ESTOP engaged (host lost the link)"
+             : l.estop == wire::EstopReason::host_exit ? "ESTOP engaged (host exit)"
+                                                       : "ESTOP engaged (operator)";
+      break;
+    case RobotEvent::estop_released:
+      what = "ESTOP released";
+      break;
+    case RobotEvent::schema_mismatch:
+      what = "refused a host HELLO of another protocol or schema";
+      break;
+    case RobotEvent::params:
+      return std::snprintf(out, size, "%s: t=%.3f PARAMS accepted: %s\n", l.who, l.t, l.params);
+  }
+  return std::snprintf(out, size, "%s: t=%.3f %s\n", l.who, l.t, what);
+}
+
 }  // namespace panservo::serial

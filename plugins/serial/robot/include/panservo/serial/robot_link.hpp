@@ -78,6 +78,25 @@ enum class RobotEvent : std::uint8_t {
   schema_mismatch = 64,
 };
 
+// The events a robot program logs, in the order it prints them.
+inline constexpr RobotEvent kLoggedEvents[] = {
+    RobotEvent::session_opened, RobotEvent::session_closed, RobotEvent::watchdog,
+    RobotEvent::estop_engaged,  RobotEvent::estop_released, RobotEvent::schema_mismatch,
+    RobotEvent::params};
+
+// What an event's line says besides its kind.
+struct EventLine {
+  const char* who;  // "robotd", "emulate"
+  double t;
+  double watchdog_s;        // the watchdog's time-out
+  wire::EstopReason estop;  // the last ESTOP's reason
+  const char* params = "";  // the accepted values, "k0=3 k1=4 ..."
+};
+// The line panservo emulate and panservo-robotd print for event e, with its newline, into
+// `out` (snprintf's result): "<who>: t=... host session opened", "... ESTOP engaged (host
+// exit)", "... PARAMS accepted: k0=...".
+int format_event_line(char* out, std::size_t size, RobotEvent e, const EventLine& l);
+
 class RobotLink {
  public:
   // `controller` runs the control law in onboard mode (required then; may be null otherwise).
