@@ -565,6 +565,96 @@ TEST(VisionTracking, OnlyTheMarkerItselfIsVerified) {
   }
 }
 
+// A second copy of a verified marker's id elsewhere in the image makes the id no measurement,
+// as in the whole frame (docs/vision.md, "Tracking"), when a searched window sees the copy; when
+// every marker verifies and no window is searched, the next whole frame finds it. The copy is
+// printed on the backdrop (an image file twice the frame's width: with the camera's heading at
+// -640 px it is out of view, at 0 in the gap between markers 1 and 2).
+TEST(VisionTracking, ASecondCopyOfATrackedIdIsNoMeasurement) {
+  std::array<vision::TileView, 3> tiles;
+  {
+    EngineAt probe("vision.toml", {});
+    probe.render(probe.scene.initial.z(), 1);
+    tiles = probe.r.tiles;
+  }
+  const auto centre = [](const vision::TileView& t) {
+    double x = 0, y = 0;
+    for (const auto& c : t.corner) x += c[0] / 4, y += c[1] / 4;
+    return cv::Point2d(x, y);
+  };
+  const double side = std::hypot(tiles[1].corner[1][0] - tiles[1].corner[0][0],
+                                 tiles[1].corner[1][1] - tiles[1].corner[0][1]);
+  const cv::Point2d gap = (centre(tiles[0]) + centre(tiles[1])) / 2;
+  // Marker 1's tag (id 0), 3 px a cell, on paper, in the gap.
+  const vision::Family family = vision::Family::tag36h11;
+  const int n = vision::tag_cells(family), cell = 3;
+  ASSERT_GE(side, (n + 2) * cell) << "the gap is the side wide";
+  std::vector<std::uint8_t> cells = vision::load_engine().tag_cells(family, 0);
+  cv::Mat tag;
+  cv::resize(cv::Mat(n, n, CV_8U, cells.data()), tag, cv::Size(n * cell, n * cell), 0, 0,
+             cv::INTER_NEAREST);
+  tag.convertTo(tag, CV_8U, (235 - 20) / 255.0, 20);
+  cv::Mat backdrop(480, 1280, CV_8U, cv::Scalar(110));
+  const int paper = (n + 2) * cell;
+  const cv::Rect at(static_cast<int>(gap.x) - paper / 2, static_cast<int>(gap.y) - paper / 2, paper,
+                    paper);
+  backdrop(at).setTo(cv::Scalar(235));
+  tag.copyTo(backdrop(cv::Rect(at.x + cell, at.y + cell, n * cell, n * cell)));
+  const std::string png = ::testing::TempDir() + "vision_copy_backdrop.png";
+  ASSERT_TRUE(cv::imwrite(png, backdrop));
+
+  EngineAt e("vision.toml", {"vision.background=" + png, "vision.full_frame_every=4"});
+  const auto frame = [&](const std::array<vision::TileView, 3>& t, bool copy) {
+    e.r.tiles = t;
+    e.r.pan_px = copy ? 0 : -640;
+    e.engine->render(e.r);
+    return e.engine->detect();
+  };
+  const auto as_whole = [&](const vision::Detection& d, const char* when) {
+    const vision::Detection w = e.engine->detect_whole();
+    for (int m = 0; m < 3; ++m) {
+      ASSERT_EQ(d.found[m], w.found[m]) << when << ": marker " << m;
+      if (!d.found[m]) continue;
+      for (int k = 0; k < 4; ++k)
+        for (int j = 0; j < 2; ++j)
+          EXPECT_NEAR(d.corners[m][k][j], w.corners[m][k][j], 0.1) << when << ": marker " << m;
+    }
+  };
+  e.render(e.scene.initial.z(), 1);
+  ASSERT_TRUE(frame(tiles, false).found[0]);
+  vision::Detection d = frame(tiles, false);
+  ASSERT_TRUE(d.tracked && d.verified[0] && d.verified[1] && d.verified[2]);
+  // Marker 2 jumps down by half its side and back: its prediction misses by the side, and its
+  // window (twice the jump wider) takes in the gap with the copy of marker 1's id.
+  std::array<vision::TileView, 3> down = tiles;
+  for (auto& c : down[1].corner) c[1] += 0.5 * side;
+  d = frame(down, false);
+  ASSERT_TRUE(d.found[0] && d.found[1] && d.found[2]);
+  d = frame(tiles, true);
+  EXPECT_TRUE(d.verified[0] && d.verified[2]) << "markers 1 and 3 where they were predicted";
+  EXPECT_FALSE(d.verified[1]);
+  EXPECT_EQ(d.searched, 1) << "marker 2's window";
+  EXPECT_FALSE(d.found[0]) << "two of id 0: no measurement";
+  EXPECT_TRUE(d.found[1] && d.found[2]);
+  EXPECT_FALSE(d.tracked);
+  as_whole(d, "a copy in a searched window");
+  // Tracked again without the copy; then the copy appears while every marker verifies at its
+  // prediction: no window is searched, and the whole frame due every 4 finds it.
+  ASSERT_TRUE(frame(tiles, false).found[0]);
+  ASSERT_TRUE(frame(tiles, false).tracked);
+  int frames = 0;
+  for (; frames < 4; ++frames) {
+    d = frame(tiles, true);
+    if (!d.tracked) break;
+    EXPECT_TRUE(d.verified[0] && d.verified[1] && d.verified[2]) << frames;
+    EXPECT_EQ(d.searched, 0) << frames;
+    EXPECT_TRUE(d.found[0]) << frames << ": the copy is not looked for";
+  }
+  EXPECT_LT(frames, 4) << "a whole frame every 4";
+  EXPECT_FALSE(d.found[0]) << "the whole frame's two of id 0";
+  as_whole(d, "the whole frame after the copy appeared");
+}
+
 // The backdrop: the same room for the same seed, another for another; it turns with the
 // camera; an image file is drawn behind the beacon.
 TEST(VisionCamera, BackgroundIsDeterministicAndTurnsWithTheCamera) {

@@ -849,15 +849,19 @@ class CvEngine final : public Engine {
         d.window[i] = {drawn[i].x, drawn[i].y, drawn[i].width, drawn[i].height};
       d.tracked = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
       d.windows = static_cast<int>(drawn.size());
+      d.searched = static_cast<int>(w.size());
     }
     if (d.tracked) {
       ++since_whole_;
     } else {
-      // Not tracking, due, or a marker not in its window: the whole frame.
-      const int tried = d.windows;
+      // Not tracking, due, or a marker not in its window: the whole frame. What was tried
+      // first (its regions, verified markers, searched windows) is kept.
+      const Detection tried = d;
       draw_whole();
       d = search_whole();
-      d.windows += tried;
+      d.windows += tried.windows;
+      d.searched = tried.searched;
+      d.verified = tried.verified;
       since_whole_ = 0;
     }
     const bool all = std::all_of(d.found.begin(), d.found.end(), [](bool f) { return f; });
@@ -1109,9 +1113,13 @@ class CvEngine final : public Engine {
   }
 
   // The markers `found` by the detector, their corners refined (refine_corners), and those
-  // `verified` at their prediction (verify): which were found, their corners and centres.
+  // `verified` at their prediction (verify): which were found, their corners and centres. A
+  // detector's hit of a verified marker's id is that marker when its centre is within
+  // kSameMarker of the verified quad's (a window of another marker that saw it too), else a
+  // second copy of the id.
   Detection assemble(const Found& found,
                      const std::array<std::optional<Corners>, 3>& verified = {}) const {
+    constexpr double kSameMarker = 4;  // [px]
     Detection d;
     d.candidates = static_cast<int>(found.size());
     for (int i = 0; i < 3; ++i) {
@@ -1121,6 +1129,11 @@ class CvEngine final : public Engine {
         hits = 1;
         d.verified[i] = true;
         ++d.candidates;
+        const std::array<double, 2> at = cross_point(*verified[i]);
+        for (const auto& [id, c] : found) {
+          const std::array<double, 2> o = cross_point(c);
+          if (id == s_.ids[i] && !(std::hypot(o[0] - at[0], o[1] - at[1]) <= kSameMarker)) ++hits;
+        }
       } else {
         for (const auto& [id, c] : found)
           if (id == s_.ids[i]) {

@@ -74,7 +74,10 @@ struct Detection {
   double ms = 0;         // the detector's wall time for this frame [ms]
   bool tracked = false;  // found in the windows around the predicted markers alone
   int windows = 0;       // image regions drawn and searched (1 for the whole frame)
-  // Found at the prediction, verified by its code, without the detector (a tracked frame's).
+  int searched = 0;      // of those, windows the detector searched round predicted markers
+  // Found at the prediction, verified by its code, without the detector (before the whole
+  // frame, when a tracked frame fell back to it). Not found when the detector saw a second
+  // copy of its id elsewhere.
   std::array<bool, 3> verified = {false, false, false};
   // A tracked detection's regions (x, y, width, height), `windows` of them: where each marker
   // was verified at its prediction, then the windows the detector searched.
