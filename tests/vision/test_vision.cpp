@@ -471,12 +471,14 @@ TEST(VisionTracking, FallsBackToTheWholeFrame) {
     EXPECT_TRUE(d.found[0] && d.found[1] && d.found[2]) << i;
     EXPECT_EQ(d.tracked, i % 5 != 0) << i;
     EXPECT_EQ(d.windows == 1, i % 5 == 0) << i;
+    EXPECT_EQ(d.searched, 0) << i << ": whole, or every marker verified";
   }
   // A jump of the camera: the windows miss, the whole frame finds them.
   const Vec3 turned(z[0], z[1], z[2] + 0.2);
   vision::Detection d = step(turned, 20);
   EXPECT_FALSE(d.tracked);
-  EXPECT_GT(d.windows, 1) << "the windows were tried first";
+  EXPECT_FALSE(d.verified[0] || d.verified[1] || d.verified[2]) << "the predictions miss";
+  EXPECT_GE(d.searched, 1) << "the detector's windows were tried first";
   EXPECT_TRUE(d.found[0] && d.found[1] && d.found[2]);
   EXPECT_TRUE(step(turned, 21).tracked);
   // A lost frame (an occluder over the image), then the whole frame.
