@@ -562,8 +562,68 @@ TEST(VisionTracking, OnlyTheMarkerItselfIsVerified) {
     e.engine->render(e.r);
     d = e.engine->detect();
     EXPECT_FALSE(d.verified[1]) << what << ": a half hidden marker";
-    EXPECT_TRUE(d.verified[0] || !d.tracked) << what;
+    EXPECT_TRUE(d.verified[0] && d.verified[2]) << what << ": the others where predicted";
     as_whole(d, "half hidden");
+    e.r.occluder_x0 = e.r.occluder_x1 = 0;
+    const vision::RenderSettings base = e.r;
+    // `base` until every marker is verified at its prediction; then the frame of `r`.
+    const auto frame = [&](const vision::RenderSettings& r, const std::string& when) {
+      e.r = base;
+      for (int i = 0; i < 6; ++i) {
+        e.engine->render(e.r);
+        d = e.engine->detect();
+        if (all(d.verified)) break;
+      }
+      ASSERT_TRUE(all(d.verified)) << what << ": before " << when;
+      e.r = r;
+      e.engine->render(e.r);
+      d = e.engine->detect();
+      as_whole(d, when);
+    };
+    // Marker 2 turned by 90 degrees in place (its corners cycled by one), mirrored: the same
+    // quad, another code (the rotated one is the same id to the detector, its corners in
+    // another order).
+    vision::RenderSettings r = base;
+    std::rotate(r.tiles[1].corner.begin(), r.tiles[1].corner.begin() + 1, r.tiles[1].corner.end());
+    frame(r, "turned by 90 degrees");
+    EXPECT_FALSE(d.verified[1]) << what << ": turned by 90 degrees";
+    EXPECT_TRUE(d.verified[0] && d.verified[2]) << what << ": turned";
+    r = base;
+    std::swap(r.tiles[1].corner[0], r.tiles[1].corner[1]);
+    std::swap(r.tiles[1].corner[2], r.tiles[1].corner[3]);
+    frame(r, "mirrored");
+    EXPECT_FALSE(d.verified[1]) << what << ": mirrored";
+    EXPECT_TRUE(d.verified[0] && d.verified[2]) << what << ": mirrored";
+    // A dark band narrower than a cell over marker 2, between two columns of cell centres:
+    // whether verified or searched, the whole frame's result.
+    r = base;
+    double left = 1e9, right = -1e9;
+    for (const auto& c : r.tiles[1].corner)
+      left = std::min(left, c[0]), right = std::max(right, c[0]);
+    const double cell = (right - left) / vision::tag_cells(e.cfg.family);
+    r.occluder_x0 = left + 3 * cell - 0.2 * cell;
+    r.occluder_x1 = left + 3 * cell + 0.2 * cell;
+    frame(r, "a thin band between cell centres");
+    EXPECT_TRUE(d.verified[0] && d.verified[2]) << what << ": a thin band";
+    std::printf("[%s] marker 2 under a band of %.1f px (a cell %.1f px): %s\n", what.c_str(),
+                0.4 * cell, cell, d.verified[1] ? "verified" : "not verified");
+    // Marker 3 with its corners 6.5 px from the frame's right edge: too near for the
+    // verification (which reads 8 px round them), only its window; three frames there, the
+    // last predicted where it is.
+    r = base;
+    double most = -1e9;
+    for (const auto& c : r.tiles[2].corner) most = std::max(most, c[0]);
+    for (auto& c : r.tiles[2].corner) c[0] += e.cfg.intrinsics.width - 1 - 6.5 - most;
+    frame(r, "at the edge");
+    for (int i = 0; i < 2; ++i) {
+      e.engine->render(e.r);
+      d = e.engine->detect();
+      as_whole(d, "at the edge, again");
+    }
+    EXPECT_TRUE(d.found[2]) << what << ": at the edge";
+    EXPECT_FALSE(d.verified[2]) << what << ": at the edge";
+    EXPECT_TRUE(d.verified[0] && d.verified[1]) << what << ": marker 3 at the edge";
+    EXPECT_GE(d.searched, 1) << what << ": marker 3's window";
   }
 }
 

@@ -324,7 +324,7 @@ constexpr std::array<int, 4> kAprilTagCorners = {1, 0, 3, 2}, kArucoCorners = {0
 // centres of the cells round the border). Every cell must be the printed one (the code's bits
 // with Hamming distance 0, where the library corrects up to 2, and the whole border), every
 // quiet zone's cell white, and the contrast at least the library's min_white_black_diff (20
-// grey levels).
+// grey levels); and the quiet zone white all along its middle, not only at the cells' centres.
 bool reads_as(const cv::Mat& im, const Corners& c, const std::array<int, 4>& order,
               const std::vector<std::uint8_t>& cells, int n) {
   Corners p{};
@@ -378,6 +378,19 @@ bool reads_as(const cv::Mat& im, const Corners& c, const std::array<int, 4>& ord
     }
   for (int k = 0; k < n; ++k)
     if (!(std::min({cell(-1, k), cell(n, k), cell(k, -1), cell(k, n)}) > mid)) return false;
+  // The quiet zone half a cell outside the border, about every pixel along it: a dark line
+  // across it thinner than a cell, between the centres of its cells, joins the border to the
+  // room in the detector's segmentation (no quad there), and is seen here.
+  double longest = 0;
+  for (int k = 0; k < 4; ++k)
+    longest =
+        std::max(longest, std::hypot(p[(k + 1) % 4][0] - p[k][0], p[(k + 1) % 4][1] - p[k][1]));
+  const int steps = static_cast<int>(std::ceil(std::min(longest, 4096.0)));
+  const double out = -0.5 / n;
+  for (int j = 0; j <= steps; ++j) {
+    const double t = static_cast<double>(j) / steps;
+    if (!(std::min({at(t, out), at(t, 1 - out), at(out, t), at(1 - out, t)}) > mid)) return false;
+  }
   return true;
 }
 
