@@ -339,17 +339,28 @@ bool reads_as(const cv::Mat& im, const Corners& c, const std::array<int, 4>& ord
   const double g = (sx * dy2 - dx2 * sy) / den, h = (dx1 * sy - sx * dy1) / den;
   const double a = p[1][0] - p[0][0] + g * p[1][0], b = p[3][0] - p[0][0] + h * p[3][0];
   const double d = p[1][1] - p[0][1] + g * p[1][1], e = p[3][1] - p[0][1] + h * p[3][1];
+  // A sample through the homography; `bad` when the point is behind the quad's horizon
+  // (w <= 1e-9) or not finite: the quad is then no tag's.
+  bool bad = false;
   const auto at = [&](double u, double v) {
     const double w = g * u + h * v + 1;
-    return bilinear(im, (a * u + b * v + p[0][0]) / w, (d * u + e * v + p[0][1]) / w);
+    const double x = (a * u + b * v + p[0][0]) / w, y = (d * u + e * v + p[0][1]) / w;
+    if (!(w > 1e-9 && std::isfinite(x) && std::isfinite(y))) {
+      bad = true;
+      return 0.0;
+    }
+    return bilinear(im, x, y);
   };
   // The centres of the cells (row r, column q) and of the quiet zone's cells round them: a
   // grid of n + 2 a side.
+  constexpr int kMaxSide = 8 + 2;  // tag_cells at most, and the quiet zone's cells
   const int side = n + 2;
-  std::vector<double> value(static_cast<std::size_t>(side) * side);
+  if (side > kMaxSide) return false;
+  std::array<double, kMaxSide * kMaxSide> value{};
   for (int r = 0; r < side; ++r)
     for (int q = 0; q < side; ++q)
       value[static_cast<std::size_t>(r) * side + q] = at((q - 0.5) / n, (r - 0.5) / n);
+  if (bad) return false;
   const auto cell = [&](int r, int q) {
     return value[static_cast<std::size_t>(r + 1) * side + q + 1];
   };
@@ -385,11 +396,12 @@ bool reads_as(const cv::Mat& im, const Corners& c, const std::array<int, 4>& ord
   for (int k = 0; k < 4; ++k)
     longest =
         std::max(longest, std::hypot(p[(k + 1) % 4][0] - p[k][0], p[(k + 1) % 4][1] - p[k][1]));
-  const int steps = static_cast<int>(std::ceil(std::min(longest, 4096.0)));
+  const int steps = std::max(1, static_cast<int>(std::ceil(std::min(longest, 4096.0))));
   const double out = -0.5 / n;
   for (int j = 0; j <= steps; ++j) {
     const double t = static_cast<double>(j) / steps;
-    if (!(std::min({at(t, out), at(t, 1 - out), at(out, t), at(1 - out, t)}) > mid)) return false;
+    for (const double v : {at(t, out), at(t, 1 - out), at(out, t), at(1 - out, t)})
+      if (!(v > mid) || bad) return false;
   }
   return true;
 }
