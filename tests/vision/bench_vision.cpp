@@ -145,6 +145,7 @@ void BM_TexturedSideBySide(benchmark::State& state) {
   }
   std::vector<double> whole, banded, tracked, ar, whole_wall, tracked_wall, ar_wall, frame_ms;
   int lost = 0, whole_found = 0, tracked_frames = 0, aruco_found = 0;
+  int verified = 0, tracked_markers = 0;  // of the run's tracked frames
   double worst = 0;
   for (auto _ : state) {
     tag.engine->restart_tracking();
@@ -155,7 +156,11 @@ void BM_TexturedSideBySide(benchmark::State& state) {
       run.r.seed = i + 1;
       const double f0 = thread_ms();
       run.engine->render(run.r);
-      if (run.engine->detect().tracked) frame_ms.push_back(thread_ms() - f0);
+      const vision::Detection as_run = run.engine->detect();
+      if (as_run.tracked) {
+        frame_ms.push_back(thread_ms() - f0);
+        for (int m = 0; m < 3; ++m) verified += as_run.verified[m], ++tracked_markers;
+      }
       tag.pose(poses[i]);
       tag.r.seed = i + 1;
       tag.engine->render(tag.r);
@@ -212,15 +217,19 @@ void BM_TexturedSideBySide(benchmark::State& state) {
   state.counters["tracked_share"] = static_cast<double>(tracked_frames) / tracked.size();
   state.counters["lost_markers"] = lost;
   state.counters["corner_diff_px"] = worst;
+  state.counters["tracked_frames"] = tracked_frames;
+  state.counters["verified_markers"] = verified;
+  state.counters["tracked_markers"] = tracked_markers;
   std::printf(
       "textured 640x480, %zu frames, CPU: median whole %.3f ms (band first %.3f), tracked "
       "%.3f ms, aruco %.3f ms; "
       "aruco/tracked %.1f, aruco/whole %.1f, whole/tracked %.1f; %.0f%% tracked; markers "
       "whole %d, aruco %d, lost by tracking %d; largest corner difference %.2g px; a tracked "
-      "frame drawn (its windows) and detected %.3f ms\n",
+      "frame drawn (its windows) and detected %.3f ms; as a run: %d of its tracked frames' "
+      "%d markers verified at the prediction\n",
       poses.size(), mw, mb, mt, ma, ma / mt, ma / mw, mw / mt,
       100.0 * tracked_frames / tracked.size(), whole_found, aruco_found, lost, worst,
-      median(frame_ms));
+      median(frame_ms), verified, tracked_markers);
 }
 BENCHMARK(BM_TexturedSideBySide)->Unit(benchmark::kMillisecond)->Iterations(1);
 

@@ -108,6 +108,25 @@ cv::Mat tag_cells_image(Family f, int id) {
 using Corners = std::array<std::array<double, 2>, 4>;
 using Found = std::vector<std::pair<int, Corners>>;
 
+// The corners' bounding box: {x0, y0, x1, y1}.
+std::array<double, 4> bounds(const Corners& c) {
+  std::array<double, 4> b = {1e300, 1e300, -1e300, -1e300};
+  for (const auto& q : c) {
+    b[0] = std::min(b[0], q[0]), b[2] = std::max(b[2], q[0]);
+    b[1] = std::min(b[1], q[1]), b[3] = std::max(b[3], q[1]);
+  }
+  return b;
+}
+
+// Whether every corner is at least `margin` px inside the image (from its first and last
+// pixels' centres).
+bool inside(const cv::Mat& im, const Corners& c, double margin) {
+  return std::all_of(c.begin(), c.end(), [&](const auto& q) {
+    return q[0] >= margin && q[1] >= margin && q[0] <= im.cols - 1 - margin &&
+           q[1] <= im.rows - 1 - margin;
+  });
+}
+
 // How far outside a marker's corners refine_corners reads [px] (its profiles across the edges,
 // and the bilinear samples' next pixel).
 constexpr int kReach = 5;
@@ -152,10 +171,8 @@ int reflect101(int i, int n) {
   return i;
 }
 
-// The optics' Gaussian blur of `src` into `dst` (same size) over the rectangle `a`: OpenCV's
-// kernel for 8-bit images (getGaussianKernel with cvRound(6 sigma + 1) | 1 taps) in 8-bit fixed
-// point, separable, the border reflected (BORDER_REFLECT_101). `w`: the kernel (blur_kernel);
-// `rows`, `sums`: scratch.
+// OpenCV's Gaussian kernel for 8-bit images and this sigma (getGaussianKernel with
+// cvRound(6 sigma + 1) | 1 taps) in 8-bit fixed point: weights summing to 256.
 std::vector<std::uint16_t> blur_kernel(double sigma) {
   const int taps = cvRound(sigma * 6 + 1) | 1, rad = taps / 2;
   const cv::Mat k = cv::getGaussianKernel(taps, sigma, CV_64F);
@@ -167,6 +184,9 @@ std::vector<std::uint16_t> blur_kernel(double sigma) {
   return w;
 }
 
+// The optics' Gaussian blur of `src` into `dst` (same size) over the rectangle `a`: the
+// kernel `w` (blur_kernel), separable, the border reflected (BORDER_REFLECT_101); `rows`,
+// `sums`: scratch.
 void gaussian_blur(const cv::Mat& src, cv::Mat& dst, const cv::Rect& a,
                    const std::vector<std::uint16_t>& w, std::vector<std::uint16_t>& rows,
                    std::vector<std::uint32_t>& sums) {
@@ -205,15 +225,6 @@ void gaussian_blur(const cv::Mat& src, cv::Mat& dst, const cv::Rect& a,
   }
 }
 
-// A marker's corners refined to its edges' fixed point (docs/vision.md, "Same corners"). Across
-// each edge, at points along its middle 70 %, the edge lies at the centroid of the rise from
-// ink to paper (the squared positive differences of bilinear samples along the outward normal,
-// within `reach` of the line); a line is fitted to those points, weighted by their rise; the
-// corners are where adjacent lines cross; and that is repeated until the corners move by less
-// than 1e-3 px. The result does not depend on where within a fraction of a pixel it starts (the
-// AprilTag library's corners move by up to 0.15 px with the image's offset), so the corners of
-// a cut-out are those of the whole frame. `cells`: the tag's cells a side. Returns the start
-// when an edge has too little contrast or the corners run away from it.
 // How far refine_corners lets a corner run from its start [px] before it gives up.
 constexpr double kMaxMove = 3;
 
@@ -304,6 +315,15 @@ bool refine_to_fixed_point(const cv::Mat& im, Corners& c, int cells) {
   return false;
 }
 
+// A marker's corners refined to its edges' fixed point (docs/vision.md, "Same corners"). Across
+// each edge, at points along its middle 70 %, the edge lies at the centroid of the rise from
+// ink to paper (the squared positive differences of bilinear samples along the outward normal,
+// within 0.75 of a cell, 1.5 to 3 px, of the line); a line is fitted to those points, weighted by
+// their rise; the corners are where adjacent lines cross; and that is repeated until the corners
+// move by less than 1e-3 px. The result does not depend on where within a fraction of a pixel it
+// starts (the AprilTag library's corners move by up to 0.15 px with the image's offset), so the
+// corners of a cut-out are those of the whole frame. `cells`: the tag's cells a side. Returns the
+// start when an edge has too little contrast or the corners run away from it.
 Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
   Corners c = start;
   refine_to_fixed_point(im, c, cells);
@@ -318,13 +338,14 @@ Corners refine_corners(const cv::Mat& im, const Corners& start, int cells) {
 constexpr std::array<int, 4> kAprilTagCorners = {1, 0, 3, 2}, kArucoCorners = {0, 1, 2, 3};
 
 // Whether the quad `c` (a detector's corners, `order` as above) reads as the printed tag
-// `cells` (n x n, 0 black, 255 white: the black border and the data, tag_cells_of), as the
-// AprilTag library decodes a quad: the centre of each cell through the quad's homography,
-// sharpened, thresholded halfway between the border's mean and the white quiet zone's (the
-// centres of the cells round the border). Every cell must be the printed one (the code's bits
-// with Hamming distance 0, where the library corrects up to 2, and the whole border), every
-// quiet zone's cell white, and the contrast at least the library's min_white_black_diff (20
-// grey levels); and the quiet zone white all along its middle, not only at the cells' centres.
+// `cells` (n x n, 0 black, 255 white: the black border and the data, tag_cells_of), modelled on
+// the AprilTag library's decoding of a quad (not the library's code): the centre of each cell
+// through the quad's homography, sharpened, thresholded halfway between the border's mean and
+// the white quiet zone's (the centres of the cells round the border). Every cell must be the
+// printed one (the code's bits with Hamming distance 0, where the library corrects up to 2, and
+// the whole border), every quiet zone's cell white, the quiet zone white all along its middle
+// (not only at the cells' centres), and the contrast at least 20 grey levels (modelled on the
+// library's min_white_black_diff, which the detector is given).
 bool reads_as(const cv::Mat& im, const Corners& c, const std::array<int, 4>& order,
               const std::vector<std::uint8_t>& cells, int n) {
   Corners p{};
@@ -844,8 +865,8 @@ class CvEngine final : public Engine {
       if (pending_ && !whole_ && !rects.empty()) draw(rects);
       Found found;
       for (const Window& v : w) {
-        // A marker whose edges refine() reads beyond its window is not counted: the window saw
-        // too little of it.
+        // A marker whose edges refine_corners reads beyond its window is not counted: the window
+        // saw too little of it.
         const cv::Rect& r = v.r;
         // In a window, no cluster smaller than the marker's side is its border: the border's
         // cluster has about 4 sides' worth of pixels (at decimation 2, on both sides of the edge).
@@ -1027,8 +1048,9 @@ class CvEngine final : public Engine {
   }
 
   // Each tracked marker's corners predicted from the last two frames at constant image velocity
-  // (the last detection plus ydot over one frame, per corner; no motion after a whole frame),
-  // with its last side and its corners' last motion [px] (docs/vision.md, "Tracking").
+  // (the last detection plus ydot over one frame, per corner; no motion when the frame before
+  // the last lacked a marker, have_prev_), with its last side and its corners' last motion [px]
+  // (docs/vision.md, "Tracking").
   struct Prediction {
     Corners c{};
     double side = 0, speed = 0;
@@ -1053,15 +1075,9 @@ class CvEngine final : public Engine {
   // reach 3 px across the edges), or the quiet zone's samples (half a cell outside the corners),
   // and the bilinear samples' next pixel. Empty when a corner is not kReach inside the frame.
   cv::Rect around(const Prediction& p) const {
-    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-    for (const auto& c : p.c) {
-      x0 = std::min(x0, c[0]), x1 = std::max(x1, c[0]);
-      y0 = std::min(y0, c[1]), y1 = std::max(y1, c[1]);
-    }
+    if (!inside(frame_, p.c, kReach + kMaxMove)) return {};
+    const auto [x0, y0, x1, y1] = bounds(p.c);
     const double m = kMaxMove + std::max(3.0, 0.75 * p.side / tag_cells(s_.family)) + 2;
-    if (!(x0 - kMaxMove >= kReach && y0 - kMaxMove >= kReach &&
-          x1 + kMaxMove <= frame_.cols - 1 - kReach && y1 + kMaxMove <= frame_.rows - 1 - kReach))
-      return {};
     const cv::Rect all(0, 0, frame_.cols, frame_.rows);
     return cv::Rect(cv::Point(static_cast<int>(std::floor(x0 - m)),
                               static_cast<int>(std::floor(y0 - m))),
@@ -1079,10 +1095,7 @@ class CvEngine final : public Engine {
     Corners c = p.c;
     const int n = tag_cells(s_.family);
     if (!refine_to_fixed_point(frame_, c, n)) return std::nullopt;
-    for (const auto& q : c)
-      if (!(q[0] >= kReach && q[1] >= kReach && q[0] <= frame_.cols - 1 - kReach &&
-            q[1] <= frame_.rows - 1 - kReach))
-        return std::nullopt;
+    if (!inside(frame_, c, kReach)) return std::nullopt;
     if (!like(c, last_[i])) return std::nullopt;
     if (!reads_as(frame_, c, td_ ? kAprilTagCorners : kArucoCorners, cells_[i], n))
       return std::nullopt;
@@ -1106,11 +1119,7 @@ class CvEngine final : public Engine {
     std::vector<Window> w;
     for (int i = 0; i < 3; ++i) {
       if (!want[i]) continue;
-      double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-      for (const auto& c : pred[i].c) {
-        x0 = std::min(x0, c[0]), x1 = std::max(x1, c[0]);
-        y0 = std::min(y0, c[1]), y1 = std::max(y1, c[1]);
-      }
+      const auto [x0, y0, x1, y1] = bounds(pred[i].c);
       const double m = std::max(0.3 * pred[i].side, 1.0 * align) + 2 * pred[i].speed + 4;
       const auto lo = [&](double v) {
         return static_cast<int>(std::floor(std::clamp(v - m, -1.0, 1e5) / align)) * align;

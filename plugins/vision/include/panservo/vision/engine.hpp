@@ -37,7 +37,7 @@ struct EngineSetup {
   std::string background_file;  // Background::file: an image at least the frame's size
   std::uint64_t seed = 0;       // of the procedural texture
   // Tracking (docs/vision.md, "Tracking"): every this many frames the whole frame is searched
-  // even when the markers were found in their windows; 1: every frame whole.
+  // even when the markers were tracked (verified or found in their windows); 1: every frame whole.
   int full_frame_every = 150;
   // The rows where the beacon can be (docs/vision.md, "Whole frames"): the synthetic camera is
   // at the height of the board's centre, so its tiles lie within |v - cy| <= fy band of the
@@ -70,11 +70,13 @@ struct Detection {
   // normalised camera coordinates (x = X/D, y = V/D).
   std::array<std::array<double, 2>, 3> centre_px{}, centre_norm{};
   std::array<std::array<std::array<double, 2>, 4>, 3> corners{};
-  int candidates = 0;    // markers of the family found, whatever their id
-  double ms = 0;         // the detector's wall time for this frame [ms]
-  bool tracked = false;  // found in the windows around the predicted markers alone
-  int windows = 0;       // image regions drawn and searched (1 for the whole frame)
-  int searched = 0;      // of those, windows the detector searched round predicted markers
+  int candidates = 0;  // markers of the family found, whatever their id
+  double ms = 0;       // the detector's wall time for this frame [ms]
+  // Found round the predicted markers alone: each verified at its prediction or found by the
+  // detector in its window (no whole frame).
+  bool tracked = false;
+  int windows = 0;   // image regions drawn and searched (1 for the whole frame)
+  int searched = 0;  // of those, windows the detector searched round predicted markers
   // Found at the prediction, verified by its code, without the detector (before the whole
   // frame, when a tracked frame fell back to it). Not found when the detector saw a second
   // copy of its id elsewhere.
@@ -88,22 +90,24 @@ class Engine {
  public:
   virtual ~Engine() = default;
   // The synthetic frame (8-bit grey, row major, width x height) of these settings: drawn when
-  // it is needed, only in the windows for a tracked detection, whole for anything else.
+  // it is needed; for a tracked detection only in its regions (where each marker is verified
+  // at its prediction, then the detector's windows), whole for anything else.
   virtual void render(const RenderSettings& r) = 0;
   // The next frame of the source opened with open_source; false at its end.
   virtual bool read_frame() = 0;
-  // Detects the beacon's markers in the current frame: in windows around where the last frames
-  // put them when they were all found, else (and every full_frame_every frames) in the whole
-  // frame (docs/vision.md, "Tracking").
+  // Detects the beacon's markers in the current frame: when the last frame had them all, each
+  // first verified at its prediction from the last two frames, then searched by the detector
+  // in a window round it when it was not; else (and every full_frame_every frames) in the
+  // whole frame (docs/vision.md, "Tracking").
   virtual Detection detect() = 0;
   // The whole frame searched, all of it (no band, no windows): the reference the others are
   // tested against. Leaves the tracking as it is.
   virtual Detection detect_whole() = 0;
   // Forgets the markers' last positions: the next detect searches the whole frame.
   virtual void restart_tracking() = 0;
-  // The current frame, whole (drawn now when detection drew only its windows).
+  // The current frame, whole (drawn now when detection drew only its regions).
   virtual const std::uint8_t* frame() = 0;
-  // The frame's pixels as drawn so far: after a tracked detection, only its windows are the
+  // The frame's pixels as drawn so far: after a tracked detection, only its regions are the
   // frame's (VisionTracking.* compares them with the whole frame's).
   virtual const std::uint8_t* drawn() const = 0;
   virtual const Intrinsics& camera() const = 0;
