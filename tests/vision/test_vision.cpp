@@ -497,6 +497,20 @@ TEST(VisionTracking, FallsBackToTheWholeFrame) {
   EXPECT_EQ(step(turned, 25).windows, 1);
 }
 
+// The detection `d` of the engine's current frame is what the whole frame gives: the same
+// markers, corners within 0.1 px.
+void expect_as_whole(vision::Engine& e, const vision::Detection& d, const std::string& when) {
+  const vision::Detection w = e.detect_whole();
+  for (int m = 0; m < 3; ++m) {
+    ASSERT_EQ(d.found[m], w.found[m]) << when << ": marker " << m;
+    if (!d.found[m]) continue;
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 2; ++j)
+        EXPECT_NEAR(d.corners[m][k][j], w.corners[m][k][j], 0.1)
+            << when << ": marker " << m << " corner " << k;
+  }
+}
+
 // A tracked frame first verifies each marker at its prediction (docs/vision.md, "Tracking"):
 // refined to its edges' fixed point and read as its own code. Markers where they were predicted
 // are verified, with the whole frame's corners, in each family and with either detector.
@@ -513,15 +527,7 @@ TEST(VisionTracking, OnlyTheMarkerItselfIsVerified) {
     EngineAt e("vision-textured.toml", ov);
     const Vec3 z = e.scene.initial.z();
     const auto as_whole = [&](const vision::Detection& d, const std::string& when) {
-      const vision::Detection w = e.engine->detect_whole();
-      for (int m = 0; m < 3; ++m) {
-        ASSERT_EQ(d.found[m], w.found[m]) << what << ", " << when << ": marker " << m;
-        if (!d.found[m]) continue;
-        for (int k = 0; k < 4; ++k)
-          for (int j = 0; j < 2; ++j)
-            EXPECT_NEAR(d.corners[m][k][j], w.corners[m][k][j], 0.1)
-                << what << ", " << when << ": marker " << m << " corner " << k;
-      }
+      expect_as_whole(*e.engine, d, what + ", " + when);
     };
     const auto all = [](const std::array<bool, 3>& f) { return f[0] && f[1] && f[2]; };
     // Moving as predicted: every marker verified.
@@ -673,14 +679,7 @@ TEST(VisionTracking, ASecondCopyOfATrackedIdIsNoMeasurement) {
     return e.engine->detect();
   };
   const auto as_whole = [&](const vision::Detection& d, const char* when) {
-    const vision::Detection w = e.engine->detect_whole();
-    for (int m = 0; m < 3; ++m) {
-      ASSERT_EQ(d.found[m], w.found[m]) << when << ": marker " << m;
-      if (!d.found[m]) continue;
-      for (int k = 0; k < 4; ++k)
-        for (int j = 0; j < 2; ++j)
-          EXPECT_NEAR(d.corners[m][k][j], w.corners[m][k][j], 0.1) << when << ": marker " << m;
-    }
+    expect_as_whole(*e.engine, d, when);
   };
   e.render(e.scene.initial.z(), 1);
   ASSERT_TRUE(frame(tiles, false).found[0]);
