@@ -471,12 +471,14 @@ TEST(VisionTracking, FallsBackToTheWholeFrame) {
     EXPECT_TRUE(d.found[0] && d.found[1] && d.found[2]) << i;
     EXPECT_EQ(d.tracked, i % 5 != 0) << i;
     EXPECT_EQ(d.windows == 1, i % 5 == 0) << i;
+    EXPECT_EQ(d.searched, 0) << i << ": whole, or every marker verified";
   }
   // A jump of the camera: the windows miss, the whole frame finds them.
   const Vec3 turned(z[0], z[1], z[2] + 0.2);
   vision::Detection d = step(turned, 20);
   EXPECT_FALSE(d.tracked);
-  EXPECT_GT(d.windows, 1) << "the windows were tried first";
+  EXPECT_FALSE(d.verified[0] || d.verified[1] || d.verified[2]) << "the predictions miss";
+  EXPECT_GE(d.searched, 1) << "the detector's windows were tried first";
   EXPECT_TRUE(d.found[0] && d.found[1] && d.found[2]);
   EXPECT_TRUE(step(turned, 21).tracked);
   // A lost frame (an occluder over the image), then the whole frame.
@@ -495,6 +497,20 @@ TEST(VisionTracking, FallsBackToTheWholeFrame) {
   EXPECT_EQ(step(turned, 25).windows, 1);
 }
 
+// The detection `d` of the engine's current frame is what the whole frame gives: the same
+// markers, corners within 0.1 px.
+void expect_as_whole(vision::Engine& e, const vision::Detection& d, const std::string& when) {
+  const vision::Detection w = e.detect_whole();
+  for (int m = 0; m < 3; ++m) {
+    ASSERT_EQ(d.found[m], w.found[m]) << when << ": marker " << m;
+    if (!d.found[m]) continue;
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 2; ++j)
+        EXPECT_NEAR(d.corners[m][k][j], w.corners[m][k][j], 0.1)
+            << when << ": marker " << m << " corner " << k;
+  }
+}
+
 // A tracked frame first verifies each marker at its prediction (docs/vision.md, "Tracking"):
 // refined to its edges' fixed point and read as its own code. Markers where they were predicted
 // are verified, with the whole frame's corners, in each family and with either detector.
@@ -511,15 +527,7 @@ TEST(VisionTracking, OnlyTheMarkerItselfIsVerified) {
     EngineAt e("vision-textured.toml", ov);
     const Vec3 z = e.scene.initial.z();
     const auto as_whole = [&](const vision::Detection& d, const std::string& when) {
-      const vision::Detection w = e.engine->detect_whole();
-      for (int m = 0; m < 3; ++m) {
-        ASSERT_EQ(d.found[m], w.found[m]) << what << ", " << when << ": marker " << m;
-        if (!d.found[m]) continue;
-        for (int k = 0; k < 4; ++k)
-          for (int j = 0; j < 2; ++j)
-            EXPECT_NEAR(d.corners[m][k][j], w.corners[m][k][j], 0.1)
-                << what << ", " << when << ": marker " << m << " corner " << k;
-      }
+      expect_as_whole(*e.engine, d, what + ", " + when);
     };
     const auto all = [](const std::array<bool, 3>& f) { return f[0] && f[1] && f[2]; };
     // Moving as predicted: every marker verified.
@@ -560,9 +568,152 @@ TEST(VisionTracking, OnlyTheMarkerItselfIsVerified) {
     e.engine->render(e.r);
     d = e.engine->detect();
     EXPECT_FALSE(d.verified[1]) << what << ": a half hidden marker";
-    EXPECT_TRUE(d.verified[0] || !d.tracked) << what;
+    EXPECT_TRUE(d.verified[0] && d.verified[2]) << what << ": the others where predicted";
     as_whole(d, "half hidden");
+    e.r.occluder_x0 = e.r.occluder_x1 = 0;
+    const vision::RenderSettings base = e.r;
+    // `base` until every marker is verified at its prediction; then the frame of `r`.
+    const auto frame = [&](const vision::RenderSettings& r, const std::string& when) {
+      e.r = base;
+      for (int i = 0; i < 6; ++i) {
+        e.engine->render(e.r);
+        d = e.engine->detect();
+        if (all(d.verified)) break;
+      }
+      ASSERT_TRUE(all(d.verified)) << what << ": before " << when;
+      e.r = r;
+      e.engine->render(e.r);
+      d = e.engine->detect();
+      as_whole(d, when);
+    };
+    // Marker 2 turned by 90 degrees in place (its corners cycled by one), mirrored: the same
+    // quad, another code (the rotated one is the same id to the detector, its corners in
+    // another order).
+    vision::RenderSettings r = base;
+    std::rotate(r.tiles[1].corner.begin(), r.tiles[1].corner.begin() + 1, r.tiles[1].corner.end());
+    frame(r, "turned by 90 degrees");
+    EXPECT_FALSE(d.verified[1]) << what << ": turned by 90 degrees";
+    EXPECT_TRUE(d.verified[0] && d.verified[2]) << what << ": turned";
+    r = base;
+    std::swap(r.tiles[1].corner[0], r.tiles[1].corner[1]);
+    std::swap(r.tiles[1].corner[2], r.tiles[1].corner[3]);
+    frame(r, "mirrored");
+    EXPECT_FALSE(d.verified[1]) << what << ": mirrored";
+    EXPECT_TRUE(d.verified[0] && d.verified[2]) << what << ": mirrored";
+    // A dark band narrower than a cell over marker 2, between two columns of cell centres:
+    // whether verified or searched, the whole frame's result.
+    r = base;
+    double left = 1e9, right = -1e9;
+    for (const auto& c : r.tiles[1].corner)
+      left = std::min(left, c[0]), right = std::max(right, c[0]);
+    const double cell = (right - left) / vision::tag_cells(e.cfg.family);
+    r.occluder_x0 = left + 3 * cell - 0.2 * cell;
+    r.occluder_x1 = left + 3 * cell + 0.2 * cell;
+    frame(r, "a thin band between cell centres");
+    EXPECT_TRUE(d.verified[0] && d.verified[2]) << what << ": a thin band";
+    std::printf("[%s] marker 2 under a band of %.1f px (a cell %.1f px): %s\n", what.c_str(),
+                0.4 * cell, cell, d.verified[1] ? "verified" : "not verified");
+    // Marker 3 with its corners 6.5 px from the frame's right edge: too near for the
+    // verification (which reads 8 px round them), only its window; three frames there, the
+    // last predicted where it is.
+    r = base;
+    double most = -1e9;
+    for (const auto& c : r.tiles[2].corner) most = std::max(most, c[0]);
+    for (auto& c : r.tiles[2].corner) c[0] += e.cfg.intrinsics.width - 1 - 6.5 - most;
+    frame(r, "at the edge");
+    for (int i = 0; i < 2; ++i) {
+      e.engine->render(e.r);
+      d = e.engine->detect();
+      as_whole(d, "at the edge, again");
+    }
+    EXPECT_TRUE(d.found[2]) << what << ": at the edge";
+    EXPECT_FALSE(d.verified[2]) << what << ": at the edge";
+    EXPECT_TRUE(d.verified[0] && d.verified[1]) << what << ": marker 3 at the edge";
+    EXPECT_GE(d.searched, 1) << what << ": marker 3's window";
   }
+}
+
+// A second copy of a verified marker's id elsewhere in the image makes the id no measurement,
+// as in the whole frame (docs/vision.md, "Tracking"), when a searched window sees the copy; when
+// every marker verifies and no window is searched, the next whole frame finds it. The copy is
+// printed on the backdrop (an image file twice the frame's width: with the camera's heading at
+// -640 px it is out of view, at 0 in the gap between markers 1 and 2).
+TEST(VisionTracking, ASecondCopyOfATrackedIdIsNoMeasurement) {
+  std::array<vision::TileView, 3> tiles;
+  {
+    EngineAt probe("vision.toml", {});
+    probe.render(probe.scene.initial.z(), 1);
+    tiles = probe.r.tiles;
+  }
+  const auto centre = [](const vision::TileView& t) {
+    double x = 0, y = 0;
+    for (const auto& c : t.corner) x += c[0] / 4, y += c[1] / 4;
+    return cv::Point2d(x, y);
+  };
+  const double side = std::hypot(tiles[1].corner[1][0] - tiles[1].corner[0][0],
+                                 tiles[1].corner[1][1] - tiles[1].corner[0][1]);
+  const cv::Point2d gap = (centre(tiles[0]) + centre(tiles[1])) / 2;
+  // Marker 1's tag (id 0), 3 px a cell, on paper, in the gap.
+  const vision::Family family = vision::Family::tag36h11;
+  const int n = vision::tag_cells(family), cell = 3;
+  ASSERT_GE(side, (n + 2) * cell) << "the gap is the side wide";
+  std::vector<std::uint8_t> cells = vision::load_engine().tag_cells(family, 0);
+  cv::Mat tag;
+  cv::resize(cv::Mat(n, n, CV_8U, cells.data()), tag, cv::Size(n * cell, n * cell), 0, 0,
+             cv::INTER_NEAREST);
+  tag.convertTo(tag, CV_8U, (235 - 20) / 255.0, 20);
+  cv::Mat backdrop(480, 1280, CV_8U, cv::Scalar(110));
+  const int paper = (n + 2) * cell;
+  const cv::Rect at(static_cast<int>(gap.x) - paper / 2, static_cast<int>(gap.y) - paper / 2, paper,
+                    paper);
+  backdrop(at).setTo(cv::Scalar(235));
+  tag.copyTo(backdrop(cv::Rect(at.x + cell, at.y + cell, n * cell, n * cell)));
+  const std::string png = ::testing::TempDir() + "vision_copy_backdrop.png";
+  ASSERT_TRUE(cv::imwrite(png, backdrop));
+
+  EngineAt e("vision.toml", {"vision.background=" + png, "vision.full_frame_every=4"});
+  const auto frame = [&](const std::array<vision::TileView, 3>& t, bool copy) {
+    e.r.tiles = t;
+    e.r.pan_px = copy ? 0 : -640;
+    e.engine->render(e.r);
+    return e.engine->detect();
+  };
+  const auto as_whole = [&](const vision::Detection& d, const char* when) {
+    expect_as_whole(*e.engine, d, when);
+  };
+  e.render(e.scene.initial.z(), 1);
+  ASSERT_TRUE(frame(tiles, false).found[0]);
+  vision::Detection d = frame(tiles, false);
+  ASSERT_TRUE(d.tracked && d.verified[0] && d.verified[1] && d.verified[2]);
+  // Marker 2 jumps down by half its side and back: its prediction misses by the side, and its
+  // window (twice the jump wider) takes in the gap with the copy of marker 1's id.
+  std::array<vision::TileView, 3> down = tiles;
+  for (auto& c : down[1].corner) c[1] += 0.5 * side;
+  d = frame(down, false);
+  ASSERT_TRUE(d.found[0] && d.found[1] && d.found[2]);
+  d = frame(tiles, true);
+  EXPECT_TRUE(d.verified[0] && d.verified[2]) << "markers 1 and 3 where they were predicted";
+  EXPECT_FALSE(d.verified[1]);
+  EXPECT_EQ(d.searched, 1) << "marker 2's window";
+  EXPECT_FALSE(d.found[0]) << "two of id 0: no measurement";
+  EXPECT_TRUE(d.found[1] && d.found[2]);
+  EXPECT_FALSE(d.tracked);
+  as_whole(d, "a copy in a searched window");
+  // Tracked again without the copy; then the copy appears while every marker verifies at its
+  // prediction: no window is searched, and the whole frame due every 4 finds it.
+  ASSERT_TRUE(frame(tiles, false).found[0]);
+  ASSERT_TRUE(frame(tiles, false).tracked);
+  int frames = 0;
+  for (; frames < 4; ++frames) {
+    d = frame(tiles, true);
+    if (!d.tracked) break;
+    EXPECT_TRUE(d.verified[0] && d.verified[1] && d.verified[2]) << frames;
+    EXPECT_EQ(d.searched, 0) << frames;
+    EXPECT_TRUE(d.found[0]) << frames << ": the copy is not looked for";
+  }
+  EXPECT_LT(frames, 4) << "a whole frame every 4";
+  EXPECT_FALSE(d.found[0]) << "the whole frame's two of id 0";
+  as_whole(d, "the whole frame after the copy appeared");
 }
 
 // The backdrop: the same room for the same seed, another for another; it turns with the
