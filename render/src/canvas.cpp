@@ -292,16 +292,25 @@ std::vector<Vec2> simplified(const std::vector<Vec2>& pts, double tol) {
     max_r = std::max(max_r, r);
     return true;
   };
+  std::size_t anchor = 0;  // a's index
+  const auto restart = [&](std::size_t k) {
+    if (out.empty() || anchor != k) out.push_back(pts[k]);
+    a = pts[k];
+    anchor = k;
+    lo = -kPi, hi = kPi, max_r = 0, have_ref = false;
+  };
   for (std::size_t i = 1; i < pts.size(); ++i) {
-    if (!add(pts[i])) {
-      a = pts[last];
-      out.push_back(a);
-      lo = -kPi, hi = kPi, max_r = 0, have_ref = false;
+    // A point that is not finite is kept with its neighbours: no chord spans it.
+    if (!pts[i].allFinite() || !a.allFinite()) {
+      restart(last);
+      restart(i);
+    } else if (!add(pts[i])) {
+      restart(last);
       add(pts[i]);  // always accepted from the new anchor
     }
     last = i;
   }
-  out.push_back(pts.back());
+  if (anchor != last) out.push_back(pts.back());
   return out;
 }
 

@@ -407,6 +407,18 @@ TEST(Polyline, LeftOutPointsLieWithinTheToleranceOfTheDrawnSegments) {
   const std::vector<Vec2> kb = simplified(back, 0.2);
   expect_within(back, kb, 0.2);
   EXPECT_NE(std::find(kb.begin(), kb.end(), Vec2(10, 0)), kb.end());
+  // A point that is not finite keeps its neighbours: no chord is drawn across it.
+  const double nan = std::nan("");
+  const std::vector<Vec2> gap{{0, 0}, {1, 0}, {2, 0}, {nan, nan}, {4, 0}, {5, 0}, {6, 0}};
+  const std::vector<Vec2> kg = simplified(gap, 0.2);
+  const auto at = std::find_if(kg.begin(), kg.end(), [](const Vec2& p) { return !p.allFinite(); });
+  ASSERT_NE(at, kg.end());
+  ASSERT_TRUE(at != kg.begin() && at + 1 != kg.end());
+  EXPECT_EQ(*(at - 1), Vec2(2, 0));
+  EXPECT_EQ(*(at + 1), Vec2(4, 0));
+  EXPECT_EQ(kg.front(), Vec2(0, 0));
+  EXPECT_EQ(kg.back(), Vec2(6, 0));
+  EXPECT_EQ(kg.size(), 5u);  // the straight runs on either side are one chord each
   EXPECT_EQ(simplified({{1, 2}}, 0.2).size(), 1u);
   EXPECT_TRUE(simplified({}, 0.2).empty());
 }
