@@ -134,7 +134,8 @@ std::string params_text(const serial::RobotLink& link) {
 void log_events(serial::RobotLink& link, double t, double watchdog) {
   const unsigned ev = link.take_events();
   if (ev == 0) return;
-  const std::string params = params_text(link);
+  const std::string params =
+      (ev & static_cast<unsigned>(serial::RobotEvent::params)) != 0 ? params_text(link) : "";
   const serial::EventLine l{"emulate", t, watchdog, link.last_estop_reason(), params.c_str()};
   char line[512];
   for (const serial::RobotEvent e : serial::kLoggedEvents)

@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <thread>
 #include <utility>
 
 #include "../command.hpp"
@@ -200,12 +199,13 @@ int run_gui(const Options& o) {
       if (go.lockstep) app.sim().advance_blocking(settings.rtf / 60.0);
       const Window::Size sz = win->size();
       const auto t0 = std::chrono::steady_clock::now();
-      const double period = win->offscreen() || go.lockstep ? 0.0 : app.frame_period();
       ImGui_ImplOpenGL3_NewFrame();
       win->new_frame();
       loop.before_frame(f, sz.scale);
       ImGui::NewFrame();
       app.build(sz.scale);
+      // From this frame's input: an item held or a button down draws at full rate.
+      const double period = win->offscreen() || go.lockstep ? 0.0 : app.frame_period();
       ImGui::Render();
       win->bind();
       app.draw_views(sz.w, sz.h);
@@ -217,7 +217,10 @@ int run_gui(const Options& o) {
       const bool last = n > 0 && f >= n;
       loop.after_frame(sz.w, sz.h, last);
       win->present();
-      std::this_thread::sleep_until(t0 + std::chrono::duration<double>(period));
+      if (const double left =
+              period - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          left > 0)
+        win->wait(left);  // an input event ends it: the next frame reads it at once
       if (f == 1 && !win->offscreen())
         std::printf(
             "gui: first frame %.0f ms after launch\n",

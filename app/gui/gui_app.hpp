@@ -44,10 +44,10 @@ class GuiApp {
   // Draws the views into the bound framebuffer (after ImGui::Render, before ImGui's draw data).
   void draw_views(int fb_w, int fb_h);
 
-  // The shortest time from one frame's start to the next's [s]: 0 (as fast as frames are
-  // drawn, or the display's refresh) but while a panel's computation runs and the user is not
-  // dragging or typing, when it is a 30 Hz frame, so that the computation gets the cores
-  // drawing would take (llvmpipe draws on every core). Counted in paced_frames().
+  // This frame's shortest period [s], asked once a frame after build(): 1/30 while a panel's
+  // computation runs and nobody holds a button or an item (the computation gets the cores
+  // llvmpipe would draw with), else 0 (as fast as frames are drawn, or the display's refresh).
+  // The 1/30 frames are counted in paced_frames().
   double frame_period();
   long paced_frames() const { return paced_frames_; }
 

@@ -35,6 +35,7 @@ struct InputEvent {
 };
 struct InputQueue {
   std::deque<InputEvent> pending;
+  bool holding = false;      // between frames (Window::wait): every event waits for next_frame
   std::vector<int> touched;  // keys (>= 0) and buttons (-1 - button) changed this frame
   bool pressed = false;      // something went down this frame
   // Delivers e if it may change the input this frame.
@@ -58,7 +59,7 @@ struct InputQueue {
     return true;
   }
   void push(const InputEvent& e) {
-    if (!pending.empty() || !offer(e)) pending.push_back(e);
+    if (holding || !pending.empty() || !offer(e)) pending.push_back(e);
   }
   // At the start of a frame's poll: what waited, as far as the rules let it.
   void next_frame() {
@@ -124,6 +125,8 @@ class GlfwWindow final : public Window {
 
   bool should_close() const override { return glfwWindowShouldClose(win_); }
   void poll(std::vector<std::string>& dropped) override {
+    dropped.insert(dropped.end(), waited_drops_.begin(), waited_drops_.end());
+    waited_drops_.clear();
     g_dropped = &dropped;
     g_input.next_frame();
     glfwPollEvents();
@@ -141,6 +144,13 @@ class GlfwWindow final : public Window {
     glReadBuffer(GL_BACK);
   }
   void present() override { glfwSwapBuffers(win_); }
+  void wait(double seconds) override {
+    g_input.holding = true;
+    g_dropped = &waited_drops_;
+    glfwWaitEventsTimeout(seconds);
+    g_dropped = nullptr;
+    g_input.holding = false;
+  }
   void set_title(const std::string& title) override { glfwSetWindowTitle(win_, title.c_str()); }
   Size window_size() const override {
     int ww, wh;
@@ -151,6 +161,7 @@ class GlfwWindow final : public Window {
 
  private:
   GLFWwindow* win_ = nullptr;
+  std::vector<std::string> waited_drops_;  // dropped during wait(), handed out by poll()
 };
 
 class HeadlessWindow final : public Window {

@@ -29,6 +29,8 @@ class Window {
   virtual void bind() = 0;
   // Shows the frame drawn.
   virtual void present() = 0;
+  // Waits up to `seconds` or until an input event arrives (kept for the next poll).
+  virtual void wait(double /*seconds*/) {}
   // The window's title (the scene shown); offscreen: nothing.
   virtual void set_title(const std::string& /*title*/) {}
   // The window's size now, to remember for the next launch (0: nothing to remember).

@@ -270,7 +270,7 @@ std::vector<Vec2> simplified(const std::vector<Vec2>& pts, double tol) {
   // within tol of the line a-p (inside the sleeve: p's direction within each one's
   // +-asin(tol / r)) and no nearer a than p (so also within tol of the segment). Angles are
   // relative to the first point beyond tol, so each sleeve lies within (-pi, pi).
-  if (pts.size() < 3) return pts;
+  if (pts.size() < 3 || !(tol > 0)) return pts;
   std::vector<Vec2> out{pts.front()};
   Vec2 a = pts.front(), ref(1, 0);
   double lo = -kPi, hi = kPi, max_r = 0;
@@ -294,7 +294,7 @@ std::vector<Vec2> simplified(const std::vector<Vec2>& pts, double tol) {
   };
   std::size_t anchor = 0;  // a's index
   const auto restart = [&](std::size_t k) {
-    if (out.empty() || anchor != k) out.push_back(pts[k]);
+    if (anchor != k) out.push_back(pts[k]);
     a = pts[k];
     anchor = k;
     lo = -kPi, hi = kPi, max_r = 0, have_ref = false;

@@ -187,14 +187,14 @@ void draw_terrain(Canvas& cv, const Pixels& P, const Snapshot& s, const TaskView
     const TerrainSlab& sl = s.terrain.slabs[i];
     std::vector<Vec2> poly = sl.polygon;
     if (i < s.slab_poses.size())
-      for (Vec2& p : poly) p = posed(s.slab_poses[i], p);
+      for (Vec2& p : poly) p = body_to_world(s.slab_poses[i], p);
     const auto px = P(poly);
     cv.fill_convex(px, Color{0.62f, 0.46f, 0.30f, 0.55f});
     cv.polyline(px, 1.5f, Color{0.35f, 0.22f, 0.10f, 1}, true);
     // How far the sheet has moved since t = 0 (its centroid).
     if (o.labels && i < s.slab_poses.size() && i < s.slab_starts.size()) {
       const double moved = slab_moved(sl, s.slab_starts[i], s.slab_poses[i]);
-      labels.push_back({P(posed(s.slab_poses[i], polygon_centroid(sl.polygon))),
+      labels.push_back({P(body_to_world(s.slab_poses[i], polygon_centroid(sl.polygon))),
                         format("moved %.2f m", moved), kText});
     }
   }

@@ -801,6 +801,36 @@ TEST(Basin, CoarseLevelFirstIsTheCoarseGridsMap) {
       EXPECT_EQ(coarse.outcome[j * 5 + i], fine.outcome[2 * j * 9 + 2 * i]) << i << "," << j;
 }
 
+// A work that throws, or returns without its final result, still ends its job: with a final
+// result that says why, and the job no longer busy (the GUI's frames are paced while it is).
+struct ProbeJob : BackgroundJob<BasinJobResult> {
+  void start_throwing() {
+    run([](Context&) { throw std::runtime_error("the probe threw"); });
+  }
+  void start_silent() {
+    run([](Context&) {});
+  }
+};
+
+TEST(BackgroundJob, AWorkThatThrowsOrPostsNothingEndsWithAFinalResult) {
+  ProbeJob job;
+  job.start_throwing();
+  ASSERT_TRUE(job.wait(60));
+  std::optional<BasinJobResult> r = job.take();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->final);
+  EXPECT_EQ(r->error, "the probe threw");
+  EXPECT_FALSE(job.busy());
+  job.start_silent();
+  ASSERT_TRUE(job.wait(60));
+  r = job.take();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->final);
+  EXPECT_EQ(r->error, "no result");
+  EXPECT_FALSE(job.busy());
+  EXPECT_FALSE(job.take().has_value());
+}
+
 // A map on its own thread: the coarse level, then the whole map (the same as compute_basin's);
 // a refused spec ends with its message; a cancelled one ends.
 TEST(Basin, JobHandsOutTheCoarseMapThenTheWholeOne) {

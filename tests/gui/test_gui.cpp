@@ -94,18 +94,19 @@ TEST(GuiWindow, RunsUnderXvfbShowsTheViewsAndTheRobotMoves) {
 }
 
 // While a basin map is computed, the window's frames are given a 30 Hz period (the map gets
-// the cores llvmpipe would draw with); the map is the same.
+// the cores llvmpipe would draw with), and once it is drawn they are not.
 TEST(GuiWindow, FramesWaitOnlyWhileABasinMapIsComputed) {
+  ASSERT_EQ(std::system("command -v xvfb-run >/dev/null"), 0) << "xvfb-run is missing";
   const std::string script = tmp("gui_paced.txt");
-  write(script, "3 basin on\n");
-  const CmdRun r = sh("PANSERVO_CONFIG_DIR=" + tmp("gui_paced_cfg") +
-                      " xvfb-run -a -s '-screen 0 1280x800x24' " + kBin + " gui --scene " + kScene +
-                      " --frames 40 --size 1280x800 --script " + script);
+  // Frame 3 starts the map (it runs past that frame's end); frame 4 waits for it to be drawn.
+  write(script, "3 basin on\n4 wait basin\n");
+  const CmdRun r = sh("xvfb-run -a -s '-screen 0 1280x800x24' " + kBin + " gui --scene " + kScene +
+                      " --frames 20 --size 1280x800 --script " + script);
   ASSERT_EQ(r.status, 0) << r.out;
-  // Frames 4 to 40 began while the job ran, unless the whole 25x19 map took under a frame.
+  ASSERT_NE(r.out.find("gui: basin 25x19"), std::string::npos) << r.out;
   const double paced = field(r.out, R"(\| paced ([0-9]+) frames)");
-  EXPECT_GT(paced, 0) << r.out;
-  EXPECT_LE(paced, 37) << r.out;
+  EXPECT_GE(paced, 1) << r.out;  // frame 3
+  EXPECT_LE(paced, 2) << r.out;  // none of frames 5 to 20
 }
 
 // Issue 21, item 4: with no settings the first window is the screen's work area (not the

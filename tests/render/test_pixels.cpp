@@ -382,6 +382,7 @@ void expect_within(const std::vector<Vec2>& pts, const std::vector<Vec2>& kept, 
     ASSERT_LT(k + 1, kept.size()) << "point " << i << " after the last kept point";
     EXPECT_LE(segment_distance(pts[i], kept[k], kept[k + 1]), tol + 1e-12) << "point " << i;
   }
+  EXPECT_EQ(k + 1, kept.size()) << "kept points that are not among pts, in order";
 }
 
 TEST(Polyline, LeftOutPointsLieWithinTheToleranceOfTheDrawnSegments) {

@@ -253,14 +253,14 @@ Vec2 polygon_centroid(const std::vector<Vec2>& poly) {
   return c / (3 * a);
 }
 
-Vec2 posed(const Vec3& q, const Vec2& p) {
+Vec2 body_to_world(const Vec3& q, const Vec2& p) {
   const double ca = std::cos(q[2]), sa = std::sin(q[2]);
   return {q[0] + ca * p.x() - sa * p.y(), q[1] + sa * p.x() + ca * p.y()};
 }
 
 double slab_moved(const TerrainSlab& slab, const Vec3& start, const Vec3& now) {
   const Vec2 c = polygon_centroid(slab.polygon);
-  return (posed(now, c) - posed(start, c)).norm();
+  return (body_to_world(now, c) - body_to_world(start, c)).norm();
 }
 
 }  // namespace panservo

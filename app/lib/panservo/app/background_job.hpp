@@ -8,9 +8,11 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 
 namespace panservo {
@@ -64,8 +66,9 @@ class BackgroundJob {
   }
 
  protected:
-  // Runs work on a new thread, after cancelling and joining the one running. The work must
-  // post one result with final set, last.
+  // Runs work on a new thread, after cancelling and joining the one running. The work posts
+  // one result with final set, last; if it returns or throws without, a final result (with
+  // the exception's text as its error, where Result has one) is posted for it.
   void run(std::function<void(Context&)> work) {
     cancel();
     if (thread_.joinable()) thread_.join();
@@ -87,7 +90,23 @@ class BackgroundJob {
                   results_.push_back(std::move(r));
                   cv_.notify_all();
                 }};
-      work(c);
+      std::string failure;
+      try {
+        work(c);
+      } catch (const std::exception& e) {
+        failure = e.what();
+      } catch (...) {
+        failure = "unknown exception";
+      }
+      {
+        std::lock_guard lock(mu_);
+        if (ended_) return;
+      }
+      Result r{};
+      r.final = true;
+      if constexpr (requires { r.error = failure; })
+        r.error = failure.empty() ? "no result" : failure;
+      c.post(std::move(r));
     });
   }
 

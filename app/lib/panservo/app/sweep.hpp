@@ -65,7 +65,7 @@ struct RunMetrics {
   double min_margin = 0;   // smallest distance of y to the image boundary over the run
   double t_end = 0;        // simulated time when the run stopped
   bool seeded = false;     // the seed changes this run (RobotBackend::seeded)
-  double sheet_moved = 0;  // largest distance a loose sheet's centroid moved [m]; NaN: none
+  double sheet_moved = 0;  // largest distance a loose sheet's area centroid moved [m]; NaN: none
 };
 
 // Runs already run, by what decides their metrics: the run's scene as written (start and seed

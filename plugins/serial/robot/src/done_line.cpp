@@ -26,6 +26,16 @@ int format_done_line(char* out, std::size_t size, const DoneLine& d, const Robot
       x.p1, x.p2, x.alpha, x.u1);
 }
 
+namespace {
+
+// snprintf's result, with out's last character a newline when the line was cut.
+int newline_kept(char* out, std::size_t size, int n) {
+  if (n >= 0 && static_cast<std::size_t>(n) >= size && size >= 2) out[size - 2] = '\n';
+  return n;
+}
+
+}  // namespace
+
 int format_event_line(char* out, std::size_t size, RobotEvent e, const EventLine& l) {
   const char* what = "";
   char buf[96] = "";
@@ -53,9 +63,11 @@ int format_event_line(char* out, std::size_t size, RobotEvent e, const EventLine
       what = "refused a host HELLO of another protocol or schema";
       break;
     case RobotEvent::params:
-      return std::snprintf(out, size, "%s: t=%.3f PARAMS accepted: %s\n", l.who, l.t, l.params);
+      return newline_kept(
+          out, size,
+          std::snprintf(out, size, "%s: t=%.3f PARAMS accepted: %s\n", l.who, l.t, l.params));
   }
-  return std::snprintf(out, size, "%s: t=%.3f %s\n", l.who, l.t, what);
+  return newline_kept(out, size, std::snprintf(out, size, "%s: t=%.3f %s\n", l.who, l.t, what));
 }
 
 }  // namespace panservo::serial

@@ -9,7 +9,8 @@
 namespace panservo::render {
 
 // A subsequence of pts, with the first and last, such that every left-out point lies within
-// tol of the segment between the kept points around it. O(n), one pass.
+// tol of the segment between the kept points around it. A point that is not finite is kept
+// with its neighbours (no segment spans it). O(n), one pass; tol not > 0: pts as they are.
 std::vector<Vec2> simplified(const std::vector<Vec2>& pts, double tol);
 
 }  // namespace panservo::render

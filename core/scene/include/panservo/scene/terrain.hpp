@@ -42,7 +42,7 @@ struct Terrain {
 Vec2 polygon_centroid(const std::vector<Vec2>& poly);
 // A point p of a movable body at pose q = (x, y, angle): R(angle) p + (x, y), the convention of
 // RobotBackend::movable_pose.
-Vec2 posed(const Vec3& q, const Vec2& p);
+Vec2 body_to_world(const Vec3& q, const Vec2& p);
 // How far a slab's area centroid moved from pose `start` to pose `now` [m].
 double slab_moved(const TerrainSlab& slab, const Vec3& start, const Vec3& now);
 

@@ -92,9 +92,9 @@ struct EventLine {
   wire::EstopReason estop;  // the last ESTOP's reason
   const char* params = "";  // the accepted values, "k0=3 k1=4 ..."
 };
-// The line panservo emulate and panservo-robotd print for event e, with its newline, into
-// `out` (snprintf's result): "<who>: t=... host session opened", "... ESTOP engaged (host
-// exit)", "... PARAMS accepted: k0=...".
+// The line panservo emulate and panservo-robotd print for event e, with its newline (kept when
+// the line is cut to `size`), into `out` (snprintf's result): "<who>: t=... host session opened",
+// "... ESTOP engaged (host exit)", "... PARAMS accepted: k0=...".
 int format_event_line(char* out, std::size_t size, RobotEvent e, const EventLine& l);
 
 class RobotLink {
