@@ -310,12 +310,10 @@ void GuiApp::frame_time(double ms) {
 }
 
 double GuiApp::frame_period() {
-  bool working = false;
-  for (const PanelEntry& e : panels_) working = working || e.panel->working();
-  const ImGuiIO& io = ImGui::GetIO();
-  bool pressed = false;
-  for (const bool b : io.MouseDown) pressed = pressed || b;
-  if (!working || pressed || interactive_ || ImGui::IsAnyItemActive()) return 0;
+  const bool working = std::any_of(panels_.begin(), panels_.end(),
+                                   [](const PanelEntry& e) { return e.panel->working(); });
+  // interactive_: this frame's goal drag or active item (build()).
+  if (!working || interactive_ || ImGui::IsAnyMouseDown()) return 0;
   ++paced_frames_;
   return 1.0 / 30;
 }

@@ -1,8 +1,6 @@
 #include "panservo/app/basin.hpp"
 
-#include <chrono>
 #include <cstdio>
-#include <exception>
 
 #include "panservo/app/sweep.hpp"
 #include "panservo/core/nav.hpp"
@@ -183,28 +181,24 @@ BasinMap compute_basin(const Scene& base, const BasinSpec& spec,
   return map_of(axes, 1, start_of, runs);
 }
 
+// A refused spec throws: BackgroundJob's final result then carries the error (and no map).
 void BasinJob::start(const Scene& base, const BasinSpec& spec) {
   run([base, spec](Context& c) {
     Result last;
     last.final = true;
-    try {
-      last.map = compute_basin(
-          base, spec,
-          [&](std::uint64_t done, std::uint64_t total) {
-            c.total = total;
-            c.done = done;
-          },
-          &c.stop,
-          [&](const BasinMap& coarse) {
-            Result r;
-            r.map = coarse;
-            c.post(std::move(r));
-          });
-      last.cancelled = c.done.load() < static_cast<std::uint64_t>(last.map.starts);
-    } catch (const std::exception& e) {
-      last.map = BasinMap{};
-      last.error = e.what();
-    }
+    last.map = compute_basin(
+        base, spec,
+        [&](std::uint64_t done, std::uint64_t total) {
+          c.total = total;
+          c.done = done;
+        },
+        &c.stop,
+        [&](const BasinMap& coarse) {
+          Result r;
+          r.map = coarse;
+          c.post(std::move(r));
+        });
+    last.cancelled = c.done.load() < static_cast<std::uint64_t>(last.map.starts);
     c.post(std::move(last));
   });
 }

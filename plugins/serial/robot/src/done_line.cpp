@@ -26,18 +26,9 @@ int format_done_line(char* out, std::size_t size, const DoneLine& d, const Robot
       x.p1, x.p2, x.alpha, x.u1);
 }
 
-namespace {
-
-// snprintf's result, with out's last character a newline when the line was cut.
-int newline_kept(char* out, std::size_t size, int n) {
-  if (n >= 0 && static_cast<std::size_t>(n) >= size && size >= 2) out[size - 2] = '\n';
-  return n;
-}
-
-}  // namespace
-
 int format_event_line(char* out, std::size_t size, RobotEvent e, const EventLine& l) {
   const char* what = "";
+  const char* tail = "";  // what follows `what`: the PARAMS' values
   char buf[96] = "";
   switch (e) {
     case RobotEvent::session_opened:
@@ -63,11 +54,13 @@ int format_event_line(char* out, std::size_t size, RobotEvent e, const EventLine
       what = "refused a host HELLO of another protocol or schema";
       break;
     case RobotEvent::params:
-      return newline_kept(
-          out, size,
-          std::snprintf(out, size, "%s: t=%.3f PARAMS accepted: %s\n", l.who, l.t, l.params));
+      what = "PARAMS accepted: ";
+      tail = l.params;
+      break;
   }
-  return newline_kept(out, size, std::snprintf(out, size, "%s: t=%.3f %s\n", l.who, l.t, what));
+  const int n = std::snprintf(out, size, "%s: t=%.3f %s%s\n", l.who, l.t, what, tail);
+  if (n >= 0 && static_cast<std::size_t>(n) >= size && size >= 2) out[size - 2] = '\n';  // cut
+  return n;
 }
 
 }  // namespace panservo::serial
