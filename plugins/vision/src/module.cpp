@@ -171,10 +171,15 @@ int reflect101(int i, int n) {
   return i;
 }
 
-// OpenCV's Gaussian kernel for 8-bit images and this sigma (getGaussianKernel with
-// cvRound(6 sigma + 1) | 1 taps) in 8-bit fixed point: weights summing to 256.
+// The taps of OpenCV's Gaussian kernel for 8-bit images and this sigma.
+int blur_taps(double sigma) {
+  return cvRound(sigma * 6 + 1) | 1;
+}
+
+// That kernel (getGaussianKernel with blur_taps taps) in 8-bit fixed point: weights summing
+// to 256.
 std::vector<std::uint16_t> blur_kernel(double sigma) {
-  const int taps = cvRound(sigma * 6 + 1) | 1, rad = taps / 2;
+  const int taps = blur_taps(sigma), rad = taps / 2;
   const cv::Mat k = cv::getGaussianKernel(taps, sigma, CV_64F);
   std::vector<std::uint16_t> w(static_cast<std::size_t>(taps));
   int total = 0;
@@ -690,7 +695,7 @@ class CvEngine final : public Engine {
     const int len = std::min(static_cast<int>(std::lround(std::abs(r.motion_px))), frame_.cols);
     const bool motion = len >= 2, optics = r.optics_sigma > 0.05;
     // OpenCV's kernel for 8-bit images and this sigma: cvRound(6 sigma + 1) | 1 taps.
-    const int radius = optics ? (cvRound(r.optics_sigma * 6 + 1) | 1) / 2 + 1 : 0;
+    const int radius = optics ? blur_taps(r.optics_sigma) / 2 + 1 : 0;
     const auto grow = [](const cv::Rect& a, int dx, int dy) {
       return cv::Rect(a.x - dx, a.y - dy, a.width + 2 * dx, a.height + 2 * dy);
     };
@@ -732,7 +737,7 @@ class CvEngine final : public Engine {
       }
       // OpenCV's whole-image blur is the faster, and with up to 7 taps (sigma < 1) its pixels
       // are gaussian_blur's (VisionTracking.* compares them).
-      const bool same = (cvRound(r.optics_sigma * 6 + 1) | 1) <= 7;
+      const bool same = blur_taps(r.optics_sigma) <= 7;
       for (const cv::Rect& a : blurred) {
         if (a == all && same)
           cv::GaussianBlur(lensed, blur_, cv::Size(), r.optics_sigma);
@@ -854,12 +859,9 @@ class CvEngine final : public Engine {
       }
       if (pending_ && !whole_) draw(drawn);
       std::array<std::optional<Corners>, 3> verified;
-      std::array<bool, 3> rest{};
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < 3; ++i)
         if (!near[i].empty()) verified[i] = verify(i, pred[i]);
-        rest[i] = !verified[i];
-      }
-      const std::vector<Window> w = windows(pred, rest);
+      const std::vector<Window> w = windows(pred, verified);
       std::vector<cv::Rect> rects;
       for (const Window& v : w) rects.push_back(v.r);
       if (pending_ && !whole_ && !rects.empty()) draw(rects);
@@ -1102,7 +1104,7 @@ class CvEngine final : public Engine {
     return c;
   }
 
-  // The windows of the predicted markers `want` (docs/vision.md, "Tracking"): each one's
+  // The windows of the predicted markers not `verified` (docs/vision.md, "Tracking"): each one's
   // predicted corners' bounding box with a margin of 0.3 of the marker's last side (its quiet
   // zone is 0.25; the rest for growth when it nears) and at least one of the detector's
   // threshold tiles, twice its last motion (the prediction's uncertainty: its speed may double
@@ -1113,12 +1115,12 @@ class CvEngine final : public Engine {
     double side;  // the smallest marker's last side in it [px]
   };
   std::vector<Window> windows(const std::array<Prediction, 3>& pred,
-                              const std::array<bool, 3>& want) const {
+                              const std::array<std::optional<Corners>, 3>& verified) const {
     const int align = td_ ? 4 * static_cast<int>(std::ceil(kDecimate)) : 1;
     const cv::Rect all(0, 0, frame_.cols, frame_.rows);
     std::vector<Window> w;
     for (int i = 0; i < 3; ++i) {
-      if (!want[i]) continue;
+      if (verified[i]) continue;
       const auto [x0, y0, x1, y1] = bounds(pred[i].c);
       const double m = std::max(0.3 * pred[i].side, 1.0 * align) + 2 * pred[i].speed + 4;
       const auto lo = [&](double v) {
@@ -1158,27 +1160,28 @@ class CvEngine final : public Engine {
     d.candidates = static_cast<int>(found.size());
     for (int i = 0; i < 3; ++i) {
       int hits = 0;
+      std::array<double, 2> at{};  // a verified marker's centre
       if (verified[i]) {
         d.corners[i] = *verified[i];
-        hits = 1;
         d.verified[i] = true;
         ++d.candidates;
-        const std::array<double, 2> at = cross_point(*verified[i]);
-        for (const auto& [id, c] : found) {
-          const std::array<double, 2> o = cross_point(c);
-          if (id == s_.ids[i] && !(std::hypot(o[0] - at[0], o[1] - at[1]) <= kSameMarker)) ++hits;
+        hits = 1;
+        at = cross_point(d.corners[i]);
+      }
+      for (const auto& [id, c] : found) {
+        if (id != s_.ids[i]) continue;
+        if (!verified[i]) {
+          ++hits;
+          d.corners[i] = refine_corners(frame_, c, tag_cells(s_.family));
+        } else if (const std::array<double, 2> o = cross_point(c);
+                   !(std::hypot(o[0] - at[0], o[1] - at[1]) <= kSameMarker)) {
+          ++hits;
         }
-      } else {
-        for (const auto& [id, c] : found)
-          if (id == s_.ids[i]) {
-            ++hits;
-            d.corners[i] = refine_corners(frame_, c, tag_cells(s_.family));
-          }
       }
       // The same id twice in one frame is no measurement: which one is the beacon's?
       d.found[i] = hits == 1;
       if (!d.found[i]) continue;
-      d.centre_px[i] = cross_point(d.corners[i]);
+      d.centre_px[i] = verified[i] ? at : cross_point(d.corners[i]);
       std::array<std::array<double, 2>, 4> nc{};
       if (s_.camera.distorted()) {
         std::vector<cv::Point2d> in(4), out;
